@@ -1,0 +1,3 @@
+"""sonobot: autonomous robotic ultrasound imaging trained by reinforcement learning."""
+
+__version__ = "0.1.0"

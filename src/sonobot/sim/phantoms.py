@@ -1,0 +1,307 @@
+"""Soft phantoms as data: outer shape, contact properties and internal tissue structure.
+
+A phantom is described in its own frame: origin at the centre of its footprint on the
+table top, z up (metres), x along its length. Everything inside it (lesions, bone) is
+given in that frame, so images and targets follow the phantom when it moves.
+
+Users define their own phantoms by building a :class:`PhantomSpec`; the built-in ones
+(the paper's three phantoms with a lesion, and a lumbar-spine phantom) are in
+:data:`PHANTOMS`.
+
+>>> spec = get_phantom("phantom1")
+>>> round(spec.surface_height(0.0, 0.0), 3)
+0.06
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Literal
+
+import numpy as np
+
+OuterShape = Literal["box", "loaf", "dome"]
+RegionShape = Literal["ellipsoid", "box", "cylinder_x", "cylinder_y"]
+TissueKind = Literal["lesion", "inclusion", "bone", "vessel"]
+
+OUTER_SHAPES: tuple[str, ...] = ("box", "loaf", "dome")
+REGION_SHAPES: tuple[str, ...] = ("ellipsoid", "box", "cylinder_x", "cylinder_y")
+TISSUE_KINDS: tuple[str, ...] = ("lesion", "inclusion", "bone", "vessel")
+
+STIFFNESS_RANGE_N_PER_MM = (0.2, 50.0)
+"""Accepted surface stiffness (N/mm). The paper's soft phantoms are about 1-6 N/mm."""
+
+
+def _check_vec(name: str, value, n: int, positive: bool = False) -> tuple[float, ...]:
+    arr = np.asarray(value, dtype=float).reshape(-1)
+    if arr.size != n or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be {n} finite numbers, got {value!r}")
+    if positive and np.any(arr <= 0):
+        raise ValueError(f"{name} must be > 0 in every component, got {value!r}")
+    return tuple(float(v) for v in arr)
+
+
+@dataclass(frozen=True)
+class TissueRegion:
+    """One internal structure of a phantom (axis-aligned in the phantom frame)."""
+
+    kind: TissueKind
+    """Tissue type: "lesion" (target, hypoechoic unless `echogenicity` says otherwise),
+    "inclusion" (non-target mass), "bone" (bright rim, acoustic shadow), "vessel" (anechoic)."""
+    shape: RegionShape
+    """"ellipsoid" (semi-axes = half_extents), "box", or an elliptic cylinder whose axis
+    runs along x ("cylinder_x": half-length half_extents[0], semi-axes half_extents[1:])
+    or along y ("cylinder_y": half-length half_extents[1], semi-axes half_extents[0], [2])."""
+    center: tuple[float, float, float]
+    """Centre (x, y, z) in metres, phantom frame."""
+    half_extents: tuple[float, float, float]
+    """Half sizes (x, y, z) in metres; see `shape` for cylinders."""
+    echogenicity: float | None = None
+    """Mean scatter amplitude relative to background tissue (1.0); None = the default
+    of `kind` (lesion 0.35, inclusion 1.8, bone 0.1 inside with a specular rim, vessel 0.02)."""
+
+    def __post_init__(self) -> None:
+        if self.kind not in TISSUE_KINDS:
+            raise ValueError(f"TissueRegion.kind must be one of {TISSUE_KINDS}, got {self.kind!r}")
+        if self.shape not in REGION_SHAPES:
+            raise ValueError(f"TissueRegion.shape must be one of {REGION_SHAPES}, got {self.shape!r}")
+        object.__setattr__(self, "center", _check_vec("TissueRegion.center", self.center, 3))
+        object.__setattr__(
+            self, "half_extents", _check_vec("TissueRegion.half_extents", self.half_extents, 3, True)
+        )
+        if self.echogenicity is not None and not (0.0 <= self.echogenicity <= 10.0):
+            raise ValueError(
+                f"TissueRegion.echogenicity must be in [0, 10] or None, got {self.echogenicity!r}"
+            )
+
+    def contains(self, points: np.ndarray) -> np.ndarray:
+        """Boolean mask: which of `points` (..., 3), metres, phantom frame, lie inside."""
+        d = (np.asarray(points, dtype=np.float64) - np.asarray(self.center)) / np.asarray(
+            self.half_extents
+        )
+        if self.shape == "ellipsoid":
+            return np.einsum("...i,...i->...", d, d) <= 1.0
+        if self.shape == "box":
+            return np.all(np.abs(d) <= 1.0, axis=-1)
+        if self.shape == "cylinder_x":
+            return (np.abs(d[..., 0]) <= 1.0) & (d[..., 1] ** 2 + d[..., 2] ** 2 <= 1.0)
+        # cylinder_y
+        return (np.abs(d[..., 1]) <= 1.0) & (d[..., 0] ** 2 + d[..., 2] ** 2 <= 1.0)
+
+
+@dataclass(frozen=True)
+class PhantomSpec:
+    """A soft ultrasound phantom: outer shape, contact properties and interior.
+
+    Outer shapes (all PyBullet primitives, origin at the footprint centre on the table):
+    "box" (size = full extents x, y, z), "loaf" (a cylinder lying along x whose top is
+    at height size[2] and whose width on the table is size[1]: a curved top), "dome" (a
+    spherical cap of base diameter size[0] and height size[2]).
+    """
+
+    name: str
+    """Identifier, used in file names and the CLI."""
+    shape: OuterShape
+    """Outer shape: "box", "loaf" or "dome"."""
+    size: tuple[float, float, float]
+    """Full extents (x, y, z) in metres; z is the height of the top above the table."""
+    stiffness: float = 3.0
+    """Surface contact stiffness in N/mm (force per indentation); paper-like 1-6 N/mm."""
+    damping: float = 60.0
+    """Surface contact damping in N·s/m."""
+    friction: float = 0.08
+    """Sliding (Coulomb) friction coefficient: low, as with ultrasound couplant (0.05-0.1)."""
+    color: tuple[float, float, float, float] = (0.93, 0.78, 0.68, 1.0)
+    """RGBA colour in [0, 1] as the camera sees it."""
+    regions: tuple[TissueRegion, ...] = ()
+    """Internal structures (phantom frame)."""
+    target_region: int = 0
+    """Index into `regions` of the imaging target (its centre defines the target view)."""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"PhantomSpec.name must be a non-empty string, got {self.name!r}")
+        if self.shape not in OUTER_SHAPES:
+            raise ValueError(f"PhantomSpec.shape must be one of {OUTER_SHAPES}, got {self.shape!r}")
+        size = _check_vec("PhantomSpec.size", self.size, 3, positive=True)
+        if not all(0.01 <= s <= 0.5 for s in size):
+            raise ValueError(f"PhantomSpec.size must be within [0.01, 0.5] m per axis, got {size}")
+        object.__setattr__(self, "size", size)
+        lo, hi = STIFFNESS_RANGE_N_PER_MM
+        if not (math.isfinite(self.stiffness) and lo <= self.stiffness <= hi):
+            raise ValueError(f"PhantomSpec.stiffness must be in [{lo}, {hi}] N/mm, got {self.stiffness!r}")
+        if not (math.isfinite(self.damping) and 0.0 <= self.damping <= 5000.0):
+            raise ValueError(f"PhantomSpec.damping must be in [0, 5000] N·s/m, got {self.damping!r}")
+        if not (math.isfinite(self.friction) and 0.0 <= self.friction <= 2.0):
+            raise ValueError(f"PhantomSpec.friction must be in [0, 2], got {self.friction!r}")
+        color = _check_vec("PhantomSpec.color", self.color, 4)
+        if not all(0.0 <= c <= 1.0 for c in color):
+            raise ValueError(f"PhantomSpec.color must be RGBA in [0, 1], got {self.color!r}")
+        object.__setattr__(self, "color", color)
+        regions = tuple(self.regions)
+        for r in regions:
+            if not isinstance(r, TissueRegion):
+                raise ValueError(f"PhantomSpec.regions must hold TissueRegion, got {type(r).__name__}")
+        object.__setattr__(self, "regions", regions)
+        if regions and not (0 <= self.target_region < len(regions)):
+            raise ValueError(
+                f"PhantomSpec.target_region must index regions (0..{len(regions) - 1}), got {self.target_region}"
+            )
+        if regions:
+            c = np.asarray(regions[self.target_region].center)
+            if self.surface_height(c[0], c[1]) <= c[2]:
+                raise ValueError(
+                    f"PhantomSpec.regions[{self.target_region}] (the target) must lie inside the phantom, "
+                    f"centre {tuple(c)} is above the surface"
+                )
+
+    # ------------------------------------------------------------------ geometry
+    @property
+    def stiffness_n_per_m(self) -> float:
+        """Contact stiffness in N/m (PyBullet's unit)."""
+        return self.stiffness * 1000.0
+
+    @property
+    def curvature_radius(self) -> float:
+        """Radius (m) of the curved top for "loaf" (cylinder) and "dome" (sphere); inf for a box."""
+        sx, sy, h = self.size
+        if self.shape == "loaf":
+            half_w = sy / 2.0
+        elif self.shape == "dome":
+            half_w = sx / 2.0
+        else:
+            return math.inf
+        return (half_w**2 + h**2) / (2.0 * h)
+
+    def surface_height(self, x, y):
+        """Height (m) of the top surface above the table at (x, y), phantom frame.
+
+        Vectorized; returns -inf outside the footprint.
+        """
+        x = np.asarray(x, dtype=np.float64)
+        y = np.asarray(y, dtype=np.float64)
+        sx, sy, h = self.size
+        if self.shape == "box":
+            inside = (np.abs(x) <= sx / 2) & (np.abs(y) <= sy / 2)
+            z = np.full(np.broadcast(x, y).shape, h)
+        elif self.shape == "loaf":
+            r = self.curvature_radius
+            inside = (np.abs(x) <= sx / 2) & (np.abs(y) <= sy / 2)
+            z = (h - r) + np.sqrt(np.maximum(r * r - y * y, 0.0)) + 0.0 * x
+        else:  # dome
+            r = self.curvature_radius
+            rho2 = x * x + y * y
+            inside = rho2 <= (sx / 2) ** 2
+            z = (h - r) + np.sqrt(np.maximum(r * r - rho2, 0.0))
+        out = np.where(inside, z, -np.inf)
+        return float(out) if out.ndim == 0 else out
+
+    @property
+    def target_center(self) -> np.ndarray:
+        """Centre (m, phantom frame) of the target region; the footprint centre at mid height if none."""
+        if self.regions:
+            return np.asarray(self.regions[self.target_region].center, dtype=float)
+        return np.array([0.0, 0.0, self.size[2] / 2])
+
+    @property
+    def target_surface_point(self) -> np.ndarray:
+        """The surface point above the target (m, phantom frame): where the probe should press."""
+        c = self.target_center
+        return np.array([c[0], c[1], float(self.surface_height(c[0], c[1]))])
+
+    @property
+    def footprint_radius(self) -> float:
+        """Radius (m) of the circle around the origin that holds the footprint."""
+        sx, sy, _ = self.size
+        return sx / 2 if self.shape == "dome" else math.hypot(sx / 2, sy / 2)
+
+    def with_stiffness(self, stiffness: float) -> "PhantomSpec":
+        """A copy with another surface stiffness (N/mm)."""
+        return replace(self, stiffness=float(stiffness))
+
+
+def _lesion(x: float, y: float, z: float, r: float, echo: float | None = None) -> TissueRegion:
+    return TissueRegion("lesion", "ellipsoid", (x, y, z), (r, r * 0.8, r * 0.7), echo)
+
+
+PHANTOMS: dict[str, PhantomSpec] = {
+    # Phantom 1: a rectangular block with one hypoechoic lesion off-centre and a bright inclusion.
+    "phantom1": PhantomSpec(
+        name="phantom1",
+        shape="box",
+        size=(0.14, 0.10, 0.06),
+        stiffness=3.0,
+        color=(0.93, 0.78, 0.68, 1.0),
+        regions=(
+            _lesion(0.02, 0.0, 0.032, 0.008),
+            TissueRegion("inclusion", "ellipsoid", (-0.035, 0.015, 0.025), (0.006, 0.006, 0.005)),
+        ),
+    ),
+    # Phantom 2: a loaf (curved top along x) with a deeper hyperechoic lesion.
+    "phantom2": PhantomSpec(
+        name="phantom2",
+        shape="loaf",
+        size=(0.16, 0.10, 0.065),
+        stiffness=2.0,
+        color=(0.85, 0.70, 0.62, 1.0),
+        regions=(
+            _lesion(-0.02, 0.0, 0.035, 0.009, echo=2.2),
+            TissueRegion("vessel", "cylinder_x", (0.0, 0.018, 0.022), (0.07, 0.004, 0.004)),
+        ),
+    ),
+    # Phantom 3: a dome (spherical cap) with a central hypoechoic lesion.
+    "phantom3": PhantomSpec(
+        name="phantom3",
+        shape="dome",
+        size=(0.14, 0.14, 0.055),
+        stiffness=4.5,
+        color=(0.80, 0.66, 0.70, 1.0),
+        regions=(_lesion(0.0, 0.015, 0.03, 0.01),),
+    ),
+    # Lumbar-spine phantom: a block with three vertebrae (body + spinous process) along x.
+    "spine": PhantomSpec(
+        name="spine",
+        shape="box",
+        size=(0.18, 0.11, 0.07),
+        stiffness=5.0,
+        color=(0.88, 0.74, 0.66, 1.0),
+        regions=tuple(
+            reg
+            for i, x in enumerate((-0.05, 0.0, 0.05))
+            for reg in (
+                # spinous process: bone close under the skin, centred under the midline
+                TissueRegion("bone", "box", (x, 0.0, 0.045), (0.008, 0.004, 0.008)),
+                # laminae: two bone plates either side, a little deeper
+                TissueRegion("bone", "box", (x, -0.02, 0.035), (0.012, 0.008, 0.003)),
+                TissueRegion("bone", "box", (x, 0.02, 0.035), (0.012, 0.008, 0.003)),
+                # vertebral body: deep, large
+                TissueRegion("bone", "cylinder_y", (x, 0.0, 0.012), (0.014, 0.02, 0.008)),
+            )
+        ),
+        target_region=4,  # the middle vertebra's spinous process
+    ),
+}
+"""Built-in phantoms. "phantom1".."phantom3": the paper's three shapes with a lesion; "spine"."""
+
+PAPER_PHANTOMS: tuple[str, ...] = ("phantom1", "phantom2", "phantom3")
+
+
+def get_phantom(name_or_spec: str | PhantomSpec) -> PhantomSpec:
+    """Resolve a phantom name (see :data:`PHANTOMS`) or pass a spec through."""
+    if isinstance(name_or_spec, PhantomSpec):
+        return name_or_spec
+    if name_or_spec not in PHANTOMS:
+        raise ValueError(
+            f"phantom must be one of {sorted(PHANTOMS)} or a PhantomSpec, got {name_or_spec!r}"
+        )
+    return PHANTOMS[name_or_spec]
+
+
+__all__ = [
+    "PHANTOMS",
+    "PAPER_PHANTOMS",
+    "PhantomSpec",
+    "TissueRegion",
+    "get_phantom",
+]
