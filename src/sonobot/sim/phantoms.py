@@ -21,11 +21,13 @@ from typing import Literal
 
 import numpy as np
 
-OuterShape = Literal["box", "loaf", "dome"]
+OuterShape = Literal["box", "tiered", "dome"]
 RegionShape = Literal["ellipsoid", "box", "cylinder_x", "cylinder_y"]
 TissueKind = Literal["lesion", "inclusion", "bone", "vessel"]
 
-OUTER_SHAPES: tuple[str, ...] = ("box", "loaf", "dome")
+OUTER_SHAPES: tuple[str, ...] = ("box", "tiered", "dome")
+TIER_FRACTION = (0.55, 0.6, 0.6)
+"""For "tiered": the plateau's share of the footprint (x, y) and the lower tier's share of the height."""
 REGION_SHAPES: tuple[str, ...] = ("ellipsoid", "box", "cylinder_x", "cylinder_y")
 TISSUE_KINDS: tuple[str, ...] = ("lesion", "inclusion", "bone", "vessel")
 
@@ -94,16 +96,18 @@ class TissueRegion:
 class PhantomSpec:
     """A soft ultrasound phantom: outer shape, contact properties and interior.
 
-    Outer shapes (all PyBullet primitives, origin at the footprint centre on the table):
-    "box" (size = full extents x, y, z), "loaf" (a cylinder lying along x whose top is
-    at height size[2] and whose width on the table is size[1]: a curved top), "dome" (a
-    spherical cap of base diameter size[0] and height size[2]).
+    Outer shapes (PyBullet boxes and spheres, whose contacts with the flat probe face are
+    reliable; origin at the footprint centre on the table): "box" (size = full extents
+    x, y, z), "tiered" (a lower block of the full footprint and 60% of the height with a
+    centred plateau on top, see TIER_FRACTION), "dome" (a spherical cap of base diameter
+    size[0] and height size[2]). Cylinders are not offered: Bullet's cylinder-box
+    contact manifolds are erratic and break the force-indentation law.
     """
 
     name: str
     """Identifier, used in file names and the CLI."""
     shape: OuterShape
-    """Outer shape: "box", "loaf" or "dome"."""
+    """Outer shape: "box", "tiered" or "dome"."""
     size: tuple[float, float, float]
     """Full extents (x, y, z) in metres; z is the height of the top above the table."""
     stiffness: float = 3.0
@@ -164,15 +168,23 @@ class PhantomSpec:
 
     @property
     def curvature_radius(self) -> float:
-        """Radius (m) of the curved top for "loaf" (cylinder) and "dome" (sphere); inf for a box."""
-        sx, sy, h = self.size
-        if self.shape == "loaf":
-            half_w = sy / 2.0
-        elif self.shape == "dome":
-            half_w = sx / 2.0
-        else:
+        """Radius (m) of the sphere whose cap is a "dome"; inf for the flat-topped shapes."""
+        sx, _, h = self.size
+        if self.shape != "dome":
             return math.inf
-        return (half_w**2 + h**2) / (2.0 * h)
+        return ((sx / 2.0) ** 2 + h**2) / (2.0 * h)
+
+    def boxes(self) -> list[tuple[float, ...]] | None:
+        """The boxes (cx, cy, cz, hx, hy, hz in m, phantom frame) making up a flat-topped
+        shape; None for the dome."""
+        sx, sy, h = self.size
+        if self.shape == "box":
+            return [(0.0, 0.0, h / 2, sx / 2, sy / 2, h / 2)]
+        if self.shape == "tiered":
+            fx, fy, fz = TIER_FRACTION
+            h0 = fz * h
+            return [(0.0, 0.0, h0 / 2, sx / 2, sy / 2, h0 / 2), (0.0, 0.0, (h0 + h) / 2, fx * sx / 2, fy * sy / 2, (h - h0) / 2)]
+        return None
 
     def surface_height(self, x, y):
         """Height (m) of the top surface above the table at (x, y), phantom frame.
@@ -185,10 +197,11 @@ class PhantomSpec:
         if self.shape == "box":
             inside = (np.abs(x) <= sx / 2) & (np.abs(y) <= sy / 2)
             z = np.full(np.broadcast(x, y).shape, h)
-        elif self.shape == "loaf":
-            r = self.curvature_radius
+        elif self.shape == "tiered":
+            fx, fy, fz = TIER_FRACTION
             inside = (np.abs(x) <= sx / 2) & (np.abs(y) <= sy / 2)
-            z = (h - r) + np.sqrt(np.maximum(r * r - y * y, 0.0)) + 0.0 * x
+            plateau = (np.abs(x) <= fx * sx / 2) & (np.abs(y) <= fy * sy / 2)
+            z = np.where(plateau, h, fz * h)
         else:  # dome
             r = self.curvature_radius
             rho2 = x * x + y * y
@@ -238,16 +251,16 @@ PHANTOMS: dict[str, PhantomSpec] = {
             TissueRegion("inclusion", "ellipsoid", (-0.035, 0.015, 0.025), (0.006, 0.006, 0.005)),
         ),
     ),
-    # Phantom 2: a loaf (curved top along x) with a deeper hyperechoic lesion.
+    # Phantom 2: a tiered block (plateau on a wider base) with a deeper hyperechoic lesion.
     "phantom2": PhantomSpec(
         name="phantom2",
-        shape="loaf",
-        size=(0.16, 0.10, 0.065),
+        shape="tiered",
+        size=(0.16, 0.12, 0.065),
         stiffness=2.0,
         color=(0.85, 0.70, 0.62, 1.0),
         regions=(
             _lesion(-0.02, 0.0, 0.035, 0.009, echo=2.2),
-            TissueRegion("vessel", "cylinder_x", (0.0, 0.018, 0.022), (0.07, 0.004, 0.004)),
+            TissueRegion("vessel", "cylinder_x", (0.0, 0.02, 0.022), (0.07, 0.004, 0.004)),
         ),
     ),
     # Phantom 3: a dome (spherical cap) with a central hypoechoic lesion.

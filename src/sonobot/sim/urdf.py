@@ -1,0 +1,175 @@
+"""Generate the shipped URDF of a UR3 carrying a linear US probe on a 6-axis F/T sensor.
+
+Kinematic and inertial parameters come from the official UR3 description,
+Universal_Robots_ROS2_Description ``config/ur3/default_kinematics.yaml`` / ``physical_parameters.yaml``
+(BSD-3-Clause, Universal Robots A/S and FZI), and the UR article "DH parameters for calculations of
+kinematics and dynamics" (centres of mass given in the DH frames).
+
+Link frames follow the standard DH convention: link *i*'s frame is DH frame *i−1* rotated by
+q_i about its z axis, so joint *i+1* sits at ``Tz(d_i) Tx(a_i) Rx(alpha_i)`` in link *i*, and the
+flange ``tool0`` is ``Tz(d6)`` after link 6. DH forward kinematics therefore equals PyBullet's
+``tool0`` frame exactly. Regenerate the file with ``python -m sonobot.sim.urdf``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+ASSETS = Path(__file__).parent / "assets"
+UR3_PROBE_URDF = ASSETS / "ur3_probe.urdf"
+
+# Standard DH (metres, radians)
+UR3_D = (0.1519, 0.0, 0.0, 0.11235, 0.08535, 0.0819)
+UR3_A = (0.0, -0.24365, -0.21325, 0.0, 0.0, 0.0)
+UR3_ALPHA = (math.pi / 2, 0.0, 0.0, math.pi / 2, -math.pi / 2, 0.0)
+UR3_MASS = (2.0, 3.42, 1.26, 0.8, 0.8, 0.35)
+# centre of mass of link i in DH frame i (UR article, UR3 column)
+UR3_COM_DH = ((0.0, -0.02, 0.0), (0.13, 0.0, 0.1157), (0.05, 0.0, 0.0238), (0.0, 0.0, 0.01), (0.0, 0.0, 0.01), (0.0, 0.0, -0.02))
+# principal inertias (cylinder approximation of physical_parameters.yaml): (ixx, iyy, izz) about the cylinder axis z'
+UR3_INERTIA = (
+    (0.008093166666666665, 0.008093166666666665, 0.005625),
+    (0.021728491912499998, 0.021728491912499998, 0.00961875),
+    (0.0065468090625, 0.0065468090625, 0.00354375),
+    (0.0016106414999999998, 0.0016106414999999998, 0.00225),
+    (0.0015721739999999998, 0.0015721739999999998, 0.00225),
+    (0.00013626666666666665, 0.00013626666666666665, 0.0001792),
+)
+UR3_POSITION_LIMIT = (2 * math.pi, 2 * math.pi, math.pi, 2 * math.pi, 2 * math.pi, 2 * math.pi)
+UR3_VELOCITY_LIMIT = (math.pi, math.pi, math.pi, 2 * math.pi, 2 * math.pi, 2 * math.pi)
+UR3_TORQUE_LIMIT = (56.0, 56.0, 28.0, 12.0, 12.0, 12.0)
+JOINT_NAMES = ("shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_2_joint", "wrist_3_joint")
+LINK_NAMES = ("shoulder_link", "upper_arm_link", "forearm_link", "wrist_1_link", "wrist_2_link", "wrist_3_link")
+
+
+@dataclass(frozen=True)
+class ProbeGeometry:
+    """Geometry of the F/T sensor and the linear probe mounted on the flange."""
+
+    sensor_radius: float = 0.0325
+    """F/T sensor body radius (m)."""
+    sensor_length: float = 0.03
+    """F/T sensor body length along the flange axis (m)."""
+    sensor_mass: float = 0.1
+    """F/T sensor mass (kg), between flange and measuring plane."""
+    probe_length: float = 0.11
+    """Probe length from the sensor's measuring plane to the probe face (m)."""
+    face_width: float = 0.04
+    """Lateral (array) width of the probe face (m), along the flange x axis."""
+    face_thickness: float = 0.01
+    """Elevation thickness of the probe face (m), along the flange y axis."""
+    probe_mass: float = 0.2
+    """Probe mass (kg): what the sensor carries, compensated in the reading."""
+
+
+PROBE = ProbeGeometry()
+
+
+def _rot_x(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def _rpy(R: np.ndarray) -> tuple[float, float, float]:
+    """URDF roll-pitch-yaw (fixed XYZ) of a rotation matrix."""
+    pitch = math.asin(-max(-1.0, min(1.0, R[2, 0])))
+    if abs(math.cos(pitch)) > 1e-9:
+        roll = math.atan2(R[2, 1], R[2, 2])
+        yaw = math.atan2(R[1, 0], R[0, 0])
+    else:  # gimbal lock
+        roll, yaw = math.atan2(-R[1, 2], R[1, 1]), 0.0
+    return roll, pitch, yaw
+
+
+def _f(v) -> str:
+    return " ".join(f"{float(x):.10g}" for x in v)
+
+
+def _origin(xyz, rpy=(0.0, 0.0, 0.0)) -> str:
+    return f'<origin xyz="{_f(xyz)}" rpy="{_f(rpy)}"/>'
+
+
+def _link(name: str, mass: float, com, inertia, inertia_rpy, shapes: list[str], rgba: str) -> str:
+    ixx, iyy, izz = inertia
+    geo = "".join(
+        f"<visual>{s}<material name=\"{name}_mat\"><color rgba=\"{rgba}\"/></material></visual><collision>{s}</collision>"
+        for s in shapes
+    )
+    return (
+        f'<link name="{name}"><inertial>{_origin(com, inertia_rpy)}<mass value="{mass:.10g}"/>'
+        f'<inertia ixx="{ixx:.10g}" ixy="0" ixz="0" iyy="{iyy:.10g}" iyz="0" izz="{izz:.10g}"/></inertial>{geo}</link>\n'
+    )
+
+
+def _cyl(xyz, rpy, radius: float, length: float) -> str:
+    return f'{_origin(xyz, rpy)}<geometry><cylinder radius="{radius:.6g}" length="{length:.6g}"/></geometry>'
+
+
+def _box(xyz, size) -> str:
+    return f'{_origin(xyz)}<geometry><box size="{_f(size)}"/></geometry>'
+
+
+def generate(probe: ProbeGeometry = PROBE) -> str:
+    """The URDF text (deterministic)."""
+    out = ['<?xml version="1.0"?>\n<!-- Generated by sonobot.sim.urdf; do not edit. UR3 parameters: Universal_Robots_ROS2_Description config/ur3/*.yaml (BSD-3-Clause). -->\n<robot name="ur3_probe">\n']
+    blue, grey, dark = "0.45 0.6 0.75 1", "0.75 0.75 0.78 1", "0.15 0.15 0.17 1"
+    out.append(_link("base_link", 2.0, (0, 0, 0.019), (0.0031, 0.0031, 0.0056), (0, 0, 0), [_cyl((0, 0, 0.019), (0, 0, 0), 0.075, 0.038)], dark))
+    parent = "base_link"
+    joint_origin = (np.zeros(3), np.eye(3))
+    for i in range(6):
+        d, a, alpha = UR3_D[i], UR3_A[i], UR3_ALPHA[i]
+        # fixed part of DH row i, expressed in link i's frame
+        Rf = _rot_x(alpha)
+        pf = np.array([a, 0.0, d])
+        com = pf + np.array(UR3_COM_DH[i]) @ Rf.T  # = pf + Rf @ c
+        # cylinder axis of the inertia: along the link (x of link i) for upper arm and forearm,
+        # along the joint axis (z of link i) otherwise
+        in_rpy = (0.0, math.pi / 2, 0.0) if i in (1, 2) else (0.0, 0.0, 0.0)
+        shapes = [_cyl((0, 0, 0), (0, 0, 0), 0.045 if i < 3 else 0.032, 0.11 if i < 3 else 0.08)]
+        if i in (1, 2):  # tube from this joint to the next, offset along z by the link's lateral offset
+            zoff = 0.12 if i == 1 else 0.0
+            shapes.append(_cyl((a / 2, 0, zoff), (0, math.pi / 2, 0), 0.035 if i == 1 else 0.03, abs(a)))
+        if i == 2:
+            shapes.append(_cyl((a, 0, 0.06), (0, 0, 0), 0.032, 0.12))
+        out.append(_link(LINK_NAMES[i], UR3_MASS[i], com, UR3_INERTIA[i], in_rpy, shapes, grey if i % 2 else blue))
+        lim = UR3_POSITION_LIMIT[i]
+        out.append(
+            f'<joint name="{JOINT_NAMES[i]}" type="revolute"><parent link="{parent}"/><child link="{LINK_NAMES[i]}"/>'
+            f"{_origin(joint_origin[0], _rpy(joint_origin[1]))}<axis xyz=\"0 0 1\"/>"
+            f'<limit lower="{-lim:.10g}" upper="{lim:.10g}" effort="{UR3_TORQUE_LIMIT[i]:.10g}" velocity="{UR3_VELOCITY_LIMIT[i]:.10g}"/>'
+            f'<dynamics damping="0" friction="0"/></joint>\n'
+        )
+        parent = LINK_NAMES[i]
+        joint_origin = (pf, Rf)
+    # tool0 = flange: Tz(d6) after link 6 (alpha6 = a6 = 0)
+    p = probe
+    sensor_com = (0, 0, p.sensor_length / 2)
+    ri = p.sensor_mass * (3 * p.sensor_radius**2 + p.sensor_length**2) / 12
+    out.append(_link("ft_sensor_link", p.sensor_mass, sensor_com, (ri, ri, p.sensor_mass * p.sensor_radius**2 / 2), (0, 0, 0), [_cyl(sensor_com, (0, 0, 0), p.sensor_radius, p.sensor_length)], dark))
+    out.append(f'<joint name="tool0_ft_joint" type="fixed"><parent link="wrist_3_link"/><child link="ft_sensor_link"/>{_origin(joint_origin[0])}</joint>\n')
+    # probe: handle (thicker) + head; its frame sits on the measuring plane, z along the flange axis
+    L, w, t = p.probe_length, p.face_width, p.face_thickness
+    m = p.probe_mass
+    ix = m * (t**2 + L**2) / 12
+    iy = m * (w**2 + L**2) / 12
+    iz = m * (w**2 + t**2) / 12
+    out.append(_link("probe_link", m, (0, 0, L / 2), (ix, iy, iz), (0, 0, 0), [_box((0, 0, 0.35 * L), (0.026, 0.022, 0.7 * L)), _box((0, 0, 0.85 * L), (w, t, 0.3 * L))], "0.92 0.92 0.95 1"))
+    out.append(f'<joint name="ft_probe_joint" type="fixed"><parent link="ft_sensor_link"/><child link="probe_link"/>{_origin((0, 0, p.sensor_length))}</joint>\n')
+    # probe face frame: centre of the face, z pointing back out of the tissue (flipped flange axis)
+    out.append(_link("probe_face", 0.001, (0, 0, 0), (1e-7, 1e-7, 1e-7), (0, 0, 0), [], "0 0 0 0"))
+    out.append(f'<joint name="probe_face_joint" type="fixed"><parent link="probe_link"/><child link="probe_face"/>{_origin((0, 0, L), (math.pi, 0, 0))}</joint>\n')
+    out.append("</robot>\n")
+    return "".join(out)
+
+
+def write(path: Path = UR3_PROBE_URDF) -> Path:
+    """Write the URDF to `path` (default: the shipped asset)."""
+    path.write_text(generate())
+    return path
+
+
+if __name__ == "__main__":  # pragma: no cover
+    print(write())

@@ -1,0 +1,561 @@
+"""The PyBullet world: table, UR3 with F/T sensor and probe, a soft phantom, camera.
+
+One :class:`World` owns one PyBullet client (never the global one), so several worlds
+live in one process; :meth:`World.close` frees it. World frame: origin at the robot
+base on the table top, z up, metres. The phantom rests on the table in front of the
+robot (+x).
+
+>>> w = World(WorldConfig(phantom="phantom1"), seed=0)
+>>> w.reset(seed=1)
+>>> w.read_wrench()[0].shape
+(3,)
+>>> w.close()
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+import numpy as np
+import pybullet as p
+from pybullet_utils import bullet_client
+
+from sonobot.sim import urdf
+from sonobot.sim.motion import MotionConfig, PhantomMotion
+from sonobot.sim.phantoms import PHANTOMS, PhantomSpec, get_phantom
+
+GRAVITY = 9.81
+HOME_Q = (math.pi, -1.2, 1.6, -1.97, -math.pi / 2, 0.0)
+"""Joint configuration (rad) with the probe pointing straight down above the workspace."""
+
+
+def _check_range(name: str, value: float, lo: float, hi: float) -> float:
+    if not (isinstance(value, (int, float, np.floating, np.integer)) and math.isfinite(value) and lo <= value <= hi):
+        raise ValueError(f"{name} must be in [{lo}, {hi}], got {value!r}")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class CameraConfig:
+    """The uncalibrated RGB(-D) scene camera (no calibration is used by the learning pipeline)."""
+
+    width: int = 128
+    """Image width in pixels (> 0). 128 by measured speed; the paper used 256."""
+    height: int = 128
+    """Image height in pixels (> 0)."""
+    eye: tuple[float, float, float] = (0.62, -0.40, 0.40)
+    """Camera position (m, world frame)."""
+    target: tuple[float, float, float] = (0.27, 0.02, 0.06)
+    """Point the camera looks at (m, world frame)."""
+    up: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    """Up vector (world frame)."""
+    fov_deg: float = 50.0
+    """Vertical field of view (degrees)."""
+    near: float = 0.05
+    """Near clipping plane (m)."""
+    far: float = 3.0
+    """Far clipping plane (m)."""
+    jitter_position: float = 0.0
+    """Std (m) of a random offset of `eye` drawn at every reset (0 = fixed camera)."""
+    jitter_target: float = 0.0
+    """Std (m) of a random offset of `target` drawn at every reset."""
+
+    def __post_init__(self) -> None:
+        for name in ("width", "height"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, np.integer)) or not (0 < v <= 1024):
+                raise ValueError(f"CameraConfig.{name} must be an integer in [1, 1024] pixels, got {v!r}")
+        _check_range("CameraConfig.fov_deg", self.fov_deg, 5.0, 150.0)
+        _check_range("CameraConfig.near", self.near, 1e-4, 10.0)
+        _check_range("CameraConfig.far", self.far, self.near + 1e-3, 100.0)
+        _check_range("CameraConfig.jitter_position", self.jitter_position, 0.0, 0.5)
+        _check_range("CameraConfig.jitter_target", self.jitter_target, 0.0, 0.5)
+        if np.allclose(self.eye, self.target):
+            raise ValueError("CameraConfig.eye and CameraConfig.target must differ")
+
+
+@dataclass(frozen=True)
+class SensorConfig:
+    """The 6-axis force/torque sensor between flange and probe."""
+
+    force_noise_std: float = 0.0
+    """Gaussian noise std (N) added to each force component."""
+    torque_noise_std: float = 0.0
+    """Gaussian noise std (N·m) added to each torque component."""
+    force_bias: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """Constant bias (N, world frame) added to the force reading."""
+
+    def __post_init__(self) -> None:
+        _check_range("SensorConfig.force_noise_std", self.force_noise_std, 0.0, 10.0)
+        _check_range("SensorConfig.torque_noise_std", self.torque_noise_std, 0.0, 1.0)
+        if len(self.force_bias) != 3 or not all(math.isfinite(b) and abs(b) <= 20 for b in self.force_bias):
+            raise ValueError(f"SensorConfig.force_bias must be 3 finite values within ±20 N, got {self.force_bias!r}")
+
+
+@dataclass(frozen=True)
+class InterferenceConfig:
+    """Disturbances: camera occlusion and the robot being pushed off the surface."""
+
+    occlusion: bool = False
+    """A hand-like object comes and goes between camera and scene, partly blocking the view."""
+    occlusion_rate: float = 0.15
+    """Mean occlusions started per second."""
+    occlusion_duration: tuple[float, float] = (1.0, 3.0)
+    """Range (s) of how long one occlusion lasts."""
+    push: bool = False
+    """External pushes on the wrist pull the probe off the surface."""
+    push_rate: float = 0.08
+    """Mean pushes per second."""
+    push_force: float = 40.0
+    """Push magnitude (N), applied to the wrist (above the F/T sensor), mostly upward."""
+    push_duration: float = 0.4
+    """Duration (s) of one push."""
+
+    def __post_init__(self) -> None:
+        _check_range("InterferenceConfig.occlusion_rate", self.occlusion_rate, 0.0, 10.0)
+        _check_range("InterferenceConfig.push_rate", self.push_rate, 0.0, 10.0)
+        _check_range("InterferenceConfig.push_force", self.push_force, 0.0, 200.0)
+        _check_range("InterferenceConfig.push_duration", self.push_duration, 0.0, 10.0)
+        lo, hi = self.occlusion_duration
+        if not (0 < lo <= hi <= 60):
+            raise ValueError(f"InterferenceConfig.occlusion_duration must be a range within (0, 60] s, got {self.occlusion_duration!r}")
+
+
+@dataclass(frozen=True)
+class WorldConfig:
+    """Everything that defines a world. Validated at construction, before any simulation."""
+
+    phantom: str | PhantomSpec = "phantom1"
+    """A built-in phantom name (see sonobot.sim.phantoms.PHANTOMS), "random" (one of the
+    paper's three per reset), or a PhantomSpec."""
+    physics_hz: int = 240
+    """Physics (and inner control loop) rate in Hz (>= 240)."""
+    solver_iterations: int = 30
+    """Bullet constraint-solver iterations per physics step."""
+    stiffness_range: tuple[float, float] | None = None
+    """If set, the phantom's surface stiffness (N/mm) is drawn uniformly from this range at
+    every reset (unknown to the controller); None keeps the spec's stiffness."""
+    placement_center: tuple[float, float] = (0.33, 0.0)
+    """Centre (x, y) in metres, world frame, of the region where phantoms are placed."""
+    placement_half_extent: tuple[float, float] = (0.05, 0.08)
+    """Half sizes (m) of the placement region; the phantom centre is drawn uniformly in it."""
+    yaw_range_deg: float = 20.0
+    """Phantom yaw is drawn uniformly in ±yaw_range_deg (degrees) at every reset."""
+    camera: CameraConfig = field(default_factory=CameraConfig)
+    """Scene camera."""
+    sensor: SensorConfig = field(default_factory=SensorConfig)
+    """F/T sensor noise and bias."""
+    motion: MotionConfig = field(default_factory=MotionConfig)
+    """Phantom motion."""
+    interference: InterferenceConfig = field(default_factory=InterferenceConfig)
+    """Occlusion and push disturbances."""
+
+    def __post_init__(self) -> None:
+        if isinstance(self.phantom, str) and self.phantom != "random":
+            get_phantom(self.phantom)  # raises ValueError naming the allowed names
+        elif not isinstance(self.phantom, (str, PhantomSpec)):
+            raise ValueError(f"WorldConfig.phantom must be a name, 'random' or a PhantomSpec, got {type(self.phantom).__name__}")
+        if not isinstance(self.physics_hz, (int, np.integer)) or not (240 <= self.physics_hz <= 2000):
+            raise ValueError(f"WorldConfig.physics_hz must be an integer in [240, 2000] Hz, got {self.physics_hz!r}")
+        if not isinstance(self.solver_iterations, (int, np.integer)) or not (1 <= self.solver_iterations <= 500):
+            raise ValueError(f"WorldConfig.solver_iterations must be in [1, 500], got {self.solver_iterations!r}")
+        if self.stiffness_range is not None:
+            lo, hi = self.stiffness_range
+            if not (0.2 <= lo <= hi <= 50.0):
+                raise ValueError(f"WorldConfig.stiffness_range must satisfy 0.2 <= lo <= hi <= 50 N/mm, got {self.stiffness_range!r}")
+        _check_range("WorldConfig.yaw_range_deg", self.yaw_range_deg, 0.0, 180.0)
+        cx, cy = self.placement_center
+        hx, hy = self.placement_half_extent
+        if hx < 0 or hy < 0:
+            raise ValueError(f"WorldConfig.placement_half_extent must be >= 0, got {self.placement_half_extent!r}")
+        for spec in self.candidate_phantoms():
+            r = spec.footprint_radius
+            # the phantom must fit the table and stay within the UR3's reach with the probe down
+            for sx in (-1, 1):
+                for sy in (-1, 1):
+                    x, y = cx + sx * hx, cy + sy * hy
+                    reach = math.hypot(x, y)
+                    if not (0.18 <= reach <= 0.45) or x < 0.1:
+                        raise ValueError(
+                            f"WorldConfig.placement_center/half_extent put phantom '{spec.name}' at ({x:.2f}, {y:.2f}) m, "
+                            "outside the workspace: every corner must be 0.18-0.45 m from the robot base with x >= 0.1 m"
+                        )
+                    if abs(x) + r > 0.75 or abs(y) + r > 0.5:
+                        raise ValueError(f"WorldConfig placement puts phantom '{spec.name}' off the table (|x| <= 0.75, |y| <= 0.5 m)")
+
+    def candidate_phantoms(self) -> tuple[PhantomSpec, ...]:
+        """The phantoms a reset may choose from."""
+        if isinstance(self.phantom, PhantomSpec):
+            return (self.phantom,)
+        if self.phantom == "random":
+            return tuple(PHANTOMS[n] for n in ("phantom1", "phantom2", "phantom3"))
+        return (get_phantom(self.phantom),)
+
+
+@dataclass
+class WorldState:
+    """A snapshot from :meth:`World.save_state` (valid for the world that made it)."""
+
+    bullet_state: int
+    python_state: dict
+
+
+def rot_z(yaw: float) -> np.ndarray:
+    """Rotation matrix (3x3) about z by `yaw` radians."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+class World:
+    """The simulated scene; owns its PyBullet client."""
+
+    N_JOINTS = 6
+
+    def __init__(self, config: WorldConfig | None = None, seed: int | None = None) -> None:
+        self.config = config or WorldConfig()
+        self.dt = 1.0 / self.config.physics_hz
+        self.client = bullet_client.BulletClient(connection_mode=p.DIRECT)
+        self._closed = False
+        c = self.client
+        c.setGravity(0, 0, -GRAVITY)
+        c.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSolverIterations=self.config.solver_iterations, numSubSteps=0)
+        self.bodies: dict[str, int] = {}
+        self._build_table()
+        self._build_robot()
+        self._phantom_bodies: dict[str, int] = {}
+        self._occluder = self._build_occluder()
+        self.motion = PhantomMotion(self.config.motion, self.dt)
+        self.rng = np.random.default_rng(seed)
+        self.phantom: PhantomSpec = self.config.candidate_phantoms()[0]
+        self.t = 0.0
+        self._view = self._proj = None
+        self.reset(seed=seed)
+
+    # ------------------------------------------------------------------ building
+    def _build_table(self) -> None:
+        c = self.client
+        half = (0.55, 0.55, 0.02)
+        col = c.createCollisionShape(p.GEOM_BOX, halfExtents=half)
+        vis = c.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=(0.55, 0.42, 0.32, 1))
+        self.bodies["table"] = c.createMultiBody(0, col, vis, basePosition=(0.2, 0.0, -half[2]))
+        floor_vis = c.createVisualShape(p.GEOM_BOX, halfExtents=(3, 3, 0.01), rgbaColor=(0.32, 0.34, 0.38, 1))
+        self.bodies["floor"] = c.createMultiBody(0, -1, floor_vis, basePosition=(0, 0, -0.75))
+
+    def _build_robot(self) -> None:
+        c = self.client
+        rid = c.loadURDF(str(urdf.UR3_PROBE_URDF), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE)
+        self.bodies["robot"] = self.robot = rid
+        names = {c.getJointInfo(rid, j)[1].decode(): j for j in range(c.getNumJoints(rid))}
+        self.joint_ids = [names[n] for n in urdf.JOINT_NAMES]
+        self.ft_joint = names["ft_probe_joint"]
+        self.probe_link = self.ft_joint  # child link index == joint index
+        self.face_link = names["probe_face_joint"]
+        self.wrist_link = names["wrist_3_joint"]
+        # torque control: disable the default velocity motors
+        c.setJointMotorControlArray(rid, self.joint_ids, p.VELOCITY_CONTROL, forces=[0.0] * 6)
+        for j in range(-1, c.getNumJoints(rid)):
+            c.changeDynamics(rid, j, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0)
+        c.enableJointForceTorqueSensor(rid, self.ft_joint, True)
+        self.probe_mass = urdf.PROBE.probe_mass + 0.001  # probe + face marker carried by the sensor
+        # contact: the probe face against the soft phantom
+        c.changeDynamics(rid, self.probe_link, lateralFriction=1.0)
+
+    def _build_occluder(self) -> int:
+        c = self.client
+        vis = c.createVisualShape(p.GEOM_CAPSULE, radius=0.035, length=0.22, rgbaColor=(0.86, 0.67, 0.55, 1))
+        return c.createMultiBody(0, -1, vis, basePosition=(0, 0, -5))
+
+    def _phantom_body(self, spec: PhantomSpec) -> int:
+        """Create (once) and return the body of `spec`; its base frame is the phantom frame."""
+        key = f"{spec.name}:{id(spec)}" if spec.name not in PHANTOMS or PHANTOMS[spec.name] is not spec else spec.name
+        if key in self._phantom_bodies:
+            return self._phantom_bodies[key]
+        c = self.client
+        boxes = spec.boxes()
+        if boxes is not None:  # box and tiered: boxes give Bullet's robust box-box manifolds
+            he = [tuple(b[3:]) for b in boxes]
+            pos = [tuple(b[:3]) for b in boxes]
+            col = c.createCollisionShapeArray([p.GEOM_BOX] * len(boxes), halfExtents=he, collisionFramePositions=pos)
+            vis = c.createVisualShapeArray([p.GEOM_BOX] * len(boxes), halfExtents=he, visualFramePositions=pos,
+                                           rgbaColors=[spec.color] * len(boxes))
+        else:  # dome: a sphere whose cap above the table is the phantom (sphere-box contact is exact)
+            r = spec.curvature_radius
+            frame = (0, 0, spec.size[2] - r)
+            col = c.createCollisionShape(p.GEOM_SPHERE, radius=r, collisionFramePosition=frame)
+            vis = c.createVisualShape(p.GEOM_SPHERE, radius=r, visualFramePosition=frame, rgbaColor=spec.color)
+        body = c.createMultiBody(0, col, vis, basePosition=(0, 0, -5))
+        self._phantom_bodies[key] = body
+        return body
+
+    # ------------------------------------------------------------------ episode
+    def reset(self, seed: int | None = None, rng: np.random.Generator | None = None, phantom: PhantomSpec | None = None,
+              pose: tuple[float, float, float] | None = None, q: np.ndarray | None = None) -> None:
+        """Start a new episode: place a phantom, home the robot, reset motion and disturbances.
+
+        Randomness comes from `rng` if given, else from a generator seeded with `seed`
+        (if given), else from the world's own generator. `pose` = (x, y, yaw) fixes the
+        placement (m, m, rad); `phantom` fixes the phantom spec.
+        """
+        if rng is not None:
+            self.rng = rng
+        elif seed is not None:
+            self.rng = np.random.default_rng(seed)
+        rng = self.rng
+        cfg = self.config
+        c = self.client
+        cands = cfg.candidate_phantoms()
+        spec = phantom or cands[int(rng.integers(len(cands)))]
+        if cfg.stiffness_range is not None:
+            spec = spec.with_stiffness(rng.uniform(*cfg.stiffness_range))
+        # park the previous phantom, bring in this one
+        for body in self._phantom_bodies.values():
+            c.resetBasePositionAndOrientation(body, (0, 0, -5), (0, 0, 0, 1))
+        self.phantom = spec
+        self.phantom_id = self._phantom_body(spec)
+        c.changeDynamics(self.phantom_id, -1, lateralFriction=spec.friction, restitution=0.0)
+        self._contact_points = 0
+        self._split_stiffness(1)
+        if pose is None:
+            (cx, cy), (hx, hy) = cfg.placement_center, cfg.placement_half_extent
+            pose = (cx + rng.uniform(-hx, hx), cy + rng.uniform(-hy, hy), math.radians(rng.uniform(-cfg.yaw_range_deg, cfg.yaw_range_deg)))
+        x, y, yaw = (float(v) for v in pose)
+        if not all(math.isfinite(v) for v in (x, y, yaw)):
+            raise ValueError(f"phantom pose must be finite (x, y, yaw), got {pose!r}")
+        self.phantom_rest = np.array([x, y, 0.0])
+        self.phantom_yaw = yaw
+        self.motion.reset(rng)
+        self._set_phantom_pose(self.phantom_rest)
+        # robot home
+        q = np.asarray(HOME_Q if q is None else q, dtype=float)
+        for j, qj in zip(self.joint_ids, q):
+            c.resetJointState(self.robot, j, float(qj), 0.0)
+        # camera (with optional jitter)
+        cam = cfg.camera
+        eye = np.asarray(cam.eye) + rng.normal(0, cam.jitter_position, 3) if cam.jitter_position else np.asarray(cam.eye)
+        tgt = np.asarray(cam.target) + rng.normal(0, cam.jitter_target, 3) if cam.jitter_target else np.asarray(cam.target)
+        self._view = c.computeViewMatrix(eye.tolist(), tgt.tolist(), list(cam.up))
+        self._proj = c.computeProjectionMatrixFOV(cam.fov_deg, cam.width / cam.height, cam.near, cam.far)
+        # disturbances
+        self.t = 0.0
+        self._occl_until = -1.0
+        self._push_until = -1.0
+        self._push_force = np.zeros(3)
+        self.pushing = False
+        self.occluded = False
+        c.resetBasePositionAndOrientation(self._occluder, (0, 0, -5), (0, 0, 0, 1))
+        self._bias = np.asarray(cfg.sensor.force_bias, dtype=float)
+
+    def _set_phantom_pose(self, position: np.ndarray) -> None:
+        self.phantom_position = np.asarray(position, dtype=float)
+        self.client.resetBasePositionAndOrientation(
+            self.phantom_id, self.phantom_position.tolist(), self.client.getQuaternionFromEuler((0, 0, self.phantom_yaw))
+        )
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, torques: np.ndarray) -> None:
+        """One physics step with joint `torques` (N·m, 6): motion, disturbances, then physics."""
+        c = self.client
+        c.setJointMotorControlArray(self.robot, self.joint_ids, p.TORQUE_CONTROL, forces=np.asarray(torques, dtype=float).tolist())
+        offset = self.motion.step()
+        if self.motion.kind != "static":
+            self._set_phantom_pose(self.phantom_rest + offset)
+        self._disturb()
+        c.stepSimulation()
+        self.t += self.dt
+        n = len(c.getContactPoints(self.robot, self.phantom_id, self.probe_link, -1))
+        if n and n != self._contact_points:
+            self._split_stiffness(n)
+
+    def _split_stiffness(self, n: int) -> None:
+        """Bullet applies the contact stiffness at every point of the contact manifold (a flat
+        face on a flat top makes 4, on a cylinder 1-3); dividing it by the number of points
+        makes the force-indentation slope the phantom's stiffness whatever the geometry."""
+        self._contact_points = n
+        spec = self.phantom
+        self.client.changeDynamics(self.phantom_id, -1, contactStiffness=spec.stiffness_n_per_m / n, contactDamping=spec.damping / n)
+
+    def _disturb(self) -> None:
+        ic, rng, dt = self.config.interference, self.rng, self.dt
+        if ic.occlusion:
+            if self.t >= self._occl_until and self.occluded:
+                self.occluded = False
+                self.client.resetBasePositionAndOrientation(self._occluder, (0, 0, -5), (0, 0, 0, 1))
+            elif not self.occluded and rng.random() < ic.occlusion_rate * dt:
+                self.occluded = True
+                self._occl_until = self.t + rng.uniform(*ic.occlusion_duration)
+                cam = self.config.camera
+                eye, tgt = np.asarray(cam.eye), np.asarray(cam.target)
+                pos = eye + (tgt - eye) * rng.uniform(0.35, 0.6) + rng.normal(0, 0.04, 3)
+                orn = self.client.getQuaternionFromEuler(rng.uniform(-1.2, 1.2, 3).tolist())
+                self.client.resetBasePositionAndOrientation(self._occluder, pos.tolist(), orn)
+        if ic.push:
+            if self.pushing and self.t >= self._push_until:
+                self.pushing = False
+            elif not self.pushing and rng.random() < ic.push_rate * dt:
+                self.pushing = True
+                self._push_until = self.t + ic.push_duration
+                ang = rng.uniform(0, 2 * math.pi)
+                d = np.array([0.6 * math.cos(ang), 0.6 * math.sin(ang), 0.8])
+                self._push_force = ic.push_force * d
+            if self.pushing:
+                self.client.applyExternalForce(self.robot, self.wrist_link, self._push_force.tolist(), (0, 0, 0), p.WORLD_FRAME)
+
+    def push(self, force: np.ndarray, duration: float) -> None:
+        """Start a push now: `force` (N, world frame) on the wrist for `duration` seconds."""
+        self.pushing = True
+        self._push_until = self.t + float(duration)
+        self._push_force = np.asarray(force, dtype=float)
+
+    # ------------------------------------------------------------------ robot state
+    def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Joint positions (rad) and velocities (rad/s), shape (6,)."""
+        states = self.client.getJointStates(self.robot, self.joint_ids)
+        return np.array([s[0] for s in states]), np.array([s[1] for s in states])
+
+    def inverse_dynamics(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        """Joint torques (N·m) D(q) q̈ + C(q, q̇) q̇ + G(q) of the arm with sensor and probe (Eq. 12)."""
+        return np.asarray(self.client.calculateInverseDynamics(self.robot, list(map(float, q)), list(map(float, qd)), list(map(float, qdd))))
+
+    def probe_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Probe-face pose: centre of the face (m, world) and rotation (3x3) whose z axis
+        points back out of the tissue (up when the probe points down)."""
+        ls = self.client.getLinkState(self.robot, self.face_link, computeForwardKinematics=True)
+        return np.array(ls[4]), np.array(self.client.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
+
+    def probe_velocity(self) -> np.ndarray:
+        """Linear velocity (m/s, world frame) of the probe face."""
+        ls = self.client.getLinkState(self.robot, self.face_link, computeLinkVelocity=True, computeForwardKinematics=True)
+        return np.array(ls[6])
+
+    def read_wrench(self) -> tuple[np.ndarray, np.ndarray]:
+        """F/T reading: force (N) and torque (N·m, about the sensor's measuring plane) that the
+        probe applies ON the environment, world frame, probe weight compensated, with the
+        configured noise and bias. Pressing straight down gives a negative z force.
+
+        From PyBullet's joint force-torque sensor on the fixed joint between sensor and
+        probe (reaction of the probe on the sensor, in the probe link frame).
+        """
+        c = self.client
+        rf = np.asarray(c.getJointState(self.robot, self.ft_joint)[2])
+        ls = c.getLinkState(self.robot, self.probe_link, computeForwardKinematics=True)
+        R = np.array(c.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
+        # rf: force of the sensor on the probe, probe link frame
+        f_sensor_on_probe = R @ rf[:3]
+        # static balance: f_sensor_on_probe + m g + f_env_on_probe = 0; report f_probe_on_env = -f_env_on_probe
+        force = f_sensor_on_probe + np.array([0.0, 0.0, -self.probe_mass * GRAVITY])
+        torque = R @ rf[3:]
+        sc = self.config.sensor
+        force = force + self._bias
+        if sc.force_noise_std:
+            force = force + self.rng.normal(0.0, sc.force_noise_std, 3)
+        if sc.torque_noise_std:
+            torque = torque + self.rng.normal(0.0, sc.torque_noise_std, 3)
+        return force, torque
+
+    def in_contact(self) -> bool:
+        """Whether the probe touches the phantom (PyBullet contact points exist)."""
+        return len(self.client.getContactPoints(self.robot, self.phantom_id, self.probe_link, -1)) > 0
+
+    def face_contact(self, n: int = 16, tolerance: float = 0.0005) -> np.ndarray:
+        """Per-lateral-position coupling of the probe face, shape (n,), in [0, 1].
+
+        `n` points across the face's lateral (array) axis are expressed in the phantom
+        frame and compared to the phantom's surface: 1 where the face is at or below the
+        surface (pressed in), falling to 0 at `tolerance` (m) above it. Uses the same
+        primitive geometry as the collision shape.
+        """
+        pos, R = self.probe_pose()
+        half = urdf.PROBE.face_width / 2
+        s = np.linspace(-half, half, n)
+        pts = pos[None, :] + s[:, None] * R[:, 0][None, :]
+        local = (pts - self.phantom_position) @ rot_z(self.phantom_yaw)  # world -> phantom frame
+        h = self.phantom.surface_height(local[:, 0], local[:, 1])
+        return np.clip((h - local[:, 2] + tolerance) / tolerance, 0.0, 1.0)
+
+    # ------------------------------------------------------------------ phantom frame
+    def phantom_pose(self) -> np.ndarray:
+        """4x4 transform world <- phantom frame (current, including motion)."""
+        T = np.eye(4)
+        T[:3, :3] = rot_z(self.phantom_yaw)
+        T[:3, 3] = self.phantom_position
+        return T
+
+    def probe_in_phantom(self) -> np.ndarray:
+        """4x4 transform phantom <- probe-face frame (for the ultrasound simulator)."""
+        pos, R = self.probe_pose()
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = R, pos
+        return np.linalg.inv(self.phantom_pose()) @ T
+
+    def target_position(self) -> np.ndarray:
+        """The surface point above the target (m, world frame), moving with the phantom."""
+        T = self.phantom_pose()
+        return T[:3, :3] @ self.phantom.target_surface_point + T[:3, 3]
+
+    # ------------------------------------------------------------------ camera
+    def render(self, depth: bool = False):
+        """Camera image: RGB uint8 (H, W, 3); with `depth`, also metric depth (m) float32 (H, W)."""
+        cam = self.config.camera
+        flags = p.ER_NO_SEGMENTATION_MASK
+        w, h, rgba, dbuf, _ = self.client.getCameraImage(cam.width, cam.height, self._view, self._proj,
+                                                          renderer=p.ER_TINY_RENDERER, flags=flags, shadow=0)
+        rgb = np.asarray(rgba, dtype=np.uint8).reshape(h, w, 4)[:, :, :3]
+        if not depth:
+            return rgb
+        d = np.asarray(dbuf, dtype=np.float32).reshape(h, w)
+        z = cam.far * cam.near / (cam.far - (cam.far - cam.near) * d)
+        return rgb, z.astype(np.float32)
+
+    def camera_matrices(self) -> tuple[np.ndarray, np.ndarray]:
+        """(view, projection) 4x4 OpenGL matrices (column-major as PyBullet returns them, reshaped)."""
+        return np.asarray(self._view).reshape(4, 4).T, np.asarray(self._proj).reshape(4, 4).T
+
+    # ------------------------------------------------------------------ state
+    def save_state(self) -> WorldState:
+        """Snapshot physics and the world's own state (motion, disturbances, time, rng)."""
+        py = {
+            "t": self.t,
+            "motion": self.motion.state(),
+            "rng": self.rng.bit_generator.state,
+            "phantom": self.phantom,
+            "phantom_id": self.phantom_id,
+            "phantom_rest": self.phantom_rest.copy(),
+            "phantom_position": self.phantom_position.copy(),
+            "phantom_yaw": self.phantom_yaw,
+            "disturb": (self._occl_until, self._push_until, self._push_force.copy(), self.pushing, self.occluded),
+            "camera": (self._view, self._proj),
+        }
+        return WorldState(self.client.saveState(), py)
+
+    def restore_state(self, state: WorldState) -> None:
+        """Return to a snapshot from :meth:`save_state`."""
+        py = state.python_state
+        self.client.restoreState(stateId=state.bullet_state)
+        self.t = py["t"]
+        self.rng.bit_generator.state = py["rng"]
+        self.motion.set_state(py["motion"])
+        self.phantom, self.phantom_id, self.phantom_yaw = py["phantom"], py["phantom_id"], py["phantom_yaw"]
+        self.phantom_rest = py["phantom_rest"].copy()
+        self._set_phantom_pose(py["phantom_position"])
+        self._occl_until, self._push_until, pf, self.pushing, self.occluded = py["disturb"]
+        self._push_force = pf.copy()
+        self._view, self._proj = py["camera"]
+
+    def close(self) -> None:
+        """Disconnect the PyBullet client (idempotent)."""
+        if not self._closed:
+            self.client.disconnect()
+            self._closed = True
+
+    def __enter__(self) -> "World":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self) -> None:  # pragma: no cover
+        try:
+            self.close()
+        except Exception:
+            pass
+
