@@ -38,6 +38,7 @@ _WRIST_SINGULAR_SIN = 1e-10
 _REACH_SLACK = 1e-12
 # Largest accepted deviation of the rotation block of a pose from orthonormality.
 _ORTHONORMAL_TOL = 1e-6
+_EYE3 = np.eye(3)
 
 
 class IKError(ValueError):
@@ -278,15 +279,8 @@ def _wrap(angles: np.ndarray) -> np.ndarray:
     return (angles + math.pi) % _TWO_PI - math.pi
 
 
-# Branch signs, broadcast as (shoulder q1, wrist q5, elbow q3) -> 2 x 2 x 2 = 8 solutions.
-_SHOULDER = np.array([1.0, -1.0]).reshape(2, 1, 1)
-_WRIST = np.array([1.0, -1.0]).reshape(1, 2, 1)
-_ELBOW = np.array([1.0, -1.0]).reshape(1, 1, 2)
-_EYE3 = np.eye(3)
-
-
 def ik_all(T: np.ndarray, dh: DHParams = UR3, q6_if_singular: float = 0.0) -> np.ndarray:
-    """All analytic IK solutions for a flange pose.
+    """All analytic IK solutions for a flange pose (Hawkins 2013).
 
     Args:
         T: desired flange (tool0) pose ``T_base_flange``, 4x4, metres, base frame.
@@ -296,65 +290,61 @@ def ik_all(T: np.ndarray, dh: DHParams = UR3, q6_if_singular: float = 0.0) -> np
 
     Returns:
         Array of shape (k, 6), k in 0..8, each row joint angles (rad) wrapped to
-        [-pi, pi). ``k = 0`` when the pose is out of reach. Branches: shoulder
-        left/right (q1) x wrist flip (q5) x elbow up/down (q3).
+        [-pi, pi). ``k = 0`` when the pose is out of reach. Rows are ordered by
+        shoulder branch (q1), then wrist branch (sign of sin q5), then elbow branch
+        (sign of sin q3).
 
     Raises:
         ValueError: if ``T`` is not a finite rigid transform or ``dh`` lacks the UR structure.
     """
+    # Scalar `math` on the 2 x 2 x 2 branches: with only 2-8 values per quantity, numpy's
+    # per-call overhead dominates (a broadcast version measured 74 us against 18 us here).
     if not dh.ur_structure:
         raise ValueError(f"dh must have the UR joint structure for the analytic IK, got {dh}")
-    T = _checked_pose(T)
-    d1, d4, d5, d6 = dh.d[0], dh.d[3], dh.d[4], dh.d[5]
+    (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), _ = _checked_pose(T).tolist()
+    d1, _, _, d4, d5, d6 = dh.d
     a2, a3 = dh.a[1], dh.a[2]
-    R = T[:3, :3]
 
     # Wrist centre p5 (origin of frame 5): back off d6 along the flange z axis.
-    p5 = T[:3, 3] - d6 * R[:, 2]
-    reach2 = p5[0] * p5[0] + p5[1] * p5[1] - d4 * d4
+    p5x, p5y, p5z = px - d6 * r02, py - d6 * r12, pz - d6 * r22
+    reach2 = p5x * p5x + p5y * p5y - d4 * d4
     if reach2 < -_REACH_SLACK:
         return np.empty((0, 6))
-    # q1: the joint-2..4 axis n1 = (sin q1, -cos q1, 0) must satisfy n1 . p5 = d4.
-    q1 = math.atan2(p5[1], p5[0]) + np.arctan2(d4, _SHOULDER * math.sqrt(max(reach2, 0.0)))
-    c1, s1 = np.cos(q1), np.sin(q1)
-    # Project the columns of [R | p5] on x1 = (c1, s1, 0) and on n1 = z1 = (s1, -c1, 0).
-    on_x1 = c1 * T[0, :3] + s1 * T[1, :3]  # (2, 1, 3): x1 . (x6, y6, z6)
-    on_n1 = s1 * T[0, :3] - c1 * T[1, :3]  # (2, 1, 3): n1 in flange coordinates
-    p5_x1 = c1 * p5[0] + s1 * p5[1]
-
-    # Wrist: n1 in flange coordinates is (s5 c6, -s5 s6, c5).
-    nx, ny = on_n1[..., 0:1], on_n1[..., 1:2]
-    s5 = _WRIST * np.hypot(nx, ny)  # (2, 2, 1)
-    c5 = on_n1[..., 2:3]
-    q5 = np.arctan2(s5, c5)
-    q6 = np.where(np.abs(s5) < _WRIST_SINGULAR_SIN, q6_if_singular, np.arctan2(-_WRIST * ny, _WRIST * nx))
-    c6, s6 = np.cos(q6), np.sin(q6)
-
-    # Frame 4 from the wrist angles: x4 = R (c5 c6, -c5 s6, -s5), z4 = R (-s6, -c6, 0), o4 = p5 - d5 z4.
-    w0, w1, w2 = c5 * c6, -c5 * s6, -s5
-    x4_x1 = w0 * on_x1[..., 0:1] + w1 * on_x1[..., 1:2] + w2 * on_x1[..., 2:3]
-    x4_z = w0 * R[2, 0] + w1 * R[2, 1] + w2 * R[2, 2]
-    z4_x1 = -s6 * on_x1[..., 0:1] - c6 * on_x1[..., 1:2]
-    z4_z = -s6 * R[2, 0] - c6 * R[2, 1]
-    q234 = np.arctan2(x4_z, x4_x1)  # q2 + q3 + q4: rotation of frame 4 about z1
-
-    # Planar 2R problem (joints 2, 3) in frame 1 (origin (0, 0, d1), x1, y1 = base z).
-    px = p5_x1 - d5 * z4_x1
-    py = p5[2] - d5 * z4_z - d1
-    c3 = (px * px + py * py - a2 * a2 - a3 * a3) / (2.0 * a2 * a3)
-    reachable = np.abs(c3) <= 1.0 + _REACH_SLACK
-    c3 = np.clip(c3, -1.0, 1.0)
-    s3 = _ELBOW * np.sqrt(1.0 - c3 * c3)  # (2, 2, 2)
-    q3 = np.arctan2(s3, c3)
-    q2 = np.arctan2(py, px) - np.arctan2(a3 * s3, a2 + a3 * c3)
-    q4 = q234 - q2 - q3
-
-    sols = np.empty((2, 2, 2, 6))
-    for j, q in enumerate((q1, q2, q3, q4, q5, q6)):
-        sols[..., j] = q
-    keep = np.empty((2, 2, 2), dtype=bool)
-    keep[...] = reachable
-    return _wrap(sols[keep])
+    h = math.sqrt(max(reach2, 0.0))
+    phi = math.atan2(p5y, p5x)
+    solutions = []
+    for shoulder in (h, -h):
+        # q1: the joint-2..4 axis n1 = (sin q1, -cos q1, 0) must satisfy n1 . p5 = d4.
+        q1 = phi + math.atan2(d4, shoulder)
+        c1, s1 = math.cos(q1), math.sin(q1)
+        # n1 in flange coordinates is (s5 c6, -s5 s6, c5); u = x1 = (c1, s1, 0) in flange coordinates.
+        nx, ny, nz = s1 * r00 - c1 * r10, s1 * r01 - c1 * r11, s1 * r02 - c1 * r12
+        ux, uy, uz = c1 * r00 + s1 * r10, c1 * r01 + s1 * r11, c1 * r02 + s1 * r12
+        p5_x1 = c1 * p5x + s1 * p5y
+        sin5_abs = math.hypot(nx, ny)
+        for wrist in (1.0, -1.0):
+            s5 = wrist * sin5_abs
+            q5 = math.atan2(s5, nz)
+            q6 = q6_if_singular if sin5_abs < _WRIST_SINGULAR_SIN else math.atan2(-wrist * ny, wrist * nx)
+            c6, s6 = math.cos(q6), math.sin(q6)
+            # Frame 4 in flange coordinates: x4 = (c5 c6, -c5 s6, -s5), z4 = (-s6, -c6, 0).
+            w0, w1, w2 = nz * c6, -nz * s6, -s5
+            q234 = math.atan2(w0 * r20 + w1 * r21 + w2 * r22, w0 * ux + w1 * uy + w2 * uz)
+            # Planar 2R problem (joints 2, 3) for the origin o4 = p5 - d5 z4, in frame 1
+            # (origin (0, 0, d1), axes x1 and y1 = base z).
+            x = p5_x1 + d5 * (s6 * ux + c6 * uy)
+            y = p5z + d5 * (s6 * r20 + c6 * r21) - d1
+            c3 = (x * x + y * y - a2 * a2 - a3 * a3) / (2.0 * a2 * a3)
+            if abs(c3) > 1.0 + _REACH_SLACK:
+                continue
+            c3 = min(1.0, max(-1.0, c3))
+            sin3_abs = math.sqrt(1.0 - c3 * c3)
+            to_wrist = math.atan2(y, x)
+            for s3 in (sin3_abs, -sin3_abs):
+                q3 = math.atan2(s3, c3)
+                q2 = to_wrist - math.atan2(a3 * s3, a2 + a3 * c3)
+                solutions.append((q1, q2, q3, q234 - q2 - q3, q5, q6))
+    return _wrap(np.array(solutions).reshape(-1, 6))
 
 
 def _nearest_branch(sols: np.ndarray, q_ref: np.ndarray, limits: JointLimits) -> tuple[np.ndarray, np.ndarray]:

@@ -43,9 +43,9 @@ class CameraConfig:
     """Image width in pixels (> 0). 128 by measured speed; the paper used 256."""
     height: int = 128
     """Image height in pixels (> 0)."""
-    eye: tuple[float, float, float] = (0.62, -0.40, 0.40)
+    eye: tuple[float, float, float] = (0.66, -0.44, 0.46)
     """Camera position (m, world frame)."""
-    target: tuple[float, float, float] = (0.27, 0.02, 0.06)
+    target: tuple[float, float, float] = (0.26, 0.03, 0.08)
     """Point the camera looks at (m, world frame)."""
     up: tuple[float, float, float] = (0.0, 0.0, 1.0)
     """Up vector (world frame)."""
@@ -112,8 +112,8 @@ class InterferenceConfig:
     """Duration (s) of one push."""
 
     def __post_init__(self) -> None:
-        _check_range("InterferenceConfig.occlusion_rate", self.occlusion_rate, 0.0, 10.0)
-        _check_range("InterferenceConfig.push_rate", self.push_rate, 0.0, 10.0)
+        _check_range("InterferenceConfig.occlusion_rate", self.occlusion_rate, 0.0, 100.0)
+        _check_range("InterferenceConfig.push_rate", self.push_rate, 0.0, 100.0)
         _check_range("InterferenceConfig.push_force", self.push_force, 0.0, 200.0)
         _check_range("InterferenceConfig.push_duration", self.push_duration, 0.0, 10.0)
         lo, hi = self.occlusion_duration
@@ -388,17 +388,14 @@ class World:
                 pos = eye + (tgt - eye) * rng.uniform(0.35, 0.6) + rng.normal(0, 0.04, 3)
                 orn = self.client.getQuaternionFromEuler(rng.uniform(-1.2, 1.2, 3).tolist())
                 self.client.resetBasePositionAndOrientation(self._occluder, pos.tolist(), orn)
-        if ic.push:
-            if self.pushing and self.t >= self._push_until:
-                self.pushing = False
-            elif not self.pushing and rng.random() < ic.push_rate * dt:
-                self.pushing = True
-                self._push_until = self.t + ic.push_duration
-                ang = rng.uniform(0, 2 * math.pi)
-                d = np.array([0.6 * math.cos(ang), 0.6 * math.sin(ang), 0.8])
-                self._push_force = ic.push_force * d
-            if self.pushing:
-                self.client.applyExternalForce(self.robot, self.wrist_link, self._push_force.tolist(), (0, 0, 0), p.WORLD_FRAME)
+        if self.pushing and self.t >= self._push_until:
+            self.pushing = False
+        elif ic.push and not self.pushing and rng.random() < ic.push_rate * dt:
+            ang = rng.uniform(0, 2 * math.pi)
+            self.push(ic.push_force * np.array([0.6 * math.cos(ang), 0.6 * math.sin(ang), 0.8]), ic.push_duration)
+        if self.pushing:
+            at = self.client.getLinkState(self.robot, self.wrist_link)[0]  # the wrist's centre of mass
+            self.client.applyExternalForce(self.robot, self.wrist_link, self._push_force.tolist(), at, p.WORLD_FRAME)
 
     def push(self, force: np.ndarray, duration: float) -> None:
         """Start a push now: `force` (N, world frame) on the wrist for `duration` seconds."""
