@@ -9,7 +9,7 @@ Denavit-Hartenberg model of the UR family,
 
 and the closed-form inverse of Hawkins (2013), "Analytic inverse kinematics for the
 Universal Robots UR-5/UR-10 arms", which holds for every arm with the UR joint
-structure (joints 2-4 parallel, spherical-free wrist with offsets d4, d5, d6).
+structure (joints 2-4 parallel, a non-spherical wrist with offsets d4, d5, d6).
 
 Frames: "base" is the DH base frame of the arm (z up along joint 1, the frame
 ``base`` of ur_description, which is ``base_link`` turned by pi about z); "flange" is
@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sonobot.control._validate import finite_array, float_tuple
+from sonobot.control._validate import finite_array, finite_scalar, float_tuple
 from sonobot.control.limits import UR3_LIMITS, JointLimits, Vector6
 
 _TWO_PI = 2.0 * math.pi
@@ -39,6 +39,7 @@ _REACH_SLACK = 1e-12
 # Largest accepted deviation of the rotation block of a pose from orthonormality.
 _ORTHONORMAL_TOL = 1e-6
 _EYE3 = np.eye(3)
+_EYE6 = np.eye(6)
 
 
 class IKError(ValueError):
@@ -64,8 +65,7 @@ class DHParams:
 
     ur_structure: bool = field(init=False, repr=False, compare=False)
     """Derived: whether the parameters have the UR joint structure the analytic IK needs
-    (alpha = (pi/2, 0, 0, pi/2, -pi/2, 0), d2 = d3 = 0, a1 = a4 = a5 = a6 = 0, d4 != 0, d6 != 0,
-    a2 != 0, a3 != 0)."""
+    (alpha = (pi/2, 0, 0, pi/2, -pi/2, 0), d2 = d3 = 0, a1 = a4 = a5 = a6 = 0, a2 != 0, a3 != 0)."""
 
     def __post_init__(self) -> None:
         d = float_tuple(self.d, "d", 6)
@@ -78,7 +78,7 @@ class DHParams:
             np.allclose(alpha, (_HALF_PI, 0.0, 0.0, _HALF_PI, -_HALF_PI, 0.0), rtol=0.0, atol=1e-12)
             and d[1] == d[2] == 0.0
             and a[0] == a[3] == a[4] == a[5] == 0.0
-            and 0.0 not in (d[3], d[5], a[1], a[2])
+            and 0.0 not in (a[1], a[2])
         )
         object.__setattr__(self, "ur_structure", bool(ur))
 
@@ -251,6 +251,37 @@ def jacobian(q: np.ndarray, dh: DHParams = UR3, point_in_flange: np.ndarray | No
     J[:3] = np.cross(axes, end - origins).T
     J[3:] = axes.T
     return J
+
+
+def joint_rates(
+    q: np.ndarray,
+    twist: np.ndarray,
+    dh: DHParams = UR3,
+    point_in_flange: np.ndarray | None = None,
+    damping: float = 1e-3,
+) -> np.ndarray:
+    """Joint rates that realise a Cartesian velocity (Eq. 11, damped least squares).
+
+    Solves ``min |J qdot - twist|^2 + damping^2 |qdot|^2``, i.e.
+    ``qdot = J^T (J J^T + damping^2 I)^-1 twist``, which equals ``J^-1 twist`` away from
+    singularities and stays bounded near them. (The paper prints Eq. 11 as
+    ``qdot = J^T xdot``.)
+
+    Args:
+        q: joint angles (rad), shape (6,).
+        twist: desired (vx, vy, vz, wx, wy, wz) in m/s and rad/s, base frame, of the point
+            ``point_in_flange`` and of the flange.
+        dh: DH model.
+        point_in_flange: see :func:`jacobian`.
+        damping: damping factor (m/s per rad/s scale), >= 0.
+
+    Returns:
+        Joint rates (rad/s), shape (6,).
+    """
+    twist = finite_array(twist, "twist", (6,))
+    lam = finite_scalar(damping, "damping", low=0.0)
+    J = jacobian(q, dh, point_in_flange)
+    return J.T @ np.linalg.solve(J @ J.T + lam * lam * _EYE6, twist)
 
 
 # ---------------------------------------------------------------------------------------

@@ -25,8 +25,12 @@ from sonobot.sim.motion import MotionConfig, PhantomMotion
 from sonobot.sim.phantoms import PHANTOMS, PhantomSpec, get_phantom
 
 GRAVITY = 9.81
-HOME_Q = (math.pi, -1.2, 1.6, -1.97, -math.pi / 2, 0.0)
-"""Joint configuration (rad) with the probe pointing straight down above the workspace."""
+HOME_Q = (2.7577, -1.6547, 1.6678, -1.5839, -1.5708, -1.9547)
+"""Joint configuration (rad): probe face at (0.30, 0, 0.17) m, pointing straight down, its
+lateral axis along world x (IK of that pose, see sonobot.sim.arm.FACE_ORIENTATION)."""
+
+
+_FLIP_YZ = np.array([1.0, -1.0, -1.0])[None, :]  # columns y, z negated: R @ Rx(pi)
 
 
 def _check_range(name: str, value: float, lo: float, hi: float) -> float:
@@ -215,6 +219,7 @@ class World:
         self.config = config or WorldConfig()
         self.dt = 1.0 / self.config.physics_hz
         self.client = bullet_client.BulletClient(connection_mode=p.DIRECT)
+        self._cid = self.client._client  # hot paths call pybullet directly with it (no wrapper overhead)
         self._closed = False
         c = self.client
         c.setGravity(0, 0, -GRAVITY)
@@ -257,6 +262,7 @@ class World:
             c.changeDynamics(rid, j, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0)
         c.enableJointForceTorqueSensor(rid, self.ft_joint, True)
         self.probe_mass = urdf.PROBE.probe_mass + 0.001  # probe + face marker carried by the sensor
+        self._weight = np.array([0.0, 0.0, -self.probe_mass * GRAVITY])
         # contact: the probe face against the soft phantom
         c.changeDynamics(rid, self.probe_link, lateralFriction=1.0)
 
@@ -354,15 +360,17 @@ class World:
     # ------------------------------------------------------------------ stepping
     def step(self, torques: np.ndarray) -> None:
         """One physics step with joint `torques` (N·m, 6): motion, disturbances, then physics."""
-        c = self.client
-        c.setJointMotorControlArray(self.robot, self.joint_ids, p.TORQUE_CONTROL, forces=np.asarray(torques, dtype=float).tolist())
-        offset = self.motion.step()
+        cid = self._cid
+        p.setJointMotorControlArray(self.robot, self.joint_ids, p.TORQUE_CONTROL, forces=np.asarray(torques, dtype=float).tolist(), physicsClientId=cid)
         if self.motion.kind != "static":
-            self._set_phantom_pose(self.phantom_rest + offset)
-        self._disturb()
-        c.stepSimulation()
+            self._set_phantom_pose(self.phantom_rest + self.motion.step())
+        else:
+            self.motion.t += self.dt
+        if self.config.interference.occlusion or self.config.interference.push or self.pushing:
+            self._disturb()
+        p.stepSimulation(physicsClientId=cid)
         self.t += self.dt
-        n = len(c.getContactPoints(self.robot, self.phantom_id, self.probe_link, -1))
+        n = len(p.getContactPoints(self.robot, self.phantom_id, self.probe_link, -1, physicsClientId=cid))
         if n and n != self._contact_points:
             self._split_stiffness(n)
 
@@ -406,18 +414,18 @@ class World:
     # ------------------------------------------------------------------ robot state
     def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
         """Joint positions (rad) and velocities (rad/s), shape (6,)."""
-        states = self.client.getJointStates(self.robot, self.joint_ids)
+        states = p.getJointStates(self.robot, self.joint_ids, physicsClientId=self._cid)
         return np.array([s[0] for s in states]), np.array([s[1] for s in states])
 
     def inverse_dynamics(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
         """Joint torques (N·m) D(q) q̈ + C(q, q̇) q̇ + G(q) of the arm with sensor and probe (Eq. 12)."""
-        return np.asarray(self.client.calculateInverseDynamics(self.robot, list(map(float, q)), list(map(float, qd)), list(map(float, qdd))))
+        return np.asarray(p.calculateInverseDynamics(self.robot, q.tolist(), qd.tolist(), qdd.tolist(), physicsClientId=self._cid))
 
     def probe_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Probe-face pose: centre of the face (m, world) and rotation (3x3) whose z axis
         points back out of the tissue (up when the probe points down)."""
-        ls = self.client.getLinkState(self.robot, self.face_link, computeForwardKinematics=True)
-        return np.array(ls[4]), np.array(self.client.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
+        ls = p.getLinkState(self.robot, self.face_link, computeForwardKinematics=True, physicsClientId=self._cid)
+        return np.array(ls[4]), np.array(p.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
 
     def probe_velocity(self) -> np.ndarray:
         """Linear velocity (m/s, world frame) of the probe face."""
@@ -430,24 +438,28 @@ class World:
         configured noise and bias. Pressing straight down gives a negative z force.
 
         From PyBullet's joint force-torque sensor on the fixed joint between sensor and
-        probe (reaction of the probe on the sensor, in the probe link frame).
+        probe (the force of the sensor on the probe, in the probe link frame).
         """
-        c = self.client
-        rf = np.asarray(c.getJointState(self.robot, self.ft_joint)[2])
-        ls = c.getLinkState(self.robot, self.probe_link, computeForwardKinematics=True)
-        R = np.array(c.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
-        # rf: force of the sensor on the probe, probe link frame
-        f_sensor_on_probe = R @ rf[:3]
+        force, torque, _, _ = self.sense()
+        return force, torque
+
+    def sense(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """One read of the sensors the controller needs: (force, torque) as in
+        :meth:`read_wrench`, and the probe-face pose (position m, rotation 3x3), world frame."""
+        cid = self._cid
+        rf = p.getJointState(self.robot, self.ft_joint, physicsClientId=cid)[2]
+        ls = p.getLinkState(self.robot, self.face_link, computeForwardKinematics=True, physicsClientId=cid)
+        R_face = np.array(p.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
+        R = R_face * _FLIP_YZ  # probe link frame = face frame rotated by pi about x
         # static balance: f_sensor_on_probe + m g + f_env_on_probe = 0; report f_probe_on_env = -f_env_on_probe
-        force = f_sensor_on_probe + np.array([0.0, 0.0, -self.probe_mass * GRAVITY])
+        force = R @ rf[:3] + self._weight + self._bias
         torque = R @ rf[3:]
         sc = self.config.sensor
-        force = force + self._bias
         if sc.force_noise_std:
-            force = force + self.rng.normal(0.0, sc.force_noise_std, 3)
+            force += self.rng.normal(0.0, sc.force_noise_std, 3)
         if sc.torque_noise_std:
-            torque = torque + self.rng.normal(0.0, sc.torque_noise_std, 3)
-        return force, torque
+            torque += self.rng.normal(0.0, sc.torque_noise_std, 3)
+        return force, torque, np.array(ls[4]), R_face
 
     def in_contact(self) -> bool:
         """Whether the probe touches the phantom (PyBullet contact points exist)."""

@@ -1,0 +1,223 @@
+"""Policy-independent safety layer, pure numpy.
+
+Whatever the agent outputs, the robot is protected by three checks that do not depend
+on the policy: actions are refused when non-finite and clipped to the action space
+(the paper's desired forces lie in [-15, 15] N per axis, Section II-C); the probe
+speed is bounded by the paper's 3 cm/s; and a contact force above a limit or a probe
+leaving its workspace box latches a straight-up retraction, after which the episode
+should end. Forces are those the probe applies on the environment (N, world frame);
+positions are the probe face (x, y, z) in metres, world frame.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import numpy as np
+
+from sonobot.control._validate import clamp_norm, finite_array, finite_scalar, float_tuple
+
+Vector3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class SafetyConfig:
+    """Limits of the safety layer. Defaults suit a UR3 with its base at the world origin
+    scanning a phantom on a table whose top is at z ~ 0."""
+
+    force_limit: float = 20.0
+    """Largest contact-force magnitude |F| (N) before retraction, > 0 (actions reach 15 N per axis)."""
+
+    max_speed: float = 0.03
+    """Largest probe speed (m/s), > 0 (paper: 3 cm/s); bounds each step of :func:`clamp_step`."""
+
+    workspace_low: Vector3 = (-0.6, -0.45, 0.0)
+    """Lower corner (x, y, z) of the allowed probe-face box, metres, world frame."""
+
+    workspace_high: Vector3 = (0.1, 0.45, 0.45)
+    """Upper corner (x, y, z) of the allowed probe-face box, metres, world frame; > workspace_low."""
+
+    retract_distance: float = 0.05
+    """Height (m) the probe climbs straight up after a trip, >= 0."""
+
+    retract_speed: float = 0.03
+    """Speed (m/s) of the retraction along world +z, > 0."""
+
+    def __post_init__(self) -> None:
+        low = float_tuple(self.workspace_low, "workspace_low", 3)
+        high = float_tuple(self.workspace_high, "workspace_high", 3)
+        if not all(lo < hi for lo, hi in zip(low, high)):
+            raise ValueError(f"workspace_high must exceed workspace_low on every axis, got low={low}, high={high}")
+        object.__setattr__(self, "workspace_low", low)
+        object.__setattr__(self, "workspace_high", high)
+        for name, strict in (("force_limit", True), ("max_speed", True), ("retract_distance", False),
+                             ("retract_speed", True)):
+            object.__setattr__(self, name, finite_scalar(getattr(self, name), name, low=0.0, strict=strict))
+
+
+class SafetyReason(str, enum.Enum):
+    """Why the safety layer tripped."""
+
+    FORCE_LIMIT = "force_limit"
+    """|F| exceeded ``SafetyConfig.force_limit``."""
+
+    WORKSPACE = "workspace"
+    """The probe face left the workspace box."""
+
+
+@dataclass(frozen=True)
+class SafetyEvent:
+    """A safety trip, as returned by :meth:`SafetyMonitor.check`."""
+
+    reason: SafetyReason
+    """What tripped."""
+
+    message: str
+    """Human-readable explanation with the measured value and the limit."""
+
+    force: Vector3
+    """Contact force (N, world frame) at the trip."""
+
+    position: Vector3
+    """Probe-face position (x, y, z) in metres, world frame, at the trip."""
+
+
+def validate_action(action: object, low: object, high: object) -> np.ndarray:
+    """Refuse a non-finite or mis-shaped action, clip a finite one to ``[low, high]``.
+
+    Args:
+        action: the agent's action (e.g. desired force, N, world frame).
+        low, high: bounds, scalars or arrays of the action's shape (e.g. -15 and 15 N).
+
+    Returns:
+        The clipped action as a new float64 array.
+
+    Raises:
+        ValueError: if the action has a wrong shape, is not numeric, or holds NaN/inf
+            (the robot must then not be moved), or if ``low > high`` anywhere.
+    """
+    lo, hi = np.asarray(low, dtype=np.float64), np.asarray(high, dtype=np.float64)
+    if np.isnan(lo).any() or np.isnan(hi).any() or (lo > hi).any():
+        raise ValueError(f"action bounds must satisfy low <= high, got low={lo.tolist()}, high={hi.tolist()}")
+    try:
+        a = np.asarray(action, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"action must be numeric, got {action!r}; refused, robot not moved") from exc
+    expected = np.broadcast_shapes(lo.shape, hi.shape)
+    if expected != () and a.shape != expected:
+        raise ValueError(f"action must have shape {expected}, got shape {a.shape}; refused, robot not moved")
+    if not np.isfinite(a).all():
+        raise ValueError(f"non-finite action {a.tolist()} refused, robot not moved")
+    return np.clip(a, lo, hi)
+
+
+def clamp_step(delta: np.ndarray, dt: float, max_speed: float) -> np.ndarray:
+    """Limit a Cartesian displacement for one step to ``max_speed * dt`` (direction kept).
+
+    For the position-mode (D2F) baseline, whose action is a bounded probe displacement.
+
+    Args:
+        delta: displacement (m), shape (3,), world frame.
+        dt: step duration (s), > 0.
+        max_speed: largest speed (m/s), > 0.
+
+    Returns:
+        The (possibly shortened) displacement (m), a new array.
+    """
+    delta = finite_array(delta, "delta", (3,))
+    dt = finite_scalar(dt, "dt", low=0.0, strict=True)
+    max_speed = finite_scalar(max_speed, "max_speed", low=0.0, strict=True)
+    return clamp_norm(delta, max_speed * dt)[0].copy()
+
+
+class SafetyMonitor:
+    """Watches contact force and probe position; on a violation latches a retraction.
+
+    Life cycle: :meth:`check` every control step. The first violation returns a
+    :class:`SafetyEvent` and latches :attr:`tripped`; from then on :attr:`retracting` is
+    true and :meth:`retract_velocity` gives the straight-up velocity to command, until the
+    positions passed to :meth:`check` show the probe has climbed ``retract_distance``
+    above the trip point (or reached the workspace ceiling), when
+    :attr:`done_retracting` becomes true. Only :meth:`reset` clears the latch. If the
+    probe cannot climb (blocked), the retraction never completes: end the episode on
+    :attr:`tripped` and let the time limit stop it.
+    """
+
+    def __init__(self, config: SafetyConfig | None = None) -> None:
+        self.config = config if config is not None else SafetyConfig()
+        self._low = np.asarray(self.config.workspace_low)
+        self._high = np.asarray(self.config.workspace_high)
+        self.reset()
+
+    def reset(self) -> None:
+        """Clear the latch (new episode)."""
+        self._event: SafetyEvent | None = None
+        self._trip_height = 0.0
+        self._done = False
+
+    @property
+    def event(self) -> SafetyEvent | None:
+        """The latched trip, or ``None`` if none since :meth:`reset`."""
+        return self._event
+
+    @property
+    def tripped(self) -> bool:
+        """Whether a violation occurred since :meth:`reset`."""
+        return self._event is not None
+
+    @property
+    def retracting(self) -> bool:
+        """Whether the probe should currently retract (tripped, retraction not complete)."""
+        return self.tripped and not self._done
+
+    @property
+    def done_retracting(self) -> bool:
+        """Whether the latched retraction has covered its distance."""
+        return self.tripped and self._done
+
+    def check(self, force_world: np.ndarray, probe_position: np.ndarray) -> SafetyEvent | None:
+        """Check one sample; return a new :class:`SafetyEvent` on the step that trips, else ``None``.
+
+        Args:
+            force_world: contact force the probe applies on the environment (N), shape (3,), world frame.
+            probe_position: probe-face position (x, y, z) in metres, world frame.
+
+        Raises:
+            ValueError: if either input is not a finite 3-vector.
+        """
+        force = finite_array(force_world, "force_world", (3,))
+        position = finite_array(probe_position, "probe_position", (3,))
+        cfg = self.config
+        if self.tripped:
+            climbed = position[2] - self._trip_height
+            if climbed >= cfg.retract_distance or position[2] >= cfg.workspace_high[2]:
+                self._done = True
+            return None
+        magnitude = float(np.linalg.norm(force))
+        if magnitude > cfg.force_limit:
+            reason = SafetyReason.FORCE_LIMIT
+            message = f"contact force |F| = {magnitude:.3g} N exceeds the {cfg.force_limit:g} N limit"
+        elif (position < self._low).any() or (position > self._high).any():
+            reason = SafetyReason.WORKSPACE
+            message = (
+                f"probe at {np.round(position, 4).tolist()} m left the workspace box "
+                f"{list(cfg.workspace_low)} .. {list(cfg.workspace_high)} m"
+            )
+        else:
+            return None
+        self._event = SafetyEvent(reason, message, tuple(force.tolist()), tuple(position.tolist()))
+        self._trip_height = float(position[2])
+        self._done = cfg.retract_distance == 0.0 or position[2] >= cfg.workspace_high[2]
+        return self._event
+
+    def retract_velocity(self) -> np.ndarray:
+        """Probe velocity (m/s, world frame) to command: ``(0, 0, retract_speed)`` while
+        :attr:`retracting`, zeros otherwise."""
+        if self.retracting:
+            return np.array([0.0, 0.0, self.config.retract_speed])
+        return np.zeros(3)
+
+    def clamp_step(self, delta: np.ndarray, dt: float) -> np.ndarray:
+        """:func:`clamp_step` with this monitor's ``max_speed``."""
+        return clamp_step(delta, dt, self.config.max_speed)

@@ -1,0 +1,252 @@
+"""The Gymnasium environment for autonomous ultrasound imaging (paper Section II-A).
+
+Observation: the scene camera's RGB image (uint8, HWC) — the paper's single observation —
+or, with ``obs_mode="rgb_force_us"``, a Dict that adds the measured force and the US
+state (Pipeline 2). Action: a desired contact force F_c in [−15, 15]³ N (F2D, default) or
+a probe displacement increment (D2F), world frame. Reward: Eq. 6-9 with a safety penalty
+(:mod:`sonobot.env.task`).
+
+>>> import gymnasium as gym, sonobot.env
+>>> env = gym.make("sonobot/UltrasoundScan-v0")
+>>> obs, info = env.reset(seed=0)
+>>> obs.shape, sorted(info)[:3]
+((128, 128, 3), ['contact_force', 'in_contact', 'is_success'])
+>>> env.close()
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from sonobot.env.task import RewardConfig, SuccessConfig, imaging_ok, reward_terms
+from sonobot.sim.arm import ArmController, ControllerConfig
+from sonobot.sim.motion import MOTION_KINDS, MotionConfig
+from sonobot.sim.phantoms import PhantomSpec
+from sonobot.sim.world import CameraConfig, InterferenceConfig, World, WorldConfig
+from sonobot.ultrasound import TemplateMatcher, UltrasoundConfig, UltrasoundSimulator, target_pose
+
+OBS_MODES: tuple[str, ...] = ("rgb", "rgb_force_us")
+INTERFERENCES: tuple[str, ...] = ("none", "occlusion", "push", "both")
+N_CONTACT_RAYS = 16
+US_STATE = ("coupled", "similarity", "coupled_fraction")
+"""Components of the US state vector of obs_mode="rgb_force_us"."""
+
+
+@dataclass(frozen=True)
+class ScanConfig:
+    """Options of :class:`UltrasoundScanEnv` (also accepted as keyword arguments)."""
+
+    action_mode: str = "force"
+    """"force" (F2D: desired contact force) or "position" (D2F: displacement increment)."""
+    obs_mode: str = "rgb"
+    """"rgb" (camera image only) or "rgb_force_us" (Dict: image, force, US state)."""
+    phantom: str | PhantomSpec = "phantom1"
+    """A built-in phantom name, "random" (one of the paper's three per episode) or a PhantomSpec."""
+    motion: str = "static"
+    """Phantom motion: "static", "moving", "breathing" or "lifting"."""
+    interference: str = "none"
+    """"none", "occlusion" (camera view blocked at times), "push" (robot pushed off) or "both"."""
+    image_size: int = 128
+    """Side (pixels) of the square camera image."""
+    agent_hz: float = 10.0
+    """Agent decision rate (Hz); must divide the 240 Hz physics rate."""
+    max_episode_seconds: float = 20.0
+    """Time limit (s of simulated time): the paper's imaging time budget."""
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    """Reward weights ω1..ω4 and the safety penalty."""
+    success: SuccessConfig = field(default_factory=SuccessConfig)
+    """Success criterion."""
+    camera_pose: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
+    """(eye, target) in metres, world frame, or None for the default view."""
+    stiffness_range: tuple[float, float] | None = None
+    """Draw the phantom stiffness (N/mm) per episode from this range (unknown to the agent)."""
+    terminate_on_success: bool = False
+    """End the episode at the first success (used in evaluation)."""
+    force_noise_std: float = 0.05
+    """F/T sensor noise (N per axis)."""
+
+    def __post_init__(self) -> None:
+        for name, allowed in (("action_mode", ("force", "position")), ("obs_mode", OBS_MODES), ("motion", MOTION_KINDS), ("interference", INTERFERENCES)):
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"{name} must be one of {allowed}, got {getattr(self, name)!r}")
+        if not isinstance(self.image_size, (int, np.integer)) or not (16 <= self.image_size <= 512):
+            raise ValueError(f"image_size must be an integer in [16, 512] pixels, got {self.image_size!r}")
+        if not (isinstance(self.max_episode_seconds, (int, float)) and 0.1 <= self.max_episode_seconds <= 600):
+            raise ValueError(f"max_episode_seconds must be in [0.1, 600] s, got {self.max_episode_seconds!r}")
+        if not isinstance(self.phantom, (str, PhantomSpec)):
+            raise ValueError(f"phantom must be a name, 'random' or a PhantomSpec, got {type(self.phantom).__name__}")
+
+
+class UltrasoundScanEnv(gym.Env):
+    """Reach a soft phantom, press with a safe force and image the lesion, from RGB alone."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+
+    def __init__(self, render_mode: str | None = None, config: ScanConfig | None = None, **options: Any) -> None:
+        unknown = set(options) - set(ScanConfig.__dataclass_fields__)
+        if unknown:
+            raise ValueError(f"unknown option(s) {sorted(unknown)}; allowed: {sorted(ScanConfig.__dataclass_fields__)}")
+        self.cfg = replace(config or ScanConfig(), **options)
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.render_mode = render_mode
+        c = self.cfg
+        cam = CameraConfig(width=c.image_size, height=c.image_size)
+        if c.camera_pose is not None:
+            eye, tgt = c.camera_pose
+            cam = replace(cam, eye=tuple(eye), target=tuple(tgt))
+        self.world_config = WorldConfig(
+            phantom=c.phantom,
+            camera=cam,
+            motion=MotionConfig(kind=c.motion),
+            interference=InterferenceConfig(occlusion=c.interference in ("occlusion", "both"), push=c.interference in ("push", "both")),
+            stiffness_range=c.stiffness_range,
+            sensor=replace(WorldConfig().sensor, force_noise_std=c.force_noise_std),
+        )
+        self.controller_config = ControllerConfig(action_mode=c.action_mode, agent_hz=c.agent_hz)
+        self.controller_config.substeps(self.world_config.physics_hz)  # refuse a bad agent period now
+        self.max_steps = max(1, int(round(c.max_episode_seconds * c.agent_hz)))
+        self.hold_steps = max(1, int(math.ceil(c.success.hold_seconds * c.agent_hz - 1e-9)))
+        bound = self.controller_config.action_bound
+        self.action_space = spaces.Box(-bound, bound, shape=(3,), dtype=np.float32)
+        image_space = spaces.Box(0, 255, shape=(c.image_size, c.image_size, 3), dtype=np.uint8)
+        if c.obs_mode == "rgb":
+            self.observation_space = image_space
+        else:
+            self.observation_space = spaces.Dict(
+                {
+                    "image": image_space,
+                    "force": spaces.Box(-100.0, 100.0, shape=(3,), dtype=np.float32),
+                    "us": spaces.Box(0.0, 10.0, shape=(len(US_STATE),), dtype=np.float32),
+                }
+            )
+        self.us_config = UltrasoundConfig()
+        self.world: World | None = None
+        self.arm: ArmController | None = None
+        self._us_sims: dict[str, UltrasoundSimulator] = {}
+        self._matchers: dict[tuple[str, int], TemplateMatcher] = {}
+        self.us_image = np.zeros(self.us_config.image_shape, dtype=np.uint8)
+        self._force_trace: list[float] = []
+
+    # ------------------------------------------------------------------ helpers
+    def _ensure_world(self) -> None:
+        if self.world is None:
+            self.world = World(self.world_config, seed=0)
+            self.arm = ArmController(self.world, self.controller_config)
+
+    def _us_sim(self) -> UltrasoundSimulator:
+        spec = self.world.phantom
+        key = f"{spec.name}:{id(spec)}"
+        if key not in self._us_sims:
+            self._us_sims[key] = UltrasoundSimulator(spec, self.us_config, seed=0)
+        return self._us_sims[key]
+
+    def _matcher(self) -> TemplateMatcher:
+        """The template for this phantom as the probe (lateral axis along world x) sees it."""
+        spec = self.world.phantom
+        yaw_deg = int(round(math.degrees(-self.world.phantom_yaw)))
+        key = (f"{spec.name}:{id(spec)}", yaw_deg)
+        if key not in self._matchers:
+            sim = self._us_sim()
+            tmpl = sim.image(target_pose(spec, yaw=math.radians(yaw_deg)), np.ones(N_CONTACT_RAYS), 8.0)
+            self._matchers[key] = TemplateMatcher(tmpl)
+        return self._matchers[key]
+
+    def _measure(self) -> dict[str, Any]:
+        """Contact, US image, similarity from the current simulator state."""
+        w = self.world
+        force = self.arm.force
+        normal = max(0.0, -float(force[2]))
+        contact = w.face_contact(N_CONTACT_RAYS)
+        sim = self._us_sim()
+        coupled = bool(sim.coupled(contact, normal))
+        if coupled:
+            sim.image(w.probe_in_phantom(), contact, normal, out=self.us_image)
+            similarity = float(self._matcher().similarity(self.us_image))
+        else:
+            self.us_image[...] = 0
+            similarity = 0.0
+        return {"force": force, "normal": normal, "contact": contact, "coupled": coupled, "similarity": similarity}
+
+    def _observation(self, m: dict[str, Any]):
+        self._frame = self.world.render()
+        if self.cfg.obs_mode == "rgb":
+            return self._frame
+        us = np.array([float(m["coupled"]), m["similarity"], float(np.mean(m["contact"]))], dtype=np.float32)
+        return {"image": self._frame, "force": np.clip(m["force"], -100, 100).astype(np.float32), "us": np.clip(us, 0, 10)}
+
+    def _info(self, m: dict[str, Any], terms: dict[str, float], violation: str | None) -> dict[str, Any]:
+        return {
+            "is_success": self._succeeded,
+            "contact_force": np.asarray(m["force"], dtype=float).copy(),
+            "normal_force": m["normal"],
+            "in_contact": self.world.in_contact(),
+            "us_coupled": m["coupled"],
+            "probe_position": self.world.probe_pose()[0],
+            "target_position": self.world.target_position(),
+            "us_similarity": m["similarity"],
+            "reward_terms": terms,
+            "path_length": self._path_length,
+            "initial_distance": self._initial_distance,
+            "safety_violation": violation,
+            "time_s": self._steps / self.cfg.agent_hz,
+            "imaging": self._imaging_run >= 1,
+        }
+
+    # ------------------------------------------------------------------ gym API
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self._ensure_world()
+        self.world.reset(rng=self.np_random)
+        self.arm.reset()
+        self._steps = 0
+        self._us_sum = 0.0
+        self._imaging_run = 0
+        self._succeeded = False
+        self._path_length = 0.0
+        self._force_trace = []
+        m = self._measure()
+        self._initial_distance = float(np.linalg.norm(self.world.probe_pose()[0] - self.world.target_position()))
+        terms = reward_terms(self.cfg.reward, self._initial_distance, False, 0.0, 0.0, False)
+        return self._observation(m), self._info(m, terms, None)
+
+    def step(self, action):
+        if self.world is None:
+            raise RuntimeError("call reset() before step()")
+        report = self.arm.apply(action)  # raises ValueError on a non-finite action, before moving
+        self._steps += 1
+        self._path_length += report.path_length
+        m = self._measure()
+        ok = imaging_ok(self.cfg.success, m["coupled"], m["normal"], m["similarity"])
+        self._imaging_run = self._imaging_run + 1 if ok else 0
+        if self._imaging_run >= self.hold_steps:
+            self._succeeded = True
+        if m["coupled"]:
+            self._us_sum += self.cfg.reward.w_us
+        distance = float(np.linalg.norm(self.world.probe_pose()[0] - self.world.target_position()))
+        violation = report.safety_event
+        terms = reward_terms(self.cfg.reward, distance, m["coupled"], m["similarity"], self._us_sum, violation is not None)
+        reward = float(sum(terms.values()))
+        self._force_trace.append(m["normal"])
+        terminated = violation is not None or (self.cfg.terminate_on_success and self._succeeded)
+        truncated = not terminated and self._steps >= self.max_steps
+        return self._observation(m), reward, terminated, truncated, self._info(m, terms, violation)
+
+    def render(self):
+        if self.render_mode != "rgb_array" or self.world is None:
+            return None
+        from sonobot.env.render import compose_frame
+
+        return compose_frame(self._frame, self.us_image, self._force_trace, self.cfg.success)
+
+    def close(self) -> None:
+        if self.world is not None:
+            self.world.close()
+            self.world = None
+            self.arm = None

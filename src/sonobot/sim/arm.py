@@ -1,0 +1,226 @@
+"""The robot-side control chain that turns an agent action into joint torques.
+
+F2D ("force", the paper's Section II-C): desired contact force F_c (N, world frame) →
+admittance law (Eq. 10) → probe-face position correction → analytic IK → joint targets
+→ inverse dynamics + PD (Eq. 12-13) → joint torques (PyBullet's motors disabled,
+torques clamped to the UR3 limits). D2F ("position", the baseline): the action is a
+bounded probe displacement increment executed by the same IK → ID → PD chain without
+the admittance law. Both run at the physics rate; the agent acts every
+``physics_hz / agent_hz`` physics steps. The safety layer (force limit with retraction,
+speed limit, workspace box, non-finite actions refused) sits below any policy.
+
+The numerical parts are the pure-numpy modules of :mod:`sonobot.control`; this module
+only connects them to a :class:`~sonobot.sim.world.World`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from sonobot.control.admittance import Admittance, AdmittanceParams
+from sonobot.control.dynamics import PDGains, computed_torque
+from sonobot.control.kinematics import IKError, fk, flange_from_tool, ik_nearest
+from sonobot.control.limits import UR3_LIMITS
+from sonobot.control.safety import SafetyConfig, SafetyMonitor, validate_action
+from sonobot.sim import urdf
+from sonobot.sim.world import World
+
+ActionMode = Literal["force", "position"]
+ACTION_MODES: tuple[str, ...] = ("force", "position")
+
+# probe face in the flange (tool0) frame: along the flange axis, z flipped (points back out)
+T_FLANGE_FACE = np.array(
+    [[1.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, 0.0], [0.0, 0.0, -1.0, urdf.PROBE.sensor_length + urdf.PROBE.probe_length], [0.0, 0.0, 0.0, 1.0]]
+)
+SPEED_LIMIT = 0.03
+"""The paper's probe speed limit (m/s); the measured probe speed never exceeds it."""
+COMMANDED_SPEED_LIMIT = 0.027
+"""Commanded speed limit (m/s): 10% under SPEED_LIMIT, the margin the joint PD's tracking
+error needs when a command reverses (measured: <= 7% overshoot at PD_NATURAL_FREQUENCY)."""
+PD_NATURAL_FREQUENCY = 40.0
+"""Joint PD natural frequency (rad/s, critically damped): Kp = 1600, Kd = 80; ω·dt = 0.17 at 240 Hz."""
+WORKSPACE_LOW = (0.14, -0.22, 0.0)
+WORKSPACE_HIGH = (0.52, 0.22, 0.30)
+"""The probe-face workspace box (m, world frame): the phantom placement area with margin."""
+FACE_ORIENTATION = np.eye(3)
+"""Desired probe-face orientation (world frame): probe axis normal to the table, pointing down."""
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """The action interface and the control chain below it."""
+
+    action_mode: ActionMode = "force"
+    """"force" (F2D: action = desired contact force) or "position" (D2F: action = displacement increment)."""
+    agent_hz: float = 10.0
+    """Agent decision rate (Hz); physics_hz / agent_hz must be a whole number."""
+    max_force: float = 15.0
+    """Action bound (N) per axis in force mode (paper: ±15 N)."""
+    max_step: float = 0.003
+    """Action bound (m) per axis per agent step in position mode (3 mm at 10 Hz = 3 cm/s)."""
+    admittance: AdmittanceParams = field(default_factory=lambda: AdmittanceParams(max_speed=COMMANDED_SPEED_LIMIT))
+    """Admittance law (Eq. 10) parameters and the commanded probe speed limit."""
+    gains: PDGains = field(default_factory=lambda: PDGains.critically_damped(PD_NATURAL_FREQUENCY))
+    """Joint PD gains of the computed-torque law (Eq. 13)."""
+    safety: SafetyConfig = field(default_factory=lambda: SafetyConfig(workspace_low=WORKSPACE_LOW, workspace_high=WORKSPACE_HIGH))
+    """Force limit, speed limit, workspace box (default: the table area in front of the robot), retraction."""
+    max_acceleration: float = 0.5
+    """Largest acceleration (m/s²) of the commanded probe position: a velocity reversal is
+    spread over ~0.1 s, so the joint PD tracks it without speed overshoot."""
+    force_filter_hz: float = 30.0
+    """Cut-off (Hz) of the first-order low-pass on the measured force fed to the admittance law."""
+
+    def __post_init__(self) -> None:
+        if self.action_mode not in ACTION_MODES:
+            raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {self.action_mode!r}")
+        for name, lo, hi in (("agent_hz", 0.5, 1000.0), ("max_force", 0.1, 100.0), ("max_acceleration", 0.01, 100.0), ("max_step", 1e-4, 0.05), ("force_filter_hz", 0.1, 1000.0)):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and lo <= v <= hi):
+                raise ValueError(f"ControllerConfig.{name} must be in [{lo}, {hi}], got {v!r}")
+
+    def substeps(self, physics_hz: int) -> int:
+        """Physics steps per agent step; refuses an agent period that is not a whole multiple."""
+        n = physics_hz / self.agent_hz
+        if abs(n - round(n)) > 1e-9 or round(n) < 1:
+            raise ValueError(
+                f"agent_hz={self.agent_hz} does not divide physics_hz={physics_hz}: the agent period must be a whole "
+                f"multiple of the physics period (e.g. agent_hz in {[h for h in (5, 10, 20, 30, 40, 60, 120, 240) if physics_hz % h == 0]})"
+            )
+        return int(round(n))
+
+    @property
+    def action_bound(self) -> float:
+        """Per-axis bound of the action in its mode (N or m)."""
+        return self.max_force if self.action_mode == "force" else self.max_step
+
+
+@dataclass
+class StepReport:
+    """What happened during one agent step."""
+
+    safety_event: str | None = None
+    """None, or the reason the safety layer tripped ("force_limit", "workspace")."""
+    max_force: float = 0.0
+    """Largest measured contact-force magnitude (N) during the step."""
+    path_length: float = 0.0
+    """Distance (m) the probe face travelled during the step."""
+    torque_clamped: bool = False
+    """Whether any joint torque hit the UR3 limit during the step."""
+    ik_failed: bool = False
+    """Whether a desired pose was out of reach (the previous joint target was held)."""
+
+
+class ArmController:
+    """F2D / D2F control of the world's UR3 through torques."""
+
+    def __init__(self, world: World, config: ControllerConfig | None = None) -> None:
+        self.world = world
+        self.config = config or ControllerConfig()
+        self.n_sub = self.config.substeps(world.config.physics_hz)
+        self.dt = world.dt
+        self.admittance = Admittance(self.config.admittance)
+        self.safety = SafetyMonitor(self.config.safety)
+        bound = self.config.action_bound
+        self.action_low = np.full(3, -bound)
+        self.action_high = np.full(3, bound)
+        self._alpha = 1.0 - math.exp(-2.0 * math.pi * self.config.force_filter_hz * self.dt)
+        self.reset()
+
+    def reset(self) -> None:
+        """Re-anchor on the current probe pose (call after the world's reset)."""
+        q, _ = self.world.joint_state()
+        self.q_des = q.copy()
+        self.qd_des = np.zeros(6)
+        self.anchor = (fk(q) @ T_FLANGE_FACE)[:3, 3]
+        self.p_des = self.anchor.copy()
+        self.v_des = np.zeros(3)
+        self.admittance.reset()
+        self.safety.reset()
+        self.force, _, self.position, _ = self.world.sense()
+        self.force_filtered = self.force.copy()
+
+    def apply(self, action: np.ndarray) -> StepReport:
+        """Run one agent step with `action` (force mode: desired contact force F_c, N,
+        world frame, the force the probe should apply on the tissue; position mode:
+        probe displacement increment, m, world frame).
+
+        A non-finite action raises ValueError before anything moves; an out-of-range one
+        is clipped to the action space.
+        """
+        a = validate_action(action, self.action_low, self.action_high)
+        cfg = self.config
+        report = StepReport()
+        step_target = a / self.n_sub  # position mode: spread the increment over the substeps
+        for _ in range(self.n_sub):
+            f = self.force
+            self.force_filtered = self.force_filtered + self._alpha * (f - self.force_filtered)
+            event = self.safety.check(f, self.position)
+            if event is not None and report.safety_event is None:
+                report.safety_event = event.reason.value
+            if self.safety.retracting:
+                v = self.safety.retract_velocity()
+                self.admittance.reset()
+                self.anchor = self.p_des + v * self.dt
+                p_new = self.anchor.copy()
+            elif self.safety.tripped:  # retraction done: hold still until reset
+                p_new = self.p_des.copy()
+            elif cfg.action_mode == "force":
+                x, _ = self.admittance.step(a - self.force_filtered, self.dt)
+                p_new = self.anchor + x
+            else:
+                p_new = self.p_des + self.safety.clamp_step(step_target, self.dt)
+            p_new = self._keep_in_workspace(self._limit_acceleration(p_new))
+            self._track(p_new, report)
+            self.force, _, pos, _ = self.world.sense()
+            report.max_force = max(report.max_force, math.sqrt(float(self.force @ self.force)))
+            d = pos - self.position
+            report.path_length += math.sqrt(float(d @ d))
+            self.position = pos
+        return report
+
+    def _limit_acceleration(self, p_new: np.ndarray) -> np.ndarray:
+        """Bound the change of the commanded velocity to max_acceleration·dt (the admittance
+        state is shifted with the command, so no error winds up)."""
+        v = (p_new - self.p_des) / self.dt
+        dv = v - self.v_des
+        lim = self.config.max_acceleration * self.dt
+        n = math.sqrt(float(dv @ dv))
+        if n > lim:
+            v = self.v_des + dv * (lim / n)
+            limited = self.p_des + v * self.dt
+            self.anchor = self.anchor + (limited - p_new)
+            p_new = limited
+        self.v_des = v
+        return p_new
+
+    def _keep_in_workspace(self, p_new: np.ndarray) -> np.ndarray:
+        """Never command a pose outside the workspace box; stop the correction at its wall."""
+        lo, hi = np.asarray(self.config.safety.workspace_low), np.asarray(self.config.safety.workspace_high)
+        clipped = np.clip(p_new, lo, hi)
+        if np.any(clipped != p_new):
+            self.anchor = self.anchor + (clipped - p_new)
+        return clipped
+
+    def _track(self, p_new: np.ndarray, report: StepReport) -> None:
+        """IK for the new desired face position, then one computed-torque physics step."""
+        T_face = np.eye(4)
+        T_face[:3, :3] = FACE_ORIENTATION
+        T_face[:3, 3] = p_new
+        try:
+            q_new = ik_nearest(flange_from_tool(T_face, T_FLANGE_FACE), self.q_des)
+            self.p_des = p_new
+        except IKError:
+            report.ik_failed = True
+            q_new = self.q_des
+            self.anchor = self.anchor + (self.p_des - p_new)  # do not wind up beyond reach
+        qd_des = (q_new - self.q_des) / self.dt
+        qdd_des = (qd_des - self.qd_des) / self.dt  # feed-forward: bounded by the acceleration limit
+        self.q_des, self.qd_des = q_new, qd_des
+        q, qd = self.world.joint_state()
+        cmd = computed_torque(q, qd, q_new, qd_des, qdd_des, self.world.inverse_dynamics, self.config.gains, UR3_LIMITS.torque)
+        report.torque_clamped |= bool(cmd.clamped)
+        self.world.step(cmd.tau)

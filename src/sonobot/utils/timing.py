@@ -1,0 +1,50 @@
+"""Benchmark helpers: medians of repeated timings, machine description, JSON output."""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import statistics
+import time
+from pathlib import Path
+from typing import Callable
+
+
+def median_seconds(fn: Callable[[], object], repeats: int = 7, number: int = 1, warmup: int = 1) -> float:
+    """Median over `repeats` runs of the mean time (s) of `number` calls of `fn`."""
+    for _ in range(warmup):
+        fn()
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fn()
+        times.append((time.perf_counter() - t0) / number)
+    return statistics.median(times)
+
+
+def machine() -> dict:
+    """What the figures were measured on."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(), "platform": platform.platform()}
+
+
+def write_json(path: str | Path | None, data: dict) -> None:
+    """Write `data` as indented JSON to `path` (parent folders created); no-op if None."""
+    if path is None:
+        return
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(data, indent=2) + "\n")
+
+
+def add_bench_arguments(parser, default_repeats: int = 7) -> None:
+    """The options every benchmark takes."""
+    parser.add_argument("--json", metavar="FILE", default=None, help="write the figures to FILE as JSON")
+    parser.add_argument("--repeats", type=int, default=default_repeats, help="timed repeats (median reported)")
