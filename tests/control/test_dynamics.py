@@ -60,7 +60,7 @@ def test_closed_loop_tracks_a_moving_target_with_feedforward():
     assert not flags.any()
     t = DT * np.arange(1, 721)
     expected = base + amp * np.sin(w * t)[:, None]
-    assert np.abs(qs - expected).max() < 2e-3  # only the Euler integration error remains
+    assert np.abs(qs - expected).max() < 1e-3  # only the Euler integration error remains (~3e-4)
 
 
 def test_saturated_loop_still_converges():

@@ -21,7 +21,7 @@ class ScriptedConfig:
     """Normal force (N) to hold on the tissue (paper: ~12 N)."""
     hover_height: float = 0.02
     """Height (m) above the target surface point to fly at before descending."""
-    descend_radius: float = 0.004
+    descend_radius: float = 0.01
     """Lateral distance (m) to the target under which the probe descends."""
     lateral_gain: float = 1500.0
     """N per metre of lateral error: the force command that pulls the probe onto the target."""
@@ -50,7 +50,7 @@ class PrivilegedController:
         e = target - probe
         lateral = np.hypot(e[0], e[1])
         a = np.zeros(3)
-        if info.get("in_contact") or (lateral < c.descend_radius and -e[2] < c.hover_height + 0.01):
+        if info.get("in_contact"):
             # on the surface: hold the normal force, servo laterally against the measured
             # lateral force (friction, slope of the surface) so the probe goes where it is told
             a[:2] = force[:2] + c.lateral_gain * e[:2]

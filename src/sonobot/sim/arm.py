@@ -41,6 +41,15 @@ SPEED_LIMIT = 0.03
 COMMANDED_SPEED_LIMIT = 0.027
 """Commanded speed limit (m/s): 10% under SPEED_LIMIT, the margin the joint PD's tracking
 error needs when a command reverses (measured: <= 7% overshoot at PD_NATURAL_FREQUENCY)."""
+ADMITTANCE_DAMPING = (500.0, 500.0, 60.0)
+"""B of Eq. 10 (N·s/m) per world axis, tuned with ``sonobot experiment force-tracking``
+(M = 1 kg, K = 0). Lateral 500: the largest per-axis action (15 N) gives the paper's
+3 cm/s, so the invisible hand is proportional over the whole action range. Normal 60: a
+moving surface (breathing, 10 mm at 0.25 Hz, peaks at 16 mm/s) is followed with a force
+error of only B·v ≈ 1 N, against 8 N at B = 500 (measured std 0.65 N against 4.6 N);
+the contact loop's time constant B/k_env is then 10-60 ms on 1-6 N/mm, still slower than
+the 25 ms joint PD, so no oscillation (overshoot ≤ 5% at 6 N/mm). In free space the z
+speed saturates at the commanded limit for |F_z| ≥ 1.6 N."""
 PD_NATURAL_FREQUENCY = 40.0
 """Joint PD natural frequency (rad/s, critically damped): Kp = 1600, Kd = 80; ω·dt = 0.17 at 240 Hz."""
 WORKSPACE_LOW = (0.14, -0.22, 0.0)
@@ -62,7 +71,7 @@ class ControllerConfig:
     """Action bound (N) per axis in force mode (paper: ±15 N)."""
     max_step: float = 0.003
     """Action bound (m) per axis per agent step in position mode (3 mm at 10 Hz = 3 cm/s)."""
-    admittance: AdmittanceParams = field(default_factory=lambda: AdmittanceParams(max_speed=COMMANDED_SPEED_LIMIT))
+    admittance: AdmittanceParams = field(default_factory=lambda: AdmittanceParams(damping=ADMITTANCE_DAMPING, max_speed=COMMANDED_SPEED_LIMIT))
     """Admittance law (Eq. 10) parameters and the commanded probe speed limit."""
     gains: PDGains = field(default_factory=lambda: PDGains.critically_damped(PD_NATURAL_FREQUENCY))
     """Joint PD gains of the computed-torque law (Eq. 13)."""

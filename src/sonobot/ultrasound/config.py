@@ -111,6 +111,10 @@ class UltrasoundConfig:
     coupling_blur_mm: float = 1.5
     """Standard deviation (mm) of the lateral smoothing of the per-scanline coupling mask, so a
     partly lifted face gives soft dark columns. Range [0, 20]."""
+    max_gap_mm: float = 2.0
+    """Thickest air gap (mm) between the face and the skin that couplant still bridges: a scanline
+    whose first `max_gap_mm` lie wholly outside the phantom carries no echo, whatever the contact
+    input says (a hovering or overhanging probe images nothing). Range [0, 50]."""
     min_coupled_fraction: float = 0.5
     """Fraction of the face (mean of the contact values) that must touch for an image to exist
     (:meth:`UltrasoundSimulator.coupled`). Range [0, 1]."""
@@ -144,6 +148,7 @@ class UltrasoundConfig:
                 f"({self.coupling_min_force_n}), got {self.coupling_full_force_n!r}"
             )
         _check_range(owner, "coupling_blur_mm", self.coupling_blur_mm, 0.0, 20.0)
+        _check_range(owner, "max_gap_mm", self.max_gap_mm, 0.0, 50.0)
         _check_range(owner, "min_coupled_fraction", self.min_coupled_fraction, 0.0, 1.0)
         if not (isinstance(self.contact_rays, int) and 2 <= self.contact_rays <= 1024):
             raise ValueError(f"{owner}.contact_rays must be an integer in [2, 1024], got {self.contact_rays!r}")

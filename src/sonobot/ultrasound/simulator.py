@@ -111,12 +111,13 @@ def probe_pose_on_surface(
     return pose_matrix((x, y, z - indent_m), ((c, -s, 0.0), (s, c, 0.0), (0.0, 0.0, 1.0)))
 
 
-def target_pose(phantom: PhantomSpec | str, *, yaw: float = 0.0) -> np.ndarray:
+def target_pose(phantom: PhantomSpec | str, *, yaw: float = 0.0, indent_m: float = 0.0) -> np.ndarray:
     """The template view: probe vertical on the surface above the target centre, lateral axis
-    along phantom x (rotated by `yaw` rad about z), so the image plane cuts the target centre."""
+    along phantom x (rotated by `yaw` rad about z), face pressed `indent_m` (m) below the
+    undeformed surface, so the image plane cuts the target centre."""
     spec = get_phantom(phantom)
     c = spec.target_center
-    return probe_pose_on_surface(spec, float(c[0]), float(c[1]), yaw=yaw)
+    return probe_pose_on_surface(spec, float(c[0]), float(c[1]), yaw=yaw, indent_m=indent_m)
 
 
 def _gaussian_band(n: int, pitch: float, sigma: float) -> np.ndarray:
@@ -186,6 +187,11 @@ class UltrasoundSimulator:
             (cfg.tgc_db_per_cm * depth_cm + cfg.gain_db + cfg.dynamic_range_db) * self._db_to_gray
         ).astype(np.float32)[:, None]
         self._coupling_cache: dict[int, np.ndarray] = {}
+        sigma_cols = cfg.coupling_blur_mm * 1e-3 / dx
+        cols = np.arange(W)
+        blur = np.exp(-0.5 * ((cols[:, None] - cols[None, :]) / max(sigma_cols, 1e-6)) ** 2)
+        self._coupling_blur = blur / blur.sum(axis=1, keepdims=True)  # (W, W), rows sum to 1
+        self._gap_rows = max(1, int(math.ceil(cfg.max_gap_mm * 1e-3 / dz)))
         # per-frame buffers
         self._pts = np.empty((3, H, W), dtype=np.float32)  # positions, cell units + _CELL_OFFSET
         self._cells = np.empty((3, H, W), dtype=np.intp)  # integer cells (same units)
@@ -259,16 +265,10 @@ class UltrasoundSimulator:
         coupling, linearly interpolated and smoothed laterally by `coupling_blur_mm`."""
         m = self._coupling_cache.get(n)
         if m is None:
-            cfg = self.config
-            W = cfg.image_shape[1]
+            W = self.config.image_shape[1]
             x_cols = (np.arange(W) + 0.5) / W  # column centres as a fraction of the face
             interp = np.array([np.interp(x_cols, np.linspace(0, 1, n), row) for row in np.eye(n)]).T
-            sigma_cols = cfg.coupling_blur_mm * 1e-3 / cfg.pixel_spacing_m[1]
-            if sigma_cols > 0:
-                d = np.arange(W)[:, None] - np.arange(W)[None, :]
-                blur = np.exp(-0.5 * (d / sigma_cols) ** 2)
-                interp = (blur / blur.sum(axis=1, keepdims=True)) @ interp
-            m = self._coupling_cache[n] = interp
+            m = self._coupling_cache[n] = self._coupling_blur @ interp
         return m
 
     # ------------------------------------------------------------------ coupling
@@ -324,6 +324,9 @@ class UltrasoundSimulator:
             out[...] = 0
             return out
         power = self._envelope_power(T)
+        # scanlines that do not reach the skin within max_gap_mm are not coupled
+        reach = (self._labels_ext[1 : 1 + self._gap_rows] != LABEL_OUTSIDE).any(axis=0)
+        col_amp = col_amp * (self._coupling_blur @ reach)
         np.log10(power, out=power)
         power *= 10.0 * self._db_to_gray
         power += self._row_gray
