@@ -168,13 +168,15 @@ class Admittance:
         """Rate of the position correction (m/s), world frame (a copy)."""
         return self._xdot.copy()
 
-    def step(self, force_error: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    def step(self, force_error: np.ndarray, dt: float, validate: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """Advance the filter by ``dt`` seconds.
 
         Args:
             force_error: ``F_c - F_meas`` (N), shape (3,), world frame; forces are those the
                 probe applies on the environment.
             dt: step (s), > 0, e.g. 1/240.
+            validate: check the inputs (default); the control loop passes False for its
+                own float64 arrays (hot path).
 
         Returns:
             ``(x, xdot)``: the new position correction (m) and its rate (m/s), world frame.
@@ -182,8 +184,11 @@ class Admittance:
         Raises:
             ValueError: if ``force_error`` is not a finite 3-vector or ``dt`` is not > 0.
         """
-        e = finite_array(force_error, "force_error", (3,))
-        dt = finite_scalar(dt, "dt", low=0.0, strict=True)
+        if validate:
+            e = finite_array(force_error, "force_error", (3,))
+            dt = finite_scalar(dt, "dt", low=0.0, strict=True)
+        else:
+            e = force_error
         if dt not in self._cache:
             self._cache[dt] = discretize(self.params, dt)
         phi, gamma = self._cache[dt]

@@ -14,6 +14,7 @@ stable one.) The inverse dynamics is supplied by the caller, e.g. PyBullet's
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -88,6 +89,7 @@ def computed_torque(
     inverse_dynamics: InverseDynamics,
     gains: PDGains = PDGains(),
     torque_limits: Vector6 = UR3_LIMITS.torque,
+    validate: bool = True,
 ) -> TorqueCommand:
     """Joint torques of the computed-torque PD law (Eq. 12-13), clamped to ``torque_limits``.
 
@@ -100,6 +102,9 @@ def computed_torque(
         inverse_dynamics: ``ID(q, qd, qdd) -> tau`` of the arm (N*m), see :data:`InverseDynamics`.
         gains: PD gains.
         torque_limits: largest torque magnitude per joint (N*m), > 0.
+        validate: check every input (default). The control loop passes False for its
+            already-validated float64 arrays (the hot path at the physics rate); the
+            inverse-dynamics output is checked either way.
 
     Returns:
         :class:`TorqueCommand` ``(tau, clamped)``.
@@ -108,13 +113,16 @@ def computed_torque(
         ValueError: if an input is non-finite or has the wrong shape, a torque limit is not
             > 0, or ``inverse_dynamics`` returns anything but six finite torques.
     """
-    q, qd = finite_array(q, "q", (6,)), finite_array(qd, "qd", (6,))
-    q_des, qd_des = finite_array(q_des, "q_des", (6,)), finite_array(qd_des, "qd_des", (6,))
-    qdd_des = finite_array(qdd_des, "qdd_des", (6,))
-    limits = np.asarray(float_tuple(torque_limits, "torque_limits", 6, low=0.0, strict=True))
+    if validate:
+        q, qd = finite_array(q, "q", (6,)), finite_array(qd, "qd", (6,))
+        q_des, qd_des = finite_array(q_des, "q_des", (6,)), finite_array(qd_des, "qd_des", (6,))
+        qdd_des = finite_array(qdd_des, "qdd_des", (6,))
+        limits = np.asarray(float_tuple(torque_limits, "torque_limits", 6, low=0.0, strict=True))
+    else:
+        limits = np.asarray(torque_limits)
     qdd_cmd = qdd_des + np.asarray(gains.kp) * (q_des - q) + np.asarray(gains.kd) * (qd_des - qd)
     tau = np.asarray(inverse_dynamics(q.copy(), qd.copy(), qdd_cmd), dtype=np.float64)
-    if tau.shape != (6,) or not np.isfinite(tau).all():
+    if tau.shape != (6,) or not math.isfinite(float(tau.sum())):
         raise ValueError(f"inverse_dynamics must return 6 finite torques (N*m), got {tau!r}")
     clamped = bool(np.any(np.abs(tau) > limits))
     return TorqueCommand(np.clip(tau, -limits, limits), clamped)

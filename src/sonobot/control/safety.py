@@ -12,6 +12,7 @@ positions are the probe face (x, y, z) in metres, world frame.
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -176,25 +177,30 @@ class SafetyMonitor:
         """Whether the latched retraction has covered its distance."""
         return self.tripped and self._done
 
-    def check(self, force_world: np.ndarray, probe_position: np.ndarray) -> SafetyEvent | None:
+    def check(self, force_world: np.ndarray, probe_position: np.ndarray, validate: bool = True) -> SafetyEvent | None:
         """Check one sample; return a new :class:`SafetyEvent` on the step that trips, else ``None``.
 
         Args:
             force_world: contact force the probe applies on the environment (N), shape (3,), world frame.
             probe_position: probe-face position (x, y, z) in metres, world frame.
+            validate: check the inputs (default); the control loop passes False for the
+                simulator's own float64 arrays (hot path).
 
         Raises:
             ValueError: if either input is not a finite 3-vector.
         """
-        force = finite_array(force_world, "force_world", (3,))
-        position = finite_array(probe_position, "probe_position", (3,))
+        if validate:
+            force = finite_array(force_world, "force_world", (3,))
+            position = finite_array(probe_position, "probe_position", (3,))
+        else:
+            force, position = force_world, probe_position
         cfg = self.config
         if self.tripped:
             climbed = position[2] - self._trip_height
             if climbed >= cfg.retract_distance or position[2] >= cfg.workspace_high[2]:
                 self._done = True
             return None
-        magnitude = float(np.linalg.norm(force))
+        magnitude = math.sqrt(float(force @ force))
         if magnitude > cfg.force_limit:
             reason = SafetyReason.FORCE_LIMIT
             message = f"contact force |F| = {magnitude:.3g} N exceeds the {cfg.force_limit:g} N limit"

@@ -23,7 +23,7 @@ import numpy as np
 
 from sonobot.control.admittance import Admittance, AdmittanceParams
 from sonobot.control.dynamics import PDGains, computed_torque
-from sonobot.control.kinematics import IKError, fk, flange_from_tool, ik_nearest
+from sonobot.control.kinematics import IKError, fk, flange_from_tool, ik_nearest, jacobian
 from sonobot.control.limits import UR3_LIMITS
 from sonobot.control.safety import SafetyConfig, SafetyMonitor, validate_action
 from sonobot.sim import urdf
@@ -136,6 +136,9 @@ class ArmController:
         bound = self.config.action_bound
         self.action_low = np.full(3, -bound)
         self.action_high = np.full(3, bound)
+        self._torque_limits = np.asarray(UR3_LIMITS.torque)
+        self._ws_low = np.asarray(self.config.safety.workspace_low)
+        self._ws_high = np.asarray(self.config.safety.workspace_high)
         self._alpha = 1.0 - math.exp(-2.0 * math.pi * self.config.force_filter_hz * self.dt)
         self.reset()
 
@@ -164,10 +167,11 @@ class ArmController:
         cfg = self.config
         report = StepReport()
         step_target = a / self.n_sub  # position mode: spread the increment over the substeps
+        self._linearize(report)
         for _ in range(self.n_sub):
             f = self.force
             self.force_filtered = self.force_filtered + self._alpha * (f - self.force_filtered)
-            event = self.safety.check(f, self.position)
+            event = self.safety.check(f, self.position, validate=False)
             if event is not None and report.safety_event is None:
                 report.safety_event = event.reason.value
             if self.safety.retracting:
@@ -178,7 +182,7 @@ class ArmController:
             elif self.safety.tripped:  # retraction done: hold still until reset
                 p_new = self.p_des.copy()
             elif cfg.action_mode == "force":
-                x, _ = self.admittance.step(a - self.force_filtered, self.dt)
+                x, _ = self.admittance.step(a - self.force_filtered, self.dt, validate=False)
                 p_new = self.anchor + x
             else:
                 p_new = self.p_des + self.safety.clamp_step(step_target, self.dt)
@@ -208,28 +212,39 @@ class ArmController:
 
     def _keep_in_workspace(self, p_new: np.ndarray) -> np.ndarray:
         """Never command a pose outside the workspace box; stop the correction at its wall."""
-        lo, hi = np.asarray(self.config.safety.workspace_low), np.asarray(self.config.safety.workspace_high)
-        clipped = np.clip(p_new, lo, hi)
-        if np.any(clipped != p_new):
+        clipped = np.minimum(np.maximum(p_new, self._ws_low), self._ws_high)
+        if (clipped != p_new).any():
             self.anchor = self.anchor + (clipped - p_new)
         return clipped
 
-    def _track(self, p_new: np.ndarray, report: StepReport) -> None:
-        """IK for the new desired face position, then one computed-torque physics step."""
+    def _linearize(self, report: StepReport) -> None:
+        """Exact analytic IK of the current desired pose, and the Jacobian there.
+
+        Within one agent step the desired face moves by at most max_speed / agent_hz
+        (2.7 mm at 10 Hz) with a fixed orientation, so the joint targets of the substeps
+        are q0 + J⁻¹ Δp (second-order error < 0.1 mm, re-anchored exactly every agent step):
+        one analytic IK per agent step instead of one per physics step.
+        """
         T_face = np.eye(4)
         T_face[:3, :3] = FACE_ORIENTATION
-        T_face[:3, 3] = p_new
+        T_face[:3, 3] = self.p_des
         try:
-            q_new = ik_nearest(flange_from_tool(T_face, T_FLANGE_FACE), self.q_des)
-            self.p_des = p_new
+            self._q0 = ik_nearest(flange_from_tool(T_face, T_FLANGE_FACE), self.q_des)
         except IKError:
             report.ik_failed = True
-            q_new = self.q_des
-            self.anchor = self.anchor + (self.p_des - p_new)  # do not wind up beyond reach
+            self._q0 = self.q_des.copy()
+        self._p0 = self.p_des.copy()
+        J = jacobian(self._q0, point_in_flange=T_FLANGE_FACE[:3, 3])
+        self._dq_dp = np.linalg.solve(J, np.vstack([np.eye(3), np.zeros((3, 3))]))  # (6, 3) rad per m
+
+    def _track(self, p_new: np.ndarray, report: StepReport) -> None:
+        """Joint targets for the new desired face position, then one computed-torque physics step."""
+        self.p_des = p_new
+        q_new = self._q0 + self._dq_dp @ (p_new - self._p0)
         qd_des = (q_new - self.q_des) / self.dt
         qdd_des = (qd_des - self.qd_des) / self.dt  # feed-forward: bounded by the acceleration limit
         self.q_des, self.qd_des = q_new, qd_des
         q, qd = self.world.joint_state()
-        cmd = computed_torque(q, qd, q_new, qd_des, qdd_des, self.world.inverse_dynamics, self.config.gains, UR3_LIMITS.torque)
+        cmd = computed_torque(q, qd, q_new, qd_des, qdd_des, self.world.inverse_dynamics, self.config.gains, self._torque_limits, validate=False)
         report.torque_clamped |= bool(cmd.clamped)
         self.world.step(cmd.tau)

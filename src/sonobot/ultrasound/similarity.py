@@ -3,19 +3,31 @@
 MI = sum_{a,b} p(a, b) log(p(a, b) / (p(a) p(b))) in nats, from the joint histogram of the
 two images' gray levels, each quantized into `bins` equal bins over the fixed range [0, 256)
 (uint8 gray levels; no per-image range, so a black image has zero entropy and MI = 0).
-The normalized variant is the symmetric uncertainty 2 MI / (H(image) + H(template)) in [0, 1].
+The normalized variant is the symmetric uncertainty 2 MI / (H(image) + H(template)) in [0, 1];
+:meth:`TemplateMatcher.relative` scales MI by the template's MI with itself (1 at the template
+pose, 0 for a black frame), a reward scale that is comparable across phantoms.
 
-Smoothing (:class:`TemplateMatcher`): on raw speckle MI is a needle (the speckle pattern only
-matches itself within a fraction of a millimetre), so the matcher compares block means of
-`block` x `block` pixels (default 8: 2.5 mm lateral x 3.75 mm deep at the default 128 x 128,
-40 x 60 mm). Block means average the speckle away and keep the anatomy (lesion, bone, surface),
-so MI falls smoothly over the 0-20 mm an agent must climb.
+The reward (:class:`TemplateMatcher`) does not take MI of the raw images. On raw speckle MI is
+a needle (the speckle only matches itself within a fraction of a millimetre), and block means
+of 4x4 or 8x8 pixels are not enough either: the lesions are 16-20 mm wide, and once the lesion
+no longer overlaps its template position (about 10 mm off) MI sits on a noisy floor. The
+matcher therefore
+
+1. smooths both images with an anisotropic Gaussian, narrow along depth (sigma 2 px = 0.9 mm at
+   the default 128 x 128 over 60 mm: the depth of a structure is sharp information) and wide
+   laterally (sigma 36 px = 11 mm over 40 mm), sampled every 4 rows and 8 columns (32 x 16);
+2. fills the joint histogram by partial-volume interpolation (each sample splits its weight
+   linearly between the two nearest bin centres of each image, Maes et al. 1997), so MI does
+   not jump when a smooth region drifts across a bin edge; 32 bins over [0, 256).
+
+With these choices MI falls monotonically over 0-20 mm of lateral offset (2.5 mm steps) on
+phantoms 1-3 for every speckle seed tried (10), instead of flattening after ~10 mm.
 
 >>> import numpy as np
->>> t = np.repeat(np.arange(0, 256, 2, dtype=np.uint8)[None], 128, 0)
->>> m = TemplateMatcher(t, bins=16, block=4)
->>> round(m.similarity(t), 3), round(m.normalized(t), 3), m.similarity(np.zeros_like(t))
-(2.773, 1.0, 0.0)
+>>> t = np.repeat(np.arange(0, 256, 2, dtype=np.uint8)[:, None], 128, 1)  # gray ramp in depth
+>>> m = TemplateMatcher(t)
+>>> m.similarity(t) > 2.0, round(m.relative(t), 3), m.similarity(np.zeros_like(t))
+(True, 1.0, 0.0)
 """
 
 from __future__ import annotations
@@ -78,72 +90,117 @@ def normalized_mutual_information(image: np.ndarray, template_q: np.ndarray, bin
     return 2.0 * max(h_i + h_t - h_j, 0.0) / (h_i + h_t) if h_i + h_t > 0 else 0.0
 
 
-def _block_mean_matrix(n: int, block: int) -> np.ndarray:
-    """(n // block, n) float32 matrix averaging consecutive runs of `block` samples (a trailing
-    remainder of fewer than `block` samples is dropped)."""
-    m = np.zeros((n // block, n), dtype=np.float32)
-    for i in range(n // block):
-        m[i, i * block : (i + 1) * block] = 1.0 / block
-    return m
+def _smoothing_matrix(n: int, sigma: float, stride: int) -> np.ndarray:
+    """(ceil(n / stride), n) float32 matrix: Gaussian-weighted means (std `sigma` samples, cut
+    at the borders and renormalized) centred on every `stride`-th block of samples."""
+    centres = np.arange(0, n, stride) + (min(stride, n) - 1) / 2.0
+    if sigma > 0:
+        m = np.exp(-0.5 * ((np.arange(n)[None, :] - centres[:, None]) / sigma) ** 2)
+    else:
+        m = (np.abs(np.arange(n)[None, :] - centres[:, None]) <= (stride - 1) / 2.0).astype(float)
+    return (m / m.sum(axis=1, keepdims=True)).astype(np.float32)
 
 
 class TemplateMatcher:
-    """Fast MI of images against one template: holds the block-averaged, quantized template,
-    its histogram and an x log x table, so each call is a few small matrix products and one
-    bincount (tens of microseconds at 128 x 128).
+    """Fast, smooth MI of images against one template (the reward of Eq. 8).
+
+    Holds the smoothed template's bin indices and interpolation weights; each call costs two
+    small matrix products, four bincounts and a few hundred logarithms (tens of microseconds).
+    See the module docstring for why the images are smoothed and the histogram interpolated.
 
     template: (H, W) gray image in [0, 255] (uint8 or float); images passed later must have the
-    same shape. bins: histogram bins over [0, 256), in [2, 256] (default 24). block: side of
-    the square blocks (pixels) averaged before the histogram, >= 1 and at most min(H, W) // 4.
+    same shape. bins: histogram bins over [0, 256), in [2, 256]. sigma_px: Gaussian std
+    (rows = depth, columns = lateral) in pixels, >= 0 (0: plain block means). stride_px:
+    sampling step (rows, columns) of the smoothed images, each >= 1.
     """
 
-    def __init__(self, template: np.ndarray, *, bins: int = 24, block: int = 8):
+    def __init__(
+        self,
+        template: np.ndarray,
+        *,
+        bins: int = 32,
+        sigma_px: tuple[float, float] = (2.0, 36.0),
+        stride_px: tuple[int, int] = (4, 8),
+    ):
         t = np.asarray(template)
-        if t.ndim != 2 or not np.all(np.isfinite(t)):
-            raise ValueError(f"template must be a finite 2-D gray image, got shape {t.shape}")
+        if t.ndim != 2 or min(t.shape) < 4 or not np.all(np.isfinite(t)):
+            raise ValueError(f"template must be a finite 2-D gray image of at least 4x4, got shape {t.shape}")
         self.bins = _check_bins(bins)
-        max_block = min(t.shape) // 4
-        if not (isinstance(block, (int, np.integer)) and 1 <= block <= max_block):
-            raise ValueError(f"block must be an integer in [1, {max_block}] for a {t.shape} template, got {block!r}")
-        self.block = int(block)
+        sig = tuple(float(v) for v in sigma_px)
+        if len(sig) != 2 or not all(math.isfinite(v) and 0.0 <= v <= 1e4 for v in sig):
+            raise ValueError(f"sigma_px must be two values in [0, 1e4] pixels, got {sigma_px!r}")
+        stride = tuple(stride_px)
+        if len(stride) != 2 or not all(isinstance(v, (int, np.integer)) and 1 <= v <= n for v, n in zip(stride, t.shape)):
+            raise ValueError(f"stride_px must be two integers in [1, {t.shape}], got {stride_px!r}")
         self.shape = t.shape
-        self._rows = _block_mean_matrix(t.shape[0], self.block)
-        self._cols = _block_mean_matrix(t.shape[1], self.block).T.copy()
+        self.sigma_px, self.stride_px = sig, stride
+        self._rows = _smoothing_matrix(t.shape[0], sig[0], stride[0])
+        self._cols = _smoothing_matrix(t.shape[1], sig[1], stride[1]).T.copy()
         self._scale = np.float32(self.bins / 256.0)
-        self.template_q = self._quantize(t)
-        self._offset = (self.template_q * self.bins).ravel()
-        n = self.template_q.size
+        low, frac = self._bin_weights(t)
+        n = low.size
+        # flat joint-histogram index (template bin * bins + image bin) of the template part
+        self._base = (low * self.bins).ravel()
+        self._t_w = (np.float32(1.0) - frac).ravel(), frac.ravel()
         self._n = n
-        counts = np.arange(n + 1, dtype=np.float64)
-        self._xlogx = counts * np.log(np.maximum(counts, 1.0))  # c log c for every possible count
-        self._log_n = math.log(n)
-        self.template_entropy = self._entropy(np.bincount(self._offset // self.bins, minlength=self.bins))
-        self._buf = np.empty(self.shape, dtype=np.float32)
+        self._idx = np.empty(n, dtype=np.intp)
+        self._w = np.empty(n, dtype=np.float32)
+        self.template_entropy = _soft_entropy(self._histogram(self._base // self.bins, *self._t_w, self.bins))
+        self.self_similarity = self.similarity(t)
+        """MI (nats) of the template with itself: the value at the template pose."""
 
-    def _quantize(self, image: np.ndarray) -> np.ndarray:
-        """Block means of `image`, quantized to bin indices (intp, (H // block, W // block))."""
+    def _bin_weights(self, image: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Smoothed samples as (lower bin index, weight of the upper bin) for interpolation."""
         if image.shape != self.shape:
             raise ValueError(f"image must have the template's shape {self.shape}, got {image.shape}")
-        means = self._rows @ np.asarray(image, dtype=np.float32) @ self._cols
-        means *= self._scale
-        np.clip(means, 0, self.bins - 1, out=means)
-        return means.astype(np.intp)
+        v = self._rows @ np.asarray(image, dtype=np.float32) @ self._cols
+        v *= self._scale
+        v -= np.float32(0.5)  # bin k's centre is at (k + 0.5) * 256 / bins
+        np.clip(v, 0.0, self.bins - 1.0001, out=v)
+        low = v.astype(np.intp)
+        v -= low
+        return low, v
 
-    def _entropy(self, counts: np.ndarray) -> float:
-        return self._log_n - float(self._xlogx[counts].sum()) / self._n
+    @staticmethod
+    def _histogram(low: np.ndarray, w_low: np.ndarray, w_high: np.ndarray, size: int) -> np.ndarray:
+        return np.bincount(low, w_low, size) + np.bincount(low + 1, w_high, size)
 
     def entropies(self, image: np.ndarray) -> tuple[float, float, float]:
-        """(H(image), H(template), H(joint)) in nats of the block-averaged, quantized images."""
-        iq = self._quantize(np.asarray(image)).ravel()
-        joint = np.bincount(self._offset + iq, minlength=self.bins * self.bins)
-        return self._entropy(np.bincount(iq, minlength=self.bins)), self.template_entropy, self._entropy(joint)
+        """(H(image), H(template), H(joint)) in nats of the smoothed images, interpolated histograms."""
+        low, frac = self._bin_weights(np.asarray(image))
+        low, frac = low.ravel(), frac.ravel()
+        b, size = self.bins, self.bins * self.bins
+        i_low = np.float32(1.0) - frac
+        joint = np.zeros(size)
+        idx, w = self._idx, self._w
+        for t_off, t_w in ((0, self._t_w[0]), (b, self._t_w[1])):
+            for i_off, i_w in ((0, i_low), (1, frac)):
+                np.add(self._base, low, out=idx)
+                idx += t_off + i_off
+                np.multiply(t_w, i_w, out=w)
+                joint += np.bincount(idx, w, size)
+        h_image = _soft_entropy(self._histogram(low, i_low, frac, b))
+        return h_image, self.template_entropy, _soft_entropy(joint)
 
     def similarity(self, image: np.ndarray) -> float:
-        """Mutual information (nats, >= 0) between `image` and the template, Eq. 8."""
+        """Mutual information (nats, >= 0) between `image` and the template."""
         h_i, h_t, h_j = self.entropies(image)
         return max(h_i + h_t - h_j, 0.0)
 
+    def relative(self, image: np.ndarray) -> float:
+        """MI relative to the template's MI with itself: 1 at the template pose, 0 for a black
+        frame (other images stay below 1 in practice; not clipped)."""
+        return self.similarity(image) / self.self_similarity if self.self_similarity > 0 else 0.0
+
     def normalized(self, image: np.ndarray) -> float:
-        """Normalized MI (symmetric uncertainty) in [0, 1]; 1 for the template itself."""
+        """Normalized MI (symmetric uncertainty 2 MI / (H_i + H_t)) in [0, 1]; highest for the
+        template itself (below 1: the interpolated histogram spreads even a perfect match)."""
         h_i, h_t, h_j = self.entropies(image)
         return 2.0 * max(h_i + h_t - h_j, 0.0) / (h_i + h_t) if h_i + h_t > 0 else 0.0
+
+
+def _soft_entropy(weights: np.ndarray) -> float:
+    """Shannon entropy (nats) of a histogram of (possibly fractional) non-negative weights."""
+    w = weights[weights > 1e-12]
+    total = w.sum()
+    return float(math.log(total) - (w * np.log(w)).sum() / total) if total > 0 else 0.0

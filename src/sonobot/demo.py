@@ -1,0 +1,108 @@
+"""``sonobot demo``: a few seeded episodes on the default world, a video and a force plot each.
+
+Runs the shipped trained policy when the package carries one (``sonobot/pretrained``),
+otherwise the privileged scripted scan (the probe driven to the phantom with knowledge
+of the true target). Writes ``episode_<k>.gif`` (camera view | US image | force trace)
+and ``force_<k>.png`` into the output folder, and prints a success summary.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+DEFAULT_OUT = "demo_output"
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--episodes", type=int, default=3, help="number of seeded episodes (>= 1)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
+    parser.add_argument("--out", default=DEFAULT_OUT, help="output folder")
+    parser.add_argument("--phantom", default="random", help="phantom name or 'random'")
+    parser.add_argument("--seconds", type=float, default=20.0, help="episode time limit (simulated s)")
+    parser.add_argument("--controller", choices=("auto", "policy", "scripted"), default="auto",
+                        help="auto: the shipped policy if present, else the scripted scan")
+
+
+def _policy(env, which: str, seed: int):
+    """An ``act(obs, info) -> action`` callable and its name."""
+    if which in ("auto", "policy"):
+        try:
+            from sonobot.agents.pretrained import load_shipped_policy
+        except ImportError:
+            load_shipped_policy = None
+        policy = load_shipped_policy() if load_shipped_policy else None
+        if policy is not None:
+            return policy.act, "shipped PPO policy"
+        if which == "policy":
+            raise ValueError("no shipped policy in this installation; use --controller scripted")
+    from sonobot.baselines.scripted import PrivilegedController
+
+    ctrl = PrivilegedController(env.unwrapped, rng=np.random.default_rng(seed))
+    return (lambda obs, info: ctrl.act(info)), "privileged scripted scan"
+
+
+def _force_plot(times, forces, band, path: Path, title: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 3))
+    ax.axhspan(band.min_force, band.max_force, color="g", alpha=0.12, label="safe band")
+    ax.axhline(20.0, color="r", lw=0.8, label="hard limit")
+    ax.plot(times, forces, lw=1.2, label="normal force")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("force (N)")
+    ax.set_ylim(-0.5, 22)
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def run(args) -> int:
+    import gymnasium as gym
+    import imageio.v2 as imageio
+
+    import sonobot.env  # noqa: F401  (registers the ids)
+
+    if args.episodes < 1:
+        raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    env = gym.make("sonobot/UltrasoundScan-v0", render_mode="rgb_array", phantom=args.phantom,
+                   max_episode_seconds=args.seconds, terminate_on_success=False)
+    act, name = _policy(env, args.controller, args.seed)
+    band = env.unwrapped.cfg.success
+    print(f"sonobot demo: {args.episodes} episode(s) with the {name}")
+    successes = 0
+    t_wall = time.perf_counter()
+    for k in range(args.episodes):
+        obs, info = env.reset(seed=args.seed + k)
+        frames, times, forces = [env.render()], [0.0], [info["normal_force"]]
+        first_success = None
+        done = False
+        while not done:
+            obs, reward, terminated, truncated, info = env.step(act(obs, info))
+            done = terminated or truncated
+            frames.append(env.render())
+            times.append(info["time_s"])
+            forces.append(info["normal_force"])
+            if info["is_success"] and first_success is None:
+                first_success = info["time_s"]
+        successes += first_success is not None
+        imageio.mimsave(out / f"episode_{k}.gif", frames[::2], duration=0.2, loop=0)
+        phantom = env.unwrapped.world.phantom.name
+        status = f"success at {first_success:.1f} s" if first_success is not None else "no success"
+        _force_plot(times, forces, band, out / f"force_{k}.png", f"episode {k} ({phantom}, seed {args.seed + k}): {status}")
+        imaging = np.array(forces)[np.array(times) >= (first_success or np.inf)]
+        extra = f", force while imaging {imaging.mean():.1f} ± {imaging.std():.1f} N" if imaging.size else ""
+        print(f"  episode {k}: {phantom:<9} {status}{extra}, safety: {info['safety_violation'] or 'ok'}")
+    env.close()
+    print(f"success {successes}/{args.episodes} ({time.perf_counter() - t_wall:.0f} s wall)")
+    print(f"wrote videos and force plots to {out.resolve()}")
+    return 0

@@ -1,0 +1,118 @@
+"""The Gymnasium environment: registration, checkers, determinism, info, bad input."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+import sonobot
+from sonobot.baselines.scripted import PrivilegedController
+from sonobot.env import ENV_IDS
+from sonobot.sim.phantoms import PhantomSpec
+
+INFO_KEYS = {"is_success", "contact_force", "in_contact", "probe_position", "target_position", "us_similarity",
+             "reward_terms", "path_length", "safety_violation"}
+
+
+def test_ids_are_registered_on_import():
+    assert sonobot.env.ENV_IDS and all(i in gym.registry for i in ENV_IDS)
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_gymnasium_and_sb3_checkers_pass(env_id):
+    env = gym.make(env_id, max_episode_seconds=1.0, image_size=64)
+    gym_check_env(env.unwrapped, skip_render_check=True)
+    sb3_check_env(env.unwrapped, warn=False)
+    env.close()
+
+
+@pytest.mark.parametrize("obs_mode", ["rgb", "rgb_force_us"])
+def test_observation_modes(obs_mode):
+    env = gym.make("sonobot/UltrasoundScan-v0", obs_mode=obs_mode, max_episode_seconds=1.0, image_size=64)
+    gym_check_env(env.unwrapped, skip_render_check=True)
+    obs, info = env.reset(seed=0)
+    assert env.observation_space.contains(obs)
+    assert INFO_KEYS <= set(info)
+    env.close()
+
+
+def rollout(seed, actions, **kw):
+    env = gym.make("sonobot/UltrasoundScan-v0", image_size=64, **kw)
+    obs, info = env.reset(seed=seed)
+    out = [obs.astype(float).ravel()[::97]]
+    for a in actions:
+        obs, r, term, trunc, info = env.step(a)
+        out.append(np.concatenate([obs.astype(float).ravel()[::97], [r], info["probe_position"], info["contact_force"]]))
+    env.close()
+    return out
+
+
+def test_same_seed_same_actions_same_trajectory():
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-15, 15, (15, 3)).astype(np.float32)
+    a = rollout(3, actions, motion="moving", interference="both")
+    b = rollout(3, actions, motion="moving", interference="both")
+    assert all(np.allclose(x, y) for x, y in zip(a, b))
+    c = rollout(4, actions, motion="moving", interference="both")
+    assert not all(np.allclose(x, y) for x, y in zip(a, c))
+
+
+def test_nan_action_is_refused_and_the_robot_untouched():
+    env = gym.make("sonobot/UltrasoundScan-v0", image_size=64)
+    _, info = env.reset(seed=0)
+    with pytest.raises(ValueError, match="non-finite"):
+        env.step(np.array([np.nan, 0, 0], np.float32))
+    w = env.unwrapped.world
+    assert w.t == 0.0 and np.allclose(w.probe_pose()[0], info["probe_position"])
+    env.close()
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(action_mode="torque"), "action_mode"),
+        (dict(obs_mode="depth"), "obs_mode"),
+        (dict(phantom="phantom9"), "phantom"),
+        (dict(motion="spinning"), "motion"),
+        (dict(interference="rain"), "interference"),
+        (dict(agent_hz=7.0), "whole multiple"),
+        (dict(image_size=0), "image_size"),
+        (dict(colour="red"), "unknown option"),
+        (dict(phantom={"shape": "box"}), "phantom"),
+    ],
+)
+def test_bad_options_fail_at_construction(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        gym.make("sonobot/UltrasoundScan-v0", **kwargs)
+
+
+def test_user_phantom_spec_is_accepted():
+    spec = PhantomSpec("mine", "box", (0.12, 0.09, 0.05), stiffness=2.5)
+    env = gym.make("sonobot/UltrasoundScan-v0", phantom=spec, image_size=64)
+    env.reset(seed=1)
+    assert env.unwrapped.world.phantom.name == "mine"
+    env.close()
+
+
+def test_render_shows_camera_us_and_force():
+    env = gym.make("sonobot/UltrasoundScan-v0", image_size=64, render_mode="rgb_array")
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (64, 192, 3) and frame.dtype == np.uint8
+    env.close()
+
+
+def test_privileged_controller_reaches_a_stable_image_of_the_target():
+    env = gym.make("sonobot/UltrasoundScan-v0", terminate_on_success=True, image_size=64)
+    obs, info = env.reset(seed=0)
+    ctrl = PrivilegedController(env.unwrapped)
+    d0 = np.linalg.norm(info["probe_position"] - info["target_position"])
+    for _ in range(env.unwrapped.max_steps):
+        obs, r, term, trunc, info = env.step(ctrl.act(info))
+        if term or trunc:
+            break
+    assert info["is_success"] and info["safety_violation"] is None
+    assert info["us_similarity"] >= env.unwrapped.cfg.success.similarity_threshold
+    assert 0.5 < d0 / info["path_length"] <= 1.0  # efficiency index, paper Section III-B
+    env.close()
