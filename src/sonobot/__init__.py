@@ -5,4 +5,4 @@ Importing the package registers the Gymnasium environments (``sonobot.env.ENV_ID
 
 __version__ = "0.1.0"
 
-# from sonobot import env as _env  # noqa: E402,F401  (registers the environment ids)
+from sonobot import env as _env  # noqa: E402,F401  (registers the environment ids)

@@ -28,12 +28,14 @@ from sonobot.env.task import RewardConfig, SuccessConfig, imaging_ok, reward_ter
 from sonobot.sim.arm import ArmController, ControllerConfig
 from sonobot.sim.motion import MOTION_KINDS, MotionConfig
 from sonobot.sim.phantoms import PhantomSpec
-from sonobot.sim.world import CameraConfig, InterferenceConfig, World, WorldConfig
-from sonobot.ultrasound import TemplateMatcher, UltrasoundConfig, UltrasoundSimulator, target_pose
+from sonobot.sim.world import CameraConfig, InterferenceConfig, World, WorldConfig, face_points
+from sonobot.ultrasound import TemplateMatcher, UltrasoundConfig, UltrasoundSimulator, probe_pose_on_surface
 
 OBS_MODES: tuple[str, ...] = ("rgb", "rgb_force_us")
 INTERFERENCES: tuple[str, ...] = ("none", "occlusion", "push", "both")
 N_CONTACT_RAYS = 16
+TEMPLATE_FORCE_N = 12.0
+"""Normal force (N) of the template view: the paper's imaging force."""
 US_STATE = ("coupled", "similarity", "coupled_fraction")
 """Components of the US state vector of obs_mode="rgb_force_us"."""
 
@@ -130,7 +132,7 @@ class UltrasoundScanEnv(gym.Env):
         self.world: World | None = None
         self.arm: ArmController | None = None
         self._us_sims: dict[str, UltrasoundSimulator] = {}
-        self._matchers: dict[tuple[str, int], TemplateMatcher] = {}
+        self._matchers: dict[tuple, tuple[TemplateMatcher, float]] = {}
         self.us_image = np.zeros(self.us_config.image_shape, dtype=np.uint8)
         self._force_trace: list[float] = []
 
@@ -147,15 +149,26 @@ class UltrasoundScanEnv(gym.Env):
             self._us_sims[key] = UltrasoundSimulator(spec, self.us_config, seed=0)
         return self._us_sims[key]
 
-    def _matcher(self) -> TemplateMatcher:
-        """The template for this phantom as the probe (lateral axis along world x) sees it."""
+    def _matcher(self) -> tuple[TemplateMatcher, float]:
+        """The template of this episode and its self-similarity (MI of the template with itself).
+
+        The template is the view a probe with the env's orientation (lateral axis along
+        world x, i.e. at minus the phantom's yaw in the phantom frame) gets when it presses
+        the target with the nominal force, TEMPLATE_FORCE_N, on this phantom (its actual
+        stiffness sets the indentation), as a pre-operative reference image would.
+        """
         spec = self.world.phantom
         yaw_deg = int(round(math.degrees(-self.world.phantom_yaw)))
-        key = (f"{spec.name}:{id(spec)}", yaw_deg)
+        key = (spec.name, spec.shape, spec.size, round(spec.stiffness, 2), yaw_deg)
         if key not in self._matchers:
             sim = self._us_sim()
-            tmpl = sim.image(target_pose(spec, yaw=math.radians(yaw_deg)), np.ones(N_CONTACT_RAYS), 8.0)
-            self._matchers[key] = TemplateMatcher(tmpl)
+            c = spec.target_center
+            indent = TEMPLATE_FORCE_N / spec.stiffness_n_per_m
+            pose = probe_pose_on_surface(spec, float(c[0]), float(c[1]), yaw=math.radians(yaw_deg), indent_m=indent)
+            contact = spec.face_contact(face_points(pose[:3, 3], pose[:3, :3], N_CONTACT_RAYS))
+            tmpl = sim.image(pose, contact, TEMPLATE_FORCE_N)
+            matcher = TemplateMatcher(tmpl)
+            self._matchers[key] = (matcher, float(matcher.similarity(tmpl)))
         return self._matchers[key]
 
     def _measure(self) -> dict[str, Any]:
@@ -168,11 +181,13 @@ class UltrasoundScanEnv(gym.Env):
         coupled = bool(sim.coupled(contact, normal))
         if coupled:
             sim.image(w.probe_in_phantom(), contact, normal, out=self.us_image)
-            similarity = float(self._matcher().similarity(self.us_image))
+            matcher, self_mi = self._matcher()
+            mi = float(matcher.similarity(self.us_image))
         else:
             self.us_image[...] = 0
-            similarity = 0.0
-        return {"force": force, "normal": normal, "contact": contact, "coupled": coupled, "similarity": similarity}
+            mi, self_mi = 0.0, 1.0
+        similarity = min(1.0, mi / self_mi) if self_mi > 0 else 0.0
+        return {"force": force, "normal": normal, "contact": contact, "coupled": coupled, "similarity": similarity, "mi": mi}
 
     def _observation(self, m: dict[str, Any]):
         self._frame = self.world.render()
@@ -191,6 +206,7 @@ class UltrasoundScanEnv(gym.Env):
             "probe_position": self.world.probe_pose()[0],
             "target_position": self.world.target_position(),
             "us_similarity": m["similarity"],
+            "us_mi": m["mi"],
             "reward_terms": terms,
             "path_length": self._path_length,
             "initial_distance": self._initial_distance,

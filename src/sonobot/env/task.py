@@ -22,8 +22,9 @@ class RewardConfig:
     """ω2 of Eq. 7: reward per step while a US image exists (coupled contact). Makes
     touching the phantom worth more than hovering beside it (0.5 > ω1 · 0.1 m)."""
     w_lesion: float = 2.0
-    """ω3 of Eq. 8: times the mutual information between US image and template. The
-    similarity is the largest positive term on target, so sliding to the lesion pays."""
+    """ω3 of Eq. 8: times the mutual information between US image and template, divided
+    by the template's MI with itself (so the term lies in [0, ω3] whatever the phantom's
+    contrast). The largest positive term on target, so sliding to the lesion pays."""
     w_maintain: float = 0.002
     """ω4 of Eq. 9: times Σ R_US over the episode so far. Grows while contact is kept,
     so holding a stable image is worth more the longer it lasts (after 10 s in contact at
@@ -47,8 +48,10 @@ class SuccessConfig:
     """Lower end (N) of the safe force band (normal force): below it coupling is weak."""
     max_force: float = 18.0
     """Upper end (N) of the safe force band; below the 20 N hard limit."""
-    similarity_threshold: float = 0.35
-    """MI (nats, Eq. 8) between image and template above which the view shows the target."""
+    similarity_threshold: float = 0.6
+    """Normalized MI (MI / MI of the template with itself) above which the view shows the
+    target. Measured (tests/env, docs/results.md): ~0.8-1.0 on target at 12 ± 2 N, 0.35-0.8
+    5 mm off in elevation, 0.46-0.67 20 mm off laterally."""
     hold_seconds: float = 1.0
     """How long (s of simulated time) all conditions must hold without a break."""
 

@@ -210,6 +210,13 @@ class PhantomSpec:
         out = np.where(inside, z, -np.inf)
         return float(out) if out.ndim == 0 else out
 
+    def face_contact(self, points: np.ndarray, tolerance: float = 0.0005) -> np.ndarray:
+        """Coupling in [0, 1] of probe-face points (n, 3), metres, phantom frame: 1 where a
+        point is at or below the surface (pressed in), falling to 0 at `tolerance` (m) above."""
+        pts = np.asarray(points, dtype=np.float64)
+        h = self.surface_height(pts[:, 0], pts[:, 1])
+        return np.clip((h - pts[:, 2] + tolerance) / tolerance, 0.0, 1.0)
+
     @property
     def target_center(self) -> np.ndarray:
         """Centre (m, phantom frame) of the target region; the footprint centre at mid height if none."""

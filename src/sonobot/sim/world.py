@@ -204,6 +204,14 @@ class WorldState:
     python_state: dict
 
 
+def face_points(position: np.ndarray, rotation: np.ndarray, n: int) -> np.ndarray:
+    """`n` points (n, 3) across the probe face's lateral axis (column 0 of `rotation`),
+    centred on `position`, from the −x to the +x edge, in the frame of the inputs."""
+    half = urdf.PROBE.face_width / 2
+    s = np.linspace(-half, half, n)
+    return np.asarray(position)[None, :] + s[:, None] * np.asarray(rotation)[:, 0][None, :]
+
+
 def rot_z(yaw: float) -> np.ndarray:
     """Rotation matrix (3x3) about z by `yaw` radians."""
     c, s = math.cos(yaw), math.sin(yaw)
@@ -227,13 +235,17 @@ class World:
         self.bodies: dict[str, int] = {}
         self._build_table()
         self._build_robot()
-        self._phantom_bodies: dict[str, int] = {}
+        self._phantom_bodies: dict[tuple, int] = {}
         self._occluder = self._build_occluder()
         self.motion = PhantomMotion(self.config.motion, self.dt)
         self.rng = np.random.default_rng(seed)
         self.phantom: PhantomSpec = self.config.candidate_phantoms()[0]
         self.t = 0.0
         self._view = self._proj = None
+        self._home_state = None
+        for spec in self.config.candidate_phantoms():
+            self._phantom_body(spec)
+        self._home_state = c.saveState()  # every reset starts from this exact Bullet state
         self.reset(seed=seed)
 
     # ------------------------------------------------------------------ building
@@ -273,7 +285,7 @@ class World:
 
     def _phantom_body(self, spec: PhantomSpec) -> int:
         """Create (once) and return the body of `spec`; its base frame is the phantom frame."""
-        key = f"{spec.name}:{id(spec)}" if spec.name not in PHANTOMS or PHANTOMS[spec.name] is not spec else spec.name
+        key = (spec.shape, spec.size, spec.color)  # contact properties are set per reset
         if key in self._phantom_bodies:
             return self._phantom_bodies[key]
         c = self.client
@@ -291,6 +303,9 @@ class World:
             vis = c.createVisualShape(p.GEOM_SPHERE, radius=r, visualFramePosition=frame, rgbaColor=spec.color)
         body = c.createMultiBody(0, col, vis, basePosition=(0, 0, -5))
         self._phantom_bodies[key] = body
+        if self._home_state is not None:  # called right after restoring home: extend the snapshot
+            c.removeState(self._home_state)
+            self._home_state = c.saveState()
         return body
 
     # ------------------------------------------------------------------ episode
@@ -313,6 +328,7 @@ class World:
         spec = phantom or cands[int(rng.integers(len(cands)))]
         if cfg.stiffness_range is not None:
             spec = spec.with_stiffness(rng.uniform(*cfg.stiffness_range))
+        c.restoreState(stateId=self._home_state)  # clears contact caches and solver warm starts
         # park the previous phantom, bring in this one
         for body in self._phantom_bodies.values():
             c.resetBasePositionAndOrientation(body, (0, 0, -5), (0, 0, 0, 1))
@@ -350,6 +366,17 @@ class World:
         self.occluded = False
         c.resetBasePositionAndOrientation(self._occluder, (0, 0, -5), (0, 0, 0, 1))
         self._bias = np.asarray(cfg.sensor.force_bias, dtype=float)
+        self._settle()
+
+    def _settle(self) -> None:
+        """One physics step holding the arm with gravity-compensating torques, so that the
+        F/T sensor reports the new state rather than the previous episode's (time stays 0)."""
+        q, qd = self.joint_state()
+        tau = self.inverse_dynamics(q, np.zeros(6), np.zeros(6))
+        p.setJointMotorControlArray(self.robot, self.joint_ids, p.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=self._cid)
+        p.stepSimulation(physicsClientId=self._cid)
+        for j, qj in zip(self.joint_ids, q):  # undo the (sub-micrometre) motion of that step
+            p.resetJointState(self.robot, j, float(qj), 0.0, physicsClientId=self._cid)
 
     def _set_phantom_pose(self, position: np.ndarray) -> None:
         self.phantom_position = np.asarray(position, dtype=float)
@@ -468,18 +495,14 @@ class World:
     def face_contact(self, n: int = 16, tolerance: float = 0.0005) -> np.ndarray:
         """Per-lateral-position coupling of the probe face, shape (n,), in [0, 1].
 
-        `n` points across the face's lateral (array) axis are expressed in the phantom
-        frame and compared to the phantom's surface: 1 where the face is at or below the
-        surface (pressed in), falling to 0 at `tolerance` (m) above it. Uses the same
-        primitive geometry as the collision shape.
+        `n` points across the face's lateral (array) axis, from its −x to its +x edge, are
+        expressed in the phantom frame and compared to the phantom's surface (the same
+        primitive geometry as the collision shape; see PhantomSpec.face_contact).
         """
         pos, R = self.probe_pose()
-        half = urdf.PROBE.face_width / 2
-        s = np.linspace(-half, half, n)
-        pts = pos[None, :] + s[:, None] * R[:, 0][None, :]
+        pts = face_points(pos, R, n)
         local = (pts - self.phantom_position) @ rot_z(self.phantom_yaw)  # world -> phantom frame
-        h = self.phantom.surface_height(local[:, 0], local[:, 1])
-        return np.clip((h - local[:, 2] + tolerance) / tolerance, 0.0, 1.0)
+        return self.phantom.face_contact(local, tolerance)
 
     # ------------------------------------------------------------------ phantom frame
     def phantom_pose(self) -> np.ndarray:

@@ -18,7 +18,7 @@ matcher therefore
    laterally (sigma 36 px = 11 mm over 40 mm), sampled every 4 rows and 8 columns (32 x 16);
 2. fills the joint histogram by partial-volume interpolation (each sample splits its weight
    linearly between the two nearest bin centres of each image, Maes et al. 1997), so MI does
-   not jump when a smooth region drifts across a bin edge; 32 bins over [0, 256).
+   not jump when a smooth region drifts across a bin edge; 24 bins over [0, 256).
 
 With these choices MI falls monotonically over 0-20 mm of lateral offset (2.5 mm steps) on
 phantoms 1-3 for every speckle seed tried (10), instead of flattening after ~10 mm.
@@ -62,6 +62,12 @@ def _entropy_of_counts(counts: np.ndarray, n: int) -> float:
     return float(math.log(n) - (c * np.log(c)).sum() / n)
 
 
+def _mi(h_image: float, h_template: float, h_joint: float) -> float:
+    """MI = H(image) + H(template) - H(joint), with rounding residue (< 1e-9 nats) set to 0."""
+    mi = h_image + h_template - h_joint
+    return mi if mi > 1e-9 else 0.0
+
+
 def _entropies(image_q: np.ndarray, template_q: np.ndarray, bins: int) -> tuple[float, float, float]:
     """(H(image), H(template), H(joint)) in nats from two equally shaped bin-index arrays."""
     if image_q.shape != template_q.shape:
@@ -80,14 +86,14 @@ def mutual_information(image: np.ndarray, template_q: np.ndarray, bins: int = 24
     already quantized by :func:`quantize` with the same `bins`; both of one shape."""
     bins = _check_bins(bins)
     h_i, h_t, h_j = _entropies(quantize(image, bins), np.asarray(template_q), bins)
-    return max(h_i + h_t - h_j, 0.0)
+    return _mi(h_i, h_t, h_j)
 
 
 def normalized_mutual_information(image: np.ndarray, template_q: np.ndarray, bins: int = 24) -> float:
     """Symmetric uncertainty 2 MI / (H(image) + H(template)) in [0, 1] (0 if both are flat)."""
     bins = _check_bins(bins)
     h_i, h_t, h_j = _entropies(quantize(image, bins), np.asarray(template_q), bins)
-    return 2.0 * max(h_i + h_t - h_j, 0.0) / (h_i + h_t) if h_i + h_t > 0 else 0.0
+    return 2.0 * _mi(h_i, h_t, h_j) / (h_i + h_t) if h_i + h_t > 0 else 0.0
 
 
 def _smoothing_matrix(n: int, sigma: float, stride: int) -> np.ndarray:
@@ -118,7 +124,7 @@ class TemplateMatcher:
         self,
         template: np.ndarray,
         *,
-        bins: int = 32,
+        bins: int = 24,
         sigma_px: tuple[float, float] = (2.0, 36.0),
         stride_px: tuple[int, int] = (4, 8),
     ):
@@ -139,21 +145,27 @@ class TemplateMatcher:
         self._scale = np.float32(self.bins / 256.0)
         low, frac = self._bin_weights(t)
         n = low.size
-        # flat joint-histogram index (template bin * bins + image bin) of the template part
-        self._base = (low * self.bins).ravel()
-        self._t_w = (np.float32(1.0) - frac).ravel(), frac.ravel()
-        self._n = n
-        self._idx = np.empty(n, dtype=np.intp)
-        self._w = np.empty(n, dtype=np.float32)
-        self.template_entropy = _soft_entropy(self._histogram(self._base // self.bins, *self._t_w, self.bins))
-        self.self_similarity = self.similarity(t)
+        b = self.bins
+        # the four (template bin, image bin) corners each sample spreads its weight over:
+        # flat joint index = template bin * bins + image bin; template part precomputed
+        t_low = (low * b).ravel()
+        self._joint_base = np.stack([t_low, t_low + 1, t_low + b, t_low + b + 1])
+        t_frac = frac.ravel()
+        self._joint_tw = np.stack([1.0 - t_frac, 1.0 - t_frac, t_frac, t_frac]).astype(np.float32)
+        self._idx = np.empty((4, n), dtype=np.intp)
+        self._w = np.empty((4, n), dtype=np.float32)
+        self.template_entropy, self.self_similarity = 0.0, 0.0
+        h_i, h_t, h_j = self.entropies(t)
+        self.template_entropy = h_t
+        """Entropy (nats) of the template's smoothed, interpolated histogram."""
+        self.self_similarity = _mi(h_i, h_t, h_j)
         """MI (nats) of the template with itself: the value at the template pose."""
 
     def _bin_weights(self, image: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Smoothed samples as (lower bin index, weight of the upper bin) for interpolation."""
         if image.shape != self.shape:
             raise ValueError(f"image must have the template's shape {self.shape}, got {image.shape}")
-        v = self._rows @ np.asarray(image, dtype=np.float32) @ self._cols
+        v = self._rows @ (np.asarray(image, dtype=np.float32) @ self._cols)  # this order: 4x faster
         v *= self._scale
         v -= np.float32(0.5)  # bin k's centre is at (k + 0.5) * 256 / bins
         np.clip(v, 0.0, self.bins - 1.0001, out=v)
@@ -161,31 +173,26 @@ class TemplateMatcher:
         v -= low
         return low, v
 
-    @staticmethod
-    def _histogram(low: np.ndarray, w_low: np.ndarray, w_high: np.ndarray, size: int) -> np.ndarray:
-        return np.bincount(low, w_low, size) + np.bincount(low + 1, w_high, size)
-
     def entropies(self, image: np.ndarray) -> tuple[float, float, float]:
-        """(H(image), H(template), H(joint)) in nats of the smoothed images, interpolated histograms."""
+        """(H(image), H(template), H(joint)) in nats of the smoothed images' interpolated histograms."""
         low, frac = self._bin_weights(np.asarray(image))
-        low, frac = low.ravel(), frac.ravel()
-        b, size = self.bins, self.bins * self.bins
-        i_low = np.float32(1.0) - frac
-        joint = np.zeros(size)
+        low, frac = low.reshape(1, -1), frac.reshape(-1)
         idx, w = self._idx, self._w
-        for t_off, t_w in ((0, self._t_w[0]), (b, self._t_w[1])):
-            for i_off, i_w in ((0, i_low), (1, frac)):
-                np.add(self._base, low, out=idx)
-                idx += t_off + i_off
-                np.multiply(t_w, i_w, out=w)
-                joint += np.bincount(idx, w, size)
-        h_image = _soft_entropy(self._histogram(low, i_low, frac, b))
-        return h_image, self.template_entropy, _soft_entropy(joint)
+        np.add(self._joint_base, low, out=idx)
+        w[1] = frac
+        w[3] = frac
+        np.subtract(np.float32(1.0), frac, out=w[0])
+        w[2] = w[0]
+        w *= self._joint_tw
+        b = self.bins
+        joint = np.bincount(idx.reshape(-1), w.reshape(-1), b * b).reshape(b, b)
+        h_t = _soft_entropy(joint.sum(axis=1)) if self.template_entropy == 0.0 else self.template_entropy
+        return _soft_entropy(joint.sum(axis=0)), h_t, _soft_entropy(joint)
 
     def similarity(self, image: np.ndarray) -> float:
         """Mutual information (nats, >= 0) between `image` and the template."""
         h_i, h_t, h_j = self.entropies(image)
-        return max(h_i + h_t - h_j, 0.0)
+        return _mi(h_i, h_t, h_j)
 
     def relative(self, image: np.ndarray) -> float:
         """MI relative to the template's MI with itself: 1 at the template pose, 0 for a black
@@ -196,11 +203,11 @@ class TemplateMatcher:
         """Normalized MI (symmetric uncertainty 2 MI / (H_i + H_t)) in [0, 1]; highest for the
         template itself (below 1: the interpolated histogram spreads even a perfect match)."""
         h_i, h_t, h_j = self.entropies(image)
-        return 2.0 * max(h_i + h_t - h_j, 0.0) / (h_i + h_t) if h_i + h_t > 0 else 0.0
+        return 2.0 * _mi(h_i, h_t, h_j) / (h_i + h_t) if h_i + h_t > 0 else 0.0
 
 
 def _soft_entropy(weights: np.ndarray) -> float:
     """Shannon entropy (nats) of a histogram of (possibly fractional) non-negative weights."""
-    w = weights[weights > 1e-12]
-    total = w.sum()
-    return float(math.log(total) - (w * np.log(w)).sum() / total) if total > 0 else 0.0
+    w = weights[weights > 0]
+    total = float(w.sum())
+    return math.log(total) - float((w * np.log(w)).sum()) / total if total > 0 else 0.0

@@ -49,6 +49,8 @@ _AXIS_TABLE_BITS = 14  # per-axis tables cover 2**14 cells (3.3 m at 0.2 mm): fa
 _CELL_OFFSET = float(1 << (_AXIS_TABLE_BITS - 1))  # added to cell coordinates so they are >= 0
 _HEIGHTMAP_STEP_M = 2.5e-4  # surface height map resolution (m)
 _NEAR_MARGIN_M = 0.01  # poses whose image misses the phantom's box by more than this are black
+_MAX_STRETCH = 4.0  # cap on the tissue compression ratio (face pressed to 1/4 of the height)
+_LOG_SPECKLE_BIAS_DB = 10.0 * 0.5772156649 / math.log(10.0)  # 2.507 dB
 _SHAPE_CODES = {"ellipsoid": 0, "box": 1, "cylinder_x": 2, "cylinder_y": 3}
 
 
@@ -160,6 +162,8 @@ class UltrasoundSimulator:
         self._d = (np.arange(H) + 0.5) * dz / cell
         self._dx_c, self._dz_c = dx / cell, dz / cell
         self._image_hw = np.array([H, W])
+        self._u32 = self._u.astype(np.float32)
+        self._stretch: np.ndarray | None = None  # per-scanline tissue compression of the last frame
         self._pixel_basis = np.stack(
             [np.ones((H, W)), np.broadcast_to(self._u, (H, W)), np.broadcast_to(self._d[:, None], (H, W))]
         ).reshape(3, -1).astype(np.float32)
@@ -252,6 +256,8 @@ class UltrasoundSimulator:
         self._reg_half = np.array([r.half_extents for r in regions]).reshape(-1, 3) / self._cell
         self._reg_inv_half = 1.0 / self._reg_half
         self._reg_shape = [_SHAPE_CODES[r.shape] for r in regions]
+        self._reg_center_off = (self._reg_center + _CELL_OFFSET).astype(np.float32)[:, :, None, None]
+        self._reg_inv_half32 = self._reg_inv_half.astype(np.float32)[:, :, None, None]
 
     def _init_scatterers(self, rng: np.random.Generator) -> None:
         """Seeded per-axis hash tables and the complex amplitude table (E|s|^2 = 1)."""
@@ -303,7 +309,9 @@ class UltrasoundSimulator:
         return self._coupling_matrix(c.size) @ c * self.config.force_factor(normal_force)
 
     # ------------------------------------------------------------------ imaging
-    def image(self, T_phantom_probe, contact, normal_force: float, out: np.ndarray | None = None) -> np.ndarray:
+    def image(
+        self, T_phantom_probe, contact, normal_force: float, out: np.ndarray | None = None, *, speckle: bool = True
+    ) -> np.ndarray:
         """B-mode image (H, W) uint8 for a probe pose, contact state and normal force.
 
         T_phantom_probe: 4x4 pose of the probe frame in the phantom frame (metres).
@@ -311,6 +319,8 @@ class UltrasoundSimulator:
         −x edge to the +x edge (both included); interpolated to the W scanlines.
         normal_force: probe force along its axis in newtons (>= 0).
         out: optional (H, W) uint8 array to write into (returned).
+        speckle: False renders the speckle-free expected image (log of the mean power, less the
+        2.5 dB by which the mean of log-speckle lies below it): a structural template.
         Rows are depth (row 0 at the face), columns lateral (column 0 at probe −x).
         """
         T = check_pose(T_phantom_probe)
@@ -323,13 +333,15 @@ class UltrasoundSimulator:
         if col_amp.max() <= 1e-6 or not self._near(T):
             out[...] = 0
             return out
-        power = self._envelope_power(T)
+        power = self._envelope_power(T, speckle)
         # scanlines that do not reach the skin within max_gap_mm are not coupled
         reach = (self._labels_ext[1 : 1 + self._gap_rows] != LABEL_OUTSIDE).any(axis=0)
         col_amp = col_amp * (self._coupling_blur @ reach)
         np.log10(power, out=power)
         power *= 10.0 * self._db_to_gray
         power += self._row_gray
+        if not speckle:  # E[10 log10 P] = 10 log10 E[P] - 10 gamma / ln 10 for exponential P
+            power -= np.float32(_LOG_SPECKLE_BIAS_DB * self._db_to_gray)
         power += (20.0 * self._db_to_gray) * np.log10(np.maximum(col_amp, 1e-12)).astype(np.float32)
         np.clip(power, 0.0, 255.0, out=power)
         np.copyto(out, power, casting="unsafe")
@@ -350,13 +362,40 @@ class UltrasoundSimulator:
         return bool(np.all(corners.max(0) >= self._near_lo) and np.all(corners.min(0) <= self._near_hi))
 
     def _sample_points(self, T: np.ndarray) -> None:
-        """Fill the position (cell units + offset) and integer cell of every pixel centre."""
+        """Fill the position (cell units + offset) and integer cell of every pixel centre in the
+        undeformed phantom, with each scanline's tissue column compressed (see _compression)."""
         basis = np.empty((3, 3), dtype=np.float32)  # pts = basis @ (1, u, d) per pixel
         basis[:, 0] = T[:3, 3] / self._cell + _CELL_OFFSET
         basis[:, 1] = T[:3, 0]
         basis[:, 2] = -T[:3, 2]
-        np.matmul(basis, self._pixel_basis, out=self._pts.reshape(3, -1))
-        np.copyto(self._cells, self._pts, casting="unsafe")  # >= 0, so truncation is floor
+        pts = self._pts
+        np.matmul(basis, self._pixel_basis, out=pts.reshape(3, -1))
+        self._stretch = self._compression(basis)
+        if self._stretch is not None:
+            pts[2] -= _CELL_OFFSET
+            pts[2] *= self._stretch
+            pts[2] += _CELL_OFFSET
+        np.copyto(self._cells, pts, casting="unsafe")  # >= 0, so truncation is floor
+
+    def _compression(self, basis: np.ndarray) -> np.ndarray | None:
+        """Per-scanline vertical stretch (W,) mapping the pressed tissue back to the undeformed
+        phantom, or None if the face is nowhere below the surface.
+
+        Soft-tissue model: where the face point of a scanline lies at height z_f below the
+        surface height s above it (phantom frame), the column between the table (z = 0) and
+        the face is the undeformed column [0, s] compressed uniformly, so a sample at height z
+        shows the tissue at z * s / z_f: pressing moves shallow structures little and the
+        table fully, as in a real soft phantom (lateral bulging is ignored)."""
+        face = basis[:, :1] + basis[:, 1:2] * self._u32  # (3, W) face points, cell units + offset
+        cells = face[:2].astype(np.intp)
+        surface = self._hm[self._hm_x.take(cells[0], mode="wrap") + self._hm_y.take(cells[1], mode="wrap")]
+        z_face = face[2] - _CELL_OFFSET
+        pressed = (surface - _CELL_OFFSET > z_face) & (z_face > 0)
+        if not pressed.any():
+            return None
+        stretch = np.ones_like(z_face)
+        stretch[pressed] = (surface[pressed] - _CELL_OFFSET) / z_face[pressed]
+        return np.minimum(stretch, _MAX_STRETCH, out=stretch)
 
     def _label_samples(self, T: np.ndarray) -> np.ndarray:
         """Tissue labels of the sampled points (a view into a buffer)."""
@@ -378,34 +417,39 @@ class UltrasoundSimulator:
 
     def _region_windows(self, T: np.ndarray) -> list[list[int]]:
         """Pixel windows [row0, row1, col0, col1) holding each region's cut by the image plane:
-        its bounding box projected on the depth and lateral axes (empty where the plane misses
-        the box)."""
+        its bounding box (compressed as the tissue is) projected on the depth and lateral axes
+        (empty where the plane misses the box)."""
         R = T[:3, :3]
-        proj = (self._reg_center - T[:3, 3] / self._cell) @ R  # (u, elevation, -d) of each centre
-        reach = self._reg_half @ np.abs(R)  # half extent of each box along each probe axis
+        centre, half = self._reg_center, self._reg_half
+        if self._stretch is not None:  # the compressed heights of the box span z / stretch
+            k_lo, k_hi = float(self._stretch.min()), float(self._stretch.max())
+            z = np.stack([centre[:, 2] - half[:, 2], centre[:, 2] + half[:, 2]], 1)
+            lo = np.minimum(z[:, 0] / k_lo, z[:, 0] / k_hi)
+            hi = np.maximum(z[:, 1] / k_lo, z[:, 1] / k_hi)
+            centre = np.column_stack([centre[:, :2], (lo + hi) / 2])
+            half = np.column_stack([half[:, :2], (hi - lo) / 2])
+        proj = (centre - T[:3, 3] / self._cell) @ R  # (u, elevation, -d) of each centre
+        reach = half @ np.abs(R)  # half extent of each box along each probe axis
         # pixel coordinates (row, col) of the centres and half extents in pixels
-        centre = np.stack([-proj[:, 2] / self._dz_c - 0.5, (proj[:, 0] - self._u[0]) / self._dx_c], 1)
-        half = reach[:, [2, 0]] / (self._dz_c, self._dx_c)
-        lo = np.clip(np.floor(centre - half), 0, self._image_hw)
-        hi = np.clip(np.ceil(centre + half) + 1, 0, self._image_hw)
+        pix = np.stack([-proj[:, 2] / self._dz_c - 0.5, (proj[:, 0] - self._u[0]) / self._dx_c], 1)
+        half_pix = reach[:, [2, 0]] / (self._dz_c, self._dx_c)
+        lo = np.clip(np.floor(pix - half_pix), 0, self._image_hw)
+        hi = np.clip(np.ceil(pix + half_pix) + 1, 0, self._image_hw)
         lo[np.abs(proj[:, 1]) > reach[:, 1]] = self._image_hw  # plane misses: empty window
         return np.concatenate([lo, hi], 1)[:, [0, 2, 1, 3]].astype(int).tolist()
 
     def _paint_regions(self, T: np.ndarray, labels: np.ndarray) -> None:
         """Overwrite `labels` with region labels where samples inside the phantom lie in a region."""
-        o = T[:3, 3] / self._cell
-        ex, ez = T[:3, 0], T[:3, 2]
         for k, (r0, r1, c0, c1) in enumerate(self._region_windows(T)):
             if r0 >= r1 or c0 >= c1:
                 continue
-            inv = self._reg_inv_half[k]
-            rel = (o - self._reg_center[k]) * inv
-            q = [np.add.outer(rel[m] - self._d[r0:r1] * (ez[m] * inv[m]), self._u[c0:c1] * (ex[m] * inv[m])) for m in range(3)]
+            sub_pts = self._pts[:, r0:r1, c0:c1]
+            q = (sub_pts - self._reg_center_off[k]) * self._reg_inv_half32[k]  # region units
             shape = self._reg_shape[k]
             if shape == 0:  # ellipsoid
-                mask = q[0] ** 2 + q[1] ** 2 + q[2] ** 2 <= 1.0
+                mask = np.einsum("mij,mij->ij", q, q) <= 1.0
             elif shape == 1:  # box
-                mask = (np.abs(q[0]) <= 1.0) & (np.abs(q[1]) <= 1.0) & (np.abs(q[2]) <= 1.0)
+                mask = np.abs(q).max(axis=0) <= 1.0
             else:  # elliptic cylinder along x (2) or y (3)
                 axis, a, b = (0, 1, 2) if shape == 2 else (1, 0, 2)
                 mask = (np.abs(q[axis]) <= 1.0) & (q[a] ** 2 + q[b] ** 2 <= 1.0)
@@ -425,12 +469,13 @@ class UltrasoundSimulator:
         np.take(self._scatter_re, idx[0], out=self._field[0], mode="clip")
         np.take(self._scatter_im, idx[0], out=self._field[1], mode="clip")
 
-    def _envelope_power(self, T: np.ndarray) -> np.ndarray:
+    def _envelope_power(self, T: np.ndarray, speckle: bool = True) -> np.ndarray:
         """Squared envelope (H, W) float32 after the PSF, relative to background tissue RMS
-        (1.0 for echogenicity 1, full transmission); a view into a buffer."""
+        (1.0 for echogenicity 1, full transmission); a view into a buffer. Without `speckle`,
+        its expectation over scatterer fields: the diffuse power (echogenicity x transmission)^2
+        blurred by the squared PSF plus the coherent specular echo."""
         self._sample_points(T)
         labels = self._label_samples(T)
-        self._scatterers()
         pairs = self._pairs
         np.multiply(self._labels_ext[:-1], self._n_labels, out=pairs)
         pairs += labels
@@ -443,14 +488,20 @@ class UltrasoundSimulator:
         np.exp(log_t[:-1], out=trans)
         np.take(self._bnd_table, pairs, out=bnd, mode="clip")
         field = self._field
+        power = self._f32[0]
+        if not speckle:
+            diffuse = (echo * trans) ** 2
+            coherent = self._axial @ (bnd * trans @ self._lateral)
+            np.matmul(self._axial**2, diffuse @ self._lateral**2, out=power)
+            power += coherent**2
+            return np.maximum(power, 1e-30, out=power)
+        self._scatterers()
         field *= echo
         field[0] += bnd
         field *= trans
         np.matmul(field, self._lateral, out=self._blurred)
         np.matmul(self._axial, self._blurred, out=field)
-        power = self._f32[0]
         np.multiply(field[0], field[0], out=power)
         np.multiply(field[1], field[1], out=self._f32[1])
         power += self._f32[1]
-        np.maximum(power, 1e-30, out=power)
-        return power
+        return np.maximum(power, 1e-30, out=power)

@@ -41,3 +41,45 @@ def template(
     sim = UltrasoundSimulator(phantom, config, seed=seed)
     contact = np.ones(sim.config.contact_rays, dtype=bool)
     return sim.image(template_pose(sim.phantom, normal_force), contact, normal_force)
+
+
+def load_template(path: str | Path, config: UltrasoundConfig | None = None) -> np.ndarray:
+    """A user-supplied template (e.g. a segmented pre-operative image) as (H, W) uint8 at the
+    config's image size (bilinear resize).
+
+    Accepted: PNG/JPEG/... (read by imageio; RGB(A) is converted to gray by luminance) or .npy
+    (2-D, or 3-D with 1, 3 or 4 channels last). Float data in [0, 1] is scaled to [0, 255],
+    other values are clipped to [0, 255]. Rows must be depth (row 0 at the probe face) and
+    columns lateral, as in the simulated image. Raises ValueError naming the file if it cannot
+    be read or has the wrong shape or non-finite values.
+    """
+    from scipy.ndimage import zoom
+
+    cfg = config if config is not None else UltrasoundConfig()
+    path = Path(path)
+    try:
+        if path.suffix.lower() == ".npy":
+            data = np.load(path, allow_pickle=False)
+        else:
+            import imageio.v3 as iio
+
+            data = iio.imread(path)
+    except Exception as exc:  # any reader failure: missing file, bad format, truncated data
+        raise ValueError(f"template file {str(path)!r} could not be read: {exc}") from exc
+    data = np.asarray(data)
+    if data.ndim == 3 and data.shape[2] in (1, 3, 4):
+        data = data[..., 0] if data.shape[2] == 1 else data[..., :3].astype(np.float64) @ (0.299, 0.587, 0.114)
+    if data.ndim != 2 or min(data.shape) < 4:
+        raise ValueError(
+            f"template file {str(path)!r} must hold a 2-D gray image (or RGB/RGBA, channels last) "
+            f"of at least 4x4 pixels, got shape {np.shape(data)}"
+        )
+    if not np.issubdtype(data.dtype, np.number) or not np.all(np.isfinite(data)):
+        raise ValueError(f"template file {str(path)!r} must hold finite numbers, got dtype {data.dtype}")
+    img = data.astype(np.float64)
+    if np.issubdtype(data.dtype, np.floating) and img.max() <= 1.0:
+        img *= 255.0
+    rows, cols = cfg.image_shape
+    if img.shape != (rows, cols):
+        img = zoom(img, (rows / img.shape[0], cols / img.shape[1]), order=1, grid_mode=True, mode="nearest")
+    return np.clip(np.rint(img), 0, 255).astype(np.uint8)

@@ -1,0 +1,210 @@
+"""The SR networks (paper Section II-B, Fig. 2): convolutional autoencoder, reward predictor,
+and the frozen state encoder S_t = [S^I_t, S^R_t].
+
+Image convention at every boundary: RGB, channels first (N, 3, H, W), values 0..255 (uint8
+or float). :meth:`SRModel.model_input` area-averages to ``model_size`` and scales to [0, 1];
+the networks see only that.
+
+>>> import torch
+>>> model = SRModel(SRModelConfig(image_size=32, model_size=16, channels=(4, 8, 8), latent_dim=6))
+>>> images = torch.randint(0, 256, (2, 3, 32, 32), dtype=torch.uint8)
+>>> tuple(model.state_encoder()(images).shape)
+(2, 12)
+"""
+
+from __future__ import annotations
+
+import copy
+import statistics
+import time
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from sonobot.representation.config import SRModelConfig
+
+ACTIVATION_LAYERS: dict[str, type[nn.Module]] = {"relu": nn.ReLU, "leaky_relu": nn.LeakyReLU, "elu": nn.ELU}
+"""Activation name (:data:`sonobot.representation.config.ACTIVATIONS`) -> layer class."""
+
+
+def area_downsample(images: torch.Tensor, factor: int) -> torch.Tensor:
+    """Mean over `factor` x `factor` pixel blocks of float (N, C, H, W) images."""
+    return images if factor == 1 else F.avg_pool2d(images, factor)
+
+
+class ConvBlock(nn.Module):
+    """Conv2d (same padding) -> MaxPool2d(2) -> activation.
+
+    The paper's layer is convolution -> activation -> max-pooling; with a monotone
+    non-decreasing activation both orders give identical outputs, and pooling first applies
+    the activation to a quarter of the values (its forward and backward passes are
+    memory-bound on a CPU). After the first convolution the feature maps are switched to
+    channels-last, where CPU max-pooling and the later convolutions run several times faster
+    (the first convolution, with 3 input channels, is faster channels-first).
+    """
+
+    def __init__(self, in_channels: int, out_channels: int, kernel_size: int, activation: str) -> None:
+        super().__init__()
+        self.conv = nn.Conv2d(in_channels, out_channels, kernel_size, padding=kernel_size // 2)
+        self.act = ACTIVATION_LAYERS[activation]()
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        x = self.conv(x).contiguous(memory_format=torch.channels_last)
+        return self.act(F.max_pool2d(x, 2))
+
+
+class ConvEncoder(nn.Module):
+    """Three :class:`ConvBlock` -> flatten -> Linear: (N, 3, s, s) in [0, 1] -> (N, latent_dim)."""
+
+    def __init__(self, cfg: SRModelConfig) -> None:
+        super().__init__()
+        c1, c2, c3 = cfg.channels
+        k, a = cfg.kernel_size, cfg.activation
+        self.blocks = nn.Sequential(ConvBlock(3, c1, k, a), ConvBlock(c1, c2, k, a), ConvBlock(c2, c3, k, a))
+        self.fc = nn.Linear(c3 * cfg.grid * cfg.grid, cfg.latent_dim)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.fc(self.blocks(x).flatten(1))
+
+
+class ConvDecoder(nn.Module):
+    """The encoder mirrored: Linear -> three 2x transposed convolutions -> (N, 3, s, s) logits.
+
+    Each ConvTranspose2d(kernel 4, stride 2, padding 1) undoes one pooling and one channel
+    change. The output is logits: the sigmoid of the paper's decoder is applied by
+    :meth:`ConvAutoencoder.reconstruct`, and folded into the loss in training
+    (``binary_cross_entropy_with_logits`` = BCE(sigmoid(.)), but numerically stable).
+    """
+
+    def __init__(self, cfg: SRModelConfig) -> None:
+        super().__init__()
+        c1, c2, c3 = cfg.channels
+        act = ACTIVATION_LAYERS[cfg.activation]
+        self.shape = (c3, cfg.grid, cfg.grid)
+        self.fc = nn.Sequential(nn.Linear(cfg.latent_dim, c3 * cfg.grid * cfg.grid), act())
+        self.up = nn.Sequential(
+            nn.ConvTranspose2d(c3, c2, 4, stride=2, padding=1),
+            act(),
+            nn.ConvTranspose2d(c2, c1, 4, stride=2, padding=1),
+            act(),
+            nn.ConvTranspose2d(c1, 3, 4, stride=2, padding=1),
+        )
+
+    def forward(self, z: torch.Tensor) -> torch.Tensor:
+        return self.up(self.fc(z).view(-1, *self.shape))
+
+
+class ConvAutoencoder(nn.Module):
+    """CAE: S^I = encoder(I); reconstruction = sigmoid(decoder(S^I))."""
+
+    def __init__(self, cfg: SRModelConfig) -> None:
+        super().__init__()
+        self.encoder = ConvEncoder(cfg)
+        self.decoder = ConvDecoder(cfg)
+
+    def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(latent S^I, reconstruction logits) of model inputs `x`."""
+        z = self.encoder(x)
+        return z, self.decoder(z)
+
+    def reconstruct(self, x: torch.Tensor) -> torch.Tensor:
+        """Reconstructed images in [0, 1], shape of `x`."""
+        return torch.sigmoid(self.decoder(self.encoder(x)))
+
+
+class RewardPredictor(nn.Module):
+    """S^R = encoder(I) (own weights); R̂_t = head([S^R_t, S^R_{t+1}]) (normalized reward)."""
+
+    def __init__(self, cfg: SRModelConfig) -> None:
+        super().__init__()
+        h1, h2 = cfg.reward_hidden
+        act = ACTIVATION_LAYERS[cfg.activation]
+        self.encoder = ConvEncoder(cfg)
+        self.head = nn.Sequential(nn.Linear(2 * cfg.latent_dim, h1), act(), nn.Linear(h1, h2), act(), nn.Linear(h2, 1))
+
+    def predict(self, z_t: torch.Tensor, z_next: torch.Tensor) -> torch.Tensor:
+        """(N,) normalized reward from the latents of I_t and I_{t+1}."""
+        return self.head(torch.cat([z_t, z_next], dim=1)).squeeze(1)
+
+    def forward(self, x_t: torch.Tensor, x_next: torch.Tensor) -> torch.Tensor:
+        return self.predict(self.encoder(x_t), self.encoder(x_next))
+
+
+class StateEncoder(nn.Module):
+    """The frozen front of the agent: images (N, 3, H, W), 0..255 -> S_t (N, 2 * latent_dim).
+
+    Holds the two trained encoders (the decoder and the reward head are not needed); it
+    turns their gradients off and ``forward`` runs without autograd.
+    """
+
+    def __init__(self, cfg: SRModelConfig, image_encoder: ConvEncoder, reward_encoder: ConvEncoder) -> None:
+        super().__init__()
+        self.config = cfg
+        self.image_encoder = image_encoder
+        self.reward_encoder = reward_encoder
+        self.requires_grad_(False)
+        self.eval()
+
+    @property
+    def state_dim(self) -> int:
+        return self.config.state_dim
+
+    def forward(self, images: torch.Tensor) -> torch.Tensor:
+        with torch.no_grad():
+            x = model_input(images, self.config)
+            return torch.cat([self.image_encoder(x), self.reward_encoder(x)], dim=1)
+
+
+def model_input(images: torch.Tensor, cfg: SRModelConfig) -> torch.Tensor:
+    """(N, 3, image_size, image_size) images, 0..255 -> float (N, 3, s, s) in [0, 1]."""
+    if images.ndim != 4 or images.shape[1] != 3 or images.shape[2] != cfg.image_size or images.shape[3] != cfg.image_size:
+        raise ValueError(f"images must have shape (N, 3, {cfg.image_size}, {cfg.image_size}) (RGB, channels first), got {tuple(images.shape)}")
+    return area_downsample(images.float(), cfg.downsample) / 255.0
+
+
+class SRModel(nn.Module):
+    """Autoencoder + reward predictor + the reward normalization, trained jointly."""
+
+    def __init__(self, cfg: SRModelConfig) -> None:
+        super().__init__()
+        self.config = cfg
+        self.autoencoder = ConvAutoencoder(cfg)
+        self.reward_model = RewardPredictor(cfg)
+        self.register_buffer("reward_mean", torch.zeros((), dtype=torch.float64))
+        self.register_buffer("reward_std", torch.ones((), dtype=torch.float64))
+        self.to(memory_format=torch.channels_last)
+
+    def set_reward_normalization(self, mean: float, std: float) -> None:
+        """R_norm = (R - mean) / std; std must be > 0."""
+        if not (torch.isfinite(torch.tensor([mean, std])).all() and std > 0):
+            raise ValueError(f"reward normalization needs a finite mean and std > 0, got mean={mean!r}, std={std!r}")
+        self.reward_mean.fill_(float(mean))
+        self.reward_std.fill_(float(std))
+
+    def normalize_reward(self, reward: torch.Tensor) -> torch.Tensor:
+        return ((reward.double() - self.reward_mean) / self.reward_std).float()
+
+    def denormalize_reward(self, value: torch.Tensor) -> torch.Tensor:
+        return value.double() * self.reward_std + self.reward_mean
+
+    def state_encoder(self) -> StateEncoder:
+        """A frozen copy of the two encoders as one module (training this model goes on
+        unaffected)."""
+        return StateEncoder(self.config, copy.deepcopy(self.autoencoder.encoder), copy.deepcopy(self.reward_model.encoder))
+
+
+def measure_state_encoder_ms(encoder: StateEncoder, batch_size: int = 1, repeats: int = 7, number: int = 50) -> float:
+    """Median wall time (ms) per frame of ``encoder`` on random uint8 images of the model's
+    size, in batches of `batch_size`, with the current torch thread setting."""
+    size = encoder.config.image_size
+    images = torch.randint(0, 256, (batch_size, 3, size, size), dtype=torch.uint8)
+    number = max(1, number // batch_size)
+    encoder(images)
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            encoder(images)
+        times.append((time.perf_counter() - t0) / (number * batch_size))
+    return 1000.0 * statistics.median(times)

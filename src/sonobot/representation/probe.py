@@ -1,0 +1,81 @@
+"""Linear probes: how much of a quantity a representation holds, as held-out R².
+
+Ridge regression in closed form (numpy), features standardized on the training rows; the
+penalty is chosen on a held-out part of the training groups (episodes), never on the test
+rows.
+
+>>> rng = np.random.default_rng(0)
+>>> X = rng.normal(size=(400, 5)); Y = X @ rng.normal(size=(5, 2)) + 0.01 * rng.normal(size=(400, 2))
+>>> groups = np.repeat(np.arange(40), 10)
+>>> r2 = ridge_probe(X[:300], Y[:300], X[300:], Y[300:], groups[:300])["r2"]
+>>> bool(np.all(np.array(r2) > 0.99))
+True
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+LAMBDAS: tuple[float, ...] = (1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0)
+"""Ridge penalties tried, per training row (the penalty is λ · n · ‖W‖²)."""
+
+
+def r2_score(y_true: np.ndarray, y_pred: np.ndarray) -> np.ndarray:
+    """Coefficient of determination per column (1 - SS_res / SS_tot); NaN where the true
+    values are constant (R² is undefined there)."""
+    y_true = np.asarray(y_true, dtype=np.float64).reshape(len(y_true), -1)
+    y_pred = np.asarray(y_pred, dtype=np.float64).reshape(len(y_pred), -1)
+    if y_true.shape != y_pred.shape:
+        raise ValueError(f"y_pred must have the shape of y_true {y_true.shape}, got {y_pred.shape}")
+    ss_res = ((y_true - y_pred) ** 2).sum(axis=0)
+    ss_tot = ((y_true - y_true.mean(axis=0)) ** 2).sum(axis=0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(ss_tot > 1e-12 * len(y_true), 1.0 - ss_res / ss_tot, np.nan)
+
+
+class Ridge:
+    """Ridge regression on standardized features: ``Ridge(lam).fit(X, Y).predict(X2)``."""
+
+    def __init__(self, lam: float) -> None:
+        if not (np.isfinite(lam) and lam >= 0):
+            raise ValueError(f"lam must be finite and >= 0, got {lam!r}")
+        self.lam = float(lam)
+
+    def fit(self, X: np.ndarray, Y: np.ndarray) -> Ridge:
+        X = np.asarray(X, dtype=np.float64)
+        Y = np.asarray(Y, dtype=np.float64).reshape(len(X), -1)
+        self.mu, self.sd = X.mean(axis=0), X.std(axis=0) + 1e-8
+        self.y_mean = Y.mean(axis=0)
+        Xs = (X - self.mu) / self.sd
+        A = Xs.T @ Xs + self.lam * len(X) * np.eye(X.shape[1])
+        self.W = np.linalg.solve(A + 1e-10 * np.eye(X.shape[1]), Xs.T @ (Y - self.y_mean))
+        return self
+
+    def predict(self, X: np.ndarray) -> np.ndarray:
+        return ((np.asarray(X, dtype=np.float64) - self.mu) / self.sd) @ self.W + self.y_mean
+
+
+def _score(r2: np.ndarray) -> float:
+    finite = r2[np.isfinite(r2)]
+    return float(finite.mean()) if finite.size else -np.inf
+
+
+def ridge_probe(X_train: np.ndarray, Y_train: np.ndarray, X_test: np.ndarray, Y_test: np.ndarray, groups_train: np.ndarray, lambdas: tuple[float, ...] = LAMBDAS) -> dict:
+    """Fit ridge from X to Y on the training rows, report per-column R² on the test rows.
+
+    The penalty is the one with the best mean R² on the last fifth of the training groups
+    when fit on the rest; the final fit uses all training rows. Returns
+    ``{"r2": [...], "lambda": λ}`` (NaN R² -> None for JSON).
+    """
+    groups_train = np.asarray(groups_train)
+    if len(groups_train) != len(X_train):
+        raise ValueError(f"groups_train must have one entry per training row ({len(X_train)}), got {len(groups_train)}")
+    unique = np.unique(groups_train)
+    n_inner = max(1, len(unique) // 5)
+    best = lambdas[len(lambdas) // 2]
+    if len(unique) >= 2:
+        inner = np.isin(groups_train, unique[-n_inner:])
+        scores = [_score(r2_score(Y_train[inner], Ridge(lam).fit(X_train[~inner], Y_train[~inner]).predict(X_train[inner]))) for lam in lambdas]
+        best = lambdas[int(np.argmax(scores))]
+    r2 = r2_score(Y_test, Ridge(best).fit(X_train, Y_train).predict(X_test))
+    return {"r2": [None if not np.isfinite(v) else round(float(v), 4) for v in r2], "lambda": best}

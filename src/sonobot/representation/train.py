@@ -1,0 +1,302 @@
+"""``sonobot train-sr``: fit the autoencoder and the reward predictor, write checkpoint + report.
+
+Both parts train jointly (one optimizer, loss = BCE(reconstruction) + w · reward loss) on
+the training episodes; whole episodes are held out for validation and for the report.
+A batch is made of contiguous segments of episodes: a segment of L transitions needs
+L + 1 frames, each encoded once, so I_t and I_{t+1} cost ~1 encoder pass per transition.
+
+Written next to the checkpoint (``--out``):
+
+* ``sr_report.json``: dataset, configs, per-epoch losses, timings (training frames/s,
+  encoder ms/frame), reward-prediction R² on held-out episodes, linear-probe R² of force
+  and US state from the 256-D state, from S^I alone and from S^R alone;
+* ``sr_reconstruction.png``: held-out frames (top) beside their reconstructions (bottom).
+
+Example::
+
+    sonobot train-sr --data data/sr --out models/sr.pt --epochs 6
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from dataclasses import replace
+from pathlib import Path
+from typing import Any, Iterator, Sequence
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from sonobot.representation.checkpoint import save_sr_checkpoint
+from sonobot.representation.config import SRModelConfig, SRTrainConfig, config_to_dict
+from sonobot.representation.dataset import SRDataset, load_dataset
+from sonobot.representation.models import SRModel, area_downsample
+from sonobot.representation.report import encoder_timing, frame_inputs, latents, probe_report, reconstruction_grid, reward_report, write_png
+
+REPORT_NAME = "sr_report.json"
+RECONSTRUCTION_NAME = "sr_reconstruction.png"
+
+
+def native_bf16() -> bool:
+    """Whether this CPU computes bfloat16 natively (AMX or AVX512-BF16)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            flags = next((line for line in f if line.startswith("flags")), "").split()
+    except OSError:
+        return False
+    return "amx_bf16" in flags or "avx512_bf16" in flags
+
+
+def use_bf16(precision: str) -> bool:
+    return precision == "bf16" or (precision == "auto" and native_bf16())
+
+
+def input_cache(cfg: SRModelConfig):
+    """Load-time frame transform: uint8 (n, H, W, 3) -> the networks' input before the /255
+    scaling, (n, 3, s, s): uint8 when no downsampling, else float16 area means (exact for a
+    factor of 2: multiples of 1/4 up to 255)."""
+
+    def transform(frames: np.ndarray) -> np.ndarray:
+        if frames.shape[1:] != (cfg.image_size, cfg.image_size, 3):
+            raise ValueError(f"frames of shape {frames.shape[1:]} do not match image_size {cfg.image_size}")
+        chw = torch.from_numpy(frames).permute(0, 3, 1, 2)
+        if cfg.downsample == 1:
+            return chw.contiguous().numpy()
+        return area_downsample(chw.float(), cfg.downsample).to(torch.float16).numpy()
+
+    return transform
+
+
+def split_episodes(episodes: np.ndarray, val_fraction: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """(train ids, validation ids): a seeded random ``val_fraction`` of the episodes, at
+    least one, held out."""
+    episodes = np.unique(episodes)
+    if len(episodes) < 2:
+        raise ValueError(f"data: need at least 2 episodes to hold some out for validation, got {len(episodes)}")
+    n_val = min(len(episodes) - 1, max(1, int(round(val_fraction * len(episodes)))))
+    perm = np.random.default_rng(seed).permutation(episodes)
+    return np.sort(perm[n_val:]), np.sort(perm[:n_val])
+
+
+def segments(transitions: np.ndarray, trans_episode: np.ndarray, length: int, rng: np.random.Generator | None) -> list[np.ndarray]:
+    """Cut the (sorted) transition indices into runs of at most `length` consecutive steps of
+    one episode; with `rng`, each episode's cut points start at a random offset."""
+    out: list[np.ndarray] = []
+    if len(transitions) == 0:
+        return out
+    breaks = np.flatnonzero((np.diff(transitions) != 1) | (np.diff(trans_episode[transitions]) != 0)) + 1
+    for run in np.split(transitions, breaks):
+        offset = int(rng.integers(0, length)) if rng is not None else 0
+        cuts = np.arange(offset if offset else length, len(run), length)
+        out += [s for s in np.split(run, cuts) if len(s)]
+    return out
+
+
+def pack_batches(segs: Sequence[np.ndarray], t_frame: np.ndarray, batch_size: int) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    """Group segments into batches of about `batch_size` transitions. Yields
+    (frame indices, position of I_t in them, position of I_{t+1}, transition indices)."""
+    group: list[np.ndarray] = []
+    count = 0
+    for i, seg in enumerate(segs):
+        group.append(seg)
+        count += len(seg)
+        if count >= batch_size or i == len(segs) - 1:
+            frames, first, trans = [], [], []
+            pos = 0
+            for s in group:
+                frames.append(np.arange(t_frame[s[0]], t_frame[s[-1]] + 2))
+                first.append(pos + np.arange(len(s)))
+                trans.append(s)
+                pos += len(s) + 1
+            a = np.concatenate(first)
+            yield np.concatenate(frames), a, a + 1, np.concatenate(trans)
+            group, count = [], 0
+
+
+def batch_losses(model: SRModel, inputs: np.ndarray, batch: tuple, reward_norm: torch.Tensor, cfg: SRTrainConfig, bf16: bool) -> tuple[torch.Tensor, torch.Tensor]:
+    """(reconstruction BCE per pixel, reward loss on the normalized reward) of one batch."""
+    frames, a, b, trans = batch
+    x = frame_inputs(inputs, frames)
+    with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+        _, logits = model.autoencoder(x)
+        z_r = model.reward_model.encoder(x)
+        pred = model.reward_model.predict(z_r[torch.from_numpy(a)], z_r[torch.from_numpy(b)])
+    recon = F.binary_cross_entropy_with_logits(logits.float(), x)
+    target = reward_norm[torch.from_numpy(trans)]
+    reward = F.mse_loss(pred.float(), target) if cfg.reward_loss == "mse" else F.huber_loss(pred.float(), target)
+    return recon, reward
+
+
+@torch.no_grad()
+def evaluate(model: SRModel, inputs: np.ndarray, batches: list[tuple], reward_norm: torch.Tensor, cfg: SRTrainConfig) -> dict[str, float]:
+    """Mean losses over `batches` (weighted by transitions), fp32, eval mode."""
+    model.eval()
+    total = {"recon_bce": 0.0, "reward_loss": 0.0}
+    n = 0
+    for batch in batches:
+        recon, reward = batch_losses(model, inputs, batch, reward_norm, cfg, bf16=False)
+        k = len(batch[3])
+        total["recon_bce"] += float(recon) * k
+        total["reward_loss"] += float(reward) * k
+        n += k
+    return {key: round(v / max(n, 1), 5) for key, v in total.items()}
+
+
+def train_sr(data: str | Path | Sequence[str | Path], out: str | Path, cfg: SRTrainConfig = SRTrainConfig(), model_cfg: SRModelConfig | None = None, progress: bool = True, timing: bool = True) -> dict[str, Any]:
+    """Train on the dataset folder(s) `data`, save the checkpoint `out`, write the report
+    next to it; returns the report. ``model_cfg.image_size`` is taken from the data."""
+    t_start = time.perf_counter()
+    if cfg.threads:
+        torch.set_num_threads(cfg.threads)
+    folders = [data] if isinstance(data, (str, Path)) else list(data)
+    out = Path(out)
+    if out.is_dir():
+        raise ValueError(f"out: {out} is a folder; give the checkpoint file name (e.g. {out / 'sr.pt'})")
+    base = model_cfg or SRModelConfig()
+    from sonobot.representation.dataset import read_manifest
+
+    first = read_manifest(folders[0])
+    size = first["collect_config"].get("env_options", {}).get("image_size")
+    probe = load_dataset(folders[:1], frame_transform=lambda f: f[:1]) if size is None else None
+    size = int(size if size is not None else probe.image_shape[0])
+    mcfg = replace(base, image_size=size, model_size=min(base.model_size, size))
+    ds = load_dataset(folders, frame_transform=input_cache(mcfg), progress=progress)
+    if ds.image_shape[0] != ds.image_shape[1]:
+        raise ValueError(f"data: frames must be square, got {ds.image_shape}")
+    inputs = np.ascontiguousarray(ds.frames)
+
+    train_eps, val_eps = split_episodes(ds.episode_id, cfg.val_fraction, cfg.seed)
+    trans_ep = ds.transition_episode
+    train_mask = np.isin(trans_ep, train_eps)
+    train_idx, val_idx = np.flatnonzero(train_mask), np.flatnonzero(~train_mask)
+    if len(train_idx) == 0 or len(val_idx) == 0:
+        raise ValueError("data: the training or the validation episodes have no transitions")
+
+    torch.manual_seed(cfg.seed)
+    rng = np.random.default_rng(cfg.seed)
+    model = SRModel(mcfg)
+    train_rewards = ds.reward[train_idx].astype(np.float64)
+    model.set_reward_normalization(float(train_rewards.mean()), float(max(train_rewards.std(), 1e-6)))
+    reward_norm = model.normalize_reward(torch.from_numpy(ds.reward))
+    opt = torch.optim.Adam(model.parameters(), lr=cfg.learning_rate, weight_decay=cfg.weight_decay)
+    bf16 = use_bf16(cfg.precision)
+    val_batches = list(pack_batches(segments(val_idx, trans_ep, cfg.segment_length, None), ds.t_frame, 512))
+
+    n_batches = len(list(pack_batches(segments(train_idx, trans_ep, cfg.segment_length, None), ds.t_frame, cfg.batch_size)))
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=cfg.epochs * n_batches, desc="train-sr", unit="batch", dynamic_ncols=True)
+    history, frames_seen, train_seconds, stopped = [], 0, 0.0, False
+    deadline = time.perf_counter() + 60 * cfg.max_minutes if cfg.max_minutes else None
+    try:
+        for epoch in range(1, cfg.epochs + 1):
+            model.train()
+            segs = segments(train_idx, trans_ep, cfg.segment_length, rng)
+            order = rng.permutation(len(segs))
+            t0 = time.perf_counter()
+            sums, count = np.zeros(2), 0
+            for batch in pack_batches([segs[i] for i in order], ds.t_frame, cfg.batch_size):
+                recon, reward = batch_losses(model, inputs, batch, reward_norm, cfg, bf16)
+                loss = recon + cfg.reward_weight * reward
+                opt.zero_grad(set_to_none=True)
+                loss.backward()
+                opt.step()
+                k = len(batch[3])
+                sums += k * np.array([float(recon), float(reward)])
+                count += k
+                frames_seen += len(batch[0])
+                if bar is not None:
+                    bar.update(1)
+                    bar.set_postfix(epoch=epoch, bce=f"{sums[0] / count:.4f}", reward=f"{sums[1] / count:.3f}")
+                if deadline is not None and time.perf_counter() > deadline:
+                    stopped = True
+                    break
+            train_seconds += time.perf_counter() - t0
+            val = evaluate(model, inputs, val_batches, reward_norm, cfg)
+            history.append({"epoch": epoch, "train_recon_bce": round(sums[0] / max(count, 1), 5), "train_reward_loss": round(sums[1] / max(count, 1), 5),
+                            "val_recon_bce": val["recon_bce"], "val_reward_loss": val["reward_loss"], "seconds": round(time.perf_counter() - t0, 2)})
+            if stopped:
+                break
+    finally:
+        if bar is not None:
+            bar.close()
+    model.eval()
+    meta = {"data": [str(f) for f in folders], "train_episodes": train_eps.tolist(), "val_episodes": val_eps.tolist()}
+    save_sr_checkpoint(out, model, cfg, meta)
+
+    z_i, z_r = latents(model, inputs)
+    train_frames = np.isin(ds.frame_episode, train_eps)
+    report: dict[str, Any] = {
+        "checkpoint": str(out),
+        "dataset": {
+            "folders": [str(f) for f in folders],
+            "episodes": int(len(ds.episode_id)),
+            "frames": ds.n_frames,
+            "transitions": ds.n_transitions,
+            "image_shape": list(ds.image_shape),
+            "train_episodes": int(len(train_eps)),
+            "val_episodes": int(len(val_eps)),
+            "policies": {str(k): int(v) for k, v in zip(*np.unique(ds.episode_policy, return_counts=True))},
+        },
+        "model_config": config_to_dict(mcfg),
+        "train_config": config_to_dict(cfg),
+        "precision": "bf16" if bf16 else "fp32",
+        "stopped_early": stopped,
+        "history": history,
+        "reward_prediction": reward_report(model, ds, z_r, train_mask),
+        "linear_probe": probe_report(ds, z_i, z_r, train_frames),
+    }
+    fps = frames_seen / train_seconds if train_seconds else None
+    report["timing"] = {
+        "train_seconds": round(train_seconds, 1),
+        "train_frames_per_s": round(fps, 1) if fps else None,
+        "train_transitions_per_s": round(len(train_idx) * len(history) / train_seconds, 1) if train_seconds else None,
+        "minutes_per_epoch_per_100k_frames": round(1e5 / fps / 60 * (frames_seen / max(len(history), 1)) / max(int(train_frames.sum()), 1), 2) if fps else None,
+        "torch_threads": torch.get_num_threads(),
+    }
+    if timing:
+        report["timing"]["state_encoder"] = encoder_timing(model.state_encoder())
+    val_frames = np.flatnonzero(~train_frames)
+    show = val_frames[np.linspace(0, len(val_frames) - 1, min(8, len(val_frames))).astype(int)]
+    write_png(out.parent / RECONSTRUCTION_NAME, reconstruction_grid(model, inputs, show))
+    report["reconstruction_png"] = RECONSTRUCTION_NAME
+    report["timing"]["total_seconds"] = round(time.perf_counter() - t_start, 1)
+    meta["report"] = {"reward_r2_val": report["reward_prediction"]["r2_val"], "probe_mean_r2_state": report["linear_probe"]["state_256"]["mean_r2"]}
+    save_sr_checkpoint(out, model, cfg, meta)
+    (out.parent / REPORT_NAME).write_text(json.dumps(report, indent=1) + "\n")
+    return report
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    d, m = SRTrainConfig(), SRModelConfig()
+    parser.add_argument("--data", nargs="+", required=True, metavar="DIR", help="dataset folder(s) written by `sonobot collect`")
+    parser.add_argument("--out", required=True, metavar="CKPT", help="checkpoint file to write; the report goes beside it")
+    parser.add_argument("--epochs", type=int, default=d.epochs, help=f"passes over the training transitions (default {d.epochs})")
+    parser.add_argument("--batch-size", type=int, default=d.batch_size, help=f"transitions per step (default {d.batch_size})")
+    parser.add_argument("--seed", type=int, default=d.seed, help=f"seed of split, weights, batch order (default {d.seed})")
+    parser.add_argument("--val-fraction", type=float, default=d.val_fraction, help=f"fraction of episodes held out (default {d.val_fraction})")
+    parser.add_argument("--lr", type=float, default=d.learning_rate, help=f"Adam learning rate (default {d.learning_rate})")
+    parser.add_argument("--reward-loss", choices=("mse", "huber"), default=d.reward_loss, help=f"loss on the normalized reward (default {d.reward_loss})")
+    parser.add_argument("--model-size", type=int, default=m.model_size, help=f"side (pixels) the networks run at (default {m.model_size})")
+    parser.add_argument("--channels", type=int, nargs=3, default=m.channels, metavar=("C1", "C2", "C3"), help=f"conv channels (default {' '.join(map(str, m.channels))})")
+    parser.add_argument("--latent-dim", type=int, default=m.latent_dim, help=f"size of S^I and of S^R each (default {m.latent_dim})")
+    parser.add_argument("--precision", choices=("auto", "fp32", "bf16"), default=d.precision, help="training arithmetic (default auto: bf16 where the CPU has it natively)")
+    parser.add_argument("--threads", type=int, default=d.threads, help="torch threads (default 0: torch's choice)")
+    parser.add_argument("--max-minutes", type=float, default=d.max_minutes, help="stop training after this long (default 0: no limit)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def run(args: argparse.Namespace) -> int:
+    cfg = SRTrainConfig(epochs=args.epochs, batch_size=args.batch_size, seed=args.seed, val_fraction=args.val_fraction, learning_rate=args.lr,
+                        reward_loss=args.reward_loss, precision=args.precision, threads=args.threads, max_minutes=args.max_minutes)
+    model_cfg = SRModelConfig(model_size=args.model_size, channels=tuple(args.channels), latent_dim=args.latent_dim, image_size=max(128, args.model_size))
+    report = train_sr(args.data, args.out, cfg, model_cfg, progress=not args.no_progress)
+    rp, probe, t = report["reward_prediction"], report["linear_probe"], report["timing"]
+    print(f"{args.out}: reward R² (held-out episodes) {rp['r2_val']}; probe mean R² state {probe['state_256']['mean_r2']} vs S^I {probe['image_latent']['mean_r2']}; "
+          f"{t['train_frames_per_s']} frames/s; report {Path(args.out).parent / REPORT_NAME}")
+    return 0

@@ -1,0 +1,107 @@
+"""The 256-D state S_t = [S^I_t, S^R_t] for the agent, two ways:
+
+:class:`SRStateWrapper`
+    A Gymnasium observation wrapper: the env's uint8 (H, W, 3) camera image becomes a
+    float32 (256,) vector, encoded once per step. Preferred for PPO: the rollout buffer
+    then stores 1 KiB states instead of 48 KiB images, and the frozen encoders run once per
+    frame instead of once per frame and optimisation epoch.
+:class:`SRFeaturesExtractor`
+    An SB3 ``BaseFeaturesExtractor`` for policies that take the raw image observation
+    (``policy_kwargs=dict(features_extractor_class=SRFeaturesExtractor,
+    features_extractor_kwargs=dict(checkpoint="sr.pt"))``). Its encoders are frozen
+    (no gradients), so PPO trains only the policy and value heads.
+
+Either way the agent sees only what comes from the RGB image.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import torch
+from gymnasium import spaces
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+
+from sonobot.representation.checkpoint import SRCheckpoint, as_sr_model
+from sonobot.representation.models import SRModel, StateEncoder
+
+CheckpointLike = str | Path | SRCheckpoint | SRModel
+"""A checkpoint path, a loaded :class:`SRCheckpoint`, or an :class:`SRModel`."""
+
+
+def state_space(dim: int) -> spaces.Box:
+    """The observation space of the SR state: unbounded float32 (dim,)."""
+    return spaces.Box(-np.inf, np.inf, shape=(dim,), dtype=np.float32)
+
+
+def _image_side(space: gym.Space, layout: str) -> int:
+    """The square side of an RGB image space in `layout` ("hwc" or "chw"), or ValueError."""
+    shape = getattr(space, "shape", None)
+    ok = isinstance(space, spaces.Box) and shape is not None and len(shape) == 3
+    if ok:
+        h, w, c = shape if layout == "hwc" else (shape[1], shape[2], shape[0])
+        ok = c == 3 and h == w
+    if not ok:
+        want = "(S, S, 3)" if layout == "hwc" else "(3, S, S)"
+        raise ValueError(f"observation_space must be a Box RGB image of shape {want}, got {space}")
+    return int(h)
+
+
+class SRStateWrapper(gym.ObservationWrapper):
+    """Replace the camera image by the SR state S_t (float32, shape (2 * latent_dim,)).
+
+    >>> import numpy as np, gymnasium as gym
+    >>> from sonobot.representation.config import SRModelConfig
+    >>> class Cam(gym.Env):
+    ...     observation_space = gym.spaces.Box(0, 255, (32, 32, 3), np.uint8)
+    ...     action_space = gym.spaces.Box(-1, 1, (3,), np.float32)
+    ...     def reset(self, *, seed=None, options=None):
+    ...         return self.observation_space.sample(), {}
+    >>> env = SRStateWrapper(Cam(), SRModel(SRModelConfig(image_size=32, model_size=16, channels=(4, 4, 4))))
+    >>> env.observation_space.shape, env.reset()[0].dtype
+    ((256,), dtype('float32'))
+    """
+
+    def __init__(self, env: gym.Env, checkpoint: CheckpointLike) -> None:
+        super().__init__(env)
+        side = _image_side(env.observation_space, "hwc")
+        if env.observation_space.dtype != np.uint8:
+            raise ValueError(f"observation_space must hold uint8 images, got dtype {env.observation_space.dtype}")
+        self.encoder: StateEncoder = as_sr_model(checkpoint, image_size=side).state_encoder()
+        self.observation_space = state_space(self.encoder.state_dim)
+
+    def observation(self, observation: np.ndarray) -> np.ndarray:
+        image = torch.from_numpy(np.ascontiguousarray(observation)).permute(2, 0, 1).unsqueeze(0)
+        return self.encoder(image)[0].numpy()
+
+
+class SRFeaturesExtractor(BaseFeaturesExtractor):
+    """SB3 features extractor: image observations -> the SR state (frozen encoders).
+
+    SB3 hands image observations over channels-first (its ``VecTransposeImage``) and, with
+    the policy's default ``normalize_images=True``, divided by 255: set
+    ``images_normalized=False`` if the policy is built with ``normalize_images=False``.
+    A channels-last observation space is accepted too.
+    """
+
+    def __init__(self, observation_space: spaces.Box, checkpoint: CheckpointLike, images_normalized: bool = True) -> None:
+        shape = getattr(observation_space, "shape", None) or ()
+        self.channels_last = len(shape) == 3 and shape[-1] == 3 and shape[0] != 3
+        side = _image_side(observation_space, "hwc" if self.channels_last else "chw")
+        encoder = as_sr_model(checkpoint, image_size=side).state_encoder()
+        dummy = torch.zeros(1, 3, side, side)
+        super().__init__(observation_space, features_dim=int(encoder(dummy).shape[1]))
+        self.encoder = encoder
+        self.scale = 255.0 if images_normalized else 1.0
+
+    def forward(self, observations: torch.Tensor) -> torch.Tensor:
+        x = observations.permute(0, 3, 1, 2) if self.channels_last else observations
+        return self.encoder(x * self.scale)
+
+    def train(self, mode: bool = True) -> SRFeaturesExtractor:
+        """The encoders stay in eval mode whatever SB3 asks."""
+        super().train(mode)
+        self.encoder.eval()
+        return self
