@@ -2,8 +2,9 @@
 
 It drives the same F2D action interface as the agent (a desired contact force, N, world
 frame), so it proves that the task and its success criterion are reachable and bounds
-what a learned policy can do. Phases: fly above the target (hover height), descend, then
-press with a constant normal force while servoing laterally onto the target.
+what a learned policy can do. Phases: fly in a straight line to the surface point above
+the target (the invisible hand: force = B · velocity), then press with a constant normal
+force while servoing laterally onto the target.
 """
 
 from __future__ import annotations
@@ -19,14 +20,16 @@ class ScriptedConfig:
 
     press_force: float = 12.0
     """Normal force (N) to hold on the tissue (paper: ~12 N)."""
-    hover_height: float = 0.02
-    """Height (m) above the target surface point to fly at before descending."""
-    descend_radius: float = 0.01
-    """Lateral distance (m) to the target under which the probe descends."""
+    approach_speed: float = 0.027
+    """Speed (m/s) of the straight-line approach (the commanded speed limit)."""
+    approach_gain: float = 2.0
+    """1/s: the approach slows down as speed = gain · distance within the last centimetres."""
+    aim_below: float = 0.003
+    """The approach aims this far (m) below the surface point, so it ends in contact."""
+    admittance_damping: tuple[float, float, float] = (500.0, 500.0, 60.0)
+    """B (N·s/m) of the F2D controller: force = B · desired velocity in free space."""
     lateral_gain: float = 1500.0
-    """N per metre of lateral error: the force command that pulls the probe onto the target."""
-    vertical_gain: float = 1500.0
-    """N per metre of height error while flying."""
+    """N per metre of lateral error in contact: the command that slides the probe onto the target."""
     max_force: float = 15.0
     """Per-axis bound (N) of the commands (the action space)."""
 
@@ -48,19 +51,17 @@ class PrivilegedController:
         target = np.asarray(info["target_position"], dtype=float)
         force = np.asarray(info["contact_force"], dtype=float)
         e = target - probe
-        lateral = np.hypot(e[0], e[1])
         a = np.zeros(3)
         if info.get("in_contact"):
             # on the surface: hold the normal force, servo laterally against the measured
             # lateral force (friction, slope of the surface) so the probe goes where it is told
             a[:2] = force[:2] + c.lateral_gain * e[:2]
             a[2] = -c.press_force
-        elif lateral < c.descend_radius:
-            a[:2] = c.lateral_gain * e[:2]
-            a[2] = -c.press_force  # free space: moves down at press_force / B
         else:
-            a[:2] = c.lateral_gain * e[:2]
-            a[2] = c.vertical_gain * (target[2] + c.hover_height - probe[2])
+            e = e + np.array([0.0, 0.0, -c.aim_below])
+            dist = float(np.linalg.norm(e))
+            speed = min(c.approach_speed, c.approach_gain * dist)
+            a = np.asarray(c.admittance_damping) * (e / max(dist, 1e-9)) * speed
         if self.noise_std:
             a = a + self.rng.normal(0.0, self.noise_std, 3)
         return np.clip(a, -c.max_force, c.max_force).astype(np.float32)

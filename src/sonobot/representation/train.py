@@ -22,7 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from dataclasses import replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterator, Sequence
 
@@ -32,7 +32,7 @@ import torch.nn.functional as F
 
 from sonobot.representation.checkpoint import save_sr_checkpoint
 from sonobot.representation.config import SRModelConfig, SRTrainConfig, config_to_dict
-from sonobot.representation.dataset import SRDataset, load_dataset
+from sonobot.representation.dataset import SRDataset, load_dataset, read_image_shape
 from sonobot.representation.models import SRModel, area_downsample
 from sonobot.representation.report import encoder_timing, frame_inputs, latents, probe_report, reconstruction_grid, reward_report, write_png
 
@@ -145,79 +145,79 @@ def evaluate(model: SRModel, inputs: np.ndarray, batches: list[tuple], reward_no
     return {key: round(v / max(n, 1), 5) for key, v in total.items()}
 
 
-def train_sr(data: str | Path | Sequence[str | Path], out: str | Path, cfg: SRTrainConfig = SRTrainConfig(), model_cfg: SRModelConfig | None = None, progress: bool = True, timing: bool = True) -> dict[str, Any]:
-    """Train on the dataset folder(s) `data`, save the checkpoint `out`, write the report
-    next to it; returns the report. ``model_cfg.image_size`` is taken from the data."""
-    t_start = time.perf_counter()
-    if cfg.threads:
-        torch.set_num_threads(cfg.threads)
-    folders = [data] if isinstance(data, (str, Path)) else list(data)
-    out = Path(out)
-    if out.is_dir():
-        raise ValueError(f"out: {out} is a folder; give the checkpoint file name (e.g. {out / 'sr.pt'})")
-    base = model_cfg or SRModelConfig()
-    from sonobot.representation.dataset import read_manifest
+@dataclass
+class TrainingData:
+    """A dataset ready for training: cached network inputs and the episode split."""
 
-    first = read_manifest(folders[0])
-    size = first["collect_config"].get("env_options", {}).get("image_size")
-    probe = load_dataset(folders[:1], frame_transform=lambda f: f[:1]) if size is None else None
-    size = int(size if size is not None else probe.image_shape[0])
-    mcfg = replace(base, image_size=size, model_size=min(base.model_size, size))
-    ds = load_dataset(folders, frame_transform=input_cache(mcfg), progress=progress)
-    if ds.image_shape[0] != ds.image_shape[1]:
-        raise ValueError(f"data: frames must be square, got {ds.image_shape}")
-    inputs = np.ascontiguousarray(ds.frames)
+    ds: SRDataset
+    """The dataset; ``ds.frames`` holds the network inputs before /255, (F, 3, s, s)."""
+    train_episodes: np.ndarray
+    """Episode ids trained on."""
+    val_episodes: np.ndarray
+    """Episode ids held out (validation and report)."""
+    train_mask: np.ndarray
+    """(N,) the transition belongs to a training episode."""
 
+
+def prepare(folders: Sequence[str | Path], model_cfg: SRModelConfig, cfg: SRTrainConfig, progress: bool) -> TrainingData:
+    """Load `folders` at the model's input size and split their episodes."""
+    shape = read_image_shape(folders)
+    if shape != (model_cfg.image_size, model_cfg.image_size, 3):
+        raise ValueError(f"data: frames are {shape}, the model config expects ({model_cfg.image_size}, {model_cfg.image_size}, 3)")
+    ds = load_dataset(folders, frame_transform=input_cache(model_cfg), progress=progress)
     train_eps, val_eps = split_episodes(ds.episode_id, cfg.val_fraction, cfg.seed)
-    trans_ep = ds.transition_episode
-    train_mask = np.isin(trans_ep, train_eps)
-    train_idx, val_idx = np.flatnonzero(train_mask), np.flatnonzero(~train_mask)
-    if len(train_idx) == 0 or len(val_idx) == 0:
+    train_mask = np.isin(ds.transition_episode, train_eps)
+    if train_mask.all() or not train_mask.any():
         raise ValueError("data: the training or the validation episodes have no transitions")
+    return TrainingData(ds, train_eps, val_eps, train_mask)
 
-    torch.manual_seed(cfg.seed)
-    rng = np.random.default_rng(cfg.seed)
-    model = SRModel(mcfg)
-    train_rewards = ds.reward[train_idx].astype(np.float64)
-    model.set_reward_normalization(float(train_rewards.mean()), float(max(train_rewards.std(), 1e-6)))
+
+def fit(model: SRModel, data: TrainingData, cfg: SRTrainConfig, progress: bool) -> dict[str, Any]:
+    """Train `model` in place; returns the per-epoch history and throughput figures."""
+    ds = data.ds
+    trans_ep = ds.transition_episode
+    train_idx, val_idx = np.flatnonzero(data.train_mask), np.flatnonzero(~data.train_mask)
+    rewards = ds.reward[train_idx].astype(np.float64)
+    model.set_reward_normalization(float(rewards.mean()), float(max(rewards.std(), 1e-6)))
     reward_norm = model.normalize_reward(torch.from_numpy(ds.reward))
     opt = torch.optim.Adam(model.parameters(), lr=cfg.learning_rate, weight_decay=cfg.weight_decay)
     bf16 = use_bf16(cfg.precision)
+    rng = np.random.default_rng(cfg.seed)
     val_batches = list(pack_batches(segments(val_idx, trans_ep, cfg.segment_length, None), ds.t_frame, 512))
-
-    n_batches = len(list(pack_batches(segments(train_idx, trans_ep, cfg.segment_length, None), ds.t_frame, cfg.batch_size)))
+    batches_per_epoch = sum(1 for _ in pack_batches(segments(train_idx, trans_ep, cfg.segment_length, None), ds.t_frame, cfg.batch_size))
     bar = None
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=cfg.epochs * n_batches, desc="train-sr", unit="batch", dynamic_ncols=True)
-    history, frames_seen, train_seconds, stopped = [], 0, 0.0, False
+        bar = tqdm(total=cfg.epochs * batches_per_epoch, desc="train-sr", unit="batch", dynamic_ncols=True)
+    history: list[dict[str, Any]] = []
+    seen = {"transitions": 0, "encoded_frames": 0}
+    seconds, stopped = 0.0, False
     deadline = time.perf_counter() + 60 * cfg.max_minutes if cfg.max_minutes else None
     try:
         for epoch in range(1, cfg.epochs + 1):
             model.train()
             segs = segments(train_idx, trans_ep, cfg.segment_length, rng)
-            order = rng.permutation(len(segs))
             t0 = time.perf_counter()
             sums, count = np.zeros(2), 0
-            for batch in pack_batches([segs[i] for i in order], ds.t_frame, cfg.batch_size):
-                recon, reward = batch_losses(model, inputs, batch, reward_norm, cfg, bf16)
-                loss = recon + cfg.reward_weight * reward
+            for batch in pack_batches([segs[i] for i in rng.permutation(len(segs))], ds.t_frame, cfg.batch_size):
+                recon, reward = batch_losses(model, ds.frames, batch, reward_norm, cfg, bf16)
                 opt.zero_grad(set_to_none=True)
-                loss.backward()
+                (recon + cfg.reward_weight * reward).backward()
                 opt.step()
                 k = len(batch[3])
-                sums += k * np.array([float(recon), float(reward)])
+                sums += k * np.array([recon.item(), reward.item()])
                 count += k
-                frames_seen += len(batch[0])
+                seen["transitions"] += k
+                seen["encoded_frames"] += len(batch[0])
                 if bar is not None:
                     bar.update(1)
                     bar.set_postfix(epoch=epoch, bce=f"{sums[0] / count:.4f}", reward=f"{sums[1] / count:.3f}")
-                if deadline is not None and time.perf_counter() > deadline:
-                    stopped = True
+                stopped = deadline is not None and time.perf_counter() > deadline
+                if stopped:
                     break
-            train_seconds += time.perf_counter() - t0
-            val = evaluate(model, inputs, val_batches, reward_norm, cfg)
+            seconds += time.perf_counter() - t0
+            val = evaluate(model, ds.frames, val_batches, reward_norm, cfg)
             history.append({"epoch": epoch, "train_recon_bce": round(sums[0] / max(count, 1), 5), "train_reward_loss": round(sums[1] / max(count, 1), 5),
                             "val_recon_bce": val["recon_bce"], "val_reward_loss": val["reward_loss"], "seconds": round(time.perf_counter() - t0, 2)})
             if stopped:
@@ -226,50 +226,79 @@ def train_sr(data: str | Path | Sequence[str | Path], out: str | Path, cfg: SRTr
         if bar is not None:
             bar.close()
     model.eval()
-    meta = {"data": [str(f) for f in folders], "train_episodes": train_eps.tolist(), "val_episodes": val_eps.tolist()}
-    save_sr_checkpoint(out, model, cfg, meta)
+    fps = seen["transitions"] / seconds if seconds else float("nan")
+    return {
+        "history": history,
+        "precision": "bf16" if bf16 else "fp32",
+        "stopped_early": stopped,
+        "timing": {
+            "train_seconds": round(seconds, 1),
+            "train_frames_per_s": round(fps, 1),
+            "encoded_frames_per_s": round(seen["encoded_frames"] / seconds, 1) if seconds else None,
+            "minutes_per_epoch_of_100k_frames": round(1e5 / fps / 60, 2) if seconds else None,
+            "torch_threads": torch.get_num_threads(),
+        },
+    }
 
-    z_i, z_r = latents(model, inputs)
-    train_frames = np.isin(ds.frame_episode, train_eps)
+
+def train_sr(data: str | Path | Sequence[str | Path], out: str | Path, cfg: SRTrainConfig = SRTrainConfig(), model_cfg: SRModelConfig | None = None, progress: bool = True, timing: bool = True) -> dict[str, Any]:
+    """Train on the dataset folder(s) `data`, save the checkpoint `out`, write the report
+    beside it; returns the report. `model_cfg` defaults to :class:`SRModelConfig` at the
+    data's image size; its ``image_size`` must match the data."""
+    t_start = time.perf_counter()
+    folders = [data] if isinstance(data, (str, Path)) else list(data)
+    out = Path(out)
+    if out.is_dir():
+        raise ValueError(f"out: {out} is a folder; give the checkpoint file name (e.g. {out / 'sr.pt'})")
+    if cfg.threads:
+        torch.set_num_threads(cfg.threads)
+    model_cfg = model_cfg or default_model_config(folders)
+    data_ = prepare(folders, model_cfg, cfg, progress)
+    torch.manual_seed(cfg.seed)
+    model = SRModel(model_cfg)
+    result = fit(model, data_, cfg, progress)
+    meta: dict[str, Any] = {"data": [str(f) for f in folders], "val_episodes": data_.val_episodes.tolist()}
+    save_sr_checkpoint(out, model, cfg, meta)  # the weights are safe before the report runs
+
+    ds = data_.ds
+    z_i, z_r = latents(model, ds.frames)
+    train_frames = np.isin(ds.frame_episode, data_.train_episodes)
     report: dict[str, Any] = {
         "checkpoint": str(out),
         "dataset": {
-            "folders": [str(f) for f in folders],
+            "folders": meta["data"],
             "episodes": int(len(ds.episode_id)),
             "frames": ds.n_frames,
             "transitions": ds.n_transitions,
             "image_shape": list(ds.image_shape),
-            "train_episodes": int(len(train_eps)),
-            "val_episodes": int(len(val_eps)),
+            "train_episodes": int(len(data_.train_episodes)),
+            "val_episodes": int(len(data_.val_episodes)),
             "policies": {str(k): int(v) for k, v in zip(*np.unique(ds.episode_policy, return_counts=True))},
         },
-        "model_config": config_to_dict(mcfg),
+        "model_config": config_to_dict(model_cfg),
         "train_config": config_to_dict(cfg),
-        "precision": "bf16" if bf16 else "fp32",
-        "stopped_early": stopped,
-        "history": history,
-        "reward_prediction": reward_report(model, ds, z_r, train_mask),
+        **result,
+        "reward_prediction": reward_report(model, ds, z_r, data_.train_mask),
         "linear_probe": probe_report(ds, z_i, z_r, train_frames),
-    }
-    fps = frames_seen / train_seconds if train_seconds else None
-    report["timing"] = {
-        "train_seconds": round(train_seconds, 1),
-        "train_frames_per_s": round(fps, 1) if fps else None,
-        "train_transitions_per_s": round(len(train_idx) * len(history) / train_seconds, 1) if train_seconds else None,
-        "minutes_per_epoch_per_100k_frames": round(1e5 / fps / 60 * (frames_seen / max(len(history), 1)) / max(int(train_frames.sum()), 1), 2) if fps else None,
-        "torch_threads": torch.get_num_threads(),
     }
     if timing:
         report["timing"]["state_encoder"] = encoder_timing(model.state_encoder())
     val_frames = np.flatnonzero(~train_frames)
     show = val_frames[np.linspace(0, len(val_frames) - 1, min(8, len(val_frames))).astype(int)]
-    write_png(out.parent / RECONSTRUCTION_NAME, reconstruction_grid(model, inputs, show))
+    write_png(out.parent / RECONSTRUCTION_NAME, reconstruction_grid(model, ds.frames, show))
     report["reconstruction_png"] = RECONSTRUCTION_NAME
     report["timing"]["total_seconds"] = round(time.perf_counter() - t_start, 1)
-    meta["report"] = {"reward_r2_val": report["reward_prediction"]["r2_val"], "probe_mean_r2_state": report["linear_probe"]["state_256"]["mean_r2"]}
+    meta["metrics"] = {"reward_r2_val": report["reward_prediction"]["r2_val"], "probe_mean_r2_state": report["linear_probe"]["state_256"]["mean_r2"]}
     save_sr_checkpoint(out, model, cfg, meta)
     (out.parent / REPORT_NAME).write_text(json.dumps(report, indent=1) + "\n")
     return report
+
+
+def default_model_config(folders: Sequence[str | Path], **options: Any) -> SRModelConfig:
+    """SRModelConfig for the data's image size; ``model_size`` is capped at it."""
+    side = read_image_shape(folders)[0]
+    model_size = min(options.pop("model_size", SRModelConfig.model_size), side)
+    return SRModelConfig(image_size=side, model_size=model_size, **options)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -294,7 +323,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     cfg = SRTrainConfig(epochs=args.epochs, batch_size=args.batch_size, seed=args.seed, val_fraction=args.val_fraction, learning_rate=args.lr,
                         reward_loss=args.reward_loss, precision=args.precision, threads=args.threads, max_minutes=args.max_minutes)
-    model_cfg = SRModelConfig(model_size=args.model_size, channels=tuple(args.channels), latent_dim=args.latent_dim, image_size=max(128, args.model_size))
+    model_cfg = default_model_config(args.data, model_size=args.model_size, channels=tuple(args.channels), latent_dim=args.latent_dim)
     report = train_sr(args.data, args.out, cfg, model_cfg, progress=not args.no_progress)
     rp, probe, t = report["reward_prediction"], report["linear_probe"], report["timing"]
     print(f"{args.out}: reward R² (held-out episodes) {rp['r2_val']}; probe mean R² state {probe['state_256']['mean_r2']} vs S^I {probe['image_latent']['mean_r2']}; "

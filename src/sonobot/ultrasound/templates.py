@@ -63,7 +63,7 @@ def load_template(path: str | Path, config: UltrasoundConfig | None = None) -> n
         else:
             import imageio.v3 as iio
 
-            data = iio.imread(path)
+            data = iio.imread(path, plugin="pillow")  # PNG, JPEG, BMP, TIFF, ...
     except Exception as exc:  # any reader failure: missing file, bad format, truncated data
         raise ValueError(f"template file {str(path)!r} could not be read: {exc}") from exc
     data = np.asarray(data)

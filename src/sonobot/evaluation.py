@@ -1,0 +1,105 @@
+"""Seeded evaluation episodes and the paper's figures: success rate, efficiency index,
+time to image, force while imaging, safety violations (Section III-A/B)."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Callable
+
+import numpy as np
+from tqdm import tqdm
+
+Policy = Callable[[object, dict], np.ndarray]
+"""``act(observation, info) -> action``."""
+
+
+@dataclass
+class EpisodeResult:
+    """One evaluation episode."""
+
+    seed: int
+    """Reset seed of the episode."""
+    success: bool
+    """A stable image of the target was obtained before the episode ended."""
+    time_to_image_s: float
+    """Simulated time (s) of the first success; nan without success."""
+    efficiency: float
+    """Straight-line initial distance / probe path length until the first success (paper's
+    efficiency index, <= 1); nan without success."""
+    force_mean: float
+    """Mean normal force (N) over the imaging phase (steps whose image shows the target with the
+    force in the safe band, see SuccessConfig); nan if none."""
+    force_std: float
+    """Std of the normal force (N) over the imaging phase; nan if none."""
+    safety_violation: str | None
+    """The safety stop that ended the episode, if any."""
+    phantom: str
+    """Phantom of the episode."""
+    steps: int
+    """Agent steps taken."""
+
+
+def run_episode(env, act: Policy, seed: int) -> EpisodeResult:
+    """Run one episode from ``env.reset(seed=seed)`` to termination or truncation."""
+    obs, info = env.reset(seed=seed)
+    forces, violation, t_success, eff = [], None, float("nan"), float("nan")
+    steps, done = 0, False
+    while not done:
+        obs, _, terminated, truncated, info = env.step(act(obs, info))
+        steps += 1
+        done = terminated or truncated
+        if info["imaging"]:
+            forces.append(info["normal_force"])
+        if info["is_success"] and np.isnan(t_success):
+            t_success = info["time_s"]
+            eff = info["initial_distance"] / max(info["path_length"], 1e-9)
+        violation = violation or info["safety_violation"]
+    f = np.asarray(forces)
+    return EpisodeResult(
+        seed=seed,
+        success=not np.isnan(t_success),
+        time_to_image_s=t_success,
+        efficiency=min(eff, 1.0) if not np.isnan(eff) else eff,
+        force_mean=float(f.mean()) if f.size else float("nan"),
+        force_std=float(f.std()) if f.size else float("nan"),
+        safety_violation=violation,
+        phantom=env.unwrapped.world.phantom.name,
+        steps=steps,
+    )
+
+
+def evaluate(env, act: Policy, episodes: int, seed: int, progress: bool = True, desc: str = "evaluate") -> tuple[dict, list[EpisodeResult]]:
+    """`episodes` seeded episodes (seeds seed, seed+1, ...); the summary the CLI writes."""
+    if episodes < 1:
+        raise ValueError(f"episodes must be >= 1, got {episodes}")
+    results = [run_episode(env, act, seed + k) for k in tqdm(range(episodes), desc=desc, disable=not progress, leave=False)]
+    return summarize(results), results
+
+
+def summarize(results: list[EpisodeResult]) -> dict:
+    """success_rate, efficiency_mean/std, time_to_image_s, force_mean/std, safety_violations, episodes."""
+    ok = [r for r in results if r.success]
+    eff = np.array([r.efficiency for r in ok])
+    tti = np.array([r.time_to_image_s for r in ok])
+    fm = np.array([r.force_mean for r in results if not np.isnan(r.force_mean)])
+    fs = np.array([r.force_std for r in results if not np.isnan(r.force_std)])
+
+    def stat(a: np.ndarray, fn) -> float | None:
+        return round(float(fn(a)), 4) if a.size else None
+
+    return {
+        "success_rate": round(len(ok) / len(results), 4),
+        "efficiency_mean": stat(eff, np.mean),
+        "efficiency_std": stat(eff, np.std),
+        "time_to_image_s": stat(tti, np.mean),
+        "time_to_image_max_s": stat(tti, np.max),
+        "force_mean": stat(fm, np.mean),
+        "force_std": stat(fs, np.mean),
+        "safety_violations": sum(r.safety_violation is not None for r in results),
+        "episodes": len(results),
+    }
+
+
+def results_rows(results: list[EpisodeResult]) -> list[dict]:
+    """Episode results as CSV rows."""
+    return [asdict(r) for r in results]

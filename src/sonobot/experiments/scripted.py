@@ -1,0 +1,55 @@
+"""``sonobot experiment scripted``: the privileged controller's success per phantom and motion.
+
+Upper bound for learned policies and proof that the task is reachable (issue 5): 100
+seeded episodes per phantom, static and moving, success terminating the episode.
+Writes ``results/scripted.json`` and ``results/scripted.csv``.
+"""
+
+from __future__ import annotations
+
+import csv
+import time
+from pathlib import Path
+
+import gymnasium as gym
+
+from sonobot.baselines.scripted import PrivilegedController
+from sonobot.evaluation import evaluate, results_rows
+from sonobot.utils.timing import write_json
+
+PHANTOM_NAMES = ("phantom1", "phantom2", "phantom3", "spine")
+MOTIONS = ("static", "moving")
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--episodes", type=int, default=100, help="episodes per phantom and motion")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
+    parser.add_argument("--out-dir", default="results", help="output folder")
+
+
+def run(args) -> int:
+    import sonobot.env  # noqa: F401
+
+    out = Path(args.out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    summary, rows = {}, []
+    t0 = time.perf_counter()
+    for phantom in PHANTOM_NAMES:
+        for motion in MOTIONS:
+            env = gym.make("sonobot/UltrasoundScan-v0", phantom=phantom, motion=motion, terminate_on_success=True)
+            ctrl = PrivilegedController(env.unwrapped)
+            s, res = evaluate(env, lambda obs, info: ctrl.act(info), args.episodes, args.seed, desc=f"{phantom}/{motion}")
+            env.close()
+            summary[f"{phantom}/{motion}"] = s
+            rows += [{"phantom_case": phantom, "motion": motion, **r} for r in results_rows(res)]
+            print(f"{phantom:<9} {motion:<7} success {100 * s['success_rate']:5.1f}%  efficiency {s['efficiency_mean']}  "
+                  f"time {s['time_to_image_s']} s  force {s['force_mean']} ± {s['force_std']} N  violations {s['safety_violations']}")
+    summary["seed"] = args.seed
+    summary["wall_s"] = round(time.perf_counter() - t0, 1)
+    write_json(out / "scripted.json", summary)
+    with open(out / "scripted.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    print(f"wrote {out / 'scripted.json'} and {out / 'scripted.csv'}")
+    return 0

@@ -1,0 +1,114 @@
+"""Collection: format, pairing of I_t / I_{t+1}, determinism, resume after interruption."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from sonobot.representation.collect import collect, episode_rngs, run_episode
+from sonobot.representation.dataset import CHUNK_KEYS, MANIFEST, chunk_name, load_dataset, read_chunk
+from sonobot.representation.policies import draw_kind, parse_mix
+
+from .conftest import STUB_COLLECT
+from .stub_env import CrashAfter, StubCameraEnv, make_stub_env
+
+
+def assert_same_dataset(dir_a, dir_b) -> None:
+    a, b = load_dataset(dir_a), load_dataset(dir_b)
+    for key in ("frames", "frame_episode", "force", "us_similarity", "t_frame", "reward", "action", "episode_policy"):
+        np.testing.assert_array_equal(getattr(a, key), getattr(b, key), err_msg=key)
+
+
+def test_dataset_layout_and_pairs(stub_dataset):
+    ds = load_dataset(stub_dataset)
+    steps = STUB_COLLECT.env_options["max_steps"]
+    assert ds.n_transitions == STUB_COLLECT.episodes * steps
+    assert ds.n_frames == STUB_COLLECT.episodes * (steps + 1)  # each frame stored once
+    assert ds.frames.dtype == np.uint8 and ds.frames.shape[1:] == (32, 32, 3)
+    np.testing.assert_array_equal(ds.frame_episode[ds.t_frame], ds.frame_episode[ds.t_frame + 1])
+    np.testing.assert_array_equal(ds.frame_step[ds.t_frame + 1], ds.frame_step[ds.t_frame] + 1)
+    assert sorted(ds.episode_id.tolist()) == list(range(STUB_COLLECT.episodes))
+    assert ds.us_state().shape == (ds.n_frames, 2)
+    manifest = json.loads((__import__("pathlib").Path(stub_dataset) / MANIFEST).read_text())
+    assert manifest["complete"] and len(manifest["chunks"]) == STUB_COLLECT.n_chunks
+
+
+def test_frames_follow_the_env_step_by_step():
+    """I_{t+1} is the observation the env returned for the action stored at t."""
+    cfg = replace(STUB_COLLECT, policy_mix={"random": 1.0})
+    env = StubCameraEnv(32, 8)
+    arrays = run_episode(env, cfg, episode=3)
+    seed, rng = episode_rngs(cfg, 3)
+    obs, _ = env.reset(seed=seed)
+    np.testing.assert_array_equal(arrays["frames"][0], obs)
+    for t, action in enumerate(arrays["action"]):
+        obs, reward, *_ = env.step(action)
+        np.testing.assert_array_equal(arrays["frames"][arrays["t_frame"][t] + 1], obs)
+        assert arrays["reward"][t] == pytest.approx(reward)
+
+
+def test_resume_after_interruption_gives_the_same_dataset(tmp_path, stub_dataset):
+    out = tmp_path / "resumed"
+    with pytest.raises(KeyboardInterrupt):
+        collect(STUB_COLLECT, out, env_factory=CrashAfter(2), progress=False)
+    manifest = json.loads((out / MANIFEST).read_text())
+    assert sorted(manifest["chunks"]) == ["0", "1"] and not manifest["complete"]
+    before = {c: (out / chunk_name(c)).stat().st_mtime_ns for c in (0, 1)}
+    factory = CrashAfter(STUB_COLLECT.n_chunks - 2)  # fails if asked for a chunk already written
+    collect(STUB_COLLECT, out, env_factory=factory, progress=False)
+    assert factory.left == 0
+    assert {c: (out / chunk_name(c)).stat().st_mtime_ns for c in (0, 1)} == before  # not rewritten
+    assert_same_dataset(out, stub_dataset)
+
+
+def test_resume_finds_a_chunk_missing_from_the_manifest_and_redoes_a_damaged_one(tmp_path, stub_dataset):
+    out = tmp_path / "d"
+    collect(STUB_COLLECT, out, env_factory=make_stub_env, progress=False)
+    manifest = json.loads((out / MANIFEST).read_text())
+    del manifest["chunks"]["1"]  # written, but the run stopped before recording it
+    (out / MANIFEST).write_text(json.dumps(manifest))
+    (out / chunk_name(2)).write_bytes(b"garbage")  # damaged
+    factory = CrashAfter(1)
+    collect(STUB_COLLECT, out, env_factory=factory, progress=False)
+    assert factory.left == 0  # only chunk 2 was collected again
+    assert_same_dataset(out, stub_dataset)
+
+
+def test_resume_refuses_other_settings_and_may_grow(tmp_path):
+    out = tmp_path / "d"
+    cfg = replace(STUB_COLLECT, episodes=4)
+    collect(cfg, out, env_factory=make_stub_env, progress=False)
+    with pytest.raises(ValueError, match="seed: 0 there, 1 now"):
+        collect(replace(cfg, seed=1), out, env_factory=make_stub_env, progress=False)
+    factory = CrashAfter(1)
+    collect(replace(cfg, episodes=6), out, env_factory=factory, progress=False)
+    assert factory.left == 0 and len(load_dataset(out).episode_id) == 6
+
+
+def test_workers_give_the_same_dataset(tmp_path, stub_dataset):
+    collect(STUB_COLLECT, tmp_path / "w2", workers=2, env_factory=make_stub_env, progress=False)
+    assert_same_dataset(tmp_path / "w2", stub_dataset)
+
+
+def test_read_chunk_refuses_damage(tmp_path, stub_dataset):
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"not a zip")
+    with pytest.raises(ValueError, match="bad.npz: not a readable"):
+        read_chunk(bad)
+    arrays = read_chunk(__import__("pathlib").Path(stub_dataset) / chunk_name(0))
+    np.savez(tmp_path / "short.npz", **{k: arrays[k] for k in CHUNK_KEYS if k != "reward"})
+    with pytest.raises(ValueError, match=r"short.npz: .*lacks array\(s\) \['reward'\]"):
+        read_chunk(tmp_path / "short.npz")
+
+
+def test_policy_mix_parsing_and_draws():
+    assert parse_mix("random=1,privileged=3") == {"random": 1.0, "privileged": 3.0}
+    for bad in ("random", "random=-1", "nosuch=1", ""):
+        with pytest.raises(ValueError):
+            parse_mix(bad)
+    rng = np.random.default_rng(0)
+    kinds = [draw_kind({"random": 1.0, "privileged": 3.0}, rng) for _ in range(400)]
+    assert 0.65 < kinds.count("privileged") / 400 < 0.85

@@ -1,0 +1,1 @@
+"""Simulated B-mode images, coupling, templates and the mutual-information reward."""

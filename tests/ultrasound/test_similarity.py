@@ -1,0 +1,86 @@
+import numpy as np
+import pytest
+
+from sonobot.sim.phantoms import PAPER_PHANTOMS
+from sonobot.ultrasound import (
+    TemplateMatcher,
+    mutual_information,
+    normalized_mutual_information,
+    quantize,
+    template,
+    template_pose,
+)
+
+from .conftest import FULL, pressed_pose, simulator
+
+OFFSETS_MM = np.arange(0.0, 20.01, 2.5)
+
+
+@pytest.mark.parametrize("name", PAPER_PHANTOMS)
+@pytest.mark.parametrize("direction", [1, -1])
+def test_mi_falls_monotonically_with_lateral_offset(name, direction):
+    sim = simulator(name)
+    matcher = TemplateMatcher(sim.image(template_pose(name), FULL, 8.0))
+    mi = [matcher.similarity(sim.image(pressed_pose(name, direction * mm * 1e-3), FULL, 8.0)) for mm in OFFSETS_MM]
+    assert mi[0] == pytest.approx(matcher.self_similarity)  # highest at the template pose
+    assert np.all(np.diff(mi) < 0), dict(zip(OFFSETS_MM, np.round(mi, 4)))
+    assert mi[-1] < 0.7 * mi[0]
+
+
+def test_on_target_beats_off_target_at_other_forces():
+    """The ordering holds when the force (and so the tissue compression) differs from the template's."""
+    sim = simulator("phantom1")
+    matcher = TemplateMatcher(sim.image(template_pose("phantom1"), FULL, 8.0))
+    for force in (4.0, 12.0):
+        on = matcher.similarity(sim.image(pressed_pose("phantom1", force=force), FULL, force))
+        off = matcher.similarity(sim.image(pressed_pose("phantom1", 0.005, force=force), FULL, force))
+        assert on > off
+
+
+def test_black_image_scores_zero():
+    matcher = TemplateMatcher(template("phantom1"))
+    black = np.zeros((128, 128), np.uint8)
+    assert matcher.similarity(black) == 0.0
+    assert matcher.normalized(black) == 0.0
+    assert matcher.relative(black) == 0.0
+
+
+def test_matcher_scales():
+    t = template("phantom3")
+    m = TemplateMatcher(t)
+    assert m.relative(t) == pytest.approx(1.0)
+    assert 0.0 < m.normalized(t) <= 1.0
+    other = template("phantom3", seed=1)  # same view, other speckle
+    assert 0.5 < m.relative(other) < 1.0
+
+
+def test_matcher_validation():
+    t = template("phantom1")
+    with pytest.raises(ValueError, match="bins"):
+        TemplateMatcher(t, bins=1)
+    with pytest.raises(ValueError, match="sigma_px"):
+        TemplateMatcher(t, sigma_px=(-1.0, 2.0))
+    with pytest.raises(ValueError, match="stride_px"):
+        TemplateMatcher(t, stride_px=(0, 4))
+    with pytest.raises(ValueError, match="template"):
+        TemplateMatcher(np.zeros(10))
+    with pytest.raises(ValueError, match="shape"):
+        TemplateMatcher(t).similarity(t[:64])
+
+
+def test_mutual_information_histogram():
+    rng = np.random.default_rng(0)
+    a = rng.integers(0, 256, (64, 64)).astype(np.uint8)
+    b = rng.integers(0, 256, (64, 64)).astype(np.uint8)
+    aq = quantize(a, 16)
+    p = np.bincount(aq.ravel(), minlength=16) / aq.size
+    entropy = -np.sum(p[p > 0] * np.log(p[p > 0]))
+    assert mutual_information(a, aq, bins=16) == pytest.approx(entropy)
+    assert normalized_mutual_information(a, aq, bins=16) == pytest.approx(1.0)
+    assert mutual_information(b, aq, bins=16) < 0.1 * entropy  # independent: only estimator bias
+    assert mutual_information(np.zeros_like(a), aq, bins=16) == 0.0
+    assert mutual_information(255 - a, aq, bins=16) == pytest.approx(entropy)  # any bijection of bins
+    with pytest.raises(ValueError, match="shape"):
+        mutual_information(a[:10], aq, bins=16)
+    with pytest.raises(ValueError, match="bins"):
+        quantize(a, 0)
