@@ -26,22 +26,24 @@ def add_arguments(parser) -> None:
                         help="auto: the shipped policy if present, else the scripted scan")
 
 
-def _policy(env, which: str, seed: int):
-    """An ``act(obs, info) -> action`` callable and its name."""
-    if which in ("auto", "policy"):
-        try:
-            from sonobot.agents.pretrained import load_shipped_policy
-        except ImportError:
-            load_shipped_policy = None
-        policy = load_shipped_policy() if load_shipped_policy else None
-        if policy is not None:
-            return policy.act, "shipped PPO policy"
-        if which == "policy":
-            raise ValueError("no shipped policy in this installation; use --controller scripted")
+def _setup(args):
+    """(env, act(obs, info) -> action, description) for the chosen controller."""
+    import gymnasium as gym
+
+    import sonobot.env  # noqa: F401  (registers the ids)
+    from sonobot.agents.policy import load_shipped_policy
+
+    options = {"phantom": args.phantom, "max_episode_seconds": args.seconds}
+    policy = load_shipped_policy() if args.controller in ("auto", "policy") else None
+    if policy is not None:
+        return policy.make_env(render_mode="rgb_array", **options), policy.act, "shipped PPO policy"
+    if args.controller == "policy":
+        raise ValueError("no shipped policy in this installation; use --controller scripted")
     from sonobot.baselines.scripted import PrivilegedController
 
-    ctrl = PrivilegedController(env.unwrapped, rng=np.random.default_rng(seed))
-    return (lambda obs, info: ctrl.act(info)), "privileged scripted scan"
+    env = gym.make("sonobot/UltrasoundScan-v0", render_mode="rgb_array", **options)
+    ctrl = PrivilegedController(env.unwrapped, rng=np.random.default_rng(args.seed))
+    return env, (lambda obs, info: ctrl.act(info)), "privileged scripted scan"
 
 
 def _force_plot(times, forces, band, path: Path, title: str) -> None:
@@ -65,18 +67,13 @@ def _force_plot(times, forces, band, path: Path, title: str) -> None:
 
 
 def run(args) -> int:
-    import gymnasium as gym
     import imageio.v2 as imageio
-
-    import sonobot.env  # noqa: F401  (registers the ids)
 
     if args.episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    env = gym.make("sonobot/UltrasoundScan-v0", render_mode="rgb_array", phantom=args.phantom,
-                   max_episode_seconds=args.seconds, terminate_on_success=False)
-    act, name = _policy(env, args.controller, args.seed)
+    env, act, name = _setup(args)
     band = env.unwrapped.cfg.success
     print(f"sonobot demo: {args.episodes} episode(s) with the {name}")
     successes = 0

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -32,7 +33,7 @@ def test_dataset_layout_and_pairs(stub_dataset):
     np.testing.assert_array_equal(ds.frame_step[ds.t_frame + 1], ds.frame_step[ds.t_frame] + 1)
     assert sorted(ds.episode_id.tolist()) == list(range(STUB_COLLECT.episodes))
     assert ds.us_state().shape == (ds.n_frames, 2)
-    manifest = json.loads((__import__("pathlib").Path(stub_dataset) / MANIFEST).read_text())
+    manifest = json.loads((Path(stub_dataset) / MANIFEST).read_text())
     assert manifest["complete"] and len(manifest["chunks"]) == STUB_COLLECT.n_chunks
 
 
@@ -98,7 +99,7 @@ def test_read_chunk_refuses_damage(tmp_path, stub_dataset):
     bad.write_bytes(b"not a zip")
     with pytest.raises(ValueError, match="bad.npz: not a readable"):
         read_chunk(bad)
-    arrays = read_chunk(__import__("pathlib").Path(stub_dataset) / chunk_name(0))
+    arrays = read_chunk(Path(stub_dataset) / chunk_name(0))
     np.savez(tmp_path / "short.npz", **{k: arrays[k] for k in CHUNK_KEYS if k != "reward"})
     with pytest.raises(ValueError, match=r"short.npz: .*lacks array\(s\) \['reward'\]"):
         read_chunk(tmp_path / "short.npz")

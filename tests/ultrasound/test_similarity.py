@@ -8,10 +8,11 @@ from sonobot.ultrasound import (
     normalized_mutual_information,
     quantize,
     template,
+    pressed_pose,
     template_pose,
 )
 
-from .conftest import FULL, pressed_pose, simulator
+from .conftest import FULL, simulator
 
 OFFSETS_MM = np.arange(0.0, 20.01, 2.5)
 
@@ -21,7 +22,7 @@ OFFSETS_MM = np.arange(0.0, 20.01, 2.5)
 def test_mi_falls_monotonically_with_lateral_offset(name, direction):
     sim = simulator(name)
     matcher = TemplateMatcher(sim.image(template_pose(name), FULL, 8.0))
-    mi = [matcher.similarity(sim.image(pressed_pose(name, direction * mm * 1e-3), FULL, 8.0)) for mm in OFFSETS_MM]
+    mi = [matcher.similarity(sim.image(pressed_pose(name, dx=direction * mm * 1e-3), FULL, 8.0)) for mm in OFFSETS_MM]
     assert mi[0] == pytest.approx(matcher.self_similarity)  # highest at the template pose
     assert np.all(np.diff(mi) < 0), dict(zip(OFFSETS_MM, np.round(mi, 4)))
     assert mi[-1] < 0.7 * mi[0]
@@ -32,8 +33,8 @@ def test_on_target_beats_off_target_at_other_forces():
     sim = simulator("phantom1")
     matcher = TemplateMatcher(sim.image(template_pose("phantom1"), FULL, 8.0))
     for force in (4.0, 12.0):
-        on = matcher.similarity(sim.image(pressed_pose("phantom1", force=force), FULL, force))
-        off = matcher.similarity(sim.image(pressed_pose("phantom1", 0.005, force=force), FULL, force))
+        on = matcher.similarity(sim.image(pressed_pose("phantom1", force), FULL, force))
+        off = matcher.similarity(sim.image(pressed_pose("phantom1", force, dx=0.005), FULL, force))
         assert on > off
 
 

@@ -9,11 +9,12 @@ from sonobot.ultrasound import (
     UltrasoundSimulator,
     pose_matrix,
     probe_pose_on_surface,
+    pressed_pose,
     template_pose,
 )
 from sonobot.ultrasound.simulator import FIRST_REGION_LABEL, LABEL_BACKGROUND
 
-from .conftest import FULL, pressed_pose, simulator
+from .conftest import FULL, simulator
 
 
 def test_image_shape_dtype_and_out(sim1):
@@ -81,7 +82,7 @@ def test_speckle_reproducible_and_seeded():
 
 def test_speckle_moves_with_the_phantom(sim1):
     """The same probe pose relative to the phantom gives the same image wherever the phantom is."""
-    T_pp = pressed_pose("phantom1", 0.003)
+    T_pp = pressed_pose("phantom1", dx=0.003)
     ref = sim1.image(T_pp, FULL, 8.0)
     rng = np.random.default_rng(0)
     for _ in range(3):
@@ -91,7 +92,7 @@ def test_speckle_moves_with_the_phantom(sim1):
         T_w_probe = T_wp @ T_pp
         np.testing.assert_array_equal(sim1.image(np.linalg.inv(T_wp) @ T_w_probe, FULL, 8.0), ref)
     # and it is tissue-fixed: a 1.25 mm lateral slide shifts the speckle by 4 columns
-    slid = sim1.image(pressed_pose("phantom1", 0.003 + 0.00125), FULL, 8.0).astype(float)
+    slid = sim1.image(pressed_pose("phantom1", dx=0.003 + 0.00125), FULL, 8.0).astype(float)
     shifted = np.corrcoef(slid[:100, :-4].ravel(), ref[:100, 4:].ravel().astype(float))[0, 1]
     assert shifted > 0.8
 
@@ -241,3 +242,12 @@ def test_other_image_size():
     sim = UltrasoundSimulator("phantom3", cfg)
     img = sim.image(template_pose("phantom3"), np.ones(5), 8.0)
     assert img.shape == (96, 64) and img.max() > 0
+
+
+def test_speckle_free_rendering_is_the_mean_structure(sim1):
+    pose = template_pose("phantom1")
+    speckled = sim1.image(pose, FULL, 8.0).astype(float)
+    smooth = sim1.image(pose, FULL, 8.0, speckle=False).astype(float)
+    tissue = sim1.labels(pose) == LABEL_BACKGROUND
+    assert abs(smooth[tissue].mean() - speckled[tissue].mean()) < 4  # same mean gray (log-speckle bias)
+    assert smooth[tissue].std() < 0.4 * speckled[tissue].std()  # no speckle

@@ -20,7 +20,7 @@ from sonobot.ultrasound import (
     TemplateMatcher,
     UltrasoundConfig,
     UltrasoundSimulator,
-    probe_pose_on_surface,
+    pressed_pose,
     template_pose,
 )
 
@@ -43,13 +43,6 @@ def add_arguments(parser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="speckle seed of the simulated tissue")
 
 
-def _pressed_pose(sim: UltrasoundSimulator, dx: float = 0.0, dy: float = 0.0, force: float = TEMPLATE_FORCE_N, yaw: float = 0.0):
-    """Vertical probe above the target shifted by (dx, dy) m, pressed in by force / stiffness."""
-    spec = sim.phantom
-    c = spec.target_center
-    return probe_pose_on_surface(spec, float(c[0] + dx), float(c[1] + dy), yaw=yaw, indent_m=force / spec.stiffness_n_per_m)
-
-
 def panels(seed: int = 0, config: UltrasoundConfig | None = None) -> list[Panel]:
     """The gallery's images, in reading order."""
     cfg = config if config is not None else UltrasoundConfig()
@@ -66,22 +59,22 @@ def panels(seed: int = 0, config: UltrasoundConfig | None = None) -> list[Panel]
 
     partial = np.arange(cfg.contact_rays) >= cfg.contact_rays * 0.4  # -x 40% of the face lifted
     out = [
-        shot(f"{MAIN_PHANTOM}: in air\n(no contact)", _pressed_pose(sim), np.zeros(cfg.contact_rays, bool)),
-        shot("partial contact\n(-x 40% lifted)", _pressed_pose(sim), partial),
-        shot("light contact\n(1 N)", _pressed_pose(sim, force=1.0), force=1.0),
-        shot("firm contact\n(10 N)", _pressed_pose(sim, force=10.0), force=10.0),
+        shot(f"{MAIN_PHANTOM}: in air\n(no contact)", pressed_pose(MAIN_PHANTOM), np.zeros(cfg.contact_rays, bool)),
+        shot("partial contact\n(-x 40% lifted)", pressed_pose(MAIN_PHANTOM), partial),
+        shot("light contact\n(1 N)", pressed_pose(MAIN_PHANTOM, 1.0), force=1.0),
+        shot("firm contact\n(10 N)", pressed_pose(MAIN_PHANTOM, 10.0), force=10.0),
         Panel(f"template\n({MAIN_PHANTOM}, {TEMPLATE_FORCE_N:g} N)", tmpl),
-        shot("on target\n(0.5 mm off)", _pressed_pose(sim, 0.0005)),
+        shot("on target\n(0.5 mm off)", pressed_pose(MAIN_PHANTOM, dx=0.0005)),
     ]
-    out += [shot(f"{mm} mm off target", _pressed_pose(sim, mm * 1e-3)) for mm in (5, 10, 20)]
-    out.append(shot("5 mm off in elevation", _pressed_pose(sim, dy=0.005)))
+    out += [shot(f"{mm} mm off target", pressed_pose(MAIN_PHANTOM, dx=mm * 1e-3)) for mm in (5, 10, 20)]
+    out.append(shot("5 mm off in elevation", pressed_pose(MAIN_PHANTOM, dy=0.005)))
     for name in ("phantom2", "phantom3"):
         other = UltrasoundSimulator(name, cfg, seed=seed)
         out.append(shot(f"{name}: target view\n({get_phantom(name).shape})", template_pose(name), target=other))
     spine = UltrasoundSimulator("spine", cfg, seed=seed)
-    out.append(shot("spine: along the midline\n(spinous process, shadow)", _pressed_pose(spine), target=spine))
-    out.append(shot("spine: transverse\n(process + laminae)", _pressed_pose(spine, yaw=np.pi / 2), target=spine))
-    out.append(shot("spine: 12 mm off midline\n(lamina, vertebral body)", _pressed_pose(spine, dy=0.012), target=spine))
+    out.append(shot("spine: along the midline\n(spinous process, shadow)", pressed_pose("spine"), target=spine))
+    out.append(shot("spine: transverse\n(process + laminae)", pressed_pose("spine", yaw=np.pi / 2), target=spine))
+    out.append(shot("spine: 12 mm off midline\n(lamina, vertebral body)", pressed_pose("spine", dy=0.012), target=spine))
     return out
 
 

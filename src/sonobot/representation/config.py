@@ -170,7 +170,7 @@ class CollectConfig:
     in :mod:`sonobot.representation.dataset`."""
     env_options: dict[str, Any] = field(default_factory=dict)
     """Keyword options for ``gym.make`` (e.g. phantom, image_size, max_episode_seconds)."""
-    policy_mix: dict[str, float] = field(default_factory=lambda: {"random": 0.25, "privileged": 0.5, "epsilon": 0.25})
+    policy_mix: dict[str, float] = field(default_factory=lambda: {"random": 0.2, "press": 0.2, "privileged": 0.4, "epsilon": 0.2})
     """Policy kind -> weight; each episode draws one kind with these probabilities (see
     :mod:`sonobot.representation.policies` for the kinds and why this mix)."""
     noise_std: tuple[float, float] = (0.5, 4.0)

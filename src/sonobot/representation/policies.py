@@ -5,18 +5,23 @@ pressing (too little, enough, too much), and imaging on and off the lesion. The 
 collected its data during RL training; before any policy exists we mix three kinds, one
 drawn per episode with the weights of :attr:`CollectConfig.policy_mix`:
 
-``random`` (default weight 0.25)
+``random`` (default weight 0.2)
     Uniform random force commands over the whole action box, each held for 1-5 agent
     steps (piecewise constant, so the probe travels instead of jittering in place). Covers
-    free space far from the target, hard presses and safety stops.
-``privileged`` (0.5)
+    free space: with zero-mean vertical commands and the 3 cm/s speed limit the probe
+    rarely reaches the phantom from its start ~11 cm above it.
+``press`` (0.2)
+    Random lateral commands (held 1-5 steps) while pushing down with a force drawn per
+    hold from [2, 15] N. Covers first contact and pressing (weak to hard) at random places,
+    mostly off the lesion, and sliding over the surface.
+``privileged`` (0.4)
     :class:`sonobot.baselines.scripted.PrivilegedController` (it reads the true target)
     with Gaussian noise on its command, std drawn per episode from
     :attr:`CollectConfig.noise_std`. Covers approach, first contact, steady pressing and
     imaging on the lesion — the rewarding states that random actions almost never reach.
-``epsilon`` (0.25)
+``epsilon`` (0.2)
     The noisy privileged controller, interrupted by random bursts: at each step, with a
-    probability ε drawn per episode in [0.05, 0.3], a random command is held for 1-5 steps.
+    probability ε drawn per episode in [0.02, 0.15], a random command is held for 1-5 steps.
     Covers sliding off the lesion while coupled, breaking and remaking contact, and the
     recovery from both.
 
@@ -25,7 +30,7 @@ Policy checkpoints (once agents exist) plug in the same way: write a factory
 :func:`register_policy`; ``sonobot collect --mix`` then accepts its name.
 
 >>> sorted(POLICIES)
-['epsilon', 'privileged', 'random']
+['epsilon', 'press', 'privileged', 'random']
 """
 
 from __future__ import annotations
@@ -39,8 +44,10 @@ from sonobot.representation.config import CollectConfig
 
 HOLD_STEPS = (1, 5)
 """Inclusive range of agent steps a random command is held for."""
-EPSILON_RANGE = (0.05, 0.3)
+EPSILON_RANGE = (0.02, 0.15)
 """Range of the per-step probability of a random burst in the ``epsilon`` policy."""
+PRESS_RANGE = (2.0, 15.0)
+"""Range (N) of the downward force of the ``press`` policy, drawn per hold."""
 
 
 class CollectPolicy(Protocol):
@@ -71,12 +78,26 @@ class RandomPolicy:
         """Whether the current command has steps left to be held."""
         return self._left > 0
 
+    def draw(self) -> np.ndarray:
+        """A new command, uniform in the action box."""
+        return self.rng.uniform(self.space.low, self.space.high)
+
     def act(self, obs: Any = None, info: dict[str, Any] | None = None) -> np.ndarray:
         if self._left <= 0:
-            self._action = self.rng.uniform(self.space.low, self.space.high).astype(self.space.dtype)
+            self._action = np.clip(self.draw(), self.space.low, self.space.high).astype(self.space.dtype)
             self._left = int(self.rng.integers(HOLD_STEPS[0], HOLD_STEPS[1] + 1))
         self._left -= 1
         return self._action.copy()
+
+
+class PressPolicy(RandomPolicy):
+    """Random lateral commands while pressing down (z: −[2, 15] N), each held 1-5 steps.
+    The action's third component is the vertical (world z) force, negative = pressing."""
+
+    def draw(self) -> np.ndarray:
+        action = super().draw()
+        action[2] = -self.rng.uniform(*PRESS_RANGE)
+        return action
 
 
 class PrivilegedPolicy:
@@ -112,6 +133,7 @@ def _noise(rng: np.random.Generator, cfg: CollectConfig) -> float:
 
 POLICIES: dict[str, PolicyFactory] = {
     "random": lambda env, rng, cfg: RandomPolicy(env.action_space, rng),
+    "press": lambda env, rng, cfg: PressPolicy(env.action_space, rng),
     "privileged": lambda env, rng, cfg: PrivilegedPolicy(env, rng, _noise(rng, cfg)),
     "epsilon": lambda env, rng, cfg: EpsilonPolicy(env, rng, _noise(rng, cfg), float(rng.uniform(*EPSILON_RANGE))),
 }

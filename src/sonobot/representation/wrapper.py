@@ -105,3 +105,10 @@ class SRFeaturesExtractor(BaseFeaturesExtractor):
         super().train(mode)
         self.encoder.eval()
         return self
+
+    def apply(self, fn) -> SRFeaturesExtractor:
+        """Skip the pretrained encoders: SB3 policies (``ortho_init=True``, the default)
+        re-initialize every layer of the features extractor through ``apply``, which would
+        erase the trained weights."""
+        fn(self)
+        return self

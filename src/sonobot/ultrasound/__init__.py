@@ -24,7 +24,7 @@ from sonobot.ultrasound.simulator import (
     probe_pose_on_surface,
     target_pose,
 )
-from sonobot.ultrasound.templates import TEMPLATE_FORCE_N, load_template, template, template_pose
+from sonobot.ultrasound.templates import TEMPLATE_FORCE_N, load_template, pressed_pose, template, template_pose
 
 __all__ = [
     "DEFAULT_ACOUSTICS",
@@ -39,6 +39,7 @@ __all__ = [
     "mutual_information",
     "normalized_mutual_information",
     "pose_matrix",
+    "pressed_pose",
     "probe_pose_on_surface",
     "quantize",
     "target_pose",

@@ -35,22 +35,17 @@ def add_arguments(parser) -> None:
 
 def _poses(phantom: str, n: int, rng: np.random.Generator) -> list[tuple[np.ndarray, float]]:
     """n (pose, force) pairs around the target: lateral +-20 mm, elevation +-5 mm, tilt <= 10 deg."""
-    from sonobot.sim.phantoms import get_phantom
-    from sonobot.ultrasound.simulator import pose_matrix, probe_pose_on_surface
+    from scipy.spatial.transform import Rotation
 
-    spec = get_phantom(phantom)
-    c = spec.target_center
+    from sonobot.ultrasound.simulator import pose_matrix
+    from sonobot.ultrasound.templates import pressed_pose
+
     out = []
     for _ in range(n):
         force = float(rng.uniform(1.0, 12.0))
-        base = probe_pose_on_surface(
-            spec, c[0] + rng.uniform(-0.02, 0.02), c[1] + rng.uniform(-0.005, 0.005), indent_m=force / spec.stiffness_n_per_m
-        )
+        base = pressed_pose(phantom, force, dx=rng.uniform(-0.02, 0.02), dy=rng.uniform(-0.005, 0.005))
         axis = rng.normal(size=3)
-        angle = math.radians(rng.uniform(0.0, 10.0))
-        k = axis / np.linalg.norm(axis)
-        K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-        tilt = np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K  # Rodrigues
+        tilt = Rotation.from_rotvec(axis / np.linalg.norm(axis) * math.radians(rng.uniform(0.0, 10.0))).as_matrix()
         out.append((pose_matrix(base[:3, 3], base[:3, :3] @ tilt), force))
     return out
 

@@ -86,10 +86,12 @@ class UltrasoundConfig:
     exp(-z^2 / 2 s^2) cos(2 pi f z / c) at baseband, i.e. its Gaussian envelope. Range [0.05, 5]."""
     lateral_psf_mm: float = 0.5
     """Standard deviation (mm) of the Gaussian lateral beam profile. Range [0.05, 10]."""
-    scatterer_cell_mm: float = 0.2
+    scatterer_cell_mm: float = 0.5
     """Edge (mm) of the cubic cells of the tissue-fixed random scatterer field; each cell holds one
-    complex Gaussian scatterer amplitude. Finer than a pixel, so the PSF sets the speckle size.
-    Range [0.02, 2]."""
+    complex Gaussian scatterer amplitude. Coarser than a pixel (0.31 x 0.47 mm by default), so a
+    sub-pixel probe motion shifts the speckle with the tissue instead of drawing new scatterers
+    for every pixel (a finer grid makes MI jitter by ~0.1 of its value from one 0.25 mm step to
+    the next); together with the PSF it sets the speckle grain (~1 x 0.7 mm). Range [0.02, 2]."""
     tgc_db_per_cm: float = 4.5
     """Time-gain compensation in dB per cm of depth (the background's two-way loss at 5 MHz is
     5 dB/cm: a slight darkening with depth is left, as on a real scanner). Range [0, 40]."""

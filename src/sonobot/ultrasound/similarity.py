@@ -18,7 +18,7 @@ matcher therefore
    laterally (sigma 36 px = 11 mm over 40 mm), sampled every 4 rows and 8 columns (32 x 16);
 2. fills the joint histogram by partial-volume interpolation (each sample splits its weight
    linearly between the two nearest bin centres of each image, Maes et al. 1997), so MI does
-   not jump when a smooth region drifts across a bin edge; 24 bins over [0, 256).
+   not jump when a smooth region drifts across a bin edge; 32 bins over [0, 256).
 
 With these choices MI falls monotonically over 0-20 mm of lateral offset (2.5 mm steps) on
 phantoms 1-3 for every speckle seed tried (10), instead of flattening after ~10 mm.
@@ -124,7 +124,7 @@ class TemplateMatcher:
         self,
         template: np.ndarray,
         *,
-        bins: int = 24,
+        bins: int = 32,
         sigma_px: tuple[float, float] = (2.0, 36.0),
         stride_px: tuple[int, int] = (4, 8),
     ):

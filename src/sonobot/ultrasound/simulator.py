@@ -12,8 +12,11 @@ Frames:
 
 The model is the convolution approach of Bürger et al. (2013) and Salehi et al. (2015):
 
-1. sample the image plane in the phantom frame; label each sample by tissue class (outside,
-   table, background, or one of the phantom's regions, later regions on top);
+1. sample the image plane in the phantom frame; where the face is pressed below the surface,
+   each scanline's tissue column (face to table) is the undeformed column compressed
+   uniformly (soft tissue: pressing moves shallow structures little, the table fully); label
+   each sample by tissue class (outside, table, background, or one of the phantom's regions,
+   later regions on top);
 2. transmission down each scanline: a running sum of the two-way attenuation of each sample's
    tissue and of log(1 - r^2) at each boundary (r: pressure reflection from the impedance
    jump), so bone gives a bright rim and a full shadow;
@@ -21,13 +24,15 @@ The model is the convolution approach of Bürger et al. (2013) and Salehi et al.
    specular boundary echo |r|);
 4. separable PSF (Gaussian lateral beam, Gaussian envelope of the Gabor pulse at baseband)
    applied as two precomputed banded matrices; envelope = |.|;
-5. time-gain compensation, per-scanline coupling from the contact state and the normal force,
-   log compression with a fixed calibrated gain (no per-frame normalisation), uint8.
+5. time-gain compensation, per-scanline coupling (contact rays interpolated to the scanlines
+   and smoothed laterally, times a force factor; a scanline with more than ``max_gap_mm`` of
+   air under the face carries nothing), log compression with a fixed calibrated gain (no
+   per-frame normalisation, so no coupling means a black frame), uint8.
 
 The scatterer field is fixed to the tissue: each sample takes the complex Gaussian amplitude
 of the cubic cell (edge ``scatterer_cell_mm``) of the phantom frame it falls in, found by
 tabulation hashing (XOR of seeded per-axis random tables) into a seeded amplitude table. It has
-no visible period (per-axis period 2**14 cells, 3.3 m at 0.2 mm), and the same seed and pose
+no visible period (per-axis period 2**14 cells, 8 m at 0.5 mm), and the same seed and pose
 give the same image.
 """
 
@@ -45,7 +50,7 @@ LABEL_OUTSIDE, LABEL_TABLE, LABEL_BACKGROUND = 0, 1, 2
 FIRST_REGION_LABEL = 3
 
 _SCATTER_TABLE_BITS = 16  # 65,536 complex amplitudes (512 KiB), indexed by a hash of the cell
-_AXIS_TABLE_BITS = 14  # per-axis tables cover 2**14 cells (3.3 m at 0.2 mm): far beyond any image
+_AXIS_TABLE_BITS = 14  # per-axis tables cover 2**14 cells (8 m at 0.5 mm): far beyond any image
 _CELL_OFFSET = float(1 << (_AXIS_TABLE_BITS - 1))  # added to cell coordinates so they are >= 0
 _HEIGHTMAP_STEP_M = 2.5e-4  # surface height map resolution (m)
 _NEAR_MARGIN_M = 0.01  # poses whose image misses the phantom's box by more than this are black

@@ -8,23 +8,43 @@ vertical above the target centre, lateral axis along phantom x, pressed with
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
 
 from sonobot.sim.phantoms import PhantomSpec, get_phantom
 from sonobot.ultrasound.config import UltrasoundConfig
-from sonobot.ultrasound.simulator import UltrasoundSimulator, target_pose
+from sonobot.ultrasound.simulator import UltrasoundSimulator, probe_pose_on_surface
 
 TEMPLATE_FORCE_N = 8.0
 """Normal force (N) of the template view: well inside the saturated coupling range."""
 
 
-def template_pose(phantom: PhantomSpec | str, normal_force: float = TEMPLATE_FORCE_N) -> np.ndarray:
-    """Pose (4x4, phantom frame) of the template view: the target view with the face pressed
-    into the surface by the static indentation normal_force / stiffness."""
+def pressed_pose(
+    phantom: PhantomSpec | str,
+    normal_force: float = TEMPLATE_FORCE_N,
+    *,
+    dx: float = 0.0,
+    dy: float = 0.0,
+    yaw: float = 0.0,
+) -> np.ndarray:
+    """Pose (4x4, phantom frame) of a vertical probe above the target centre shifted by
+    (dx, dy) m, lateral axis along phantom x rotated by `yaw` rad, its face pressed into the
+    surface by the static indentation normal_force / stiffness (N, N/m)."""
     spec = get_phantom(phantom)
-    return target_pose(spec, indent_m=normal_force / spec.stiffness_n_per_m)
+    if not (math.isfinite(normal_force) and normal_force >= 0):
+        raise ValueError(f"normal_force must be a finite force >= 0 N, got {normal_force!r}")
+    c = spec.target_center
+    return probe_pose_on_surface(
+        spec, float(c[0] + dx), float(c[1] + dy), yaw=yaw, indent_m=normal_force / spec.stiffness_n_per_m
+    )
+
+
+def template_pose(phantom: PhantomSpec | str, normal_force: float = TEMPLATE_FORCE_N) -> np.ndarray:
+    """Pose (4x4, phantom frame) of the template view: the target view (:func:`target_pose`)
+    pressed in by normal_force / stiffness."""
+    return pressed_pose(phantom, normal_force)
 
 
 def template(

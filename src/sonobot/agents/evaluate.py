@@ -1,0 +1,31 @@
+"""``sonobot evaluate``: a policy over seeded episodes → success rate, efficiency, time to
+image, force while imaging, safety violations (JSON). Without --policy: the shipped one."""
+
+from __future__ import annotations
+
+from sonobot.agents.policy import TrainedPolicy, load_shipped_policy
+from sonobot.agents.train import add_env_arguments, env_options_from_args
+from sonobot.evaluation import evaluate
+from sonobot.utils.timing import write_json
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--policy", default=None, help="checkpoint folder (default: the shipped policy)")
+    parser.add_argument("--episodes", type=int, default=100)
+    parser.add_argument("--seed", type=int, default=1000, help="seed of the first episode (training uses 0..)")
+    parser.add_argument("--json", metavar="FILE", default=None)
+    add_env_arguments(parser)
+
+
+def run(args) -> int:
+    policy = TrainedPolicy(args.policy) if args.policy else load_shipped_policy()
+    if policy is None:
+        raise ValueError("no --policy given and this installation ships no trained policy")
+    env = policy.make_env(**env_options_from_args(args), terminate_on_success=True)
+    summary, _ = evaluate(env, policy.act, args.episodes, args.seed)
+    env.close()
+    summary.update(policy=str(policy.path), seed=args.seed)
+    for k, v in summary.items():
+        print(f"{k:<20} {v}")
+    write_json(args.json, summary)
+    return 0

@@ -1,0 +1,95 @@
+"""Load a trained policy checkpoint (from ``sonobot train``) and act with it.
+
+A checkpoint folder holds ``model.zip`` (SB3 PPO), ``vecnormalize.pkl`` (observation
+normalization), ``run.json`` (pipeline, env options, action scaling, format) and, for the
+SR pipelines, ``sr.pt``. Anything missing, corrupt or mismatched is refused with a
+ValueError that names the file.
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from sonobot.agents.pipelines import make_env, needs_sr
+from sonobot.agents.train import RUN_FORMAT, config_from_dict
+
+PRETRAINED_DIR = Path(__file__).resolve().parent.parent / "pretrained"
+"""The shipped policy's checkpoint folder inside the package."""
+
+
+class TrainedPolicy:
+    """``act(obs, info) -> action`` of a checkpoint, on env stacks built by :meth:`make_env`."""
+
+    def __init__(self, path: str | Path) -> None:
+        path = Path(path)
+        if not path.is_dir():
+            raise ValueError(f"policy checkpoint {path} is not a folder (expected model.zip, vecnormalize.pkl, run.json)")
+        meta_path = path / "run.json"
+        try:
+            meta = json.loads(meta_path.read_text())
+        except FileNotFoundError:
+            raise ValueError(f"policy checkpoint {path}: {meta_path.name} is missing") from None
+        except (OSError, json.JSONDecodeError) as exc:
+            raise ValueError(f"policy checkpoint {meta_path} is corrupt: {exc}") from None
+        if meta.get("format") != RUN_FORMAT or "config" not in meta:
+            raise ValueError(f"policy checkpoint {meta_path}: format {meta.get('format')!r} is not {RUN_FORMAT} (made by another sonobot version?)")
+        self.path = path
+        self.config = config_from_dict(meta["config"])
+        self.sr_path = str(path / "sr.pt") if needs_sr(self.config.pipeline) else None
+        if self.sr_path and not Path(self.sr_path).exists():
+            raise ValueError(f"policy checkpoint {path}: sr.pt is missing (pipeline {self.config.pipeline} needs it)")
+        self._load_model(path / "model.zip")
+        self._load_normalization(path / "vecnormalize.pkl")
+
+    def _load_model(self, model_path: Path) -> None:
+        from stable_baselines3 import PPO
+
+        if not model_path.exists():
+            raise ValueError(f"policy checkpoint {self.path}: {model_path.name} is missing")
+        try:
+            self.model = PPO.load(model_path, device="cpu")
+        except (zipfile.BadZipFile, KeyError, ValueError, RuntimeError, EOFError, pickle.UnpicklingError) as exc:
+            raise ValueError(f"policy checkpoint {model_path} is corrupt or not an SB3 PPO model: {exc}") from None
+
+    def _load_normalization(self, norm_path: Path) -> None:
+        if not norm_path.exists():
+            raise ValueError(f"policy checkpoint {self.path}: {norm_path.name} is missing")
+        try:
+            with open(norm_path, "rb") as fh:
+                norm = pickle.load(fh)
+        except (pickle.UnpicklingError, EOFError, AttributeError, ModuleNotFoundError) as exc:
+            raise ValueError(f"policy checkpoint {norm_path} is corrupt: {exc}") from None
+        self.norm_obs = bool(norm.norm_obs)
+        self.obs_rms = norm.obs_rms
+        self.clip_obs = float(norm.clip_obs)
+        self.epsilon = float(norm.epsilon)
+
+    def make_env(self, render_mode: str | None = None, **overrides):
+        """The policy's env stack, with env options overridden (e.g. phantom, motion)."""
+        options = dict(self.config.env_kwargs(), **overrides)
+        env = make_env(self.config.pipeline, options, self.sr_path, render_mode=render_mode)
+        expected = self.model.observation_space.shape
+        if env.observation_space.shape != expected:
+            env.close()
+            raise ValueError(f"policy checkpoint {self.path} expects observations of shape {expected}, "
+                             f"the env gives {env.observation_space.shape} (image_size or pipeline mismatch)")
+        return env
+
+    def act(self, obs, info=None) -> np.ndarray:
+        """Deterministic action (in the env stack's [-1, 1] scaling)."""
+        if self.norm_obs:
+            obs = np.clip((obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon), -self.clip_obs, self.clip_obs).astype(np.float32)
+        action, _ = self.model.predict(obs, deterministic=True)
+        return action
+
+
+def load_shipped_policy() -> TrainedPolicy | None:
+    """The policy shipped in the package, or None if this installation has none."""
+    if not (PRETRAINED_DIR / "run.json").exists():
+        return None
+    return TrainedPolicy(PRETRAINED_DIR)

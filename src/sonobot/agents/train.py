@@ -1,0 +1,298 @@
+"""``sonobot train``: PPO (Stable-Baselines3) for one pipeline, with checkpoints and resume.
+
+Run directory layout::
+
+    DIR/config.json                 the full TrainConfig
+    DIR/sr.pt                       copy of the SR checkpoint (pipelines ours, p2, p3)
+    DIR/progress.csv, DIR/tb/       SB3 logs (CSV, TensorBoard)
+    DIR/curves.csv                  per episode: timesteps, reward, length, success, force
+    DIR/checkpoints/step_N/         model.zip, vecnormalize.pkl, run.json (all a policy needs)
+    DIR/checkpoints/latest          name of the newest checkpoint
+
+``--resume`` continues from ``checkpoints/latest`` up to ``--steps`` in total.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+
+from sonobot.agents.pipelines import PIPELINES, make_env, needs_sr
+
+RUN_FORMAT = 1
+
+
+@dataclass(frozen=True)
+class PPOConfig:
+    """PPO hyperparameters (the same for every pipeline, as in the paper)."""
+
+    n_steps: int = 512
+    """Rollout length per environment between updates."""
+    batch_size: int = 128
+    """Minibatch size."""
+    n_epochs: int = 10
+    """Optimisation epochs per update."""
+    learning_rate: float = 3e-4
+    """Adam learning rate."""
+    gamma: float = 0.98
+    """Discount factor γ (Eq. 2); 0.98 at 10 Hz is a ~5 s horizon, the length of an approach."""
+    gae_lambda: float = 0.95
+    """GAE λ of the advantage estimator Â (Eq. 5)."""
+    clip_range: float = 0.2
+    """Clip ratio ε of Eq. 5."""
+    ent_coef: float = 0.0
+    """Entropy weight c2 of Eq. 3."""
+    vf_coef: float = 0.5
+    """Value-loss weight c1 of Eq. 3."""
+    net_arch: tuple[int, ...] = (256, 256, 256)
+    """Hidden layers of the MLP policy and value nets (paper: three hidden layers)."""
+    log_std_init: float = -0.5
+    """Initial log std of the Gaussian policy (actions in [-1, 1])."""
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """One training run."""
+
+    pipeline: str = "ours"
+    """"ours", "p1", "p2" or "p3" (see sonobot.agents.pipelines)."""
+    action_mode: str = "force"
+    """"force" (F2D) or "position" (D2F)."""
+    steps: int = 1_000_000
+    """Total environment steps (over all processes)."""
+    seed: int = 0
+    """Seed of PPO and of the environments (env k gets seed + k)."""
+    envs: int = 2
+    """Environment processes (SubprocVecEnv)."""
+    run_dir: str = "runs/ours"
+    """Output folder."""
+    sr_checkpoint: str | None = None
+    """SR checkpoint (from `sonobot train-sr`); required for ours, p2, p3."""
+    checkpoint_every: int = 50_000
+    """Save a checkpoint every this many steps."""
+    env_options: dict = field(default_factory=dict)
+    """Options of sonobot/UltrasoundScan-v0 (phantom, motion, image_size, ...)."""
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    """PPO hyperparameters."""
+
+    def __post_init__(self) -> None:
+        if self.pipeline not in PIPELINES:
+            raise ValueError(f"pipeline must be one of {sorted(PIPELINES)}, got {self.pipeline!r}")
+        if self.action_mode not in ("force", "position"):
+            raise ValueError(f"action_mode must be 'force' or 'position', got {self.action_mode!r}")
+        for name, lo in (("steps", 1), ("envs", 1), ("checkpoint_every", 1)):
+            if int(getattr(self, name)) < lo:
+                raise ValueError(f"{name} must be >= {lo}, got {getattr(self, name)!r}")
+        if needs_sr(self.pipeline) and not self.sr_checkpoint:
+            raise ValueError(f"pipeline {self.pipeline!r} needs --sr CKPT (a state-representation checkpoint)")
+
+    def env_kwargs(self) -> dict:
+        """Env options including the action mode."""
+        return dict(self.env_options, action_mode=self.action_mode)
+
+
+def _vec_env(cfg: TrainConfig, sr_path: str | None, n_envs: int, seed: int):
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    kwargs = cfg.env_kwargs()
+
+    def factory(**_):
+        import torch
+
+        torch.set_num_threads(1)
+        return make_env(cfg.pipeline, kwargs, sr_path)
+
+    return make_vec_env(factory, n_envs=n_envs, seed=seed, vec_env_cls=SubprocVecEnv if n_envs > 1 else DummyVecEnv,
+                        monitor_kwargs={"info_keywords": ("episode_success", "episode_force_mean")})
+
+
+def _normalize(venv, cfg: TrainConfig, path: Path | None = None):
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    if path is not None:
+        return VecNormalize.load(str(path), venv)
+    return VecNormalize(venv, norm_obs=cfg.pipeline != "p1", norm_reward=True, gamma=cfg.ppo.gamma)
+
+
+def save_checkpoint(model, venv, cfg: TrainConfig, run_dir: Path) -> Path:
+    """Write model, normalization and run metadata; point checkpoints/latest at it."""
+    ckpt = run_dir / "checkpoints" / f"step_{model.num_timesteps}"
+    ckpt.mkdir(parents=True, exist_ok=True)
+    model.save(ckpt / "model.zip")
+    venv.save(str(ckpt / "vecnormalize.pkl"))
+    if needs_sr(cfg.pipeline):
+        shutil.copy2(run_dir / "sr.pt", ckpt / "sr.pt")
+    meta = {"format": RUN_FORMAT, "timesteps": model.num_timesteps, "config": _config_dict(cfg),
+            "action_low": -1.0, "action_high": 1.0}
+    (ckpt / "run.json").write_text(json.dumps(meta, indent=2))
+    (run_dir / "checkpoints" / "latest").write_text(ckpt.name)
+    return ckpt
+
+
+def _config_dict(cfg: TrainConfig) -> dict:
+    d = asdict(cfg)
+    d["ppo"]["net_arch"] = list(cfg.ppo.net_arch)
+    return d
+
+
+def config_from_dict(d: dict) -> TrainConfig:
+    """Inverse of the JSON form written in config.json / run.json."""
+    d = dict(d)
+    ppo = dict(d.pop("ppo", {}))
+    if "net_arch" in ppo:
+        ppo["net_arch"] = tuple(ppo["net_arch"])
+    opts = d.pop("env_options", {}) or {}
+    for k in ("stiffness_range",):
+        if isinstance(opts.get(k), list):
+            opts[k] = tuple(opts[k])
+    return TrainConfig(**d, env_options=opts, ppo=PPOConfig(**ppo))
+
+
+class _Callbacks:
+    """Builds the SB3 callback: episode curve CSV, periodic checkpoints."""
+
+    @staticmethod
+    def make(cfg: TrainConfig, run_dir: Path, venv):
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        class Curves(BaseCallback):
+            def _on_training_start(self) -> None:
+                path = run_dir / "curves.csv"
+                new = not path.exists()
+                self._fh = open(path, "a", newline="")
+                self._w = csv.writer(self._fh)
+                if new:
+                    self._w.writerow(["timesteps", "episode_reward", "episode_length", "success", "force_mean_n"])
+                self._next_ckpt = (self.model.num_timesteps // cfg.checkpoint_every + 1) * cfg.checkpoint_every
+
+            def _on_step(self) -> bool:
+                for info in self.locals.get("infos", []):
+                    ep = info.get("episode")
+                    if ep is not None:
+                        self._w.writerow([self.model.num_timesteps, round(float(ep["r"]), 4), int(ep["l"]),
+                                          int(info.get("episode_success", 0)), round(float(info.get("episode_force_mean", 0.0)), 3)])
+                        self.logger.record_mean("rollout/force_mean_n", float(info.get("episode_force_mean", 0.0)))
+                if self.model.num_timesteps >= self._next_ckpt:
+                    self._fh.flush()
+                    save_checkpoint(self.model, venv, cfg, run_dir)
+                    self._next_ckpt += cfg.checkpoint_every
+                return True
+
+            def _on_training_end(self) -> None:
+                self._fh.close()
+
+        return Curves()
+
+
+def latest_checkpoint(run_dir: Path) -> Path | None:
+    """The newest checkpoint folder of a run, or None."""
+    marker = run_dir / "checkpoints" / "latest"
+    if not marker.exists():
+        return None
+    path = run_dir / "checkpoints" / marker.read_text().strip()
+    return path if path.exists() else None
+
+
+def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path:
+    """Train (or resume) a run; returns the final checkpoint folder."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.logger import configure
+
+    run_dir = Path(cfg.run_dir)
+    ckpt = latest_checkpoint(run_dir) if resume else None
+    if resume and ckpt is None:
+        raise ValueError(f"--resume: no checkpoint in {run_dir / 'checkpoints'}")
+    if not resume and (run_dir / "checkpoints").exists():
+        raise ValueError(f"{run_dir} already holds a run; use --resume to continue it or another --run-dir")
+    run_dir.mkdir(parents=True, exist_ok=True)
+    if resume:
+        saved = config_from_dict(json.loads((run_dir / "config.json").read_text()))
+        if _config_dict(saved) | {"steps": 0} != _config_dict(cfg) | {"steps": 0}:
+            raise ValueError(f"--resume: the options differ from the run's config.json in {run_dir} (only --steps may change)")
+    else:
+        if needs_sr(cfg.pipeline):
+            from sonobot.representation.checkpoint import load_sr_checkpoint
+
+            load_sr_checkpoint(cfg.sr_checkpoint, image_size=int(cfg.env_options.get("image_size", 128)))  # refuse a bad one now
+            shutil.copy2(cfg.sr_checkpoint, run_dir / "sr.pt")
+        (run_dir / "config.json").write_text(json.dumps(_config_dict(cfg), indent=2))
+    sr_path = str(run_dir / "sr.pt") if needs_sr(cfg.pipeline) else None
+    venv = _normalize(_vec_env(cfg, sr_path, cfg.envs, cfg.seed), cfg, ckpt / "vecnormalize.pkl" if ckpt else None)
+    p = cfg.ppo
+    if ckpt is not None:
+        model = PPO.load(ckpt / "model.zip", env=venv, device="cpu")
+    else:
+        policy = "CnnPolicy" if cfg.pipeline == "p1" else "MlpPolicy"
+        kwargs = {"net_arch": {"pi": list(p.net_arch), "vf": list(p.net_arch)}, "log_std_init": p.log_std_init}
+        model = PPO(policy, venv, n_steps=p.n_steps, batch_size=p.batch_size, n_epochs=p.n_epochs, learning_rate=p.learning_rate,
+                    gamma=p.gamma, gae_lambda=p.gae_lambda, clip_range=p.clip_range, ent_coef=p.ent_coef, vf_coef=p.vf_coef,
+                    policy_kwargs=kwargs, seed=cfg.seed, device="cpu", verbose=0)
+    model.set_logger(configure(str(run_dir), ["csv", "tensorboard"]))
+    remaining = cfg.steps - model.num_timesteps
+    t0 = time.perf_counter()
+    if remaining > 0:
+        model.learn(remaining, callback=_Callbacks.make(cfg, run_dir, venv), reset_num_timesteps=False, progress_bar=progress)
+    final = save_checkpoint(model, venv, cfg, run_dir)
+    with open(run_dir / "wall_time.csv", "a") as fh:
+        fh.write(f"{model.num_timesteps},{time.perf_counter() - t0:.1f}\n")
+    venv.close()
+    return final
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--pipeline", choices=sorted(PIPELINES), default="ours")
+    parser.add_argument("--action-mode", choices=("force", "position"), default="force")
+    parser.add_argument("--steps", type=int, default=1_000_000, help="total environment steps")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--envs", type=int, default=2, help="environment processes")
+    parser.add_argument("--run-dir", required=True)
+    parser.add_argument("--sr", default=None, metavar="CKPT", help="state-representation checkpoint (ours, p2, p3)")
+    parser.add_argument("--checkpoint-every", type=int, default=50_000)
+    parser.add_argument("--resume", action="store_true", help="continue the run in --run-dir from its last checkpoint")
+    parser.add_argument("--n-steps", type=int, default=PPOConfig.n_steps, help="PPO rollout length per environment")
+    parser.add_argument("--batch-size", type=int, default=PPOConfig.batch_size, help="PPO minibatch size")
+    add_env_arguments(parser)
+
+
+def add_env_arguments(parser) -> None:
+    """Env options shared by train and evaluate."""
+    parser.add_argument("--phantom", default=None, help="phantom name or 'random' (default: the env's)")
+    parser.add_argument("--motion", default=None, choices=("static", "moving", "breathing", "lifting"))
+    parser.add_argument("--interference", default=None, choices=("none", "occlusion", "push", "both"))
+    parser.add_argument("--image-size", type=int, default=None)
+    parser.add_argument("--agent-hz", type=float, default=None)
+    parser.add_argument("--max-episode-seconds", type=float, default=None)
+    parser.add_argument("--stiffness-range", type=float, nargs=2, default=None, metavar=("LO", "HI"), help="N/mm")
+
+
+def env_options_from_args(args) -> dict:
+    """The env options given on the command line (unset ones are left out)."""
+    opts = {k: getattr(args, k) for k in ("phantom", "motion", "interference", "image_size", "agent_hz", "max_episode_seconds")
+            if getattr(args, k, None) is not None}
+    if getattr(args, "stiffness_range", None):
+        opts["stiffness_range"] = tuple(args.stiffness_range)
+    return opts
+
+
+def run(args) -> int:
+    run_dir = Path(args.run_dir)
+    if args.resume and (run_dir / "config.json").exists():
+        saved = config_from_dict(json.loads((run_dir / "config.json").read_text()))
+        cfg = TrainConfig(**{**_config_dict(saved), "steps": args.steps, "ppo": saved.ppo, "env_options": saved.env_options})
+    else:
+        cfg = TrainConfig(pipeline=args.pipeline, action_mode=args.action_mode, steps=args.steps, seed=args.seed, envs=args.envs,
+                          run_dir=args.run_dir, sr_checkpoint=args.sr, checkpoint_every=args.checkpoint_every,
+                          env_options=env_options_from_args(args),
+                          ppo=PPOConfig(n_steps=args.n_steps, batch_size=args.batch_size))
+    final = train(cfg, resume=args.resume)
+    print(f"trained {cfg.pipeline} ({cfg.action_mode}) to {final}")
+    return 0
+
+
+__all__ = ["PPOConfig", "TrainConfig", "train", "latest_checkpoint"]

@@ -1,0 +1,111 @@
+"""Training, checkpoints, resume, evaluation and the demo, end to end on tiny budgets."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from sonobot.agents.policy import TrainedPolicy
+from sonobot.evaluation import evaluate
+
+ENV = ["--image-size", "64", "--max-episode-seconds", "2"]
+
+
+def sonobot(*args, cwd=None):
+    proc = subprocess.run([sys.executable, "-m", "sonobot.cli", *args], capture_output=True, text=True, cwd=cwd, timeout=600)
+    return proc
+
+
+@pytest.fixture(scope="module")
+def sr_checkpoint(tmp_path_factory):
+    import torch
+
+    from sonobot.representation.checkpoint import save_sr_checkpoint
+    from sonobot.representation.config import SRModelConfig
+    from sonobot.representation.models import SRModel
+
+    torch.manual_seed(0)
+    path = tmp_path_factory.mktemp("sr") / "sr.pt"
+    save_sr_checkpoint(path, SRModel(SRModelConfig(image_size=64, model_size=32, channels=(4, 8, 8))))
+    return path
+
+
+@pytest.fixture(scope="module")
+def trained_run(tmp_path_factory, sr_checkpoint):
+    """Train 64 steps, then resume to 128: the round trip of `sonobot train`."""
+    run = tmp_path_factory.mktemp("run") / "ours"
+    base = ["train", "--pipeline", "ours", "--sr", str(sr_checkpoint), "--run-dir", str(run), "--envs", "2",
+            "--n-steps", "32", "--batch-size", "32", "--checkpoint-every", "64", *ENV]
+    first = sonobot(*base, "--steps", "64")
+    assert first.returncode == 0, first.stderr[-2000:]
+    assert (run / "checkpoints" / "latest").read_text() == "step_64"
+    again = sonobot(*base, "--steps", "64")
+    assert again.returncode != 0 and "--resume" in again.stderr  # never overwrites a run
+    resumed = sonobot(*base, "--steps", "128", "--resume")
+    assert resumed.returncode == 0, resumed.stderr[-2000:]
+    return run
+
+
+def test_train_checkpoint_resume_round_trip(trained_run):
+    latest = trained_run / "checkpoints" / (trained_run / "checkpoints" / "latest").read_text()
+    assert latest.name == "step_128"
+    assert {"model.zip", "vecnormalize.pkl", "run.json", "sr.pt"} <= {p.name for p in latest.iterdir()}
+    assert json.loads((trained_run / "config.json").read_text())["pipeline"] == "ours"
+    assert (trained_run / "curves.csv").read_text().startswith("timesteps,episode_reward")
+    assert (trained_run / "progress.csv").exists()
+    assert any(p.name.startswith("events.out.tfevents") for p in trained_run.rglob("*"))  # TensorBoard
+
+
+def test_evaluate_command_writes_the_figures(trained_run, tmp_path):
+    latest = trained_run / "checkpoints" / "step_128"
+    out = tmp_path / "eval.json"
+    proc = sonobot("evaluate", "--policy", str(latest), "--episodes", "2", "--seed", "5", "--json", str(out))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    res = json.loads(out.read_text())
+    for key in ("success_rate", "efficiency_mean", "efficiency_std", "time_to_image_s", "force_mean", "force_std", "safety_violations", "episodes"):
+        assert key in res
+    assert res["episodes"] == 2
+
+
+def test_evaluation_is_deterministic_per_seed(trained_run):
+    policy = TrainedPolicy(trained_run / "checkpoints" / "step_128")
+    env = policy.make_env()
+    a, ra = evaluate(env, policy.act, 2, seed=3, progress=False)
+    b, rb = evaluate(env, policy.act, 2, seed=3, progress=False)
+    env.close()
+    assert a == b and [r.steps for r in ra] == [r.steps for r in rb]
+
+
+def test_corrupt_or_mismatched_checkpoint_is_refused(trained_run, tmp_path):
+    import shutil
+
+    bad = tmp_path / "bad"
+    shutil.copytree(trained_run / "checkpoints" / "step_128", bad)
+    (bad / "model.zip").write_bytes(b"not a zip")
+    with pytest.raises(ValueError, match="model.zip"):
+        TrainedPolicy(bad)
+    shutil.copy2(trained_run / "checkpoints" / "step_128" / "model.zip", bad / "model.zip")
+    meta = json.loads((bad / "run.json").read_text())
+    (bad / "run.json").write_text(json.dumps(dict(meta, format=99)))
+    with pytest.raises(ValueError, match="format"):
+        TrainedPolicy(bad)
+    (bad / "run.json").write_text(json.dumps(meta))
+    with pytest.raises(ValueError, match="expects observations|image size|image_size"):
+        TrainedPolicy(bad).make_env(image_size=128)
+    with pytest.raises(ValueError, match="not a folder"):
+        TrainedPolicy(tmp_path / "nowhere")
+
+
+def test_demo_runs_end_to_end_and_writes_its_files(tmp_path):
+    proc = sonobot("demo", "--episodes", "1", "--seconds", "3", "--out", str(tmp_path / "demo"), "--controller", "scripted")
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert (tmp_path / "demo" / "episode_0.gif").stat().st_size > 1000
+    assert (tmp_path / "demo" / "force_0.png").exists()
+    assert "success" in proc.stdout and str((tmp_path / "demo").resolve()) in proc.stdout
+
+
+def test_bad_cli_input_gives_a_clear_error():
+    proc = sonobot("train", "--pipeline", "ours", "--run-dir", "/tmp/x", "--steps", "10")
+    assert proc.returncode == 2 and "needs --sr" in proc.stderr
