@@ -2,7 +2,7 @@
 
 import pytest
 
-from sonobot.env.task import RewardConfig, SuccessConfig, imaging_ok, reward_terms
+from sonobot.env.task import RewardConfig, SuccessConfig, contact_ok, reward_terms, stable_image
 
 
 def test_reward_terms_follow_equations_6_to_9():
@@ -13,13 +13,15 @@ def test_reward_terms_follow_equations_6_to_9():
     assert t["us"] == 0.0 and t["lesion"] == 0.0 and t["safety"] == -40.0 and t["maintain"] == pytest.approx(0.05)
 
 
-def test_success_needs_coupling_force_band_and_similarity():
+def test_success_needs_coupling_force_band_and_similarity_held():
     s = SuccessConfig(min_force=3, max_force=18, similarity_threshold=0.3)
-    assert imaging_ok(s, True, 12.0, 0.5)
-    assert not imaging_ok(s, False, 12.0, 0.5)
-    assert not imaging_ok(s, True, 19.0, 0.5)
-    assert not imaging_ok(s, True, 2.0, 0.5)
-    assert not imaging_ok(s, True, 12.0, 0.2)
+    assert contact_ok(s, True, 12.0)
+    assert not contact_ok(s, False, 12.0)
+    assert not contact_ok(s, True, 19.0) and not contact_ok(s, True, 2.0)
+    assert stable_image(s, [True] * 3, [0.2, 0.4, 0.4], 3)  # mean 0.33
+    assert not stable_image(s, [True] * 3, [0.2, 0.3, 0.3], 3)
+    assert not stable_image(s, [True, False, True], [0.9] * 3, 3)
+    assert not stable_image(s, [True] * 2, [0.9] * 2, 3)  # not held long enough
 
 
 @pytest.mark.parametrize("bad", [dict(w_us=-1.0), dict(w_distance=float("nan"))])

@@ -11,7 +11,7 @@ from gymnasium.utils.env_checker import check_env
 from sonobot.representation.checkpoint import save_sr_checkpoint
 from sonobot.representation.config import SRModelConfig
 from sonobot.representation.models import SRModel
-from sonobot.representation.wrapper import SRFeaturesExtractor, SRStateWrapper
+from sonobot.representation.wrapper import SRFeaturesExtractor, SRStateVecEnv, SRStateWrapper
 
 from .conftest import TINY_MODEL
 from .stub_env import StubCameraEnv
@@ -73,3 +73,20 @@ def test_features_extractor_in_an_sb3_policy():
     assert all(torch.equal(trained[k], kept[k]) for k in trained)
     action, _ = agent.predict(StubCameraEnv(32).reset(seed=0)[0])
     assert action.shape == (3,)
+
+
+def test_vec_env_wrapper_encodes_in_one_batch_with_terminal_observations():
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    model = SRModel(FULL)
+    venv = SRStateVecEnv(DummyVecEnv([lambda: StubCameraEnv(32, max_steps=2)] * 2), model)
+    assert venv.observation_space.shape == (256,)
+    obs = venv.reset()
+    assert obs.shape == (2, 256) and obs.dtype == np.float32
+    single = SRStateWrapper(StubCameraEnv(32), model)
+    for _ in range(2):
+        obs, _, dones, infos = venv.step(np.zeros((2, 3), np.float32))
+    raw = venv.venv.buf_obs[None]  # the frames DummyVecEnv returned (after the auto-reset)
+    np.testing.assert_allclose(obs, np.stack([single.observation(f) for f in raw]), rtol=1e-4, atol=1e-5)
+    assert dones.all() and all(info["terminal_observation"].shape == (256,) for info in infos)
+    assert not np.allclose(infos[0]["terminal_observation"], obs[0])  # the episode's last frame, not the new first

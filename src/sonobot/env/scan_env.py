@@ -17,6 +17,7 @@ a probe displacement increment (D2F), world frame. Reward: Eq. 6-9 with a safety
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -24,7 +25,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from sonobot.env.task import RewardConfig, SuccessConfig, imaging_ok, reward_terms
+from sonobot.env.task import RewardConfig, SuccessConfig, contact_ok, reward_terms, stable_image
 from sonobot.sim.arm import ArmController, ControllerConfig
 from sonobot.sim.motion import MOTION_KINDS, MotionConfig
 from sonobot.sim.phantoms import PhantomSpec
@@ -132,7 +133,7 @@ class UltrasoundScanEnv(gym.Env):
         self.world: World | None = None
         self.arm: ArmController | None = None
         self._us_sims: dict[str, UltrasoundSimulator] = {}
-        self._matchers: dict[tuple, tuple[TemplateMatcher, float]] = {}
+        self._matchers: dict[tuple, TemplateMatcher] = {}
         self.us_image = np.zeros(self.us_config.image_shape, dtype=np.uint8)
         self._force_trace: list[float] = []
 
@@ -149,8 +150,8 @@ class UltrasoundScanEnv(gym.Env):
             self._us_sims[key] = UltrasoundSimulator(spec, self.us_config, seed=0)
         return self._us_sims[key]
 
-    def _matcher(self) -> tuple[TemplateMatcher, float]:
-        """The template of this episode and its self-similarity (MI of the template with itself).
+    def _matcher(self) -> TemplateMatcher:
+        """The template of this episode.
 
         The template is the view a probe with the env's orientation (lateral axis along
         world x, i.e. at minus the phantom's yaw in the phantom frame) gets when it presses
@@ -167,8 +168,7 @@ class UltrasoundScanEnv(gym.Env):
             pose = probe_pose_on_surface(spec, float(c[0]), float(c[1]), yaw=math.radians(yaw_deg), indent_m=indent)
             contact = spec.face_contact(face_points(pose[:3, 3], pose[:3, :3], N_CONTACT_RAYS))
             tmpl = sim.image(pose, contact, TEMPLATE_FORCE_N)
-            matcher = TemplateMatcher(tmpl)
-            self._matchers[key] = (matcher, float(matcher.similarity(tmpl)))
+            self._matchers[key] = TemplateMatcher(tmpl)
         return self._matchers[key]
 
     def _measure(self) -> dict[str, Any]:
@@ -181,12 +181,12 @@ class UltrasoundScanEnv(gym.Env):
         coupled = bool(sim.coupled(contact, normal))
         if coupled:
             sim.image(w.probe_in_phantom(), contact, normal, out=self.us_image)
-            matcher, self_mi = self._matcher()
+            matcher = self._matcher()
             mi = float(matcher.similarity(self.us_image))
+            similarity = min(1.0, mi / matcher.self_similarity) if matcher.self_similarity > 0 else 0.0
         else:
             self.us_image[...] = 0
-            mi, self_mi = 0.0, 1.0
-        similarity = min(1.0, mi / self_mi) if self_mi > 0 else 0.0
+            mi = similarity = 0.0
         return {"force": force, "normal": normal, "contact": contact, "coupled": coupled, "similarity": similarity, "mi": mi}
 
     def _observation(self, m: dict[str, Any]):
@@ -212,7 +212,7 @@ class UltrasoundScanEnv(gym.Env):
             "initial_distance": self._initial_distance,
             "safety_violation": violation,
             "time_s": self._steps / self.cfg.agent_hz,
-            "imaging": self._imaging_run >= 1,
+            "imaging": self._imaging,
         }
 
     # ------------------------------------------------------------------ gym API
@@ -223,7 +223,9 @@ class UltrasoundScanEnv(gym.Env):
         self.arm.reset()
         self._steps = 0
         self._us_sum = 0.0
-        self._imaging_run = 0
+        self._window_ok: deque[bool] = deque(maxlen=self.hold_steps)
+        self._window_sim: deque[float] = deque(maxlen=self.hold_steps)
+        self._imaging = False
         self._succeeded = False
         self._path_length = 0.0
         self._force_trace = []
@@ -239,10 +241,10 @@ class UltrasoundScanEnv(gym.Env):
         self._steps += 1
         self._path_length += report.path_length
         m = self._measure()
-        ok = imaging_ok(self.cfg.success, m["coupled"], m["normal"], m["similarity"])
-        self._imaging_run = self._imaging_run + 1 if ok else 0
-        if self._imaging_run >= self.hold_steps:
-            self._succeeded = True
+        self._window_ok.append(contact_ok(self.cfg.success, m["coupled"], m["normal"]))
+        self._window_sim.append(m["similarity"])
+        self._imaging = stable_image(self.cfg.success, list(self._window_ok), list(self._window_sim), self.hold_steps)
+        self._succeeded |= self._imaging
         if m["coupled"]:
             self._us_sum += self.cfg.reward.w_us
         distance = float(np.linalg.norm(self.world.probe_pose()[0] - self.world.target_position()))

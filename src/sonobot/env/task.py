@@ -48,10 +48,12 @@ class SuccessConfig:
     """Lower end (N) of the safe force band (normal force): below it coupling is weak."""
     max_force: float = 18.0
     """Upper end (N) of the safe force band; below the 20 N hard limit."""
-    similarity_threshold: float = 0.6
-    """Normalized MI (MI / MI of the template with itself) above which the view shows the
-    target. Measured (tests/env, docs/results.md): ~0.8-1.0 on target at 12 ± 2 N, 0.35-0.8
-    5 mm off in elevation, 0.46-0.67 20 mm off laterally."""
+    similarity_threshold: float = 0.65
+    """Relative MI (MI / MI of the template with itself), averaged over the hold window, above
+    which the view shows the target. Measured with the privileged controller held at offsets
+    (steps 70-90, seeds 0-2, docs/results.md): on target 0.73-0.87 (phantom means), 5 mm off
+    0.47-0.79, 10 mm off 0.34-0.70, 20 mm off 0.29-0.58: the threshold accepts the lesion in
+    the image within roughly 5-10 mm along the array and 3-5 mm across it."""
     hold_seconds: float = 1.0
     """How long (s of simulated time) all conditions must hold without a break."""
 
@@ -81,6 +83,14 @@ def reward_terms(cfg: RewardConfig, distance: float, coupled: bool, similarity: 
     }
 
 
-def imaging_ok(cfg: SuccessConfig, coupled: bool, normal_force: float, similarity: float) -> bool:
-    """Whether this step shows the target: coupled, force in the safe band, MI above threshold."""
-    return bool(coupled and cfg.min_force <= normal_force <= cfg.max_force and similarity >= cfg.similarity_threshold)
+def contact_ok(cfg: SuccessConfig, coupled: bool, normal_force: float) -> bool:
+    """Whether this step has a coupled US image with the force in the safe band."""
+    return bool(coupled and cfg.min_force <= normal_force <= cfg.max_force)
+
+
+def stable_image(cfg: SuccessConfig, window_ok: list[bool], window_similarity: list[float], hold_steps: int) -> bool:
+    """Success: the last `hold_steps` steps all had contact_ok and their mean similarity is
+    at least the threshold (the similarity of single frames fluctuates with speckle)."""
+    if len(window_ok) < hold_steps or not all(window_ok[-hold_steps:]):
+        return False
+    return float(sum(window_similarity[-hold_steps:])) / hold_steps >= cfg.similarity_threshold

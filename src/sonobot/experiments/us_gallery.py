@@ -74,7 +74,8 @@ def panels(seed: int = 0, config: UltrasoundConfig | None = None) -> list[Panel]
     spine = UltrasoundSimulator("spine", cfg, seed=seed)
     out.append(shot("spine: along the midline\n(spinous process, shadow)", pressed_pose("spine"), target=spine))
     out.append(shot("spine: transverse\n(process + laminae)", pressed_pose("spine", yaw=np.pi / 2), target=spine))
-    out.append(shot("spine: 12 mm off midline\n(lamina, vertebral body)", pressed_pose("spine", dy=0.012), target=spine))
+    off_midline = pressed_pose("spine", dy=0.012)
+    out.append(shot("spine: 12 mm off midline\n(lamina, vertebral body)", off_midline, target=spine))
     return out
 
 
@@ -91,7 +92,8 @@ def render(items: list[Panel], path: Path, config: UltrasoundConfig) -> None:
     for ax in axes.flat[len(items) :]:
         ax.axis("off")
     for ax, panel in zip(axes.flat, items):
-        ax.imshow(panel.image, cmap="gray", vmin=0, vmax=255, extent=(-w_mm / 2, w_mm / 2, d_mm, 0), interpolation="nearest")
+        extent = (-w_mm / 2, w_mm / 2, d_mm, 0)
+        ax.imshow(panel.image, cmap="gray", vmin=0, vmax=255, extent=extent, interpolation="nearest")
         ax.set_title(panel.title, fontsize=8)
         ax.tick_params(labelsize=6)
         ax.set_xlabel("lateral (mm)", fontsize=6)

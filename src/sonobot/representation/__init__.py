@@ -35,6 +35,7 @@ _EXPORTS: dict[str, str] = {
     "load_sr_checkpoint": "checkpoint",
     "SRStateWrapper": "wrapper",
     "SRFeaturesExtractor": "wrapper",
+    "SRStateVecEnv": "wrapper",
     "train_sr": "train",
 }
 __all__ = sorted(_EXPORTS)

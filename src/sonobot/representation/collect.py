@@ -155,6 +155,8 @@ def collect(cfg: CollectConfig, out: str | Path, workers: int = 1, env_factory: 
     if out.exists() and not out.is_dir():
         raise ValueError(f"out: {out} exists and is not a folder")
     out.mkdir(parents=True, exist_ok=True)
+    for stale in out.glob(".*.tmp-*"):  # left by a run killed mid-write; never a finished file
+        stale.unlink()
     manifest = None
     if (out / MANIFEST).exists():
         manifest = read_manifest(out)

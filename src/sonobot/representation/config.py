@@ -134,8 +134,11 @@ class SRTrainConfig:
     """Seed of the split, the initial weights and the batch order."""
     precision: str = "auto"
     """Training arithmetic; one of :data:`PRECISIONS`."""
-    threads: int = 0
-    """Torch CPU threads; 0 keeps torch's default (all cores)."""
+    threads: int = 1
+    """Torch CPU threads; 0 keeps torch's default (all cores). One by default: on this
+    2-core machine shared with other jobs, 2 threads trained ~7x slower than 1 (OpenMP
+    threads wait for each other on busy cores), while on an idle machine they would gain
+    at most ~2x."""
     max_minutes: float = 0.0
     """Stop training after this many minutes (wall clock), 0 for no limit; the report still
     runs on what was trained."""

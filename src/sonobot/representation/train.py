@@ -315,7 +315,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--channels", type=int, nargs=3, default=m.channels, metavar=("C1", "C2", "C3"), help=f"conv channels (default {' '.join(map(str, m.channels))})")
     parser.add_argument("--latent-dim", type=int, default=m.latent_dim, help=f"size of S^I and of S^R each (default {m.latent_dim})")
     parser.add_argument("--precision", choices=("auto", "fp32", "bf16"), default=d.precision, help="training arithmetic (default auto: bf16 where the CPU has it natively)")
-    parser.add_argument("--threads", type=int, default=d.threads, help="torch threads (default 0: torch's choice)")
+    parser.add_argument("--threads", type=int, default=d.threads, help=f"torch threads, 0 for torch's choice (default {d.threads}; see SRTrainConfig.threads)")
     parser.add_argument("--max-minutes", type=float, default=d.max_minutes, help="stop training after this long (default 0: no limit)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 

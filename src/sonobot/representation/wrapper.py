@@ -1,10 +1,14 @@
-"""The 256-D state S_t = [S^I_t, S^R_t] for the agent, two ways:
+"""The 256-D state S_t = [S^I_t, S^R_t] for the agent, three ways:
 
 :class:`SRStateWrapper`
     A Gymnasium observation wrapper: the env's uint8 (H, W, 3) camera image becomes a
     float32 (256,) vector, encoded once per step. Preferred for PPO: the rollout buffer
     then stores 1 KiB states instead of 48 KiB images, and the frozen encoders run once per
     frame instead of once per frame and optimisation epoch.
+:class:`SRStateVecEnv`
+    The same for an SB3 ``VecEnv`` (e.g. ``SubprocVecEnv`` of raw image envs): the frames
+    of all envs are encoded in one batch, which costs less per frame than one by one
+    (see ``timing.state_encoder`` of the training report).
 :class:`SRFeaturesExtractor`
     An SB3 ``BaseFeaturesExtractor`` for policies that take the raw image observation
     (``policy_kwargs=dict(features_extractor_class=SRFeaturesExtractor,
@@ -23,6 +27,7 @@ import numpy as np
 import torch
 from gymnasium import spaces
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
 from sonobot.representation.checkpoint import SRCheckpoint, as_sr_model
 from sonobot.representation.models import SRModel, StateEncoder
@@ -49,6 +54,20 @@ def _image_side(space: gym.Space, layout: str) -> int:
     return int(h)
 
 
+def _encoder_for(space: gym.Space, checkpoint: CheckpointLike) -> StateEncoder:
+    """The frozen state encoder for uint8 (S, S, 3) image observations of `space`."""
+    side = _image_side(space, "hwc")
+    if space.dtype != np.uint8:
+        raise ValueError(f"observation_space must hold uint8 images, got dtype {space.dtype}")
+    return as_sr_model(checkpoint, image_size=side).state_encoder()
+
+
+def encode_images(encoder: StateEncoder, images: np.ndarray) -> np.ndarray:
+    """uint8 (N, H, W, 3) camera images -> float32 (N, state_dim) states."""
+    batch = torch.from_numpy(np.ascontiguousarray(images)).permute(0, 3, 1, 2)
+    return encoder(batch).numpy()
+
+
 class SRStateWrapper(gym.ObservationWrapper):
     """Replace the camera image by the SR state S_t (float32, shape (2 * latent_dim,)).
 
@@ -66,15 +85,33 @@ class SRStateWrapper(gym.ObservationWrapper):
 
     def __init__(self, env: gym.Env, checkpoint: CheckpointLike) -> None:
         super().__init__(env)
-        side = _image_side(env.observation_space, "hwc")
-        if env.observation_space.dtype != np.uint8:
-            raise ValueError(f"observation_space must hold uint8 images, got dtype {env.observation_space.dtype}")
-        self.encoder: StateEncoder = as_sr_model(checkpoint, image_size=side).state_encoder()
+        self.encoder = _encoder_for(env.observation_space, checkpoint)
         self.observation_space = state_space(self.encoder.state_dim)
 
     def observation(self, observation: np.ndarray) -> np.ndarray:
-        image = torch.from_numpy(np.ascontiguousarray(observation)).permute(2, 0, 1).unsqueeze(0)
-        return self.encoder(image)[0].numpy()
+        return encode_images(self.encoder, observation[None])[0]
+
+
+class SRStateVecEnv(VecEnvWrapper):
+    """SB3 VecEnv wrapper: (n_envs, H, W, 3) uint8 frames -> (n_envs, state_dim) states, in
+    one batch; ``infos[i]["terminal_observation"]`` (used to bootstrap truncated episodes)
+    is encoded too, in the same batch."""
+
+    def __init__(self, venv: VecEnv, checkpoint: CheckpointLike) -> None:
+        self.encoder = _encoder_for(venv.observation_space, checkpoint)
+        super().__init__(venv, observation_space=state_space(self.encoder.state_dim))
+
+    def reset(self) -> np.ndarray:
+        return encode_images(self.encoder, self.venv.reset())
+
+    def step_wait(self):
+        observations, rewards, dones, infos = self.venv.step_wait()
+        terminal = [i for i, info in enumerate(infos) if "terminal_observation" in info]
+        frames = np.concatenate([observations, np.stack([infos[i]["terminal_observation"] for i in terminal])]) if terminal else observations
+        states = encode_images(self.encoder, frames)
+        for k, i in enumerate(terminal):
+            infos[i]["terminal_observation"] = states[len(observations) + k]
+        return states[: len(observations)], rewards, dones, infos
 
 
 class SRFeaturesExtractor(BaseFeaturesExtractor):

@@ -29,7 +29,9 @@ PHANTOM_NAMES = ("phantom1", "phantom2", "phantom3", "spine")
 
 def add_arguments(parser) -> None:
     add_bench_arguments(parser, default_repeats=3)
-    parser.add_argument("--frames", type=int, default=200, help="probe poses per pass (>= 200 for the reported medians)")
+    parser.add_argument(
+        "--frames", type=int, default=200, help="probe poses per pass (>= 200 for the reported medians)"
+    )
     parser.add_argument("--seed", type=int, default=0, help="seed of the poses and of the speckle")
 
 

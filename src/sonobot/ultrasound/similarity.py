@@ -21,7 +21,14 @@ matcher therefore
    not jump when a smooth region drifts across a bin edge; 32 bins over [0, 256).
 
 With these choices MI falls monotonically over 0-20 mm of lateral offset (2.5 mm steps) on
-phantoms 1-3 for every speckle seed tried (10), instead of flattening after ~10 mm.
+phantoms 1-3, both directions, for each of the 8 speckle seeds tried, instead of flattening
+after ~10 mm.
+
+Force: pressing harder compresses the tissue and moves the table line at the bottom of the
+image, so on target 4-12 N instead of the template's 8 N gives about 0.6-0.95 of the template
+MI, while at any one force the target still scores above 5 mm off. Build the template at the
+force the controller holds and with the phantom's actual stiffness
+(:func:`sonobot.ultrasound.templates.template` takes both).
 
 >>> import numpy as np
 >>> t = np.repeat(np.arange(0, 256, 2, dtype=np.uint8)[:, None], 128, 1)  # gray ramp in depth
@@ -136,7 +143,8 @@ class TemplateMatcher:
         if len(sig) != 2 or not all(math.isfinite(v) and 0.0 <= v <= 1e4 for v in sig):
             raise ValueError(f"sigma_px must be two values in [0, 1e4] pixels, got {sigma_px!r}")
         stride = tuple(stride_px)
-        if len(stride) != 2 or not all(isinstance(v, (int, np.integer)) and 1 <= v <= n for v, n in zip(stride, t.shape)):
+        ok = [isinstance(v, (int, np.integer)) and 1 <= v <= n for v, n in zip(stride, t.shape)]
+        if len(stride) != 2 or not all(ok):
             raise ValueError(f"stride_px must be two integers in [1, {t.shape}], got {stride_px!r}")
         self.shape = t.shape
         self.sigma_px, self.stride_px = sig, stride
@@ -154,11 +162,10 @@ class TemplateMatcher:
         self._joint_tw = np.stack([1.0 - t_frac, 1.0 - t_frac, t_frac, t_frac]).astype(np.float32)
         self._idx = np.empty((4, n), dtype=np.intp)
         self._w = np.empty((4, n), dtype=np.float32)
-        self.template_entropy, self.self_similarity = 0.0, 0.0
-        h_i, h_t, h_j = self.entropies(t)
-        self.template_entropy = h_t
+        t_hist = np.bincount(low.ravel(), 1.0 - t_frac, b) + np.bincount(low.ravel() + 1, t_frac, b)
+        self.template_entropy = _soft_entropy(t_hist)
         """Entropy (nats) of the template's smoothed, interpolated histogram."""
-        self.self_similarity = _mi(h_i, h_t, h_j)
+        self.self_similarity = self.similarity(t)
         """MI (nats) of the template with itself: the value at the template pose."""
 
     def _bin_weights(self, image: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -186,8 +193,7 @@ class TemplateMatcher:
         w *= self._joint_tw
         b = self.bins
         joint = np.bincount(idx.reshape(-1), w.reshape(-1), b * b).reshape(b, b)
-        h_t = _soft_entropy(joint.sum(axis=1)) if self.template_entropy == 0.0 else self.template_entropy
-        return _soft_entropy(joint.sum(axis=0)), h_t, _soft_entropy(joint)
+        return _soft_entropy(joint.sum(axis=0)), self.template_entropy, _soft_entropy(joint)
 
     def similarity(self, image: np.ndarray) -> float:
         """Mutual information (nats, >= 0) between `image` and the template."""
@@ -196,7 +202,7 @@ class TemplateMatcher:
 
     def relative(self, image: np.ndarray) -> float:
         """MI relative to the template's MI with itself: 1 at the template pose, 0 for a black
-        frame (other images stay below 1 in practice; not clipped)."""
+        frame (an image very close to the template can score slightly above 1; not clipped)."""
         return self.similarity(image) / self.self_similarity if self.self_similarity > 0 else 0.0
 
     def normalized(self, image: np.ndarray) -> float:

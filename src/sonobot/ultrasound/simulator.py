@@ -136,6 +136,14 @@ def _gaussian_band(n: int, pitch: float, sigma: float) -> np.ndarray:
     return m / np.linalg.norm(m, axis=1, keepdims=True)
 
 
+def _shared_cell_gain(taps: np.ndarray, pitch: float, cell: float) -> float:
+    """Power gain of a unit-L2 kernel applied to samples `pitch` apart that take their values
+    from cells of size `cell` (samples k, l share a value with probability 1 - |k - l| pitch /
+    cell over a random grid phase): sum_kl h_k h_l rho(k - l) >= 1."""
+    lag = np.abs(np.arange(taps.size)[:, None] - np.arange(taps.size)[None, :]) * pitch
+    return float(taps @ np.clip(1.0 - lag / cell, 0.0, 1.0) @ taps)
+
+
 class UltrasoundSimulator:
     """B-mode images of one phantom for probe poses given in the phantom frame.
 
@@ -182,10 +190,15 @@ class UltrasoundSimulator:
         self._init_tissue_tables()
         self._init_heightmap()
         self._init_regions()
-        self._init_scatterers(rng)
         # PSF: G = F @ lateral (along columns), then axial @ G (along depth); real, on Re and Im
         self._axial = _gaussian_band(H, dz, cfg.axial_psf_mm * 1e-3).astype(np.float32)
         self._lateral = _gaussian_band(W, dx, cfg.lateral_psf_mm * 1e-3).T.astype(np.float32).copy()
+        # neighbouring pixels in one scatterer cell add coherently: scale the amplitudes so that
+        # background speckle keeps unit mean power (calibrated for an axis-aligned probe)
+        speckle_gain = _shared_cell_gain(self._axial[H // 2], dz, cell) * _shared_cell_gain(
+            self._lateral[:, W // 2], dx, cell
+        )
+        self._init_scatterers(rng, 1.0 / math.sqrt(speckle_gain))
         # a flat boundary normal to the beam peaks at |r| * axial peak * lateral sum
         line_peak = float(self._axial[H // 2, H // 2] * self._lateral[:, W // 2].sum())
         self._bnd_table = (cfg.boundary_gain / line_peak * self._r_table).astype(np.float32)
@@ -264,11 +277,11 @@ class UltrasoundSimulator:
         self._reg_center_off = (self._reg_center + _CELL_OFFSET).astype(np.float32)[:, :, None, None]
         self._reg_inv_half32 = self._reg_inv_half.astype(np.float32)[:, :, None, None]
 
-    def _init_scatterers(self, rng: np.random.Generator) -> None:
-        """Seeded per-axis hash tables and the complex amplitude table (E|s|^2 = 1)."""
+    def _init_scatterers(self, rng: np.random.Generator, scale: float) -> None:
+        """Seeded per-axis hash tables and the complex amplitude table (E|s|^2 = scale^2)."""
         n = 1 << _SCATTER_TABLE_BITS
         self._hash_tables = rng.integers(0, n, size=(3, 1 << _AXIS_TABLE_BITS)).astype(np.intp)
-        scatter = rng.standard_normal((2, n)) / math.sqrt(2.0)
+        scatter = rng.standard_normal((2, n)) * (scale / math.sqrt(2.0))
         self._scatter_re, self._scatter_im = scatter.astype(np.float32)
 
     def _coupling_matrix(self, n: int) -> np.ndarray:

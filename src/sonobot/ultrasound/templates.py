@@ -1,9 +1,10 @@
 """Target templates: the view the agent should reach, simulated or supplied by the user.
 
 The paper compares the live image with a segmented pre-operative image of the target. Here the
-default template is the simulator's own image at the target view (:func:`target_pose`: probe
-vertical above the target centre, lateral axis along phantom x, pressed with
-`TEMPLATE_FORCE_N`); a user can load their own image with :func:`load_template`.
+default template is the simulator's own image at the target view (:func:`template_pose`: probe
+vertical above the target centre, lateral axis along phantom x, pressed in by the indentation
+of `TEMPLATE_FORCE_N`), the same tissue the agent will scan, as a reference scan of the
+patient would be; a user can load their own image with :func:`load_template`.
 """
 
 from __future__ import annotations
@@ -41,10 +42,13 @@ def pressed_pose(
     )
 
 
-def template_pose(phantom: PhantomSpec | str, normal_force: float = TEMPLATE_FORCE_N) -> np.ndarray:
-    """Pose (4x4, phantom frame) of the template view: the target view (:func:`target_pose`)
-    pressed in by normal_force / stiffness."""
-    return pressed_pose(phantom, normal_force)
+def template_pose(
+    phantom: PhantomSpec | str, normal_force: float = TEMPLATE_FORCE_N, *, yaw: float = 0.0
+) -> np.ndarray:
+    """Pose (4x4, phantom frame) of the template view: the target view (probe vertical above
+    the target centre, lateral axis along phantom x rotated by `yaw` rad) pressed in by
+    normal_force / stiffness."""
+    return pressed_pose(phantom, normal_force, yaw=yaw)
 
 
 def template(
@@ -53,14 +57,17 @@ def template(
     *,
     seed: int = 0,
     normal_force: float = TEMPLATE_FORCE_N,
+    yaw: float = 0.0,
 ) -> np.ndarray:
     """The simulated target view (H, W) uint8 of a phantom, face fully in contact.
 
     `seed` is the speckle seed: use the simulator's seed to get exactly the image it gives at
-    :func:`template_pose`."""
+    :func:`template_pose`. For the reward, pass the spec with the episode's stiffness
+    (``spec.with_stiffness(k)``) and the force the controller holds (N): MI depends on how
+    far the face presses in."""
     sim = UltrasoundSimulator(phantom, config, seed=seed)
     contact = np.ones(sim.config.contact_rays, dtype=bool)
-    return sim.image(template_pose(sim.phantom, normal_force), contact, normal_force)
+    return sim.image(template_pose(sim.phantom, normal_force, yaw=yaw), contact, normal_force)
 
 
 def load_template(path: str | Path, config: UltrasoundConfig | None = None) -> np.ndarray:
