@@ -22,7 +22,7 @@ import numpy as np
 from sonobot.baselines.scripted import PrivilegedController, ScriptedConfig
 from sonobot.sim.arm import ArmController, ControllerConfig
 from sonobot.sim.motion import MotionConfig
-from sonobot.sim.world import World, WorldConfig
+from sonobot.sim.world import SensorConfig, World, WorldConfig
 from sonobot.utils.timing import write_json
 
 CASES: dict[str, MotionConfig] = {
@@ -32,6 +32,8 @@ CASES: dict[str, MotionConfig] = {
     "lifting": MotionConfig(kind="lifting"),
 }
 COMMAND_N = 12.0
+SENSOR_NOISE_N = 0.05
+"""F/T noise std (N per axis), as in the environment."""
 SETTLE_BAND = 0.05
 IMAGING_DELAY_S = 2.0
 PAPER = {"static": "11.9 ± 1.7 N", "breathing": "11.3 ± 4.8 N (volunteer)", "lifting": "12.1 N (mean)"}
@@ -49,7 +51,7 @@ def run_case(motion: MotionConfig, seed: int, seconds: float, controller: Contro
     """One run: returns the traces (t, normal force, probe z, surface z) and the stiffness."""
     rng = np.random.default_rng(seed)
     stiffness = float(rng.uniform(1.0, 6.0))
-    world = World(WorldConfig(phantom="phantom1", motion=motion), seed=seed)
+    world = World(WorldConfig(phantom="phantom1", motion=motion, sensor=SensorConfig(force_noise_std=SENSOR_NOISE_N)), seed=seed)
     world.reset(rng=rng, phantom=world.phantom.with_stiffness(stiffness))
     arm = ArmController(world, controller or ControllerConfig())
     policy = PrivilegedController(config=replace(ScriptedConfig(), press_force=COMMAND_N))

@@ -47,13 +47,13 @@ class CameraConfig:
     """Image width in pixels (> 0). 128 by measured speed; the paper used 256."""
     height: int = 128
     """Image height in pixels (> 0)."""
-    eye: tuple[float, float, float] = (0.66, -0.44, 0.46)
+    eye: tuple[float, float, float] = (0.60, -0.30, 0.40)
     """Camera position (m, world frame)."""
-    target: tuple[float, float, float] = (0.26, 0.03, 0.08)
+    target: tuple[float, float, float] = (0.32, 0.0, 0.07)
     """Point the camera looks at (m, world frame)."""
     up: tuple[float, float, float] = (0.0, 0.0, 1.0)
     """Up vector (world frame)."""
-    fov_deg: float = 50.0
+    fov_deg: float = 45.0
     """Vertical field of view (degrees)."""
     near: float = 0.05
     """Near clipping plane (m)."""
