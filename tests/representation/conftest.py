@@ -16,7 +16,7 @@ TINY_MODEL = SRModelConfig(image_size=32, model_size=16, channels=(8, 8, 8), lat
 """A model small enough that a training step takes milliseconds."""
 TINY_TRAIN = SRTrainConfig(epochs=2, batch_size=16, segment_length=4, val_fraction=0.25, precision="fp32")
 
-STUB_COLLECT = CollectConfig(episodes=8, episodes_per_chunk=2, env_options={"image_size": 32, "max_steps": 8}, policy_mix={"random": 1.0, "privileged": 1.0, "epsilon": 1.0})
+STUB_COLLECT = CollectConfig(episodes=8, episodes_per_chunk=2, env_options={"image_size": 32, "max_steps": 8}, policy_mix={"random": 1.0, "press": 1.0, "privileged": 1.0, "epsilon": 1.0})
 """8 episodes of 8 steps on the stub env, in 4 chunks."""
 
 

@@ -32,6 +32,8 @@ def test_dataset_layout_and_pairs(stub_dataset):
     np.testing.assert_array_equal(ds.frame_episode[ds.t_frame], ds.frame_episode[ds.t_frame + 1])
     np.testing.assert_array_equal(ds.frame_step[ds.t_frame + 1], ds.frame_step[ds.t_frame] + 1)
     assert sorted(ds.episode_id.tolist()) == list(range(STUB_COLLECT.episodes))
+    assert set(ds.episode_policy) <= set(STUB_COLLECT.policy_mix) and len(set(ds.episode_policy)) > 1
+    assert np.abs(ds.action).max() <= 15.0
     assert ds.us_state().shape == (ds.n_frames, 2)
     manifest = json.loads((Path(stub_dataset) / MANIFEST).read_text())
     assert manifest["complete"] and len(manifest["chunks"]) == STUB_COLLECT.n_chunks
@@ -113,3 +115,22 @@ def test_policy_mix_parsing_and_draws():
     rng = np.random.default_rng(0)
     kinds = [draw_kind({"random": 1.0, "privileged": 3.0}, rng) for _ in range(400)]
     assert 0.65 < kinds.count("privileged") / 400 < 0.85
+
+
+def test_recorder_keeps_the_safety_penalty_apart():
+    from sonobot.representation.dataset import EpisodeRecorder, SRDataset, concat_parts
+
+    info = {"contact_force": [0, 0, -25.0], "normal_force": 25.0, "in_contact": True, "us_coupled": True, "us_similarity": 0.1}
+    frame = np.zeros((4, 4, 3), np.uint8)
+    rec = EpisodeRecorder(episode_id=7, policy_kind="press")
+    rec.start(frame, info)
+    rec.step([0, 0, -15], 1.0, False, frame, info)
+    rec.step([0, 0, -15], -49.0, True, frame, {**info, "reward_terms": {"safety": -50.0, "us": 0.5}})
+    arrays = rec.arrays()
+    np.testing.assert_array_equal(arrays["reward_safety"], [0.0, -50.0])
+    assert arrays["frames"].shape == (3, 4, 4, 3) and arrays["terminated"].tolist() == [False, True]
+    ds = SRDataset(image_shape=(4, 4, 3), **concat_parts([arrays]))
+    np.testing.assert_array_equal(ds.reward_target("dense"), [1.0, 1.0])
+    np.testing.assert_array_equal(ds.reward_target("full"), [1.0, -49.0])
+    with pytest.raises(ValueError, match=r"lacks key\(s\) \['us_similarity'\]"):
+        rec.step([0, 0, 0], 0.0, False, frame, {k: v for k, v in info.items() if k != "us_similarity"})

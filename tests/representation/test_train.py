@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 import pytest
+import torch
 
 from sonobot.cli import main
 from sonobot.representation.checkpoint import load_sr_checkpoint
@@ -52,6 +53,12 @@ def test_train_sr_writes_checkpoint_and_report(stub_dataset, tmp_path):
     assert probe["targets"] == ["force_x", "force_y", "force_z", "us_coupled", "us_similarity"]
     assert probe["state_256"]["dim"] == 32 and probe["image_latent"]["dim"] == 16
     assert on_disk["dataset"]["val_episodes"] == 2 and on_disk["timing"]["train_frames_per_s"] > 0
+    ds = load_dataset(stub_dataset)
+    train_frames = ~np.isin(ds.frame_episode, ckpt.metadata["val_episodes"])
+    images = torch.from_numpy(ds.frames[train_frames]).permute(0, 3, 1, 2)
+    states = ckpt.model.state_encoder()(images).numpy()  # standardized over the training frames
+    np.testing.assert_allclose(states.mean(axis=0), 0.0, atol=1e-3)
+    np.testing.assert_allclose(states.std(axis=0), 1.0, atol=1e-2)
 
 
 def test_cli_train_sr(stub_dataset, tmp_path, capsys):

@@ -70,7 +70,13 @@ class TrainedPolicy:
         self.epsilon = float(norm.epsilon)
 
     def make_env(self, render_mode: str | None = None, **overrides):
-        """The policy's env stack, with env options overridden (e.g. phantom, motion)."""
+        """The policy's env stack, with env options overridden (e.g. phantom, motion).
+
+        Sets torch to one thread: observations are encoded one frame per step, where more
+        threads only contend (measured 4 ms against 100 ms per frame with 2 threads)."""
+        import torch
+
+        torch.set_num_threads(1)
         options = dict(self.config.env_kwargs(), **overrides)
         env = make_env(self.config.pipeline, options, self.sr_path, render_mode=render_mode)
         expected = self.model.observation_space.shape

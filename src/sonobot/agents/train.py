@@ -22,6 +22,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 
+from sonobot.agents.bc import BCConfig, collect_demonstrations, pretrain_actor
 from sonobot.agents.pipelines import PIPELINES, make_env, needs_sr
 
 RUN_FORMAT = 1
@@ -79,6 +80,8 @@ class TrainConfig:
     """Options of sonobot/UltrasoundScan-v0 (phantom, motion, image_size, ...)."""
     ppo: PPOConfig = field(default_factory=PPOConfig)
     """PPO hyperparameters."""
+    bc: BCConfig = field(default_factory=BCConfig)
+    """Behaviour-cloning warm start from the privileged controller (off by default)."""
 
     def __post_init__(self) -> None:
         if self.pipeline not in PIPELINES:
@@ -144,6 +147,7 @@ def _config_dict(cfg: TrainConfig) -> dict:
 def config_from_dict(d: dict) -> TrainConfig:
     """Inverse of the JSON form written in config.json / run.json."""
     d = dict(d)
+    bc = BCConfig(**d.pop("bc", {}))
     ppo = dict(d.pop("ppo", {}))
     if "net_arch" in ppo:
         ppo["net_arch"] = tuple(ppo["net_arch"])
@@ -151,7 +155,7 @@ def config_from_dict(d: dict) -> TrainConfig:
     for k in ("stiffness_range",):
         if isinstance(opts.get(k), list):
             opts[k] = tuple(opts[k])
-    return TrainConfig(**d, env_options=opts, ppo=PPOConfig(**ppo))
+    return TrainConfig(**d, env_options=opts, ppo=PPOConfig(**ppo), bc=bc)
 
 
 class _Callbacks:
@@ -188,6 +192,23 @@ class _Callbacks:
                 self._fh.close()
 
         return Curves()
+
+
+def _warm_start(model, venv, cfg: TrainConfig, sr_path: str | None, progress: bool) -> None:
+    """Behaviour cloning of the privileged controller before PPO (see sonobot.agents.bc)."""
+    import torch
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)  # batch-1 encoding per step: extra threads only contend (measured 25x slower with 2)
+    env = make_env(cfg.pipeline, cfg.env_kwargs(), sr_path)
+    obs, actions = collect_demonstrations(env, cfg.bc.episodes, cfg.seed + 100_000, cfg.bc.noise_std, progress)
+    env.close()
+    torch.set_num_threads(threads)
+    if venv.norm_obs:
+        venv.obs_rms.update(obs)
+        obs = venv.normalize_obs(obs)
+    loss = pretrain_actor(model, obs, actions, cfg.bc, cfg.seed)
+    Path(cfg.run_dir, "bc.json").write_text(json.dumps({"samples": int(len(actions)), "final_mse": loss, **asdict(cfg.bc)}, indent=2))
 
 
 def latest_checkpoint(run_dir: Path) -> Path | None:
@@ -233,6 +254,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
         model = PPO(policy, venv, n_steps=p.n_steps, batch_size=p.batch_size, n_epochs=p.n_epochs, learning_rate=p.learning_rate,
                     gamma=p.gamma, gae_lambda=p.gae_lambda, clip_range=p.clip_range, ent_coef=p.ent_coef, vf_coef=p.vf_coef,
                     policy_kwargs=kwargs, seed=cfg.seed, device="cpu", verbose=0)
+        if cfg.bc.episodes:
+            _warm_start(model, venv, cfg, sr_path, progress)
     model.set_logger(configure(str(run_dir), ["csv", "tensorboard"]))
     remaining = cfg.steps - model.num_timesteps
     t0 = time.perf_counter()
@@ -257,6 +280,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--resume", action="store_true", help="continue the run in --run-dir from its last checkpoint")
     parser.add_argument("--n-steps", type=int, default=PPOConfig.n_steps, help="PPO rollout length per environment")
     parser.add_argument("--batch-size", type=int, default=PPOConfig.batch_size, help="PPO minibatch size")
+    parser.add_argument("--log-std-init", type=float, default=PPOConfig.log_std_init, help="initial log std of the policy")
+    parser.add_argument("--bc-episodes", type=int, default=0, help="privileged demonstrations for a behaviour-cloning warm start")
     add_env_arguments(parser)
 
 
@@ -284,12 +309,13 @@ def run(args) -> int:
     run_dir = Path(args.run_dir)
     if args.resume and (run_dir / "config.json").exists():
         saved = config_from_dict(json.loads((run_dir / "config.json").read_text()))
-        cfg = TrainConfig(**{**_config_dict(saved), "steps": args.steps, "ppo": saved.ppo, "env_options": saved.env_options})
+        cfg = TrainConfig(**{**_config_dict(saved), "steps": args.steps, "ppo": saved.ppo, "bc": saved.bc, "env_options": saved.env_options})
     else:
         cfg = TrainConfig(pipeline=args.pipeline, action_mode=args.action_mode, steps=args.steps, seed=args.seed, envs=args.envs,
                           run_dir=args.run_dir, sr_checkpoint=args.sr, checkpoint_every=args.checkpoint_every,
                           env_options=env_options_from_args(args),
-                          ppo=PPOConfig(n_steps=args.n_steps, batch_size=args.batch_size))
+                          ppo=PPOConfig(n_steps=args.n_steps, batch_size=args.batch_size, log_std_init=args.log_std_init),
+                          bc=BCConfig(episodes=args.bc_episodes))
     final = train(cfg, resume=args.resume)
     print(f"trained {cfg.pipeline} ({cfg.action_mode}) to {final}")
     return 0

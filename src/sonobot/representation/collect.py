@@ -144,7 +144,8 @@ def finished_chunks(cfg: CollectConfig, out: Path, manifest: dict[str, Any] | No
 def collect(cfg: CollectConfig, out: str | Path, workers: int = 1, env_factory: EnvFactory = make_env, progress: bool = True) -> dict[str, Any]:
     """Collect (or resume collecting) ``cfg`` into folder `out`; returns the final manifest.
 
-    workers > 1 collects chunks in that many spawned processes. Every finished chunk is in
+    workers > 1 collects chunks in that many spawned processes (`env_factory` must then be
+    picklable: a module-level function or class). Every finished chunk is in
     the manifest before the next one is waited for, so an interruption at any point loses
     at most the chunks in progress.
     """
@@ -221,6 +222,13 @@ def collection_summary(manifest: dict[str, Any]) -> dict[str, Any]:
     }
 
 
+def _mix_arg(text: str) -> dict[str, float]:
+    try:
+        return parse_mix(text)
+    except ValueError as exc:  # argparse shows only ArgumentTypeError messages
+        raise argparse.ArgumentTypeError(str(exc)) from exc
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     d = CollectConfig()
     parser.add_argument("--episodes", type=int, default=d.episodes, help=f"episodes to collect (default {d.episodes})")
@@ -231,7 +239,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--image-size", type=int, default=None, help="env option image_size, pixels (default: the env's)")
     parser.add_argument("--max-episode-seconds", type=float, default=None, help="env option max_episode_seconds (default: the env's)")
     mix = ",".join(f"{k}={v:g}" for k, v in d.policy_mix.items())
-    parser.add_argument("--mix", type=parse_mix, default=None, help=f"policy mix KIND=WEIGHT,... (default {mix}; kinds: {', '.join(sorted(POLICIES))})")
+    parser.add_argument("--mix", type=_mix_arg, default=None, help=f"policy mix KIND=WEIGHT,... (default {mix}; kinds: {', '.join(sorted(POLICIES))})")
     parser.add_argument("--noise-std", type=float, nargs=2, metavar=("LO", "HI"), default=d.noise_std, help=f"range (N) of the privileged controller's command noise std (default {d.noise_std[0]} {d.noise_std[1]})")
     parser.add_argument("--chunk-episodes", type=int, default=d.episodes_per_chunk, help=f"episodes per chunk file (default {d.episodes_per_chunk})")
     parser.add_argument("--seed", type=int, default=d.seed, help=f"master seed (default {d.seed})")

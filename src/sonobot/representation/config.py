@@ -30,6 +30,10 @@ AVX512-BF16), "fp32" never does, "auto" uses bf16 where the CPU supports it nati
 REWARD_LOSSES: tuple[str, ...] = ("mse", "huber")
 """Loss of the reward predictor on the normalized reward."""
 
+REWARD_TARGETS: tuple[str, ...] = ("dense", "full")
+"""What the reward predictor learns: "full" is the env's reward R_t, "dense" is R_t without
+its one-off safety-penalty term (see :attr:`SRTrainConfig.reward_target`)."""
+
 C = TypeVar("C")
 
 
@@ -113,8 +117,9 @@ class SRModelConfig:
 class SRTrainConfig:
     """How ``sonobot train-sr`` fits the autoencoder and the reward predictor (jointly)."""
 
-    epochs: int = 6
-    """Passes over the training transitions."""
+    epochs: int = 5
+    """Passes over the training transitions (5 keeps 100k frames within ~20 min on 2 busy
+    cores, see the module docs of :mod:`sonobot.representation.train`)."""
     batch_size: int = 128
     """Transitions per optimizer step (the batch holds their frames, each encoded once)."""
     segment_length: int = 8
@@ -124,6 +129,15 @@ class SRTrainConfig:
     """Adam step size."""
     weight_decay: float = 0.0
     """Adam L2 penalty."""
+    reward_target: str = "dense"
+    """One of :data:`REWARD_TARGETS`. "dense" (default) drops the −50 safety penalty: it
+    hits ~0.1% of transitions (the probe sliding off the phantom to the table), ~25 std
+    below the mean, so under MSE those few events are most of the loss and training chases
+    them (with "full" on 100k frames the predictor reached R² 0.39 even on its own training
+    episodes). The paper motivates S^R by the positive terms (US coupling, lesion
+    similarity, contact), which "dense" keeps; the safety stop still reaches the agent
+    through the penalty and the termination. "full" is the paper's literal target; the
+    report gives R² against both."""
     reward_loss: str = "mse"
     """Loss on the normalized reward; one of :data:`REWARD_LOSSES`."""
     reward_weight: float = 1.0
@@ -150,6 +164,7 @@ class SRTrainConfig:
         _check_int(o, "segment_length", self.segment_length, 1, 4096)
         _check_float(o, "learning_rate", self.learning_rate, 0.0, 10.0, open_lo=True)
         _check_float(o, "weight_decay", self.weight_decay, 0.0, 10.0)
+        _check_choice(o, "reward_target", self.reward_target, REWARD_TARGETS)
         _check_choice(o, "reward_loss", self.reward_loss, REWARD_LOSSES)
         _check_float(o, "reward_weight", self.reward_weight, 0.0, 1e6)
         _check_float(o, "val_fraction", self.val_fraction, 0.0, 0.9, open_lo=True)

@@ -23,6 +23,8 @@ us_similarity       (F,) f4         mutual information (nats) of US image and te
 t_frame             (N,) int64      index (in this chunk) of I_t; I_{t+1} is t_frame + 1
 action              (N, 3) f4       action taken at t (env units: desired force, N)
 reward              (N,) f4         reward R_t of the step t -> t+1
+reward_safety       (N,) f4         its safety-penalty term (<= 0; info["reward_terms"]
+                                    ["safety"], 0 if the env reports no terms)
 terminated          (N,) bool       the step ended the episode (safety stop or success)
 episode_id          (E,) int64      ids of the chunk's episodes, in order
 episode_policy      (E,) str        behaviour policy kind of each episode
@@ -47,7 +49,7 @@ DATASET_VERSION = 1
 MANIFEST = "manifest.json"
 
 FRAME_KEYS: tuple[str, ...] = ("frames", "frame_episode", "frame_step", "force", "normal_force", "in_contact", "us_coupled", "us_similarity")
-TRANSITION_KEYS: tuple[str, ...] = ("t_frame", "action", "reward", "terminated")
+TRANSITION_KEYS: tuple[str, ...] = ("t_frame", "action", "reward", "reward_safety", "terminated")
 EPISODE_KEYS: tuple[str, ...] = ("episode_id", "episode_policy")
 CHUNK_KEYS: tuple[str, ...] = FRAME_KEYS + TRANSITION_KEYS + EPISODE_KEYS
 
@@ -70,7 +72,7 @@ class EpisodeRecorder:
         self.episode_id = int(episode_id)
         self.policy_kind = str(policy_kind)
         self._frames: dict[str, list] = {k: [] for k in FRAME_KEYS}
-        self._transitions: dict[str, list] = {k: [] for k in ("action", "reward", "terminated")}
+        self._transitions: dict[str, list] = {k: [] for k in ("action", "reward", "reward_safety", "terminated")}
 
     def _frame(self, obs: Any, info: dict[str, Any]) -> None:
         missing = [k for k in INFO_KEYS if k not in info]
@@ -101,6 +103,7 @@ class EpisodeRecorder:
             raise RuntimeError("EpisodeRecorder.step called before start")
         self._transitions["action"].append(np.asarray(action, dtype=np.float32).reshape(-1))
         self._transitions["reward"].append(float(reward))
+        self._transitions["reward_safety"].append(float(info.get("reward_terms", {}).get("safety", 0.0)))
         self._transitions["terminated"].append(bool(terminated))
         self._frame(obs, info)
 
@@ -124,6 +127,7 @@ class EpisodeRecorder:
             "t_frame": np.arange(n, dtype=np.int64),
             "action": np.stack(t["action"]).astype(np.float32) if n else np.zeros((0, 3), np.float32),
             "reward": np.asarray(t["reward"], dtype=np.float32),
+            "reward_safety": np.asarray(t["reward_safety"], dtype=np.float32),
             "terminated": np.asarray(t["terminated"], dtype=bool),
             "episode_id": np.asarray([self.episode_id], dtype=np.int64),
             "episode_policy": np.asarray([self.policy_kind], dtype="U32"),
@@ -248,6 +252,9 @@ class SRDataset:
     """(N, 3) action of each transition (env units)."""
     reward: np.ndarray
     """(N,) reward R_t of each transition."""
+    reward_safety: np.ndarray
+    """(N,) the safety-penalty term of R_t (<= 0; nonzero only where a safety stop ended
+    the episode)."""
     terminated: np.ndarray
     """(N,) the transition ended its episode."""
     episode_id: np.ndarray
@@ -264,6 +271,15 @@ class SRDataset:
     @property
     def n_transitions(self) -> int:
         return len(self.reward)
+
+    def reward_target(self, target: str) -> np.ndarray:
+        """(N,) the reward the predictor learns: "full" R_t, or "dense" R_t without its
+        safety-penalty term (see :attr:`SRTrainConfig.reward_target`)."""
+        if target == "full":
+            return self.reward
+        if target == "dense":
+            return self.reward - self.reward_safety
+        raise ValueError(f"reward target must be 'full' or 'dense', got {target!r}")
 
     @property
     def transition_episode(self) -> np.ndarray:

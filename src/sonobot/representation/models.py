@@ -135,14 +135,18 @@ class StateEncoder(nn.Module):
     """The frozen front of the agent: images (N, 3, H, W), 0..255 -> S_t (N, 2 * latent_dim).
 
     Holds the two trained encoders (the decoder and the reward head are not needed); it
-    turns their gradients off and ``forward`` runs without autograd.
+    turns their gradients off and ``forward`` runs without autograd. Each state component
+    is standardized with the mean and std it had over the training frames (stored in the
+    checkpoint), so the policy network gets inputs of unit scale.
     """
 
-    def __init__(self, cfg: SRModelConfig, image_encoder: ConvEncoder, reward_encoder: ConvEncoder) -> None:
+    def __init__(self, cfg: SRModelConfig, image_encoder: ConvEncoder, reward_encoder: ConvEncoder, state_mean: torch.Tensor, state_std: torch.Tensor) -> None:
         super().__init__()
         self.config = cfg
         self.image_encoder = image_encoder
         self.reward_encoder = reward_encoder
+        self.register_buffer("state_mean", state_mean.detach().clone().float())
+        self.register_buffer("state_std", state_std.detach().clone().float())
         self.requires_grad_(False)
         self.eval()
 
@@ -153,7 +157,8 @@ class StateEncoder(nn.Module):
     def forward(self, images: torch.Tensor) -> torch.Tensor:
         with torch.no_grad():
             x = model_input(images, self.config)
-            return torch.cat([self.image_encoder(x), self.reward_encoder(x)], dim=1)
+            state = torch.cat([self.image_encoder(x), self.reward_encoder(x)], dim=1)
+            return (state - self.state_mean) / self.state_std
 
 
 def model_input(images: torch.Tensor, cfg: SRModelConfig) -> torch.Tensor:
@@ -173,6 +178,8 @@ class SRModel(nn.Module):
         self.reward_model = RewardPredictor(cfg)
         self.register_buffer("reward_mean", torch.zeros((), dtype=torch.float64))
         self.register_buffer("reward_std", torch.ones((), dtype=torch.float64))
+        self.register_buffer("state_mean", torch.zeros(cfg.state_dim))
+        self.register_buffer("state_std", torch.ones(cfg.state_dim))
         self.to(memory_format=torch.channels_last)
 
     def set_reward_normalization(self, mean: float, std: float) -> None:
@@ -181,6 +188,14 @@ class SRModel(nn.Module):
             raise ValueError(f"reward normalization needs a finite mean and std > 0, got mean={mean!r}, std={std!r}")
         self.reward_mean.fill_(float(mean))
         self.reward_std.fill_(float(std))
+
+    def set_state_normalization(self, mean: torch.Tensor, std: torch.Tensor) -> None:
+        """S_out = (S - mean) / std per component, applied by :meth:`state_encoder`."""
+        mean, std = torch.as_tensor(mean, dtype=torch.float32), torch.as_tensor(std, dtype=torch.float32)
+        if mean.shape != (self.config.state_dim,) or std.shape != mean.shape or not (torch.isfinite(mean).all() and torch.isfinite(std).all() and (std > 0).all()):
+            raise ValueError(f"state normalization needs finite mean and std > 0 of shape ({self.config.state_dim},), got {tuple(mean.shape)} and {tuple(std.shape)}")
+        self.state_mean.copy_(mean)
+        self.state_std.copy_(std)
 
     def normalize_reward(self, reward: torch.Tensor) -> torch.Tensor:
         return ((reward.double() - self.reward_mean) / self.reward_std).float()
@@ -191,7 +206,7 @@ class SRModel(nn.Module):
     def state_encoder(self) -> StateEncoder:
         """A frozen copy of the two encoders as one module (training this model goes on
         unaffected)."""
-        return StateEncoder(self.config, copy.deepcopy(self.autoencoder.encoder), copy.deepcopy(self.reward_model.encoder))
+        return StateEncoder(self.config, copy.deepcopy(self.autoencoder.encoder), copy.deepcopy(self.reward_model.encoder), self.state_mean, self.state_std)
 
 
 def measure_state_encoder_ms(encoder: StateEncoder, batch_size: int = 1, repeats: int = 7, number: int = 50) -> float:

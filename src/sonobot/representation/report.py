@@ -50,18 +50,23 @@ def _r2(y: np.ndarray, p: np.ndarray) -> float | None:
     return round(v, 4) if np.isfinite(v) else None
 
 
-def reward_report(model: SRModel, data: SRDataset, z_r: np.ndarray, train_mask: np.ndarray) -> dict[str, Any]:
-    """Reward-prediction R² on training and held-out transitions (mask over transitions)."""
+def reward_report(model: SRModel, data: SRDataset, z_r: np.ndarray, train_mask: np.ndarray, target: str) -> dict[str, Any]:
+    """Reward-prediction R² on training and held-out transitions (mask over transitions):
+    against the training `target`, against the env's full reward, and on the held-out
+    transitions without a safety stop."""
     pred = predicted_rewards(model, z_r, data.t_frame)
+    y = data.reward_target(target)
     val = ~train_mask
-    keep = val & ~data.terminated
+    calm = val & (data.reward_safety == 0)
     return {
-        "r2_val": _r2(data.reward[val], pred[val]),
-        "r2_train": _r2(data.reward[train_mask], pred[train_mask]),
-        "r2_val_nonterminal": _r2(data.reward[keep], pred[keep]),
-        "rmse_val": round(float(np.sqrt(np.mean((data.reward[val] - pred[val]) ** 2))), 4) if val.any() else None,
+        "target": target,
+        "r2_val": _r2(y[val], pred[val]),
+        "r2_train": _r2(y[train_mask], pred[train_mask]),
+        "r2_val_full_reward": _r2(data.reward[val], pred[val]),
+        "r2_val_without_safety_stops": _r2(data.reward[calm], pred[calm]),
+        "rmse_val": round(float(np.sqrt(np.mean((y[val] - pred[val]) ** 2))), 4) if val.any() else None,
         "val_transitions": int(val.sum()),
-        "val_terminal_transitions": int((val & data.terminated).sum()),
+        "val_safety_stops": int((val & (data.reward_safety != 0)).sum()),
         "reward_mean": float(model.reward_mean),
         "reward_std": float(model.reward_std),
     }

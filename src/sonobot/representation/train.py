@@ -14,7 +14,7 @@ Written next to the checkpoint (``--out``):
 
 Example::
 
-    sonobot train-sr --data data/sr --out models/sr.pt --epochs 6
+    sonobot train-sr --data data/sr --out models/sr.pt --epochs 5
 """
 
 from __future__ import annotations
@@ -177,19 +177,19 @@ def fit(model: SRModel, data: TrainingData, cfg: SRTrainConfig, progress: bool) 
     ds = data.ds
     trans_ep = ds.transition_episode
     train_idx, val_idx = np.flatnonzero(data.train_mask), np.flatnonzero(~data.train_mask)
-    rewards = ds.reward[train_idx].astype(np.float64)
+    target = ds.reward_target(cfg.reward_target)
+    rewards = target[train_idx].astype(np.float64)
     model.set_reward_normalization(float(rewards.mean()), float(max(rewards.std(), 1e-6)))
-    reward_norm = model.normalize_reward(torch.from_numpy(ds.reward))
+    reward_norm = model.normalize_reward(torch.from_numpy(target))
     opt = torch.optim.Adam(model.parameters(), lr=cfg.learning_rate, weight_decay=cfg.weight_decay)
     bf16 = use_bf16(cfg.precision)
     rng = np.random.default_rng(cfg.seed)
     val_batches = list(pack_batches(segments(val_idx, trans_ep, cfg.segment_length, None), ds.t_frame, 512))
-    batches_per_epoch = sum(1 for _ in pack_batches(segments(train_idx, trans_ep, cfg.segment_length, None), ds.t_frame, cfg.batch_size))
     bar = None
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=cfg.epochs * batches_per_epoch, desc="train-sr", unit="batch", dynamic_ncols=True)
+        bar = tqdm(total=cfg.epochs * len(train_idx), desc="train-sr", unit="frame", unit_scale=True, dynamic_ncols=True)
     history: list[dict[str, Any]] = []
     seen = {"transitions": 0, "encoded_frames": 0}
     seconds, stopped = 0.0, False
@@ -211,7 +211,7 @@ def fit(model: SRModel, data: TrainingData, cfg: SRTrainConfig, progress: bool) 
                 seen["transitions"] += k
                 seen["encoded_frames"] += len(batch[0])
                 if bar is not None:
-                    bar.update(1)
+                    bar.update(k)
                     bar.set_postfix(epoch=epoch, bce=f"{sums[0] / count:.4f}", reward=f"{sums[1] / count:.3f}")
                 stopped = deadline is not None and time.perf_counter() > deadline
                 if stopped:
@@ -253,16 +253,18 @@ def train_sr(data: str | Path | Sequence[str | Path], out: str | Path, cfg: SRTr
     if cfg.threads:
         torch.set_num_threads(cfg.threads)
     model_cfg = model_cfg or default_model_config(folders)
-    data_ = prepare(folders, model_cfg, cfg, progress)
+    prepared = prepare(folders, model_cfg, cfg, progress)
     torch.manual_seed(cfg.seed)
     model = SRModel(model_cfg)
-    result = fit(model, data_, cfg, progress)
-    meta: dict[str, Any] = {"data": [str(f) for f in folders], "val_episodes": data_.val_episodes.tolist()}
-    save_sr_checkpoint(out, model, cfg, meta)  # the weights are safe before the report runs
+    result = fit(model, prepared, cfg, progress)
+    meta: dict[str, Any] = {"data": [str(f) for f in folders], "val_episodes": prepared.val_episodes.tolist()}
+    save_sr_checkpoint(out, model, cfg, meta)  # the weights are safe before the report runs (no state normalization yet)
 
-    ds = data_.ds
+    ds = prepared.ds
     z_i, z_r = latents(model, ds.frames)
-    train_frames = np.isin(ds.frame_episode, data_.train_episodes)
+    train_frames = np.isin(ds.frame_episode, prepared.train_episodes)
+    states = np.concatenate([z_i, z_r], axis=1)[train_frames]
+    model.set_state_normalization(torch.from_numpy(states.mean(axis=0)), torch.from_numpy(states.std(axis=0) + 1e-6))
     report: dict[str, Any] = {
         "checkpoint": str(out),
         "dataset": {
@@ -271,14 +273,14 @@ def train_sr(data: str | Path | Sequence[str | Path], out: str | Path, cfg: SRTr
             "frames": ds.n_frames,
             "transitions": ds.n_transitions,
             "image_shape": list(ds.image_shape),
-            "train_episodes": int(len(data_.train_episodes)),
-            "val_episodes": int(len(data_.val_episodes)),
+            "train_episodes": int(len(prepared.train_episodes)),
+            "val_episodes": int(len(prepared.val_episodes)),
             "policies": {str(k): int(v) for k, v in zip(*np.unique(ds.episode_policy, return_counts=True))},
         },
         "model_config": config_to_dict(model_cfg),
         "train_config": config_to_dict(cfg),
         **result,
-        "reward_prediction": reward_report(model, ds, z_r, data_.train_mask),
+        "reward_prediction": reward_report(model, ds, z_r, prepared.train_mask, cfg.reward_target),
         "linear_probe": probe_report(ds, z_i, z_r, train_frames),
     }
     if timing:
@@ -310,6 +312,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=d.seed, help=f"seed of split, weights, batch order (default {d.seed})")
     parser.add_argument("--val-fraction", type=float, default=d.val_fraction, help=f"fraction of episodes held out (default {d.val_fraction})")
     parser.add_argument("--lr", type=float, default=d.learning_rate, help=f"Adam learning rate (default {d.learning_rate})")
+    parser.add_argument("--reward-target", choices=("dense", "full"), default=d.reward_target, help=f"reward the predictor learns: dense = without the safety penalty (default {d.reward_target}; see SRTrainConfig.reward_target)")
     parser.add_argument("--reward-loss", choices=("mse", "huber"), default=d.reward_loss, help=f"loss on the normalized reward (default {d.reward_loss})")
     parser.add_argument("--model-size", type=int, default=m.model_size, help=f"side (pixels) the networks run at (default {m.model_size})")
     parser.add_argument("--channels", type=int, nargs=3, default=m.channels, metavar=("C1", "C2", "C3"), help=f"conv channels (default {' '.join(map(str, m.channels))})")
@@ -322,7 +325,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     cfg = SRTrainConfig(epochs=args.epochs, batch_size=args.batch_size, seed=args.seed, val_fraction=args.val_fraction, learning_rate=args.lr,
-                        reward_loss=args.reward_loss, precision=args.precision, threads=args.threads, max_minutes=args.max_minutes)
+                        reward_target=args.reward_target, reward_loss=args.reward_loss, precision=args.precision, threads=args.threads, max_minutes=args.max_minutes)
     model_cfg = default_model_config(args.data, model_size=args.model_size, channels=tuple(args.channels), latent_dim=args.latent_dim)
     report = train_sr(args.data, args.out, cfg, model_cfg, progress=not args.no_progress)
     rp, probe, t = report["reward_prediction"], report["linear_probe"], report["timing"]
