@@ -6,7 +6,7 @@ import pytest
 from sonobot.control import SafetyConfig, SafetyMonitor, SafetyReason, clamp_step, validate_action
 
 DT = 1.0 / 240.0
-INSIDE = np.array([-0.35, 0.0, 0.05])  # a probe position inside the default workspace (m)
+INSIDE = np.array([0.33, 0.0, 0.05])  # a probe position inside the default workspace (m)
 
 
 def test_validate_action_clips_and_copies():
@@ -68,7 +68,7 @@ def test_force_limit_trips_and_latches_a_full_retraction():
 
 @pytest.mark.parametrize(
     "position",
-    [(-0.35, 0.0, -0.01), (0.2, 0.0, 0.05), (-0.35, -0.5, 0.05), (-0.7, 0.0, 0.05)],
+    [(0.33, 0.0, -0.01), (0.6, 0.0, 0.05), (0.33, -0.3, 0.05), (0.1, 0.0, 0.05)],
 )
 def test_leaving_the_workspace_trips(position):
     m = SafetyMonitor()
@@ -79,7 +79,7 @@ def test_leaving_the_workspace_trips(position):
 
 def test_trip_at_the_workspace_ceiling_needs_no_retraction():
     m = SafetyMonitor()
-    event = m.check(np.zeros(3), (-0.35, 0.0, 0.46))
+    event = m.check(np.zeros(3), (0.33, 0.0, 0.31))
     assert event.reason is SafetyReason.WORKSPACE
     assert m.done_retracting and not m.retracting
 

@@ -16,7 +16,6 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import torch
 from gymnasium import spaces
 
 PIPELINES: dict[str, str] = {
@@ -72,10 +71,10 @@ class LatentObservation(gym.ObservationWrapper):
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(self.latent_dim + extra,), dtype=np.float32)
 
     def observation(self, observation):
+        from sonobot.representation.wrapper import encode_images
+
         image = observation["image"] if self.with_force_us else observation
-        with torch.no_grad():
-            x = torch.from_numpy(np.ascontiguousarray(image)).permute(2, 0, 1).unsqueeze(0)
-            z = self.encoder(x)[0, : self.latent_dim].numpy()
+        z = encode_images(self.encoder, image[None])[0, : self.latent_dim]
         if not self.with_force_us:
             return z.astype(np.float32)
         return np.concatenate([z, observation["force"] / FORCE_SCALE, observation["us"]]).astype(np.float32)

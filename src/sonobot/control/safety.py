@@ -24,8 +24,8 @@ Vector3 = tuple[float, float, float]
 
 @dataclass(frozen=True)
 class SafetyConfig:
-    """Limits of the safety layer. Defaults suit a UR3 with its base at the world origin
-    scanning a phantom on a table whose top is at z ~ 0."""
+    """Limits of the safety layer. Defaults suit sonobot's scene: a UR3 with its base at the
+    world origin scanning phantoms placed around (0.33, 0) m on a table whose top is z = 0."""
 
     force_limit: float = 20.0
     """Largest contact-force magnitude |F| (N) before retraction, > 0 (actions reach 15 N per axis)."""
@@ -33,10 +33,10 @@ class SafetyConfig:
     max_speed: float = 0.03
     """Largest probe speed (m/s), > 0 (paper: 3 cm/s); bounds each step of :func:`clamp_step`."""
 
-    workspace_low: Vector3 = (-0.6, -0.45, 0.0)
+    workspace_low: Vector3 = (0.14, -0.22, 0.0)
     """Lower corner (x, y, z) of the allowed probe-face box, metres, world frame."""
 
-    workspace_high: Vector3 = (0.1, 0.45, 0.45)
+    workspace_high: Vector3 = (0.52, 0.22, 0.30)
     """Upper corner (x, y, z) of the allowed probe-face box, metres, world frame; > workspace_low."""
 
     retract_distance: float = 0.05

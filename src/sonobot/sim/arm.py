@@ -52,8 +52,8 @@ the 25 ms joint PD, so no oscillation (overshoot ≤ 5% at 6 N/mm). In free spac
 speed saturates at the commanded limit for |F_z| ≥ 1.6 N."""
 PD_NATURAL_FREQUENCY = 40.0
 """Joint PD natural frequency (rad/s, critically damped): Kp = 1600, Kd = 80; ω·dt = 0.17 at 240 Hz."""
-WORKSPACE_LOW = (0.14, -0.22, 0.0)
-WORKSPACE_HIGH = (0.52, 0.22, 0.30)
+WORKSPACE_LOW = SafetyConfig.workspace_low
+WORKSPACE_HIGH = SafetyConfig.workspace_high
 """The probe-face workspace box (m, world frame): the phantom placement area with margin."""
 FACE_ORIENTATION = np.eye(3)
 """Desired probe-face orientation (world frame): probe axis normal to the table, pointing down."""
@@ -75,7 +75,7 @@ class ControllerConfig:
     """Admittance law (Eq. 10) parameters and the commanded probe speed limit."""
     gains: PDGains = field(default_factory=lambda: PDGains.critically_damped(PD_NATURAL_FREQUENCY))
     """Joint PD gains of the computed-torque law (Eq. 13)."""
-    safety: SafetyConfig = field(default_factory=lambda: SafetyConfig(workspace_low=WORKSPACE_LOW, workspace_high=WORKSPACE_HIGH))
+    safety: SafetyConfig = field(default_factory=SafetyConfig)
     """Force limit, speed limit, workspace box (default: the table area in front of the robot), retraction."""
     max_acceleration: float = 0.5
     """Largest acceleration (m/s²) of the commanded probe position: a velocity reversal is
