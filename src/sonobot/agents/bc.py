@@ -82,4 +82,4 @@ def pretrain_actor(model, obs: np.ndarray, actions: np.ndarray, cfg: BCConfig, s
             opt.zero_grad()
             loss.backward()
             opt.step()
-    return float(loss)
+    return float(loss.detach())

@@ -54,6 +54,10 @@ class PPOConfig:
     """Hidden layers of the MLP policy and value nets (paper: three hidden layers)."""
     log_std_init: float = -0.5
     """Initial log std of the Gaussian policy (actions in [-1, 1])."""
+    target_kl: float | None = None
+    """Stop an update's epochs early when the KL to the old policy exceeds this (None: never).
+    With a warm start, 0.01-0.02 keeps PPO from undoing the cloned policy (measured: without
+    it the first update had KL 0.17 and the success rate fell from 0.5 to 0.23 in 12k steps)."""
 
 
 @dataclass(frozen=True)
@@ -196,14 +200,9 @@ class _Callbacks:
 
 def _warm_start(model, venv, cfg: TrainConfig, sr_path: str | None, progress: bool) -> None:
     """Behaviour cloning of the privileged controller before PPO (see sonobot.agents.bc)."""
-    import torch
-
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)  # batch-1 encoding per step: extra threads only contend (measured 25x slower with 2)
-    env = make_env(cfg.pipeline, cfg.env_kwargs(), sr_path)
+    env = make_env(cfg.pipeline, cfg.env_kwargs(), sr_path)  # encodes one frame per step: torch runs 1 thread (train)
     obs, actions = collect_demonstrations(env, cfg.bc.episodes, cfg.seed + 100_000, cfg.bc.noise_std, progress)
     env.close()
-    torch.set_num_threads(threads)
     if venv.norm_obs:
         venv.obs_rms.update(obs)
         obs = venv.normalize_obs(obs)
@@ -222,7 +221,12 @@ def latest_checkpoint(run_dir: Path) -> Path | None:
 
 def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path:
     """Train (or resume) a run; returns the final checkpoint folder."""
+    import torch
     from stable_baselines3 import PPO
+
+    # one thread: the env processes need the cores; a 3x256 MLP update gains nothing from more
+    # (measured 77 steps/s with torch's default 2 threads against the env workers)
+    torch.set_num_threads(1)
     from stable_baselines3.common.logger import configure
 
     run_dir = Path(cfg.run_dir)
@@ -253,6 +257,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
         kwargs = {"net_arch": {"pi": list(p.net_arch), "vf": list(p.net_arch)}, "log_std_init": p.log_std_init}
         model = PPO(policy, venv, n_steps=p.n_steps, batch_size=p.batch_size, n_epochs=p.n_epochs, learning_rate=p.learning_rate,
                     gamma=p.gamma, gae_lambda=p.gae_lambda, clip_range=p.clip_range, ent_coef=p.ent_coef, vf_coef=p.vf_coef,
+                    target_kl=p.target_kl,
                     policy_kwargs=kwargs, seed=cfg.seed, device="cpu", verbose=0)
         if cfg.bc.episodes:
             _warm_start(model, venv, cfg, sr_path, progress)
@@ -281,6 +286,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--n-steps", type=int, default=PPOConfig.n_steps, help="PPO rollout length per environment")
     parser.add_argument("--batch-size", type=int, default=PPOConfig.batch_size, help="PPO minibatch size")
     parser.add_argument("--log-std-init", type=float, default=PPOConfig.log_std_init, help="initial log std of the policy")
+    parser.add_argument("--learning-rate", type=float, default=PPOConfig.learning_rate, help="PPO Adam learning rate")
+    parser.add_argument("--target-kl", type=float, default=None, help="PPO early-stopping KL per update")
     parser.add_argument("--bc-episodes", type=int, default=0, help="privileged demonstrations for a behaviour-cloning warm start")
     add_env_arguments(parser)
 
@@ -314,7 +321,8 @@ def run(args) -> int:
         cfg = TrainConfig(pipeline=args.pipeline, action_mode=args.action_mode, steps=args.steps, seed=args.seed, envs=args.envs,
                           run_dir=args.run_dir, sr_checkpoint=args.sr, checkpoint_every=args.checkpoint_every,
                           env_options=env_options_from_args(args),
-                          ppo=PPOConfig(n_steps=args.n_steps, batch_size=args.batch_size, log_std_init=args.log_std_init),
+                          ppo=PPOConfig(n_steps=args.n_steps, batch_size=args.batch_size, log_std_init=args.log_std_init,
+                                        learning_rate=args.learning_rate, target_kl=args.target_kl),
                           bc=BCConfig(episodes=args.bc_episodes))
     final = train(cfg, resume=args.resume)
     print(f"trained {cfg.pipeline} ({cfg.action_mode}) to {final}")
