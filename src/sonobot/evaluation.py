@@ -27,8 +27,8 @@ class EpisodeResult:
     """Straight-line initial distance / probe path length until the first success (paper's
     efficiency index, <= 1); nan without success."""
     force_mean: float
-    """Mean normal force (N) over the imaging phase (steps whose image shows the target with the
-    force in the safe band, see SuccessConfig); nan if none."""
+    """Mean normal force (N) over the imaging phase (steps with a coupled US image and the force
+    in the safe band, see SuccessConfig); nan if none."""
     force_std: float
     """Std of the normal force (N) over the imaging phase; nan if none."""
     safety_violation: str | None
@@ -48,7 +48,7 @@ def run_episode(env, act: Policy, seed: int) -> EpisodeResult:
         obs, _, terminated, truncated, info = env.step(act(obs, info))
         steps += 1
         done = terminated or truncated
-        if info["imaging"]:
+        if info["contact_ok"]:
             forces.append(info["normal_force"])
         if info["is_success"] and np.isnan(t_success):
             t_success = info["time_s"]

@@ -12,7 +12,7 @@ from sonobot.env import ENV_IDS
 from sonobot.sim.phantoms import PhantomSpec
 
 INFO_KEYS = {"is_success", "contact_force", "in_contact", "probe_position", "target_position", "us_similarity",
-             "reward_terms", "path_length", "safety_violation"}
+             "reward_terms", "path_length", "safety_violation", "contact_ok", "normal_force"}
 
 
 def test_ids_are_registered_on_import():

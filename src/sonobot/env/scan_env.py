@@ -213,6 +213,7 @@ class UltrasoundScanEnv(gym.Env):
             "safety_violation": violation,
             "time_s": self._steps / self.cfg.agent_hz,
             "imaging": self._imaging,
+            "contact_ok": bool(self._window_ok[-1]) if self._window_ok else False,
         }
 
     # ------------------------------------------------------------------ gym API
