@@ -29,6 +29,21 @@ FORCE_SCALE = 15.0
 """Force features of p2 are divided by this (N), the action bound."""
 
 
+WORKER_THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def single_threaded_workers() -> None:
+    """Make environment worker processes started from now on use one BLAS/OpenMP thread.
+
+    Each env step does small matrix products (ultrasound PSF); with the default threads per
+    process, K workers on K cores oversubscribe and spin (measured: 2 workers gave 0.46x one
+    process). Spawned workers read these variables when they import numpy."""
+    import os
+
+    for var in WORKER_THREAD_VARS:
+        os.environ[var] = "1"
+
+
 def needs_sr(pipeline: str) -> bool:
     """Whether the pipeline needs a state-representation checkpoint."""
     return pipeline != "p1"

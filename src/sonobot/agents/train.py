@@ -23,7 +23,7 @@ from pathlib import Path
 
 
 from sonobot.agents.bc import BCConfig, collect_demonstrations, pretrain_actor
-from sonobot.agents.pipelines import PIPELINES, make_env, needs_sr
+from sonobot.agents.pipelines import PIPELINES, make_env, needs_sr, single_threaded_workers
 
 RUN_FORMAT = 1
 
@@ -108,6 +108,7 @@ def _vec_env(cfg: TrainConfig, sr_path: str | None, n_envs: int, seed: int):
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     kwargs = cfg.env_kwargs()
+    single_threaded_workers()
 
     def factory(**_):
         import torch

@@ -52,6 +52,9 @@ def _vec_rate(size: int, n_envs: int, steps: int, repeats: int) -> float:
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import SubprocVecEnv
 
+    from sonobot.agents.pipelines import single_threaded_workers
+
+    single_threaded_workers()
     venv = make_vec_env(ENV_ID, n_envs=n_envs, seed=0, vec_env_cls=SubprocVecEnv, env_kwargs={"image_size": size, "max_episode_seconds": 600})
     venv.reset()
     acts = np.tile(ACTION, (n_envs, 1))
