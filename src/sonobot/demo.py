@@ -20,7 +20,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--episodes", type=int, default=3, help="number of seeded episodes (>= 1)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
     parser.add_argument("--out", default=DEFAULT_OUT, help="output folder")
-    parser.add_argument("--phantom", default="random", help="phantom name or 'random'")
+    parser.add_argument("--phantom", default=None, help="phantom name or 'random' (default: the policy's training world, phantom1)")
     parser.add_argument("--seconds", type=float, default=20.0, help="episode time limit (simulated s)")
     parser.add_argument("--controller", choices=("auto", "policy", "scripted"), default="auto",
                         help="auto: the shipped policy if present, else the scripted scan")
@@ -33,7 +33,9 @@ def _setup(args):
     import sonobot.env  # noqa: F401  (registers the ids)
     from sonobot.agents.policy import load_shipped_policy
 
-    options = {"phantom": args.phantom, "max_episode_seconds": args.seconds}
+    options = {"max_episode_seconds": args.seconds}
+    if args.phantom is not None:
+        options["phantom"] = args.phantom
     policy = load_shipped_policy() if args.controller in ("auto", "policy") else None
     if policy is not None:
         return policy.make_env(render_mode="rgb_array", **options), policy.act, "shipped PPO policy"

@@ -107,7 +107,8 @@ def make_env(pipeline: str, env_options: dict, sr_checkpoint: str | None, render
     options["obs_mode"] = "rgb_force_us" if pipeline == "p2" else "rgb"
     env = gym.make(ENV_ID, render_mode=render_mode, **options)
     env = EpisodeStats(env)
-    env = gym.wrappers.RescaleAction(env, -1.0, 1.0)
+    n = env.action_space.shape[0]
+    env = gym.wrappers.RescaleAction(env, np.full(n, -1.0, np.float32), np.full(n, 1.0, np.float32))
     if pipeline == "ours":
         from sonobot.representation.wrapper import SRStateWrapper
 
