@@ -35,6 +35,8 @@ from sonobot.ultrasound import TemplateMatcher, UltrasoundConfig, UltrasoundSimu
 OBS_MODES: tuple[str, ...] = ("rgb", "rgb_force_us")
 INTERFERENCES: tuple[str, ...] = ("none", "occlusion", "push", "both")
 N_CONTACT_RAYS = 16
+MAX_TEMPLATES = 256
+"""Templates kept per env (one per phantom, stiffness and yaw degree seen)."""
 TEMPLATE_FORCE_N = 12.0
 """Normal force (N) of the template view: the paper's imaging force."""
 US_STATE = ("coupled", "similarity", "coupled_fraction")
@@ -132,7 +134,7 @@ class UltrasoundScanEnv(gym.Env):
         self.us_config = UltrasoundConfig()
         self.world: World | None = None
         self.arm: ArmController | None = None
-        self._us_sims: dict[str, UltrasoundSimulator] = {}
+        self._us_sims: dict[tuple, UltrasoundSimulator] = {}
         self._matchers: dict[tuple, TemplateMatcher] = {}
         self.us_image = np.zeros(self.us_config.image_shape, dtype=np.uint8)
         self._force_trace: list[float] = []
@@ -144,8 +146,9 @@ class UltrasoundScanEnv(gym.Env):
             self.arm = ArmController(self.world, self.controller_config)
 
     def _us_sim(self) -> UltrasoundSimulator:
+        """The simulator of this phantom's geometry and interior (stiffness may vary per episode)."""
         spec = self.world.phantom
-        key = f"{spec.name}:{id(spec)}"
+        key = (spec.name, spec.shape, spec.size, spec.regions)
         if key not in self._us_sims:
             self._us_sims[key] = UltrasoundSimulator(spec, self.us_config, seed=0)
         return self._us_sims[key]
@@ -162,6 +165,8 @@ class UltrasoundScanEnv(gym.Env):
         yaw_deg = int(round(math.degrees(-self.world.phantom_yaw)))
         key = (spec.name, spec.shape, spec.size, round(spec.stiffness, 2), yaw_deg)
         if key not in self._matchers:
+            if len(self._matchers) >= MAX_TEMPLATES:  # random stiffness/yaw: bound the cache
+                self._matchers.pop(next(iter(self._matchers)))
             sim = self._us_sim()
             c = spec.target_center
             indent = TEMPLATE_FORCE_N / spec.stiffness_n_per_m
