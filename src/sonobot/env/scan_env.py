@@ -192,7 +192,9 @@ class UltrasoundScanEnv(gym.Env):
         else:
             self.us_image[...] = 0
             mi = similarity = 0.0
-        return {"force": force, "normal": normal, "contact": contact, "coupled": coupled, "similarity": similarity, "mi": mi}
+        probe, target = self.arm.position.copy(), w.target_position()  # read once per step
+        return {"force": force, "normal": normal, "contact": contact, "coupled": coupled, "similarity": similarity, "mi": mi,
+                "probe": probe, "target": target, "distance": float(np.linalg.norm(probe - target))}
 
     def _observation(self, m: dict[str, Any]):
         self._frame = self.world.render()
@@ -208,8 +210,8 @@ class UltrasoundScanEnv(gym.Env):
             "normal_force": m["normal"],
             "in_contact": self.world.in_contact(),
             "us_coupled": m["coupled"],
-            "probe_position": self.world.probe_pose()[0],
-            "target_position": self.world.target_position(),
+            "probe_position": m["probe"],
+            "target_position": m["target"],
             "us_similarity": m["similarity"],
             "us_mi": m["mi"],
             "reward_terms": terms,
@@ -236,7 +238,7 @@ class UltrasoundScanEnv(gym.Env):
         self._path_length = 0.0
         self._force_trace = []
         m = self._measure()
-        self._initial_distance = float(np.linalg.norm(self.world.probe_pose()[0] - self.world.target_position()))
+        self._initial_distance = m["distance"]
         terms = reward_terms(self.cfg.reward, self._initial_distance, False, 0.0, 0.0, False)
         return self._observation(m), self._info(m, terms, None)
 
@@ -253,7 +255,7 @@ class UltrasoundScanEnv(gym.Env):
         self._succeeded |= self._imaging
         if m["coupled"]:
             self._us_sum += self.cfg.reward.w_us
-        distance = float(np.linalg.norm(self.world.probe_pose()[0] - self.world.target_position()))
+        distance = m["distance"]
         violation = report.safety_event
         terms = reward_terms(self.cfg.reward, distance, m["coupled"], m["similarity"], self._us_sum, violation is not None)
         reward = float(sum(terms.values()))
