@@ -37,7 +37,7 @@ def trained_run(tmp_path_factory, sr_checkpoint):
     """Train 64 steps, then resume to 128: the round trip of `sonobot train`."""
     run = tmp_path_factory.mktemp("run") / "ours"
     base = ["train", "--pipeline", "ours", "--sr", str(sr_checkpoint), "--run-dir", str(run), "--envs", "2",
-            "--n-steps", "32", "--batch-size", "32", "--checkpoint-every", "64", "--bc-episodes", "1", *ENV]
+            "--n-steps", "32", "--batch-size", "32", "--checkpoint-every", "64", "--bc-episodes", "1", "--dagger-rounds", "1", "--dagger-episodes", "2", *ENV]
     first = sonobot(*base, "--steps", "64")
     assert first.returncode == 0, first.stderr[-2000:]
     assert (run / "checkpoints" / "latest").read_text() == "step_64"
@@ -53,7 +53,9 @@ def test_train_checkpoint_resume_round_trip(trained_run):
     assert latest.name == "step_128"
     assert {"model.zip", "vecnormalize.pkl", "run.json", "sr.pt"} <= {p.name for p in latest.iterdir()}
     assert json.loads((trained_run / "config.json").read_text())["pipeline"] == "ours"
-    assert json.loads((trained_run / "bc.json").read_text())["samples"] > 0  # warm start ran
+    bc = json.loads((trained_run / "bc.json").read_text())
+    assert bc["samples"] > 0  # warm start ran: demonstrations, then one DAgger round driven by the policy
+    assert [r["driver"] for r in bc["rounds"]] == ["expert", "policy"] and bc["rounds"][1]["episodes"] == 2
     assert (trained_run / "curves.csv").read_text().startswith("timesteps,episode_reward")
     assert (trained_run / "progress.csv").exists()
     assert any(p.name.startswith("events.out.tfevents") for p in trained_run.rglob("*"))  # TensorBoard

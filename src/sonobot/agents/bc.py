@@ -1,10 +1,14 @@
-"""Warm start for PPO: behaviour cloning of the privileged scripted controller.
+"""Warm start for PPO: behaviour cloning and DAgger from the privileged scripted controller.
 
 The privileged controller reads the true target (it cannot be deployed); the policy
 learns to imitate it from the pipeline's observation only (for ``ours``: the 256-D SR
-state of the RGB image). The executed actions carry extra noise (DART, Laskey et al.
-2017) so the demonstrations also show how to recover from small errors; the labels are
-the controller's clean actions. PPO then fine-tunes on the environment reward.
+state of the RGB image). Round 0 executes the controller's actions with extra noise
+(DART, Laskey et al. 2017) so the demonstrations also show how to recover from small
+errors; the labels are always the controller's clean actions. Rounds 1.. are DAgger
+(Ross et al. 2011): the *policy* drives, the controller labels every state the policy
+visits, the data are aggregated and the actor is refitted. Cloning alone compounds its
+errors (measured: 50% rollout success after round 0); DAgger teaches the policy to act in
+the states its own mistakes lead to. PPO then fine-tunes on the environment reward.
 """
 
 from __future__ import annotations
@@ -17,44 +21,72 @@ from tqdm import tqdm
 
 @dataclass(frozen=True)
 class BCConfig:
-    """Behaviour-cloning warm start."""
+    """Behaviour-cloning / DAgger warm start."""
 
     episodes: int = 0
-    """Demonstration episodes (0: no warm start)."""
+    """Demonstration episodes of round 0 (0: no warm start)."""
     noise_std: float = 2.0
     """Std (N per axis) of the noise added to the executed demonstration actions."""
     epochs: int = 30
-    """Passes over the demonstrations."""
+    """Passes over the aggregated data after each round."""
     batch_size: int = 256
     """Minibatch size."""
     learning_rate: float = 1e-3
     """Adam learning rate of the actor."""
+    dagger_rounds: int = 0
+    """DAgger rounds after the demonstrations (0: plain behaviour cloning)."""
+    dagger_episodes: int = 20
+    """Episodes the policy drives per DAgger round."""
+    dagger_noise_std: float = 0.5
+    """Std (N per axis) of the noise added to the policy's actions in DAgger rounds."""
 
     def __post_init__(self) -> None:
         if self.episodes < 0 or self.epochs < 1 or self.batch_size < 1 or not (0 <= self.noise_std <= 15):
             raise ValueError(f"BCConfig needs episodes >= 0, epochs >= 1, batch_size >= 1, 0 <= noise_std <= 15 N, got {self}")
+        if self.dagger_rounds < 0 or self.dagger_episodes < 1 or not (0 <= self.dagger_noise_std <= 15):
+            raise ValueError(f"BCConfig needs dagger_rounds >= 0, dagger_episodes >= 1, 0 <= dagger_noise_std <= 15 N, got {self}")
+        if self.dagger_rounds and not self.episodes:
+            raise ValueError("BCConfig: DAgger rounds need demonstration episodes first (episodes >= 1)")
 
 
-def collect_demonstrations(env, episodes: int, seed: int, noise_std: float, progress: bool = True) -> tuple[np.ndarray, np.ndarray]:
-    """(observations, actions in the env stack's [-1, 1] scaling) from the privileged controller
-    driving `env` (a pipeline stack from sonobot.agents.pipelines.make_env)."""
+def _base_venv(venv):
+    """The innermost VecEnv (wrappers such as VecNormalize keep their own reset_infos)."""
+    while hasattr(venv, "venv"):
+        venv = venv.venv
+    return venv
+
+
+def rollout_labelled(venv, episodes: int, act, noise_std: float, bound: float, rng: np.random.Generator,
+                     progress: bool = True, desc: str = "rollouts") -> tuple[np.ndarray, np.ndarray, list[float]]:
+    """Run `episodes` episodes on `venv` (SB3 VecEnv, possibly VecNormalize-wrapped).
+
+    `act(obs) -> actions in [-1, 1]` drives (None: the privileged controller drives);
+    every visited state is labelled with the privileged controller's clean action.
+    Returns (raw observations, labels in [-1, 1], per-episode success)."""
     from sonobot.baselines.scripted import PrivilegedController
 
-    rng = np.random.default_rng(seed)
-    ctrl = PrivilegedController(env.unwrapped)
-    bound = float(env.unwrapped.action_space.high[0])
-    obs_list, act_list = [], []
-    for k in tqdm(range(episodes), desc="demonstrations", disable=not progress, leave=False):
-        obs, info = env.reset(seed=seed + k)
-        done = False
-        while not done:
-            label = ctrl.act(info) / bound
-            executed = np.clip(label + rng.normal(0.0, noise_std / bound, 3), -1.0, 1.0).astype(np.float32)
-            obs_list.append(np.asarray(obs, dtype=np.float32))
-            act_list.append(label.astype(np.float32))
-            obs, _, terminated, truncated, info = env.step(executed)
-            done = terminated or truncated
-    return np.stack(obs_list), np.stack(act_list)
+    ctrl = PrivilegedController()
+    base = _base_venv(venv)
+    raw = getattr(venv, "get_original_obs", None)
+    obs = venv.reset()
+    infos = list(base.reset_infos)
+    xs, ys, success = [], [], []
+    bar = tqdm(total=episodes, desc=desc, disable=not progress, leave=False)
+    while len(success) < episodes:
+        labels = np.stack([ctrl.act(info) / bound for info in infos]).astype(np.float32)
+        xs.append(np.asarray(raw() if raw else obs, dtype=np.float32))
+        ys.append(labels)
+        drive = labels if act is None else np.asarray(act(obs), dtype=np.float32)
+        executed = np.clip(drive + rng.normal(0.0, noise_std / bound, drive.shape), -1.0, 1.0).astype(np.float32)
+        obs, _, dones, step_infos = venv.step(executed)
+        infos = list(step_infos)
+        for i, done in enumerate(dones):
+            if done:
+                success.append(float(step_infos[i].get("episode_success", 0.0)))
+                infos[i] = base.reset_infos[i]
+                bar.update(1)
+    bar.close()
+    return np.concatenate(xs), np.concatenate(ys), success[:episodes]
 
 
 def pretrain_actor(model, obs: np.ndarray, actions: np.ndarray, cfg: BCConfig, seed: int) -> float:
@@ -82,4 +114,30 @@ def pretrain_actor(model, obs: np.ndarray, actions: np.ndarray, cfg: BCConfig, s
             opt.zero_grad()
             loss.backward()
             opt.step()
+    policy.set_training_mode(False)
     return float(loss.detach())
+
+
+def warm_start(model, venv, cfg: BCConfig, bound: float, seed: int, progress: bool = True) -> dict:
+    """Round 0 (noisy demonstrations) and `cfg.dagger_rounds` DAgger rounds on `venv`;
+    fits the actor of `model` after each. Returns a summary with per-round figures."""
+    rng = np.random.default_rng(seed)
+    norm = getattr(venv, "normalize_obs", None)
+    xs, ys, rounds = [], [], []
+
+    def act(obs):
+        return model.predict(obs, deterministic=True)[0]
+
+    for k in range(cfg.dagger_rounds + 1):
+        venv.seed(seed + 10_000 * k)
+        expert = k == 0
+        x, y, success = rollout_labelled(venv, cfg.episodes if expert else cfg.dagger_episodes, None if expert else act,
+                                         cfg.noise_std if expert else cfg.dagger_noise_std, bound, rng, progress,
+                                         desc="demonstrations" if expert else f"DAgger round {k}")
+        xs.append(x)
+        ys.append(y)
+        data = np.concatenate(xs)
+        loss = pretrain_actor(model, norm(data) if norm else data, np.concatenate(ys), cfg, seed + k)
+        rounds.append({"round": k, "driver": "expert" if expert else "policy", "episodes": len(success),
+                       "rollout_success": float(np.mean(success)), "samples": int(len(data)), "final_mse": loss})
+    return {"samples": int(sum(len(y) for y in ys)), "final_mse": rounds[-1]["final_mse"], "rounds": rounds}

@@ -22,8 +22,8 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 
-from sonobot.agents.bc import BCConfig, collect_demonstrations, pretrain_actor
-from sonobot.agents.pipelines import PIPELINES, make_env, needs_sr, single_threaded_workers
+from sonobot.agents.bc import BCConfig, warm_start
+from sonobot.agents.pipelines import FORCE_SCALE, PIPELINES, make_env, needs_sr, single_threaded_workers
 
 RUN_FORMAT = 1
 
@@ -69,7 +69,8 @@ class TrainConfig:
     action_mode: str = "force"
     """"force" (F2D) or "position" (D2F)."""
     steps: int = 1_000_000
-    """Total environment steps (over all processes)."""
+    """Total PPO environment steps (over all processes); 0 with a warm start: the warm-started
+    policy alone (its demonstration/DAgger steps are not counted here)."""
     seed: int = 0
     """Seed of PPO and of the environments (env k gets seed + k)."""
     envs: int = 2
@@ -92,11 +93,13 @@ class TrainConfig:
             raise ValueError(f"pipeline must be one of {sorted(PIPELINES)}, got {self.pipeline!r}")
         if self.action_mode not in ("force", "position"):
             raise ValueError(f"action_mode must be 'force' or 'position', got {self.action_mode!r}")
-        for name, lo in (("steps", 1), ("envs", 1), ("checkpoint_every", 1)):
+        for name, lo in (("steps", 0 if self.bc.episodes else 1), ("envs", 1), ("checkpoint_every", 1)):
             if int(getattr(self, name)) < lo:
                 raise ValueError(f"{name} must be >= {lo}, got {getattr(self, name)!r}")
         if needs_sr(self.pipeline) and not self.sr_checkpoint:
             raise ValueError(f"pipeline {self.pipeline!r} needs --sr CKPT (a state-representation checkpoint)")
+        if self.bc.episodes and self.action_mode != "force":
+            raise ValueError("the behaviour-cloning warm start imitates the F2D privileged controller: it needs action_mode 'force'")
 
     def env_kwargs(self) -> dict:
         """Env options including the action mode."""
@@ -199,16 +202,11 @@ class _Callbacks:
         return Curves()
 
 
-def _warm_start(model, venv, cfg: TrainConfig, sr_path: str | None, progress: bool) -> None:
-    """Behaviour cloning of the privileged controller before PPO (see sonobot.agents.bc)."""
-    env = make_env(cfg.pipeline, cfg.env_kwargs(), sr_path)  # encodes one frame per step: torch runs 1 thread (train)
-    obs, actions = collect_demonstrations(env, cfg.bc.episodes, cfg.seed + 100_000, cfg.bc.noise_std, progress)
-    env.close()
-    if venv.norm_obs:
-        venv.obs_rms.update(obs)
-        obs = venv.normalize_obs(obs)
-    loss = pretrain_actor(model, obs, actions, cfg.bc, cfg.seed)
-    Path(cfg.run_dir, "bc.json").write_text(json.dumps({"samples": int(len(actions)), "final_mse": loss, **asdict(cfg.bc)}, indent=2))
+def _warm_start(model, venv, cfg: TrainConfig, progress: bool) -> None:
+    """Behaviour cloning + DAgger from the privileged controller before PPO (sonobot.agents.bc),
+    on the training envs themselves (so the observation normalization sees the same data)."""
+    summary = warm_start(model, venv, cfg.bc, FORCE_SCALE, cfg.seed + 100_000, progress)
+    Path(cfg.run_dir, "bc.json").write_text(json.dumps({**summary, **asdict(cfg.bc)}, indent=2))
 
 
 def latest_checkpoint(run_dir: Path) -> Path | None:
@@ -261,7 +259,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
                     target_kl=p.target_kl,
                     policy_kwargs=kwargs, seed=cfg.seed, device="cpu", verbose=0)
         if cfg.bc.episodes:
-            _warm_start(model, venv, cfg, sr_path, progress)
+            _warm_start(model, venv, cfg, progress)
     model.set_logger(configure(str(run_dir), ["csv", "tensorboard"]))
     remaining = cfg.steps - model.num_timesteps
     t0 = time.perf_counter()
@@ -290,6 +288,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--learning-rate", type=float, default=PPOConfig.learning_rate, help="PPO Adam learning rate")
     parser.add_argument("--target-kl", type=float, default=None, help="PPO early-stopping KL per update")
     parser.add_argument("--bc-episodes", type=int, default=0, help="privileged demonstrations for a behaviour-cloning warm start")
+    parser.add_argument("--dagger-rounds", type=int, default=0, help="DAgger rounds after the demonstrations (needs --bc-episodes)")
+    parser.add_argument("--dagger-episodes", type=int, default=BCConfig.dagger_episodes, help="policy-driven episodes per DAgger round")
+    parser.add_argument("--bc-epochs", type=int, default=BCConfig.epochs, help="passes over the warm-start data after each round")
     add_env_arguments(parser)
 
 
@@ -324,7 +325,8 @@ def run(args) -> int:
                           env_options=env_options_from_args(args),
                           ppo=PPOConfig(n_steps=args.n_steps, batch_size=args.batch_size, log_std_init=args.log_std_init,
                                         learning_rate=args.learning_rate, target_kl=args.target_kl),
-                          bc=BCConfig(episodes=args.bc_episodes))
+                          bc=BCConfig(episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds,
+                                       dagger_episodes=args.dagger_episodes, epochs=args.bc_epochs))
     final = train(cfg, resume=args.resume)
     print(f"trained {cfg.pipeline} ({cfg.action_mode}) to {final}")
     return 0

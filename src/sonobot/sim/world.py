@@ -538,6 +538,20 @@ class World:
         z = cam.far * cam.near / (cam.far - (cam.far - cam.near) * d)
         return rgb, z.astype(np.float32)
 
+    def render_depth(self, width: int | None = None, height: int | None = None) -> np.ndarray:
+        """Metric depth (m, along the optical axis) float32 (H, W) seen from the scene camera's
+        pose and projection, optionally at another resolution of the same aspect ratio (a
+        depth sensor sharing the camera's view; default: the camera's own resolution)."""
+        cam = self.config.camera
+        w, h = int(width or cam.width), int(height or cam.height)
+        if not (0 < w <= 2048 and 0 < h <= 2048) or w * cam.height != h * cam.width:
+            raise ValueError(f"render_depth size must be within 1..2048 pixels with the camera's aspect ratio "
+                             f"{cam.width}:{cam.height}, got {w}x{h}")
+        _, _, _, dbuf, _ = self.client.getCameraImage(w, h, self._view, self._proj, renderer=p.ER_TINY_RENDERER,
+                                                      flags=p.ER_NO_SEGMENTATION_MASK, shadow=0)
+        d = np.asarray(dbuf, dtype=np.float64).reshape(h, w)
+        return (cam.far * cam.near / (cam.far - (cam.far - cam.near) * d)).astype(np.float32)
+
     def camera_matrices(self) -> tuple[np.ndarray, np.ndarray]:
         """(view, projection) 4x4 OpenGL matrices (column-major as PyBullet returns them, reshaped)."""
         return np.asarray(self._view).reshape(4, 4).T, np.asarray(self._proj).reshape(4, 4).T

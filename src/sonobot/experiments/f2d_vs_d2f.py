@@ -1,0 +1,56 @@
+"""``sonobot experiment f2d-vs-d2f``: force-to-displacement against displacement-to-force
+control (paper Section III-C, Fig. 6).
+
+The ours pipeline trained with action_mode "force" (F2D: the action is a desired contact
+force) and "position" (D2F: the action is a displacement increment) on soft phantoms whose
+stiffness is drawn per episode and unknown to the agent; same PPO hyperparameters, budget
+and seeds. Neither arm is warm-started (the privileged demonstrations exist only for F2D).
+Writes ``results/f2d_vs_d2f.json``, ``results/f2d_vs_d2f.csv`` and ``results/f2d_vs_d2f.png``
+(reward and success curves). Re-run to resume.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from sonobot.agents.bc import BCConfig
+from sonobot.experiments.learning import (Arm, add_study_arguments, aggregate, plot_curves, run_study, seed_mean, study_curves,
+                                          study_from_args, write_rows)
+from sonobot.utils.timing import write_json
+
+ARMS = [Arm(name="f2d", pipeline="ours", action_mode="force"), Arm(name="d2f", pipeline="ours", action_mode="position")]
+SOFT_STIFFNESS = (1.0, 6.0)
+"""N/mm: the range the phantom stiffness is drawn from per episode (as in the force-tracking experiment)."""
+
+
+def add_arguments(parser) -> None:
+    add_study_arguments(parser, root="runs/f2d_vs_d2f")
+
+
+def run(args) -> int:
+    study = replace(study_from_args(args, stiffness_range=SOFT_STIFFNESS), bc=BCConfig())
+    rows = run_study(study, ARMS)
+    out = Path(args.out_dir)
+    write_rows(rows, out / "f2d_vs_d2f.csv", ("arm", "action_mode", "seed", "success_rate", "efficiency_mean", "force_mean",
+                                              "force_std", "safety_violations", "episodes", "train_wall_s"))
+    centres, curves = study_curves(study, ARMS, n_bins=10)
+    summary = aggregate(rows, ARMS)
+    for name in ("f2d", "d2f"):
+        summary[name]["reward_curve_mean"] = [None if np.isnan(v) else round(float(v), 3) for v in seed_mean(curves[name]["episode_reward"])]
+    f, d = np.array(summary["f2d"]["reward_curve_mean"], float), np.array(summary["d2f"]["reward_curve_mean"], float)
+    both = ~np.isnan(f) & ~np.isnan(d)
+    summary["budget_steps"] = [round(float(c)) for c in centres]
+    summary["f2d_higher_reward_at_every_budget"] = bool(both.any() and np.all(f[both] > d[both]))
+    summary["study"] = {"steps": study.steps, "seeds": study.seeds, "episodes": study.episodes, "eval_seed": study.eval_seed,
+                        "env_options": dict(study.env_options)}
+    write_json(out / "f2d_vs_d2f.json", summary)
+    plot_curves(centres, curves, out / "f2d_vs_d2f.png", f"F2D vs D2F (Fig. 6): stiffness {SOFT_STIFFNESS} N/mm unknown, {study.seeds} seeds")
+    for a in ARMS:
+        s = summary[a.name]
+        print(f"{a.name}: success {100 * s['success_rate']:5.1f}% ± {100 * s['success_rate_std']:.1f}")
+    print(f"F2D above D2F at every budget: {summary['f2d_higher_reward_at_every_budget']}")
+    print(f"wrote {out / 'f2d_vs_d2f.json'}, {out / 'f2d_vs_d2f.csv'}, {out / 'f2d_vs_d2f.png'}")
+    return 0

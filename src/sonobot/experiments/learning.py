@@ -1,0 +1,232 @@
+"""Shared machinery of the learning experiments (``pipelines``, ``f2d-vs-d2f``).
+
+A *study* trains several variants ("arms": a pipeline and an action mode) with the same PPO
+hyperparameters and budget for several seeds, evaluates every final policy on the same
+seeded episodes, and draws the learning curves (mean and spread over seeds).
+
+Every run lives in ``ROOT/{arm}__s{seed}/`` (a ``sonobot train`` run directory). Re-running
+the experiment command skips finished runs, resumes interrupted ones from their last
+checkpoint (``sonobot train --resume``) and reuses cached evaluations, so a study longer than
+a session is finished by running the same command again.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import time
+import warnings
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from sonobot.agents.bc import BCConfig
+from sonobot.agents.train import PPOConfig, TrainConfig, add_env_arguments, env_options_from_args, latest_checkpoint, train
+from sonobot.utils.timing import write_json
+
+
+@dataclass(frozen=True)
+class Arm:
+    """One variant of a study."""
+
+    name: str
+    """Label in files and plots (e.g. "ours", "f2d")."""
+    pipeline: str
+    """Observation pipeline (see sonobot.agents.pipelines.PIPELINES)."""
+    action_mode: str = "force"
+    """"force" (F2D) or "position" (D2F)."""
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    """Budget, seeds and evaluation of a study (the same for every arm)."""
+
+    steps: int = 1_000_000
+    """PPO steps per run (paper: 1M)."""
+    seeds: int = 3
+    """Training seeds per arm (0 .. seeds-1)."""
+    episodes: int = 100
+    """Evaluation episodes per trained policy."""
+    eval_seed: int = 1000
+    """Seed of the first evaluation episode (training uses seeds from 0)."""
+    envs: int = 2
+    """Environment processes per run."""
+    root: str = "runs/study"
+    """Folder of the run directories."""
+    sr_checkpoint: str | None = None
+    """SR checkpoint for the pipelines that need one."""
+    checkpoint_every: int = 20_000
+    """Checkpoint period (steps): what an interruption can lose."""
+    env_options: tuple = ()
+    """Env options as (key, value) pairs, the same for every arm."""
+    ppo: PPOConfig = PPOConfig()
+    """PPO hyperparameters, the same for every arm."""
+    bc: BCConfig = BCConfig()
+    """Warm start, the same for every arm that can use it (F2D only; none by default, as the paper)."""
+
+    def __post_init__(self) -> None:
+        if self.steps < 1 or self.seeds < 1 or self.episodes < 1 or self.envs < 1:
+            raise ValueError(f"steps, seeds, episodes and envs must be >= 1, got {self.steps}, {self.seeds}, {self.episodes}, {self.envs}")
+
+
+def add_study_arguments(parser, root: str) -> None:
+    """Options shared by the learning experiments."""
+    parser.add_argument("--steps", type=int, default=1_000_000, help="PPO steps per run (paper: 1M)")
+    parser.add_argument("--seeds", type=int, default=3, help="training seeds per variant")
+    parser.add_argument("--episodes", type=int, default=100, help="evaluation episodes per policy")
+    parser.add_argument("--eval-seed", type=int, default=1000)
+    parser.add_argument("--envs", type=int, default=2)
+    parser.add_argument("--root", default=root, help="folder of the run directories (re-run to resume)")
+    parser.add_argument("--sr", default="src/sonobot/pretrained/sr.pt", metavar="CKPT", help="SR checkpoint (ours, p2, p3)")
+    parser.add_argument("--checkpoint-every", type=int, default=20_000)
+    parser.add_argument("--out-dir", default="results")
+    parser.add_argument("--n-steps", type=int, default=PPOConfig.n_steps)
+    parser.add_argument("--batch-size", type=int, default=PPOConfig.batch_size)
+    parser.add_argument("--learning-rate", type=float, default=PPOConfig.learning_rate)
+    parser.add_argument("--bc-episodes", type=int, default=0, help="warm start (F2D arms only; default none, as the paper)")
+    parser.add_argument("--dagger-rounds", type=int, default=0)
+    add_env_arguments(parser)
+
+
+def study_from_args(args, **env_defaults) -> StudyConfig:
+    opts = {**env_defaults, **env_options_from_args(args)}
+    return StudyConfig(steps=args.steps, seeds=args.seeds, episodes=args.episodes, eval_seed=args.eval_seed, envs=args.envs,
+                       root=args.root, sr_checkpoint=args.sr, checkpoint_every=args.checkpoint_every,
+                       env_options=tuple(sorted(opts.items())),
+                       ppo=replace(PPOConfig(), n_steps=args.n_steps, batch_size=args.batch_size, learning_rate=args.learning_rate),
+                       bc=BCConfig(episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds))
+
+
+def train_config(study: StudyConfig, arm: Arm, seed: int) -> TrainConfig:
+    """The `sonobot train` configuration of one run of the study."""
+    return TrainConfig(pipeline=arm.pipeline, action_mode=arm.action_mode, steps=study.steps, seed=seed, envs=study.envs,
+                       run_dir=str(Path(study.root) / f"{arm.name}__s{seed}"),
+                       sr_checkpoint=study.sr_checkpoint if arm.pipeline != "p1" else None,
+                       checkpoint_every=study.checkpoint_every, env_options=dict(study.env_options), ppo=study.ppo,
+                       bc=study.bc if arm.action_mode == "force" else BCConfig())
+
+
+def _finished(cfg: TrainConfig) -> Path | None:
+    ckpt = latest_checkpoint(Path(cfg.run_dir))
+    if ckpt is None:
+        return None
+    done = json.loads((ckpt / "run.json").read_text())["timesteps"] >= cfg.steps
+    return ckpt if done else None
+
+
+def train_and_evaluate(study: StudyConfig, arm: Arm, seed: int) -> dict:
+    """Train (or resume, or skip) one run and evaluate its final policy (cached in the run dir)."""
+    from sonobot.agents.policy import TrainedPolicy
+    from sonobot.evaluation import evaluate
+
+    cfg = train_config(study, arm, seed)
+    run_dir = Path(cfg.run_dir)
+    ckpt = _finished(cfg)
+    if ckpt is None:
+        t0 = time.perf_counter()
+        ckpt = train(cfg, resume=latest_checkpoint(run_dir) is not None)
+        with open(run_dir / "study_wall_time.csv", "a") as fh:
+            fh.write(f"{ckpt.name},{time.perf_counter() - t0:.1f}\n")
+    cache = run_dir / f"eval_{ckpt.name}_{study.eval_seed}_{study.episodes}.json"
+    if cache.exists():
+        summary = json.loads(cache.read_text())
+    else:
+        policy = TrainedPolicy(ckpt)
+        env = policy.make_env(terminate_on_success=True)
+        summary, _ = evaluate(env, policy.act, study.episodes, study.eval_seed, desc=f"evaluate {arm.name} s{seed}")
+        env.close()
+        write_json(cache, summary)
+    wall = sum(float(line.split(",")[1]) for line in (run_dir / "wall_time.csv").read_text().split()) if (run_dir / "wall_time.csv").exists() else None
+    return {"arm": arm.name, "pipeline": arm.pipeline, "action_mode": arm.action_mode, "seed": seed,
+            "checkpoint": str(ckpt), "train_wall_s": wall, **summary}
+
+
+def learning_curve(run_dir: Path, bins: np.ndarray) -> dict[str, np.ndarray]:
+    """Mean episode reward and success rate of the episodes ending in each bin of timesteps."""
+    path = run_dir / "curves.csv"
+    rows = list(csv.DictReader(path.open())) if path.exists() else []
+    t = np.array([float(r["timesteps"]) for r in rows])
+    out = {}
+    for key in ("episode_reward", "success"):
+        v = np.array([float(r[key]) for r in rows])
+        idx = np.digitize(t, bins[1:-1]) if t.size else np.array([], dtype=int)
+        out[key] = np.array([v[idx == i].mean() if np.any(idx == i) else np.nan for i in range(len(bins) - 1)])
+    return out
+
+
+def study_curves(study: StudyConfig, arms: list[Arm], n_bins: int = 20) -> tuple[np.ndarray, dict]:
+    """Bin centres (steps) and, per arm, the curves of every seed stacked (seeds x bins)."""
+    bins = np.linspace(0, study.steps, n_bins + 1)
+    centres = 0.5 * (bins[1:] + bins[:-1])
+    curves = {}
+    for arm in arms:
+        per_seed = [learning_curve(Path(train_config(study, arm, s).run_dir), bins) for s in range(study.seeds)]
+        curves[arm.name] = {k: np.stack([c[k] for c in per_seed]) for k in ("episode_reward", "success")}
+    return centres, curves
+
+
+def seed_mean(curve: np.ndarray) -> np.ndarray:
+    """Mean over seeds (axis 0) of a (seeds x bins) curve; nan where no seed has an episode."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return np.nanmean(curve, 0)
+
+
+def plot_curves(centres: np.ndarray, curves: dict, path: Path, title: str) -> None:
+    """Mean over seeds (line) and min-max spread (band) of reward and success rate."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for name, c in curves.items():
+        for ax, key in zip(axes, ("episode_reward", "success")):
+            with warnings.catch_warnings():  # bins without episodes (all-nan columns) stay empty
+                warnings.simplefilter("ignore", RuntimeWarning)
+                lo, hi = np.nanmin(c[key], 0), np.nanmax(c[key], 0)
+            mean = seed_mean(c[key])
+            (line,) = ax.plot(centres, mean, label=name)
+            ax.fill_between(centres, lo, hi, color=line.get_color(), alpha=0.2)
+    axes[0].set_ylabel("episode reward")
+    axes[1].set_ylabel("rollout success rate")
+    for ax in axes:
+        ax.set_xlabel("PPO steps")
+        ax.grid(alpha=0.3)
+    axes[0].legend()
+    fig.suptitle(title)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def run_study(study: StudyConfig, arms: list[Arm]) -> list[dict]:
+    """Every arm x seed, trained and evaluated; the per-run rows."""
+    return [train_and_evaluate(study, arm, seed) for arm in arms for seed in range(study.seeds)]
+
+
+def aggregate(rows: list[dict], arms: list[Arm]) -> dict:
+    """Per arm: mean and std over seeds of success rate and efficiency, and the per-seed values."""
+    out = {}
+    for arm in arms:
+        mine = [r for r in rows if r["arm"] == arm.name]
+        sr = np.array([r["success_rate"] for r in mine])
+        eff = np.array([r["efficiency_mean"] for r in mine if r["efficiency_mean"] is not None])
+        out[arm.name] = {"pipeline": arm.pipeline, "action_mode": arm.action_mode,
+                         "success_rate": round(float(sr.mean()), 4), "success_rate_std": round(float(sr.std()), 4),
+                         "success_rate_per_seed": sr.tolist(),
+                         "efficiency_mean": round(float(eff.mean()), 4) if eff.size else None,
+                         "safety_violations": int(sum(r["safety_violations"] for r in mine)),
+                         "train_wall_s": [r["train_wall_s"] for r in mine]}
+    return out
+
+
+def write_rows(rows: list[dict], path: Path, fields: tuple[str, ...]) -> None:
+    """The per-run CSV."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(fields), extrasaction="ignore")
+        w.writeheader()
+        w.writerows(rows)

@@ -1,0 +1,72 @@
+"""The learning experiments (pipelines, F2D vs D2F) end to end on tiny budgets, and their resume."""
+
+import csv
+import json
+import subprocess
+import sys
+
+import pytest
+
+def tiny(steps=64, seeds=2):
+    return ["--steps", str(steps), "--seeds", str(seeds), "--episodes", "2", "--envs", "2", "--n-steps", "32", "--batch-size", "32",
+            "--checkpoint-every", "32", "--image-size", "64", "--max-episode-seconds", "2"]
+
+
+def sonobot(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "sonobot.cli", *args], capture_output=True, text=True, cwd=cwd, timeout=900)
+
+
+@pytest.fixture(scope="module")
+def sr_checkpoint(tmp_path_factory):
+    import torch
+
+    from sonobot.representation.checkpoint import save_sr_checkpoint
+    from sonobot.representation.config import SRModelConfig
+    from sonobot.representation.models import SRModel
+
+    torch.manual_seed(0)
+    path = tmp_path_factory.mktemp("sr") / "sr.pt"
+    save_sr_checkpoint(path, SRModel(SRModelConfig(image_size=64, model_size=32, channels=(4, 8, 8))))
+    return path
+
+
+def test_pipelines_experiment_writes_its_files_and_resumes(tmp_path, sr_checkpoint):
+    where = ["--sr", str(sr_checkpoint), "--root", str(tmp_path / "runs"), "--out-dir", str(tmp_path / "results")]
+    args = ["experiment", "pipelines", *tiny(), "--pipelines", "ours", "p3", *where]
+    first = sonobot(*args)
+    assert first.returncode == 0, first.stderr[-3000:]
+    out = tmp_path / "results"
+    rows = list(csv.DictReader((out / "pipelines.csv").open()))
+    assert sorted((r["pipeline"], r["seed"]) for r in rows) == [("ours", "0"), ("ours", "1"), ("p3", "0"), ("p3", "1")]
+    summary = json.loads((out / "pipelines.json").read_text())
+    assert set(summary) >= {"ours", "p3", "study"} and len(summary["ours"]["success_rate_per_seed"]) == 2
+    assert 0.0 <= summary["p3"]["success_rate"] <= 1.0 and summary["ours"]["paper_success_rate"] == 0.93
+    assert (out / "pipelines_curves.png").stat().st_size > 1000
+    walls = {p: p.read_text() for p in (tmp_path / "runs").glob("*/wall_time.csv")}
+    assert len(walls) == 4
+    again = sonobot(*args)  # finished runs are skipped, evaluations come from the cache
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert {p: p.read_text() for p in walls} == walls
+    assert json.loads((out / "pipelines.json").read_text())["ours"] == summary["ours"]
+    longer = sonobot("experiment", "pipelines", *tiny(steps=128), "--pipelines", "p3", *where)  # a larger budget resumes the runs
+    assert longer.returncode == 0, longer.stderr[-3000:]
+    assert (tmp_path / "runs" / "p3__s0" / "checkpoints" / "latest").read_text() == "step_128"
+
+
+def test_f2d_vs_d2f_experiment_trains_both_action_modes(tmp_path, sr_checkpoint):
+    args = ["experiment", "f2d-vs-d2f", *tiny(seeds=1), "--sr", str(sr_checkpoint),
+            "--root", str(tmp_path / "runs"), "--out-dir", str(tmp_path / "results")]
+    proc = sonobot(*args)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    summary = json.loads((tmp_path / "results" / "f2d_vs_d2f.json").read_text())
+    assert summary["f2d"]["action_mode"] == "force" and summary["d2f"]["action_mode"] == "position"
+    assert summary["study"]["env_options"]["stiffness_range"] == [1.0, 6.0]
+    assert isinstance(summary["f2d_higher_reward_at_every_budget"], bool)
+    assert (tmp_path / "results" / "f2d_vs_d2f.png").exists()
+    run_cfg = json.loads((tmp_path / "runs" / "d2f__s0" / "config.json").read_text())
+    assert run_cfg["action_mode"] == "position" and run_cfg["env_options"]["stiffness_range"] == [1.0, 6.0]
+
+
+def test_bad_study_options_are_refused(tmp_path):
+    proc = sonobot("experiment", "pipelines", "--steps", "0", "--root", str(tmp_path))
+    assert proc.returncode != 0 and "steps" in proc.stderr
