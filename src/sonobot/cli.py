@@ -33,6 +33,8 @@ EXPERIMENTS: dict[str, str] = {
     "pipelines": "sonobot.experiments.pipelines",
     "f2d-vs-d2f": "sonobot.experiments.f2d_vs_d2f",
     "robustness": "sonobot.experiments.robustness",
+    "breathing": "sonobot.experiments.breathing",
+    "spine": "sonobot.experiments.spine",
 }
 
 

@@ -147,6 +147,8 @@ class TemplateMatcher:
         if len(stride) != 2 or not all(ok):
             raise ValueError(f"stride_px must be two integers in [1, {t.shape}], got {stride_px!r}")
         self.shape = t.shape
+        self.template = np.array(t, copy=True)
+        """The template image (a copy)."""
         self.sigma_px, self.stride_px = sig, stride
         self._rows = _smoothing_matrix(t.shape[0], sig[0], stride[0])
         self._cols = _smoothing_matrix(t.shape[1], sig[1], stride[1]).T.copy()

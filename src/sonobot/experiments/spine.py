@@ -1,0 +1,94 @@
+"""``sonobot experiment spine``: the lumbar-spine phantom (paper Fig. 9).
+
+The target of R_lesion is the vertebra template of the spine phantom (the environment
+builds it from the phantom, as for the lesions). The trained policy is evaluated without
+retraining (default: the shipped one, trained on phantom 1), and optionally a policy
+retrained on the spine (``--retrained CKPT`` from ``sonobot train --phantom spine``).
+Writes ``results/spine.json`` (success rate etc. per policy) and ``results/spine.png``
+(the US image at the first success of a few episodes, beside the template).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from sonobot.utils.timing import write_json
+
+PHANTOM = "spine"
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--policy", default=None, help="policy not retrained on the spine (default: the shipped one)")
+    parser.add_argument("--retrained", default=None, help="a policy trained on the spine phantom (optional)")
+    parser.add_argument("--episodes", type=int, default=100)
+    parser.add_argument("--seed", type=int, default=3000)
+    parser.add_argument("--examples", type=int, default=4, help="episodes whose US image goes into the PNG")
+    parser.add_argument("--out-dir", default="results")
+
+
+def evaluate_on_spine(policy, episodes: int, seed: int, examples: int) -> tuple[dict, list[np.ndarray], np.ndarray]:
+    """Summary over seeded episodes, the US image at the first success of the first
+    `examples` successful episodes, and the template."""
+    from sonobot.evaluation import EpisodeResult, run_episode, summarize
+
+    env = policy.make_env(phantom=PHANTOM, terminate_on_success=True)
+    images: list[np.ndarray] = []
+    results: list[EpisodeResult] = []
+    for k in range(episodes):
+        res = run_episode(env, policy.act, seed + k)
+        results.append(res)
+        if res.success and len(images) < examples:
+            images.append(env.unwrapped.us_image.copy())
+    template = env.unwrapped._matcher().template  # the vertebra template of the last episode
+    env.close()
+    return summarize(results), images, template
+
+
+def plot(panels: dict[str, list[np.ndarray]], template: np.ndarray, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = 1 + max((len(v) for v in panels.values()), default=0)
+    fig, axes = plt.subplots(len(panels), n, figsize=(2.6 * n, 2.8 * len(panels)), squeeze=False)
+    for i, (name, images) in enumerate(panels.items()):
+        axes[i, 0].imshow(template, cmap="gray", vmin=0, vmax=255)
+        axes[i, 0].set_title("template")
+        for j in range(1, n):
+            if j - 1 < len(images):
+                axes[i, j].imshow(images[j - 1], cmap="gray", vmin=0, vmax=255)
+                axes[i, j].set_title(f"{name}: success {j}", fontsize=8)
+        for ax in axes[i]:
+            ax.axis("off")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def run(args) -> int:
+    from sonobot.agents.policy import TrainedPolicy, load_shipped_policy
+
+    if args.episodes < 1 or args.examples < 0:
+        raise ValueError(f"--episodes must be >= 1 and --examples >= 0, got {args.episodes}, {args.examples}")
+    base = TrainedPolicy(args.policy) if args.policy else load_shipped_policy()
+    if base is None:
+        raise ValueError("no --policy given and this installation ships no trained policy")
+    policies = {"not retrained": base}
+    if args.retrained:
+        policies["retrained"] = TrainedPolicy(args.retrained)
+    summary, panels, template = {}, {}, None
+    for name, policy in policies.items():
+        s, images, template = evaluate_on_spine(policy, args.episodes, args.seed, args.examples)
+        summary[name] = {**s, "policy": str(policy.path), "trained_on": policy.config.env_options.get("phantom", "phantom1")}
+        panels[name] = images
+        print(f"{name:<14} success {100 * s['success_rate']:5.1f}%  efficiency {s['efficiency_mean']}  violations {s['safety_violations']}")
+    summary["seed"] = args.seed
+    out = Path(args.out_dir)
+    write_json(out / "spine.json", summary)
+    plot(panels, template, out / "spine.png")
+    print(f"wrote {out / 'spine.json'} and {out / 'spine.png'}")
+    return 0

@@ -1,0 +1,37 @@
+"""The experiments that run a trained policy (the shipped one): breathing/lifting, spine."""
+
+import csv
+import json
+import subprocess
+import sys
+
+
+def sonobot(*args):
+    return subprocess.run([sys.executable, "-m", "sonobot.cli", *args], capture_output=True, text=True, timeout=600)
+
+
+def test_breathing_experiment_writes_traces_and_statistics(tmp_path):
+    proc = sonobot("experiment", "breathing", "--episodes", "1", "--seconds", "3", "--out-dir", str(tmp_path))
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    summary = json.loads((tmp_path / "breathing.json").read_text())
+    assert set(summary) >= {"breathing", "lifting"} and summary["breathing"]["episodes"] == 1
+    rows = list(csv.DictReader((tmp_path / "breathing_traces.csv").open()))
+    assert len(rows) == 2 * 30 and {r["case"] for r in rows} == {"breathing", "lifting"}
+    breathing_surface = [float(r["surface_z"]) for r in rows if r["case"] == "breathing"]
+    assert max(breathing_surface) - min(breathing_surface) > 0.002  # the surface really moves
+    assert (tmp_path / "breathing.png").stat().st_size > 1000
+
+
+def test_spine_experiment_evaluates_the_policy_on_the_spine(tmp_path):
+    proc = sonobot("experiment", "spine", "--episodes", "2", "--out-dir", str(tmp_path))
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    summary = json.loads((tmp_path / "spine.json").read_text())
+    assert summary["not retrained"]["episodes"] == 2 and summary["not retrained"]["trained_on"] == "phantom1"
+    assert (tmp_path / "spine.png").exists()
+
+
+def test_policy_experiments_refuse_bad_input(tmp_path):
+    proc = sonobot("experiment", "breathing", "--episodes", "0", "--out-dir", str(tmp_path))
+    assert proc.returncode == 2 and "--episodes" in proc.stderr
+    proc = sonobot("experiment", "spine", "--policy", str(tmp_path / "nope"), "--out-dir", str(tmp_path))
+    assert proc.returncode == 2 and "nope" in proc.stderr
