@@ -35,3 +35,19 @@ def test_policy_experiments_refuse_bad_input(tmp_path):
     assert proc.returncode == 2 and "--episodes" in proc.stderr
     proc = sonobot("experiment", "spine", "--policy", str(tmp_path / "nope"), "--out-dir", str(tmp_path))
     assert proc.returncode == 2 and "nope" in proc.stderr
+
+
+def test_robustness_experiment_writes_table_one_and_resumes(tmp_path):
+    args = ["experiment", "robustness", "--trials", "1", "--phantoms", "phantom1", "--conditions", "static", "interference-static",
+            "--out-dir", str(tmp_path / "results"), "--cache-dir", str(tmp_path / "cache")]
+    proc = sonobot(*args)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    rows = list(csv.DictReader((tmp_path / "results" / "robustness.csv").open()))
+    assert {(r["condition"], r["method"]) for r in rows} == {(c, m) for c in ("static", "interference-static") for m in ("ours", "baseline")}
+    cells = json.loads((tmp_path / "results" / "robustness.json").read_text())["cells"]
+    assert set(cells["phantom1/static"]) == {"ours", "baseline"}
+    cached = sorted(p.name for p in (tmp_path / "cache").iterdir())
+    assert len(cached) == 4 and any("occlusion" in name for name in cached)
+    mtimes = {p: p.stat().st_mtime for p in (tmp_path / "cache").iterdir()}
+    again = sonobot(*args)  # every cell comes from the cache
+    assert again.returncode == 0 and {p: p.stat().st_mtime for p in mtimes} == mtimes

@@ -56,13 +56,28 @@ def _base_venv(venv):
     return venv
 
 
+@dataclass
+class Rollout:
+    """What :func:`rollout_labelled` recorded, one row per visited state (all envs)."""
+
+    obs: np.ndarray
+    """Raw (unnormalized) observations."""
+    labels: np.ndarray
+    """The privileged controller's clean actions, in [-1, 1]."""
+    returns: np.ndarray
+    """Discounted returns of the rewards the VecEnv gave (normalized if it normalizes)."""
+    complete: np.ndarray
+    """Whether the state's episode ended within the rollout (its return is complete)."""
+    success: list[float]
+    """Per finished episode: 1.0 if it reached a stable image."""
+
+
 def rollout_labelled(venv, episodes: int, act, noise_std: float, bound: float, rng: np.random.Generator,
-                     progress: bool = True, desc: str = "rollouts") -> tuple[np.ndarray, np.ndarray, list[float]]:
+                     progress: bool = True, desc: str = "rollouts", gamma: float = 0.98) -> Rollout:
     """Run `episodes` episodes on `venv` (SB3 VecEnv, possibly VecNormalize-wrapped).
 
     `act(obs) -> actions in [-1, 1]` drives (None: the privileged controller drives);
-    every visited state is labelled with the privileged controller's clean action.
-    Returns (raw observations, labels in [-1, 1], per-episode success)."""
+    every visited state is labelled with the privileged controller's clean action."""
     from sonobot.baselines.scripted import PrivilegedController
 
     ctrl = PrivilegedController()
@@ -70,7 +85,7 @@ def rollout_labelled(venv, episodes: int, act, noise_std: float, bound: float, r
     raw = getattr(venv, "get_original_obs", None)
     obs = venv.reset()
     infos = list(base.reset_infos)
-    xs, ys, success = [], [], []
+    xs, ys, rewards, ends, success = [], [], [], [], []
     bar = tqdm(total=episodes, desc=desc, disable=not progress, leave=False)
     while len(success) < episodes:
         labels = np.stack([ctrl.act(info) / bound for info in infos]).astype(np.float32)
@@ -78,7 +93,9 @@ def rollout_labelled(venv, episodes: int, act, noise_std: float, bound: float, r
         ys.append(labels)
         drive = labels if act is None else np.asarray(act(obs), dtype=np.float32)
         executed = np.clip(drive + rng.normal(0.0, noise_std / bound, drive.shape), -1.0, 1.0).astype(np.float32)
-        obs, _, dones, step_infos = venv.step(executed)
+        obs, reward, dones, step_infos = venv.step(executed)
+        rewards.append(np.asarray(reward, dtype=np.float64))
+        ends.append(np.asarray(dones, dtype=bool))
         infos = list(step_infos)
         for i, done in enumerate(dones):
             if done:
@@ -86,36 +103,72 @@ def rollout_labelled(venv, episodes: int, act, noise_std: float, bound: float, r
                 infos[i] = base.reset_infos[i]
                 bar.update(1)
     bar.close()
-    return np.concatenate(xs), np.concatenate(ys), success[:episodes]
+    r, d = np.stack(rewards), np.stack(ends)  # (steps, envs)
+    g = np.zeros_like(r)
+    running, complete = np.zeros(r.shape[1]), np.zeros(r.shape, dtype=bool)
+    finished = np.zeros(r.shape[1], dtype=bool)
+    for t in range(len(r) - 1, -1, -1):
+        finished |= d[t]
+        running = r[t] + gamma * running * (~d[t])
+        g[t], complete[t] = running, finished
+    return Rollout(np.concatenate(xs), np.concatenate(ys), g.reshape(-1).astype(np.float32), complete.reshape(-1), success[:episodes])
+
+
+def _fit(params, predict, x, y, cfg: "BCConfig", seed: int) -> float:
+    """Minibatch Adam on the MSE between predict(x[idx]) and y[idx]; returns the last loss."""
+    import torch
+
+    torch.manual_seed(seed)
+    opt = torch.optim.Adam(params, lr=cfg.learning_rate)
+    x = torch.as_tensor(x, dtype=torch.float32)
+    y = torch.as_tensor(y, dtype=torch.float32)
+    gen = torch.Generator().manual_seed(seed)
+    loss = torch.tensor(0.0)
+    for _ in range(cfg.epochs):
+        perm = torch.randperm(x.shape[0], generator=gen)
+        for i in range(0, x.shape[0], cfg.batch_size):
+            idx = perm[i : i + cfg.batch_size]
+            loss = torch.mean((predict(x[idx]) - y[idx]) ** 2)
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+    return float(loss.detach())
+
+
+def pretrain_critic(model, obs: np.ndarray, returns: np.ndarray, cfg: "BCConfig", seed: int) -> dict:
+    """Regress the value net onto Monte-Carlo returns of the policy's own rollouts, so that
+    PPO's first advantages are not those of an untrained critic (which would push the
+    cloned policy around at random). Returns the fit MSE and explained variance."""
+    import torch
+
+    policy = model.policy
+    policy.set_training_mode(True)
+    params = list(policy.mlp_extractor.value_net.parameters()) + list(policy.value_net.parameters())
+
+    def value(x):
+        return policy.predict_values(x).squeeze(-1)
+
+    loss = _fit(params, value, obs, returns, cfg, seed)
+    policy.set_training_mode(False)
+    with torch.no_grad():
+        pred = value(torch.as_tensor(obs, dtype=torch.float32)).numpy()
+    ev = 1.0 - float(np.var(returns - pred)) / max(float(np.var(returns)), 1e-12)
+    return {"critic_mse": loss, "critic_explained_variance": round(ev, 4), "critic_samples": int(len(returns))}
 
 
 def pretrain_actor(model, obs: np.ndarray, actions: np.ndarray, cfg: BCConfig, seed: int) -> float:
     """Regress the policy's mean action onto `actions` (MSE); returns the final loss."""
-    import torch
-
-    torch.manual_seed(seed)
     policy = model.policy
+    policy.set_training_mode(True)
     params = list(policy.mlp_extractor.policy_net.parameters()) + list(policy.action_net.parameters()) + list(policy.features_extractor.parameters())
-    opt = torch.optim.Adam(params, lr=cfg.learning_rate)
-    x = torch.as_tensor(obs, dtype=torch.float32)
-    y = torch.as_tensor(actions, dtype=torch.float32)
-    n = x.shape[0]
-    gen = torch.Generator().manual_seed(seed)
-    loss = torch.tensor(0.0)
-    policy.train()
-    for _ in range(cfg.epochs):
-        perm = torch.randperm(n, generator=gen)
-        for i in range(0, n, cfg.batch_size):
-            idx = perm[i : i + cfg.batch_size]
-            features = policy.extract_features(x[idx], policy.pi_features_extractor)
-            latent_pi = policy.mlp_extractor.forward_actor(features)
-            mean = policy.action_net(latent_pi)
-            loss = torch.mean((mean - y[idx]) ** 2)
-            opt.zero_grad()
-            loss.backward()
-            opt.step()
+
+    def mean_action(x):
+        features = policy.extract_features(x, policy.pi_features_extractor)
+        return policy.action_net(policy.mlp_extractor.forward_actor(features))
+
+    loss = _fit(params, mean_action, obs, actions, cfg, seed)
     policy.set_training_mode(False)
-    return float(loss.detach())
+    return loss
 
 
 def warm_start(model, venv, cfg: BCConfig, bound: float, seed: int, progress: bool = True) -> dict:
@@ -131,13 +184,22 @@ def warm_start(model, venv, cfg: BCConfig, bound: float, seed: int, progress: bo
     for k in range(cfg.dagger_rounds + 1):
         venv.seed(seed + 10_000 * k)
         expert = k == 0
-        x, y, success = rollout_labelled(venv, cfg.episodes if expert else cfg.dagger_episodes, None if expert else act,
-                                         cfg.noise_std if expert else cfg.dagger_noise_std, bound, rng, progress,
-                                         desc="demonstrations" if expert else f"DAgger round {k}")
-        xs.append(x)
-        ys.append(y)
+        ro = rollout_labelled(venv, cfg.episodes if expert else cfg.dagger_episodes, None if expert else act,
+                              cfg.noise_std if expert else cfg.dagger_noise_std, bound, rng, progress,
+                              desc="demonstrations" if expert else f"DAgger round {k}", gamma=model.gamma)
+        success = ro.success
+        xs.append(ro.obs)
+        ys.append(ro.labels)
+        if k == cfg.dagger_rounds:  # the critic learns the values of the last (best) rollouts
+            last = ro
         data = np.concatenate(xs)
         loss = pretrain_actor(model, norm(data) if norm else data, np.concatenate(ys), cfg, seed + k)
         rounds.append({"round": k, "driver": "expert" if expert else "policy", "episodes": len(success),
                        "rollout_success": float(np.mean(success)), "samples": int(len(data)), "final_mse": loss})
-    return {"samples": int(sum(len(y) for y in ys)), "final_mse": rounds[-1]["final_mse"], "rounds": rounds}
+        if progress:
+            r = rounds[-1]
+            print(f"warm start round {k} ({r['driver']} drives): rollout success {r['rollout_success']:.2f}, "
+                  f"{r['samples']} samples, fit MSE {loss:.4f}", flush=True)
+    x = last.obs[last.complete]
+    critic = pretrain_critic(model, norm(x) if norm else x, last.returns[last.complete], cfg, seed)
+    return {"samples": int(sum(len(y) for y in ys)), "final_mse": rounds[-1]["final_mse"], "rounds": rounds, **critic}

@@ -1,0 +1,115 @@
+"""``sonobot experiment robustness``: ours against the scene-reconstruction baseline (Table I).
+
+Cells: phantoms 1-3 and the spine, each under Static, Interference-Static, Moved and
+Interference-Moved. "Moved" is the env's ``motion="moving"`` (drift and shifts by hand);
+"Interference" is the paper's anthropogenic camera occlusion (``interference="occlusion"``;
+``--interference both`` adds pushes on the robot). Ours is the trained policy (default: the
+shipped one) on F2D; the baseline is :class:`sonobot.baselines.depth_camera.DepthCameraBaseline`
+(calibrated depth camera, model fit, D2F approach and press). Every cell runs the same
+seeded trials (seeds seed .. seed+N-1) for both methods, success ending the trial.
+Writes ``results/robustness.csv`` (one row per cell and method), ``results/robustness.json``
+and ``results/robustness_episodes.csv``. Per-cell results are cached in ``--cache-dir`` so an
+interrupted run resumes.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import time
+from pathlib import Path
+
+from sonobot.utils.timing import write_json
+
+PHANTOMS = ("phantom1", "phantom2", "phantom3", "spine")
+CONDITIONS: dict[str, dict] = {
+    "static": {"motion": "static", "interference": "none"},
+    "interference-static": {"motion": "static", "interference": "occlusion"},
+    "moved": {"motion": "moving", "interference": "none"},
+    "interference-moved": {"motion": "moving", "interference": "occlusion"},
+}
+METHODS = ("ours", "baseline")
+PAPER_TABLE_I = "ours 60-100%, baseline (Ensenso N35) 50-80% per cell (paper Table I)"
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--trials", type=int, default=30, help="trials per cell and method (paper: >= 30 asked)")
+    parser.add_argument("--seed", type=int, default=5000, help="seed of the first trial of every cell")
+    parser.add_argument("--policy", default=None, help="checkpoint folder for ours (default: the shipped policy)")
+    parser.add_argument("--phantoms", nargs="+", default=list(PHANTOMS), choices=PHANTOMS)
+    parser.add_argument("--conditions", nargs="+", default=list(CONDITIONS), choices=list(CONDITIONS))
+    parser.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
+    parser.add_argument("--interference", dest="interference_kind", default="occlusion", choices=("occlusion", "both"),
+                        help="what 'Interference' means (default: camera occlusion, as in the paper)")
+    parser.add_argument("--out-dir", default="results")
+    parser.add_argument("--cache-dir", default="runs/robustness", help="per-cell results (re-run to resume)")
+
+
+def run_cell(method: str, phantom: str, options: dict, trials: int, seed: int, policy) -> tuple[dict, list]:
+    """One cell: the summary and the episode results."""
+    import gymnasium as gym
+
+    from sonobot.evaluation import evaluate
+
+    if method == "ours":
+        env = policy.make_env(phantom=phantom, terminate_on_success=True, **options)
+        act = policy.act
+    else:
+        import sonobot.env  # noqa: F401
+        from sonobot.baselines.depth_camera import DepthCameraBaseline
+
+        env = gym.make("sonobot/UltrasoundScan-v0", action_mode="position", phantom=phantom, terminate_on_success=True, **options)
+        act = DepthCameraBaseline(env, seed=seed).act
+    summary, results = evaluate(env, act, trials, seed, desc=f"{method} {phantom}")
+    env.close()
+    return summary, results
+
+
+def run(args) -> int:
+    from dataclasses import asdict
+
+    if args.trials < 1:
+        raise ValueError(f"--trials must be >= 1, got {args.trials}")
+    policy = None
+    if "ours" in args.methods:
+        from sonobot.agents.policy import TrainedPolicy, load_shipped_policy
+
+        policy = TrainedPolicy(args.policy) if args.policy else load_shipped_policy()
+        if policy is None:
+            raise ValueError("no --policy given and this installation ships no trained policy")
+    cache = Path(args.cache_dir)
+    cache.mkdir(parents=True, exist_ok=True)
+    rows, episodes, t0 = [], [], time.perf_counter()
+    for phantom in args.phantoms:
+        for cond in args.conditions:
+            options = dict(CONDITIONS[cond])
+            if options["interference"] != "none":
+                options["interference"] = args.interference_kind
+            for method in args.methods:
+                who = str(policy.path) if method == "ours" else "depth-camera"
+                key = cache / f"{method}__{phantom}__{cond}__{options['interference']}__{args.seed}_{args.trials}.json"
+                cached = json.loads(key.read_text()) if key.exists() else None
+                if cached is None or cached.get("policy") != who:
+                    summary, results = run_cell(method, phantom, options, args.trials, args.seed, policy)
+                    cached = {"summary": summary, "episodes": [asdict(r) for r in results], "policy": who}
+                    write_json(key, cached)
+                s = cached["summary"]
+                rows.append({"phantom": phantom, "condition": cond, "method": method, **{k: s[k] for k in (
+                    "success_rate", "time_to_image_s", "efficiency_mean", "force_mean", "safety_violations", "episodes")}})
+                episodes += [{"condition": cond, "method": method, **e} for e in cached["episodes"]]
+                print(f"{phantom:<9} {cond:<20} {method:<8} success {100 * s['success_rate']:5.1f}%  time {s['time_to_image_s']} s")
+    out = Path(args.out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    for name, data in (("robustness.csv", rows), ("robustness_episodes.csv", episodes)):
+        with open(out / name, "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(data[0]))
+            w.writeheader()
+            w.writerows(data)
+    table = {f"{r['phantom']}/{r['condition']}": {} for r in rows}
+    for r in rows:
+        table[f"{r['phantom']}/{r['condition']}"][r["method"]] = {"success_rate": r["success_rate"], "time_to_image_s": r["time_to_image_s"]}
+    write_json(out / "robustness.json", {"cells": table, "trials": args.trials, "seed": args.seed, "interference": args.interference_kind,
+                                         "policy": str(policy.path) if policy else None, "paper": PAPER_TABLE_I,
+                                         "wall_s": round(time.perf_counter() - t0, 1)})
+    print(f"wrote {out / 'robustness.csv'}, {out / 'robustness.json'}, {out / 'robustness_episodes.csv'}")
+    return 0
