@@ -260,6 +260,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
                     policy_kwargs=kwargs, seed=cfg.seed, device="cpu", verbose=0)
         if cfg.bc.episodes:
             _warm_start(model, venv, cfg, progress)
+            save_checkpoint(model, venv, cfg, run_dir)  # step_0: the warm-started policy before PPO
     model.set_logger(configure(str(run_dir), ["csv", "tensorboard"]))
     remaining = cfg.steps - model.num_timesteps
     t0 = time.perf_counter()

@@ -3,8 +3,8 @@
 It drives the same F2D action interface as the agent (a desired contact force, N, world
 frame), so it proves that the task and its success criterion are reachable and bounds
 what a learned policy can do. Phases: fly in a straight line to the surface point above
-the target (the invisible hand: force = B · velocity), then press with a constant normal
-force while servoing laterally onto the target.
+the target (the invisible hand: force = B · velocity), then, from ``press_distance`` before the
+surface on, press with a constant normal force while servoing laterally onto the target.
 """
 
 from __future__ import annotations
@@ -28,6 +28,13 @@ class ScriptedConfig:
     """The approach aims this far (m) below the surface point, so it ends in contact."""
     admittance_damping: tuple[float, float, float] = (500.0, 500.0, 60.0)
     """B (N·s/m) of the F2D controller: force = B · desired velocity in free space."""
+    press_distance: float = 0.02
+    """Within this distance (m) of the aim point the controller already commands the contact
+    action (press force down, lateral servo) before touching: in free space the press force
+    only drives the probe down at the speed limit (the admittance saturates), and the
+    command no longer jumps at first contact. Learners that imitate it from images, which
+    cannot resolve the last millimetres above the surface, then press instead of hovering
+    (measured: 9 of 12 DAgger failures hovered 0.5-4 mm above the target with the jump)."""
     lateral_gain: float = 1500.0
     """N per metre of lateral error in contact: the command that slides the probe onto the target."""
     max_force: float = 15.0
@@ -52,7 +59,7 @@ class PrivilegedController:
         force = np.asarray(info["contact_force"], dtype=float)
         e = target - probe
         a = np.zeros(3)
-        if info.get("in_contact"):
+        if info.get("in_contact") or float(np.linalg.norm(e + np.array([0.0, 0.0, -c.aim_below]))) < c.press_distance:
             # on the surface: hold the normal force, servo laterally against the measured
             # lateral force (friction, slope of the surface) so the probe goes where it is told
             a[:2] = force[:2] + c.lateral_gain * e[:2]
