@@ -4,12 +4,25 @@
 SubprocVecEnv at 128 px (total steps/s); ``overhead_ratio``: env step time divided by the
 raw cost of the same step (the physics steps with their torque computation, and one
 camera frame), i.e. what the controller chain, US image, similarity and bookkeeping add.
-Random F2D actions from a seeded generator; the probe descends onto the phantom, so
-steps with contact and US images are included.
+
+Workload, the same in every measurement: the privileged controller lands the probe on the
+target (untimed), then every timed step presses 12 N while sliding along x at 4 mm/s,
+reversing every 2 s so the probe sweeps ±4 mm about the target. Every timed step is
+thus in contact with a US image and a similarity computed (``coupled_fraction`` reports
+it); no timed step runs past the end of an episode (that would raise).
+
+``cpu_ms_per_step`` gives the CPU time behind the figures (all threads of a process,
+from the kernel's accounting): on cores shared with other jobs it stays meaningful where
+wall-clock rates do not. For the 2-process run it is given per worker and for the parent
+(which only sends actions and receives observations): when a worker needs as much CPU
+per step as the single process, the workers do not slow each other down, and a scaling
+below 2 means the cores were not free.
 """
 
 from __future__ import annotations
 
+import os
+import statistics
 import time
 
 import gymnasium as gym
@@ -18,17 +31,82 @@ import numpy as np
 from sonobot.utils.timing import add_bench_arguments, machine, median_seconds, write_json
 
 ENV_ID = "sonobot/UltrasoundScan-v0"
-ACTION = np.array([2.0, 1.0, -12.0], np.float32)
+PRESS_N = 12.0
+"""Normal force (N) commanded in the timed steps."""
+SLIDE_N = 2.0
+"""Lateral force command (N) of the timed steps: 4 mm/s with the lateral damping of 500 N·s/m."""
+LAND_STEPS = 150
+"""Most untimed steps the privileged controller gets to reach a coupled image."""
 
 
-def _env_rate(size: int, steps: int, repeats: int) -> float:
-    env = gym.make(ENV_ID, image_size=size, max_episode_seconds=600)
-    env.reset(seed=0)
-    for _ in range(40):  # reach contact first: images and similarity are computed
-        env.step(ACTION)
-    dt = median_seconds(lambda: [env.step(ACTION) for _ in range(steps)], repeats) / steps
+def slide_action(k: int) -> np.ndarray:
+    """Action (N, world frame) of timed step `k`: press and slide along ±x, the direction
+    reversing every 20 steps (2 s) after the first 10, so the probe sweeps about where it landed."""
+    sign = 1.0 if ((k + 10) // 20) % 2 == 0 else -1.0
+    return np.array([SLIDE_N * sign, 0.0, -PRESS_N], np.float32)
+
+
+def _env_kwargs(size: int) -> dict:
+    return {"image_size": size, "max_episode_seconds": 600}
+
+
+def _land(step, infos: list[dict]) -> list[dict]:
+    """Untimed warm-up: the privileged controller drives every env until all show a coupled image."""
+    from sonobot.baselines.scripted import PrivilegedController
+
+    ctrl = PrivilegedController()
+    for _ in range(LAND_STEPS):
+        if all(i["us_coupled"] for i in infos):
+            return infos
+        infos = step(np.stack([ctrl.act(i) for i in infos]))
+    raise RuntimeError(f"the privileged controller did not reach a coupled US image within {LAND_STEPS} steps")
+
+
+class _Workload:
+    """The timed steps: counts coupled steps and refuses a step that ends an episode."""
+
+    def __init__(self, step) -> None:
+        self.step, self.k, self.coupled, self.total = step, 0, 0, 0
+
+    def run(self, steps: int) -> None:
+        for _ in range(steps):
+            infos = self.step(slide_action(self.k)[None, :])
+            self.k += 1
+            self.total += len(infos)
+            self.coupled += sum(bool(i["us_coupled"]) for i in infos)
+
+    @property
+    def coupled_fraction(self) -> float:
+        return self.coupled / max(self.total, 1)
+
+
+def _timed(run, steps: int, repeats: int, cpu_seconds=time.process_time) -> tuple[float, float]:
+    """Median wall and CPU seconds per step of `run(steps)` over `repeats` (one untimed warm-up run)."""
+    run(steps)
+    wall, cpu = [], []
+    for _ in range(repeats):
+        t0, c0 = time.perf_counter(), cpu_seconds()
+        run(steps)
+        wall.append((time.perf_counter() - t0) / steps)
+        cpu.append((cpu_seconds() - c0) / steps)
+    return statistics.median(wall), statistics.median(cpu)
+
+
+def _single_env(size: int, steps: int, repeats: int) -> dict:
+    env = gym.make(ENV_ID, **_env_kwargs(size))
+    _, info = env.reset(seed=0)
+
+    def step(actions: np.ndarray) -> list[dict]:
+        _, _, terminated, truncated, info = env.step(actions[0])
+        if terminated or truncated:
+            raise RuntimeError("the benchmark workload ended an episode; its timings would include a reset")
+        return [info]
+
+    _land(step, [info])
+    work = _Workload(step)
+    wall, cpu = _timed(work.run, steps, repeats)
     env.close()
-    return 1.0 / dt
+    return {"steps_per_s": 1.0 / wall, "cpu_ms": cpu * 1e3, "coupled_fraction": work.coupled_fraction}
 
 
 def _raw_step_s(size: int, repeats: int) -> float:
@@ -48,21 +126,44 @@ def _raw_step_s(size: int, repeats: int) -> float:
     return t
 
 
-def _vec_rate(size: int, n_envs: int, steps: int, repeats: int) -> float:
+def _process_cpu_s(pid: int) -> float | None:
+    """CPU seconds (user + system, all threads) a process has used so far; None off Linux."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _vec_env(size: int, n_envs: int, steps: int, repeats: int) -> dict:
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import SubprocVecEnv
 
     from sonobot.agents.pipelines import single_threaded_workers
 
     single_threaded_workers()
-    venv = make_vec_env(ENV_ID, n_envs=n_envs, seed=0, vec_env_cls=SubprocVecEnv, env_kwargs={"image_size": size, "max_episode_seconds": 600})
+    venv = make_vec_env(ENV_ID, n_envs=n_envs, seed=0, vec_env_cls=SubprocVecEnv, env_kwargs=_env_kwargs(size))
     venv.reset()
-    acts = np.tile(ACTION, (n_envs, 1))
-    for _ in range(40):
-        venv.step(acts)
-    dt = median_seconds(lambda: [venv.step(acts) for _ in range(steps)], repeats) / steps
+    infos = list(venv.reset_infos)
+
+    def step(actions: np.ndarray) -> list[dict]:
+        _, _, dones, infos = venv.step(np.broadcast_to(actions, (n_envs, 3)) if len(actions) == 1 else actions)
+        if dones.any():
+            raise RuntimeError("the benchmark workload ended an episode; its timings would include a reset")
+        return list(infos)
+
+    _land(step, infos)
+    work = _Workload(step)
+    pids = [p.pid for p in venv.processes]
+    c0 = [_process_cpu_s(pid) for pid in pids]
+    wall, parent_cpu = _timed(work.run, steps, repeats)
+    c1 = [_process_cpu_s(pid) for pid in pids]
     venv.close()
-    return n_envs / dt
+    timed_steps = steps * (repeats + 1)  # the workers' counters also cover the warm-up run
+    workers = [round((b - a) / timed_steps * 1e3, 3) if a is not None and b is not None else None for a, b in zip(c0, c1)]
+    return {"steps_per_s": n_envs / wall, "parent_cpu_ms": parent_cpu * 1e3, "worker_cpu_ms": workers,
+            "coupled_fraction": work.coupled_fraction}
 
 
 def add_arguments(parser) -> None:
@@ -73,23 +174,34 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     repeats, steps = max(3, args.repeats), max(10, args.steps)
     t0 = time.perf_counter()
-    rates = {str(s): round(_env_rate(s, steps, repeats), 1) for s in (64, 128, 256)}
+    single = {str(s): _single_env(s, steps, repeats) for s in (64, 128, 256)}
+    rates = {k: round(v["steps_per_s"], 1) for k, v in single.items()}
     raw = _raw_step_s(128, repeats)
-    overhead = (1.0 / rates["128"]) / raw
-    vec = round(_vec_rate(128, 2, steps, repeats), 1)
+    overhead = (1.0 / single["128"]["steps_per_s"]) / raw
+    vec = _vec_env(128, 2, steps, repeats)
+    vec_rate = round(vec["steps_per_s"], 1)
     result = {
         "steps_per_s": rates,
-        "steps_per_s_2proc": {"128": vec},
-        "scaling_2proc": round(vec / rates["128"], 3),
+        "steps_per_s_2proc": {"128": vec_rate},
+        "scaling_2proc": round(vec_rate / rates["128"], 3),
         "overhead_ratio": round(overhead, 3),
         "raw_step_ms_128": round(raw * 1e3, 3),
+        "cpu_ms_per_step": {
+            "1proc": {k: round(v["cpu_ms"], 3) for k, v in single.items()},
+            "2proc_128_workers": vec["worker_cpu_ms"],
+            "2proc_128_parent": round(vec["parent_cpu_ms"], 3),
+        },
+        "coupled_fraction": min([v["coupled_fraction"] for v in single.values()] + [vec["coupled_fraction"]]),
         "agent_hz": 10,
         "machine": machine(),
         "wall_s": round(time.perf_counter() - t0, 1),
     }
     for k, v in rates.items():
-        print(f"{'1 process, ' + k + ' px':<26}{v:>8.1f} steps/s")
-    print(f"{'2 processes, 128 px':<26}{vec:>8.1f} steps/s  (x{result['scaling_2proc']:.2f})")
+        print(f"{'1 process, ' + k + ' px':<26}{v:>8.1f} steps/s  ({single[k]['cpu_ms']:.2f} ms CPU per step)")
+    workers = ", ".join("?" if w is None else f"{w:.2f}" for w in vec["worker_cpu_ms"])
+    print(f"{'2 processes, 128 px':<26}{vec_rate:>8.1f} steps/s  (x{result['scaling_2proc']:.2f}; CPU per step: "
+          f"workers {workers} ms, parent {vec['parent_cpu_ms']:.2f} ms)")
     print(f"{'overhead ratio':<26}{overhead:>8.3f}  (env step / raw physics + render)")
+    print(f"{'coupled steps':<26}{100 * result['coupled_fraction']:>7.1f}%")
     write_json(args.json, result)
     return 0

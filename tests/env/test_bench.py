@@ -1,0 +1,18 @@
+"""``sonobot bench env``: the timed workload stays in contact and never outlives an episode."""
+
+import numpy as np
+
+from sonobot.env import bench
+
+
+def test_slide_action_sweeps_about_the_landing_point():
+    xs = np.array([bench.slide_action(k)[0] for k in range(400)])
+    assert np.all(np.abs(xs) == bench.SLIDE_N)
+    path = np.cumsum(xs) / bench.SLIDE_N  # lateral travel in steps of the slide speed
+    assert path.min() == -10 and path.max() == 10  # ±4 mm at 4 mm/s and 10 Hz
+    assert all(bench.slide_action(k)[2] == -bench.PRESS_N for k in range(40))
+
+
+def test_every_timed_step_has_a_us_image():
+    res = bench._single_env(64, steps=10, repeats=3)
+    assert res["coupled_fraction"] == 1.0 and res["steps_per_s"] > 0 and res["cpu_ms"] > 0
