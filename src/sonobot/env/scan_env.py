@@ -31,6 +31,7 @@ from sonobot.sim.motion import MOTION_KINDS, MotionConfig
 from sonobot.sim.phantoms import PhantomSpec
 from sonobot.sim.world import CameraConfig, InterferenceConfig, World, WorldConfig, face_points
 from sonobot.ultrasound import TemplateMatcher, UltrasoundConfig, UltrasoundSimulator, probe_pose_on_surface
+from sonobot.utils.blas import single_blas_thread
 
 OBS_MODES: tuple[str, ...] = ("rgb", "rgb_force_us")
 INTERFERENCES: tuple[str, ...] = ("none", "occlusion", "push", "both")
@@ -185,9 +186,10 @@ class UltrasoundScanEnv(gym.Env):
         sim = self._us_sim()
         coupled = bool(sim.coupled(contact, normal))
         if coupled:
-            sim.image(w.probe_in_phantom(), contact, normal, out=self.us_image)
-            matcher = self._matcher()
-            mi = float(matcher.similarity(self.us_image))
+            with single_blas_thread():  # 128x128 products: more threads only wait on busy cores
+                sim.image(w.probe_in_phantom(), contact, normal, out=self.us_image)
+                matcher = self._matcher()
+                mi = float(matcher.similarity(self.us_image))
             similarity = min(1.0, mi / matcher.self_similarity) if matcher.self_similarity > 0 else 0.0
         else:
             self.us_image[...] = 0
