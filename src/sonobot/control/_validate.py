@@ -7,6 +7,7 @@ helpers keep the wording identical across modules.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -75,7 +76,7 @@ def clamp_norm(vector: np.ndarray, max_norm: float) -> tuple[np.ndarray, bool]:
 
     The direction is kept. Returns the (possibly new) vector and whether it was scaled.
     """
-    norm = float(np.linalg.norm(vector))
+    norm = math.sqrt(float(vector @ vector))  # = np.linalg.norm for a real vector, without its overhead
     if norm <= max_norm:
         return vector, False
     return vector * (max_norm / norm), True

@@ -149,7 +149,7 @@ class Admittance:
 
     def __init__(self, params: AdmittanceParams | None = None) -> None:
         self.params = params if params is not None else AdmittanceParams()
-        self._cache: dict[float, tuple[np.ndarray, np.ndarray]] = {}
+        self._cache: dict[float, tuple[np.ndarray, ...]] = {}
         self.reset()
 
     def reset(self, x: np.ndarray | None = None, xdot: np.ndarray | None = None) -> None:
@@ -185,19 +185,27 @@ class Admittance:
             ValueError: if ``force_error`` is not a finite 3-vector or ``dt`` is not > 0.
         """
         if validate:
-            e = finite_array(force_error, "force_error", (3,))
+            force_error = finite_array(force_error, "force_error", (3,))
             dt = finite_scalar(dt, "dt", low=0.0, strict=True)
-        else:
-            e = force_error
-        if dt not in self._cache:
-            self._cache[dt] = discretize(self.params, dt)
-        phi, gamma = self._cache[dt]
-        x_old, v_old = self._x, self._xdot
-        x_new = phi[:, 0, 0] * x_old + phi[:, 0, 1] * v_old + gamma[:, 0] * e
-        v_new = phi[:, 1, 0] * x_old + phi[:, 1, 1] * v_old + gamma[:, 1] * e
+        self.advance(force_error, dt)
+        return self.x, self.xdot
+
+    def advance(self, force_error: np.ndarray, dt: float) -> np.ndarray:
+        """:meth:`step` without input checks, for the control loop (a float64 (3,) force
+        error in N, dt > 0 in s): returns the new position correction (m) itself, not a
+        copy (the filter never modifies it in place; the caller must not either)."""
+        coeffs = self._cache.get(dt)
+        if coeffs is None:
+            phi, gamma = discretize(self.params, dt)
+            # per-axis coefficient vectors, contiguous (the same values as the slices of phi, gamma)
+            coeffs = self._cache[dt] = tuple(np.ascontiguousarray(c) for c in (phi[:, 0, 0], phi[:, 0, 1], gamma[:, 0], phi[:, 1, 0], phi[:, 1, 1], gamma[:, 1]))
+        p00, p01, g0, p10, p11, g1 = coeffs
+        x_old, v_old, e = self._x, self._xdot, force_error
+        x_new = p00 * x_old + p01 * v_old + g0 * e
+        v_new = p10 * x_old + p11 * v_old + g1 * e
         limit = self.params.max_speed
         v_new, v_clamped = clamp_norm(v_new, limit)
         dx, x_clamped = clamp_norm(x_new - x_old, limit * dt)
         self._x, self._xdot = x_old + dx, v_new
         self.saturated = v_clamped or x_clamped
-        return self.x, self.xdot
+        return self._x

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
@@ -48,9 +48,19 @@ class PDGains:
     kd: Vector6 = (40.0,) * 6
     """Derivative gain per joint (1/s, i.e. (rad/s^2) per rad/s of error), >= 0."""
 
+    kp_array: np.ndarray = field(init=False, repr=False, compare=False)
+    """Derived: ``kp`` as a read-only float64 array (the control loop's hot path)."""
+
+    kd_array: np.ndarray = field(init=False, repr=False, compare=False)
+    """Derived: ``kd`` as a read-only float64 array."""
+
     def __post_init__(self) -> None:
-        object.__setattr__(self, "kp", float_tuple(self.kp, "kp", 6, low=0.0))
-        object.__setattr__(self, "kd", float_tuple(self.kd, "kd", 6, low=0.0))
+        for name in ("kp", "kd"):
+            values = float_tuple(getattr(self, name), name, 6, low=0.0)
+            arr = np.array(values)
+            arr.flags.writeable = False
+            object.__setattr__(self, name, values)
+            object.__setattr__(self, f"{name}_array", arr)
 
     @classmethod
     def critically_damped(cls, natural_frequency: float) -> PDGains:
@@ -103,8 +113,10 @@ def computed_torque(
         gains: PD gains.
         torque_limits: largest torque magnitude per joint (N*m), > 0.
         validate: check every input (default). The control loop passes False for its
-            already-validated float64 arrays (the hot path at the physics rate); the
-            inverse-dynamics output is checked either way.
+            already-validated float64 arrays (the hot path at the physics rate; ``q`` and
+            ``qd`` then go to ``inverse_dynamics`` without a defensive copy, and
+            ``torque_limits`` must be a float64 array); the inverse-dynamics output is
+            checked either way.
 
     Returns:
         :class:`TorqueCommand` ``(tau, clamped)``.
@@ -118,12 +130,16 @@ def computed_torque(
         q_des, qd_des = finite_array(q_des, "q_des", (6,)), finite_array(qd_des, "qd_des", (6,))
         qdd_des = finite_array(qdd_des, "qdd_des", (6,))
         limits = np.asarray(float_tuple(torque_limits, "torque_limits", 6, low=0.0, strict=True))
+        q_id, qd_id = q.copy(), qd.copy()
     else:
-        limits = np.asarray(torque_limits)
-    qdd_cmd = qdd_des + np.asarray(gains.kp) * (q_des - q) + np.asarray(gains.kd) * (qd_des - qd)
-    tau = np.asarray(inverse_dynamics(q.copy(), qd.copy(), qdd_cmd), dtype=np.float64)
+        limits = torque_limits
+        q_id, qd_id = q, qd
+    qdd_cmd = qdd_des + gains.kp_array * (q_des - q) + gains.kd_array * (qd_des - qd)
+    tau = np.asarray(inverse_dynamics(q_id, qd_id, qdd_cmd), dtype=np.float64)
     if tau.shape != (6,) or not math.isfinite(float(tau.sum())):
         raise ValueError(f"inverse_dynamics must return 6 finite torques (N*m), got {tau!r}")
-    clamped = bool(np.any(np.abs(tau) > limits))
-    return TorqueCommand(np.clip(tau, -limits, limits), clamped)
+    clamped = bool((np.abs(tau) > limits).any())
+    if clamped or validate:  # a new array (= np.clip for finite values, without its overhead)
+        tau = np.minimum(np.maximum(tau, -limits), limits)
+    return TorqueCommand(tau, clamped)
 

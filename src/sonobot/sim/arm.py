@@ -139,6 +139,7 @@ class ArmController:
         self._torque_limits = np.asarray(UR3_LIMITS.torque)
         self._ws_low = np.asarray(self.config.safety.workspace_low)
         self._ws_high = np.asarray(self.config.safety.workspace_high)
+        self._ws_low_t, self._ws_high_t = tuple(self.config.safety.workspace_low), tuple(self.config.safety.workspace_high)
         self._alpha = 1.0 - math.exp(-2.0 * math.pi * self.config.force_filter_hz * self.dt)
         self.reset()
 
@@ -164,36 +165,49 @@ class ArmController:
         is clipped to the action space.
         """
         a = validate_action(action, self.action_low, self.action_high)
-        cfg = self.config
+        force_mode = self.config.action_mode == "force"
         report = StepReport()
         step_target = a / self.n_sub  # position mode: spread the increment over the substeps
         self._linearize(report)
+        safety, world, alpha = self.safety, self.world, self._alpha
+        force_limit = safety.config.force_limit
+        f = self.force
+        magnitude = math.sqrt(float(f @ f))
         for _ in range(self.n_sub):
-            f = self.force
-            self.force_filtered = self.force_filtered + self._alpha * (f - self.force_filtered)
-            event = self.safety.check(f, self.position, validate=False)
-            if event is not None and report.safety_event is None:
-                report.safety_event = event.reason.value
-            if self.safety.retracting:
-                v = self.safety.retract_velocity()
+            self.force_filtered = self.force_filtered + alpha * (f - self.force_filtered)
+            # the monitor only has news when it is latched or a limit is crossed
+            if safety.tripped or magnitude > force_limit or not self._in_box(self.position, self._ws_low_t, self._ws_high_t):
+                event = safety.check(f, self.position, validate=False)
+                if event is not None and report.safety_event is None:
+                    report.safety_event = event.reason.value
+            if safety.retracting:
+                v = safety.retract_velocity()
                 self.admittance.reset()
                 self.anchor = self.p_des + v * self.dt
                 p_new = self.anchor.copy()
-            elif self.safety.tripped:  # retraction done: hold still until reset
+            elif safety.tripped:  # retraction done: hold still until reset
                 p_new = self.p_des.copy()
-            elif cfg.action_mode == "force":
-                x, _ = self.admittance.step(a - self.force_filtered, self.dt, validate=False)
-                p_new = self.anchor + x
+            elif force_mode:
+                p_new = self.anchor + self.admittance.advance(a - self.force_filtered, self.dt)
             else:
-                p_new = self.p_des + self.safety.clamp_step(step_target, self.dt)
+                p_new = self.p_des + safety.clamp_step(step_target, self.dt)
             p_new = self._keep_in_workspace(self._limit_acceleration(p_new))
             self._track(p_new, report)
-            self.force, _, pos, _ = self.world.sense()
-            report.max_force = max(report.max_force, math.sqrt(float(self.force @ self.force)))
+            f, pos = world.sense_force()
+            self.force = f
+            magnitude = math.sqrt(float(f @ f))
+            if magnitude > report.max_force:
+                report.max_force = magnitude
             d = pos - self.position
             report.path_length += math.sqrt(float(d @ d))
             self.position = pos
         return report
+
+    @staticmethod
+    def _in_box(p: np.ndarray, low: tuple, high: tuple) -> bool:
+        """Whether all of low <= p <= high (False for NaN), in plain float comparisons."""
+        x, y, z = p.tolist()
+        return low[0] <= x <= high[0] and low[1] <= y <= high[1] and low[2] <= z <= high[2]
 
     def _limit_acceleration(self, p_new: np.ndarray) -> np.ndarray:
         """Bound the change of the commanded velocity to max_acceleration·dt (the admittance
@@ -212,6 +226,8 @@ class ArmController:
 
     def _keep_in_workspace(self, p_new: np.ndarray) -> np.ndarray:
         """Never command a pose outside the workspace box; stop the correction at its wall."""
+        if self._in_box(p_new, self._ws_low_t, self._ws_high_t):
+            return p_new
         clipped = np.minimum(np.maximum(p_new, self._ws_low), self._ws_high)
         if (clipped != p_new).any():
             self.anchor = self.anchor + (clipped - p_new)

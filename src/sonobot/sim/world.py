@@ -238,6 +238,7 @@ class World:
         self._phantom_bodies: dict[tuple, int] = {}
         self._occluder = self._build_occluder()
         self.motion = PhantomMotion(self.config.motion, self.dt)
+        self._disturbances = self.config.interference.occlusion or self.config.interference.push
         self.rng = np.random.default_rng(seed)
         self.phantom: PhantomSpec = self.config.candidate_phantoms()[0]
         self.t = 0.0
@@ -393,7 +394,7 @@ class World:
             self._set_phantom_pose(self.phantom_rest + self.motion.step())
         else:
             self.motion.t += self.dt
-        if self.config.interference.occlusion or self.config.interference.push or self.pushing:
+        if self._disturbances or self.pushing:
             self._disturb()
         p.stepSimulation(physicsClientId=cid)
         self.t += self.dt
@@ -473,6 +474,17 @@ class World:
     def sense(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """One read of the sensors the controller needs: (force, torque) as in
         :meth:`read_wrench`, and the probe-face pose (position m, rotation 3x3), world frame."""
+        force, torque, position, R_face = self._sense(with_torque=True)
+        return force, torque, position, R_face
+
+    def sense_force(self) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`sense` less what the control loop does not use: the F/T force (N, world
+        frame, as in :meth:`read_wrench`) and the probe-face centre (m, world frame). Draws
+        the same sensor noise, so either call leaves the world's generator in the same state."""
+        force, _, position, _ = self._sense(with_torque=False)
+        return force, position
+
+    def _sense(self, with_torque: bool) -> tuple:
         cid = self._cid
         rf = p.getJointState(self.robot, self.ft_joint, physicsClientId=cid)[2]
         ls = p.getLinkState(self.robot, self.face_link, computeForwardKinematics=True, physicsClientId=cid)
@@ -480,12 +492,16 @@ class World:
         R = R_face * _FLIP_YZ  # probe link frame = face frame rotated by pi about x
         # static balance: f_sensor_on_probe + m g + f_env_on_probe = 0; report f_probe_on_env = -f_env_on_probe
         force = R @ rf[:3] + self._weight + self._bias
-        torque = R @ rf[3:]
         sc = self.config.sensor
         if sc.force_noise_std:
             force += self.rng.normal(0.0, sc.force_noise_std, 3)
-        if sc.torque_noise_std:
-            torque += self.rng.normal(0.0, sc.torque_noise_std, 3)
+        torque = None
+        if with_torque:
+            torque = R @ rf[3:]
+            if sc.torque_noise_std:
+                torque += self.rng.normal(0.0, sc.torque_noise_std, 3)
+        elif sc.torque_noise_std:
+            self.rng.normal(0.0, sc.torque_noise_std, 3)  # the draw sense() makes
         return force, torque, np.array(ls[4]), R_face
 
     def in_contact(self) -> bool:
