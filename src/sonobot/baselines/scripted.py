@@ -3,8 +3,19 @@
 It drives the same F2D action interface as the agent (a desired contact force, N, world
 frame), so it proves that the task and its success criterion are reachable and bounds
 what a learned policy can do. Phases: fly in a straight line to the surface point above
-the target (the invisible hand: force = B · velocity), then press with a constant normal
-force while servoing laterally onto the target.
+the target (the invisible hand: force = B · velocity), then press with the imaging force
+while servoing laterally onto the target.
+
+The imaging force has integral action on the image: once the probe has sat on a still
+target for ``boost_delay_steps`` with the force settled, a similarity
+(``info["us_similarity"]``) below ``similarity_goal`` raises the normal force step by
+step, up to ``max_press_boost`` above ``press_force``, and a similarity above it lowers
+it again. On a curved surface (the dome) the flat face couples only partly at the
+nominal force, and pressing harder couples more of it: on the dome the similarity on
+target was 0.53-0.58 at 12 N for phantom yaws of -7 to -10° (no success in 20 s) and
+0.79 at 15 N. The delay leaves the images that reach the goal on their own untouched;
+a moving target disables the feedback, because there the margin to the 20 N limit is
+needed for the force spikes when the surface moves under the probe.
 """
 
 from __future__ import annotations
@@ -32,10 +43,36 @@ class ScriptedConfig:
     """N per metre of lateral error in contact: the command that slides the probe onto the target."""
     max_force: float = 15.0
     """Per-axis bound (N) of the commands (the action space)."""
+    similarity_goal: float = 0.70
+    """Relative MI the pressing aims for on target: the success threshold (0.65) plus a
+    margin for the speckle fluctuation of single frames."""
+    press_boost_gain: float = 4.0
+    """N of extra normal force per step and per unit of similarity below the goal (the
+    integral gain: 0.15 below the goal adds 0.6 N per 0.1 s step)."""
+    max_press_boost: float = 3.0
+    """Largest extra normal force (N) above press_force (15 N in all with the defaults,
+    within the action bound and 5 N below the 20 N safety limit)."""
+    boost_radius: float = 0.003
+    """The similarity feedback acts only within this lateral distance (m) of the target,
+    where the image should show it, and with the normal force within boost_force_band of
+    the command (settled)."""
+    boost_force_band: float = 1.5
+    """Normal-force tolerance (N) around the command for the similarity feedback to act."""
+    boost_delay_steps: int = 10
+    """Steps on target (force settled, target still) before the feedback acts: the success
+    hold window at 10 Hz, so a view that is good at the nominal force is imaged at it."""
+    still_target_step: float = 2e-4
+    """Largest target displacement (m) between two steps for which the target counts as
+    still (2 mm/s at 10 Hz; the "moving" phantom drifts at up to 20 mm/s)."""
 
 
 class PrivilegedController:
-    """``act(info) -> action``: F2D commands from the env's info (true target position)."""
+    """``act(info) -> action``: F2D commands from the env's info (true target position).
+
+    One controller follows one env's episodes in order: its only state, the extra
+    imaging force, restarts when ``info["time_s"]`` does not increase (a reset) and
+    whenever the probe is off the surface.
+    """
 
     def __init__(self, env=None, config: ScriptedConfig | None = None, noise_std: float = 0.0, rng: np.random.Generator | None = None) -> None:
         self.config = config or ScriptedConfig()
@@ -43,6 +80,11 @@ class PrivilegedController:
         self.rng = rng if rng is not None else np.random.default_rng(0)
         if env is not None and getattr(getattr(env, "cfg", None), "action_mode", "force") != "force":
             raise ValueError("PrivilegedController drives the F2D interface: the env's action_mode must be 'force'")
+        self.press_boost = 0.0
+        """Extra normal force (N) the similarity feedback currently adds to press_force."""
+        self._last_time: float | None = None
+        self._last_target: np.ndarray | None = None
+        self._steps_on_target = 0
 
     def act(self, info: dict) -> np.ndarray:
         """The desired contact force (N, world frame) for the state described by `info`."""
@@ -52,12 +94,21 @@ class PrivilegedController:
         force = np.asarray(info["contact_force"], dtype=float)
         e = target - probe
         a = np.zeros(3)
+        t = info.get("time_s")
+        if t is not None:
+            if self._last_time is not None and t <= self._last_time:  # a new episode
+                self._restart_boost()
+                self._last_target = None
+            self._last_time = t
+        still = self._last_target is not None and float(np.linalg.norm(target - self._last_target)) <= c.still_target_step
+        self._last_target = target
         if info.get("in_contact"):
             # on the surface: hold the normal force, servo laterally against the measured
             # lateral force (friction, slope of the surface) so the probe goes where it is told
             a[:2] = force[:2] + c.lateral_gain * e[:2]
-            a[2] = -c.press_force
+            a[2] = -(c.press_force + self._update_boost(info, e, -float(force[2]), still))
         else:
+            self._restart_boost()
             e = e + np.array([0.0, 0.0, -c.aim_below])
             dist = float(np.linalg.norm(e))
             speed = min(c.approach_speed, c.approach_gain * dist)
@@ -65,3 +116,24 @@ class PrivilegedController:
         if self.noise_std:
             a = a + self.rng.normal(0.0, self.noise_std, 3)
         return np.clip(a, -c.max_force, c.max_force).astype(np.float32)
+
+    def _restart_boost(self) -> None:
+        self.press_boost = 0.0
+        self._steps_on_target = 0
+
+    def _update_boost(self, info: dict, e: np.ndarray, normal_force: float, still: bool) -> float:
+        """Integral action of the image on the normal force (N). Off a still target it
+        restarts; with the force not settled, no image or no similarity in `info` it holds."""
+        c = self.config
+        if not still or float(np.hypot(e[0], e[1])) > c.boost_radius:
+            self._restart_boost()
+            return 0.0
+        similarity = info.get("us_similarity")
+        settled = abs(normal_force - (c.press_force + self.press_boost)) <= c.boost_force_band
+        if similarity is None or not info.get("us_coupled", True) or not settled:
+            return self.press_boost
+        self._steps_on_target += 1
+        if self._steps_on_target > c.boost_delay_steps:
+            step = c.press_boost_gain * (c.similarity_goal - float(similarity))
+            self.press_boost = min(c.max_press_boost, max(0.0, self.press_boost + step))
+        return self.press_boost

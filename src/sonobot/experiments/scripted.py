@@ -1,8 +1,9 @@
 """``sonobot experiment scripted``: the privileged controller's success per phantom and motion.
 
 Upper bound for learned policies and proof that the task is reachable (issue 5): 100
-seeded episodes per phantom, static and moving, success terminating the episode.
-Writes ``results/scripted.json`` and ``results/scripted.csv``.
+seeded episodes per phantom, static and moving, success terminating the episode
+(``--phantoms`` / ``--motions`` restrict the cases). Writes ``scripted.json`` and
+``scripted.csv`` into ``--out-dir`` (default ``results/``).
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ MOTIONS = ("static", "moving")
 
 def add_arguments(parser) -> None:
     parser.add_argument("--episodes", type=int, default=100, help="episodes per phantom and motion")
+    parser.add_argument("--phantoms", nargs="+", choices=PHANTOM_NAMES, default=list(PHANTOM_NAMES), help="phantoms to run (default: all)")
+    parser.add_argument("--motions", nargs="+", choices=MOTIONS, default=list(MOTIONS), help="motions to run (default: all)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
     parser.add_argument("--out-dir", default="results", help="output folder")
 
@@ -34,8 +37,8 @@ def run(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     summary, rows = {}, []
     t0 = time.perf_counter()
-    for phantom in PHANTOM_NAMES:
-        for motion in MOTIONS:
+    for phantom in args.phantoms:
+        for motion in args.motions:
             env = gym.make("sonobot/UltrasoundScan-v0", phantom=phantom, motion=motion, terminate_on_success=True)
             ctrl = PrivilegedController(env.unwrapped)
             s, res = evaluate(env, lambda obs, info: ctrl.act(info), args.episodes, args.seed, desc=f"{phantom}/{motion}")

@@ -1,0 +1,75 @@
+"""The privileged controller: approach, lateral servo, integral action of the image on the force."""
+
+import json
+
+import numpy as np
+import pytest
+
+from sonobot.baselines.scripted import PrivilegedController, ScriptedConfig
+from sonobot.cli import main
+
+TARGET = np.array([0.33, 0.0, 0.05])
+
+
+def pressing(t: float, similarity: float | None, target=TARGET, normal=12.0) -> dict:
+    """The info of a step on the target, in contact, with the force `normal` (N) settled."""
+    info = {"probe_position": target.copy(), "target_position": np.asarray(target, float), "contact_force": np.array([0.0, 0.0, -normal]),
+            "in_contact": True, "us_coupled": True, "time_s": t}
+    if similarity is not None:
+        info["us_similarity"] = similarity
+    return info
+
+
+def normal_commands(ctrl, infos) -> list[float]:
+    return [-float(ctrl.act(i)[2]) for i in infos]
+
+
+def following(ctrl, similarity: float, steps: int, t0: float = 0.0) -> list[float]:
+    """Normal-force commands (N) when the measured force follows the last command."""
+    out, normal = [], ScriptedConfig().press_force
+    for k in range(steps):
+        normal = -float(ctrl.act(pressing(t0 + 0.1 * k, similarity, normal=normal))[2])
+        out.append(normal)
+    return out
+
+
+def test_a_poor_image_on_a_still_target_raises_the_force_after_the_hold_window():
+    c = ScriptedConfig()
+    ctrl = PrivilegedController()
+    forces = following(ctrl, 0.5, 40)
+    n = c.boost_delay_steps + 1  # the first step has no previous target to call it still
+    assert forces[:n] == [c.press_force] * n and forces[n] > c.press_force
+    assert forces[-1] == pytest.approx(c.press_force + c.max_press_boost) and np.all(np.diff(forces) >= 0)
+    # a new episode (time restarts) starts again from the nominal force
+    assert normal_commands(ctrl, [pressing(0.0, 0.5)]) == [c.press_force]
+
+
+def test_a_good_image_a_moving_target_or_no_similarity_keep_the_nominal_force():
+    c = ScriptedConfig()
+    good = normal_commands(PrivilegedController(), [pressing(0.1 * k, 0.8) for k in range(30)])
+    moving = normal_commands(PrivilegedController(), [pressing(0.1 * k, 0.5, TARGET + [0.001 * k, 0, 0]) for k in range(30)])
+    blind = normal_commands(PrivilegedController(), [pressing(0.1 * k, None) for k in range(30)])  # e.g. force tracking
+    assert good == moving == blind == [c.press_force] * 30
+
+
+def test_the_force_comes_down_when_the_image_recovers():
+    ctrl = PrivilegedController()
+    following(ctrl, 0.5, 20)
+    boosted = ctrl.press_boost
+    assert boosted > 0
+    normal_commands(ctrl, [pressing(2.0 + 0.1 * k, 0.9, normal=12.0 + boosted) for k in range(5)])
+    assert 0.0 <= ctrl.press_boost < boosted
+
+
+@pytest.mark.parametrize("kwargs", [{}, {"noise_std": 1.0, "rng": np.random.default_rng(1)}])
+def test_commands_stay_in_the_action_space(kwargs):
+    ctrl = PrivilegedController(**kwargs)
+    far = {"probe_position": np.array([0.3, 0.0, 0.17]), "target_position": TARGET, "contact_force": np.zeros(3), "in_contact": False, "time_s": 0.0}
+    for info in [far] + [pressing(0.1 * k, 0.3) for k in range(1, 60)]:
+        assert np.all(np.abs(ctrl.act(info)) <= ScriptedConfig().max_force)
+
+
+def test_scripted_experiment_runs_one_case(tmp_path):
+    assert main(["experiment", "scripted", "--phantoms", "phantom1", "--motions", "static", "--episodes", "1", "--out-dir", str(tmp_path)]) == 0
+    summary = json.loads((tmp_path / "scripted.json").read_text())
+    assert set(summary) == {"phantom1/static", "seed", "wall_s"} and summary["phantom1/static"]["success_rate"] == 1.0
