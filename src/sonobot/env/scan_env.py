@@ -182,12 +182,12 @@ class UltrasoundScanEnv(gym.Env):
         w = self.world
         force = self.arm.force
         normal = max(0.0, -float(force[2]))
-        contact = w.face_contact(N_CONTACT_RAYS)
+        contact, T_probe = w.probe_view(N_CONTACT_RAYS)
         sim = self._us_sim()
-        coupled = bool(sim.coupled(contact, normal))
+        coupled = bool(sim.coupled(contact, normal, validate=False))
         if coupled:
             with single_blas_thread():  # 128x128 products: more threads only wait on busy cores
-                sim.image(w.probe_in_phantom(), contact, normal, out=self.us_image)
+                sim.image(T_probe, contact, normal, out=self.us_image, validate=False)
                 matcher = self._matcher()
                 mi = float(matcher.similarity(self.us_image))
             similarity = min(1.0, mi / matcher.self_similarity) if matcher.self_similarity > 0 else 0.0

@@ -334,6 +334,7 @@ class World:
         for body in self._phantom_bodies.values():
             c.resetBasePositionAndOrientation(body, (0, 0, -5), (0, 0, 0, 1))
         self.phantom = spec
+        self._target_local = spec.target_surface_point  # phantom frame, fixed per spec
         self.phantom_id = self._phantom_body(spec)
         c.changeDynamics(self.phantom_id, -1, lateralFriction=spec.friction, restitution=0.0)
         self._contact_points = 0
@@ -381,6 +382,7 @@ class World:
 
     def _set_phantom_pose(self, position: np.ndarray) -> None:
         self.phantom_position = np.asarray(position, dtype=float)
+        self._phantom_T = self._phantom_T_inv = None  # derived from the pose on demand
         self.client.resetBasePositionAndOrientation(
             self.phantom_id, self.phantom_position.tolist(), self.client.getQuaternionFromEuler((0, 0, self.phantom_yaw))
         )
@@ -515,30 +517,48 @@ class World:
         expressed in the phantom frame and compared to the phantom's surface (the same
         primitive geometry as the collision shape; see PhantomSpec.face_contact).
         """
+        return self._face_contact(*self.probe_pose(), n, tolerance)
+
+    def probe_view(self, n: int = 16, tolerance: float = 0.0005) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`face_contact` and :meth:`probe_in_phantom` from one read of the probe pose
+        (what the ultrasound image of a step needs): ((n,) coupling in [0, 1], 4x4 transform)."""
         pos, R = self.probe_pose()
+        return self._face_contact(pos, R, n, tolerance), self._probe_in_phantom(pos, R)
+
+    def _face_contact(self, pos: np.ndarray, R: np.ndarray, n: int, tolerance: float) -> np.ndarray:
         pts = face_points(pos, R, n)
         local = (pts - self.phantom_position) @ rot_z(self.phantom_yaw)  # world -> phantom frame
         return self.phantom.face_contact(local, tolerance)
 
     # ------------------------------------------------------------------ phantom frame
     def phantom_pose(self) -> np.ndarray:
-        """4x4 transform world <- phantom frame (current, including motion)."""
-        T = np.eye(4)
-        T[:3, :3] = rot_z(self.phantom_yaw)
-        T[:3, 3] = self.phantom_position
-        return T
+        """4x4 transform world <- phantom frame (current, including motion); a new array."""
+        return self._phantom_transform().copy()
+
+    def _phantom_transform(self) -> np.ndarray:
+        """phantom_pose(), computed once per phantom pose (do not modify)."""
+        if self._phantom_T is None:
+            T = np.eye(4)
+            T[:3, :3] = rot_z(self.phantom_yaw)
+            T[:3, 3] = self.phantom_position
+            self._phantom_T = T
+        return self._phantom_T
 
     def probe_in_phantom(self) -> np.ndarray:
         """4x4 transform phantom <- probe-face frame (for the ultrasound simulator)."""
-        pos, R = self.probe_pose()
+        return self._probe_in_phantom(*self.probe_pose())
+
+    def _probe_in_phantom(self, pos: np.ndarray, R: np.ndarray) -> np.ndarray:
+        if self._phantom_T_inv is None:
+            self._phantom_T_inv = np.linalg.inv(self._phantom_transform())
         T = np.eye(4)
         T[:3, :3], T[:3, 3] = R, pos
-        return np.linalg.inv(self.phantom_pose()) @ T
+        return self._phantom_T_inv @ T
 
     def target_position(self) -> np.ndarray:
         """The surface point above the target (m, world frame), moving with the phantom."""
-        T = self.phantom_pose()
-        return T[:3, :3] @ self.phantom.target_surface_point + T[:3, 3]
+        T = self._phantom_transform()
+        return T[:3, :3] @ self._target_local + T[:3, 3]
 
     # ------------------------------------------------------------------ camera
     def render(self, depth: bool = False):
@@ -583,6 +603,7 @@ class World:
         self.rng.bit_generator.state = py["rng"]
         self.motion.set_state(py["motion"])
         self.phantom, self.phantom_id, self.phantom_yaw = py["phantom"], py["phantom_id"], py["phantom_yaw"]
+        self._target_local = self.phantom.target_surface_point
         self.phantom_rest = py["phantom_rest"].copy()
         self._set_phantom_pose(py["phantom_position"])
         self._occl_until, self._push_until, pf, self.pushing, self.occluded = py["disturb"]

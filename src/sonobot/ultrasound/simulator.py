@@ -312,23 +312,31 @@ class UltrasoundSimulator:
             raise ValueError(f"normal_force must be a finite force >= 0 N, got {normal_force!r}")
         return c
 
-    def coupled(self, contact, normal_force: float) -> bool:
+    def coupled(self, contact, normal_force: float, *, validate: bool = True) -> bool:
         """Whether a US image exists: at least `min_coupled_fraction` of the face touches (mean of
         `contact`, (n,) bool or [0, 1] per ray from the −x to the +x edge of the face) and the
-        normal force (N) exceeds `coupling_min_force_n`."""
-        c = self._check_coupling(contact, normal_force)
+        normal force (N) exceeds `coupling_min_force_n`. `validate=False` skips the input
+        checks (for a caller's own float64 contact array and finite force, e.g. the env)."""
+        c = self._check_coupling(contact, normal_force) if validate else contact
         frac = float(c.mean())
         cfg = self.config
         return frac > 0.0 and frac >= cfg.min_coupled_fraction and cfg.force_factor(normal_force) > 0
 
-    def coupling_profile(self, contact, normal_force: float) -> np.ndarray:
+    def coupling_profile(self, contact, normal_force: float, *, validate: bool = True) -> np.ndarray:
         """Echo amplitude factor per scanline (W,) in [0, 1] from the contact rays and the force."""
-        c = self._check_coupling(contact, normal_force)
+        c = self._check_coupling(contact, normal_force) if validate else contact
         return self._coupling_matrix(c.size) @ c * self.config.force_factor(normal_force)
 
     # ------------------------------------------------------------------ imaging
     def image(
-        self, T_phantom_probe, contact, normal_force: float, out: np.ndarray | None = None, *, speckle: bool = True
+        self,
+        T_phantom_probe,
+        contact,
+        normal_force: float,
+        out: np.ndarray | None = None,
+        *,
+        speckle: bool = True,
+        validate: bool = True,
     ) -> np.ndarray:
         """B-mode image (H, W) uint8 for a probe pose, contact state and normal force.
 
@@ -339,10 +347,13 @@ class UltrasoundSimulator:
         out: optional (H, W) uint8 array to write into (returned).
         speckle: False renders the speckle-free expected image (log of the mean power, less the
         2.5 dB by which the mean of log-speckle lies below it): a structural template.
+        validate: False skips the checks of the pose, contact and force (for a caller that
+        builds them itself: a rigid float64 (4, 4) pose, a float64 (n,) contact array in
+        [0, 1], a finite force >= 0; e.g. the env, every step); `out` is checked either way.
         Rows are depth (row 0 at the face), columns lateral (column 0 at probe −x).
         """
-        T = check_pose(T_phantom_probe)
-        col_amp = self.coupling_profile(contact, normal_force)
+        T = check_pose(T_phantom_probe) if validate else T_phantom_probe
+        col_amp = self.coupling_profile(contact, normal_force, validate=validate)
         H, W = self.config.image_shape
         if out is None:
             out = np.empty((H, W), dtype=np.uint8)
