@@ -34,6 +34,8 @@ def test_observation_modes(obs_mode):
     obs, info = env.reset(seed=0)
     assert env.observation_space.contains(obs)
     assert INFO_KEYS <= set(info)
+    image = obs if obs_mode == "rgb" else obs["image"]
+    assert image.flags.c_contiguous  # pickles fast to a SubprocVecEnv parent
     env.close()
 
 

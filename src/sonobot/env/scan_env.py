@@ -199,7 +199,9 @@ class UltrasoundScanEnv(gym.Env):
                 "probe": probe, "target": target, "distance": float(np.linalg.norm(probe - target))}
 
     def _observation(self, m: dict[str, Any]):
-        self._frame = self.world.render()
+        # the render is a view into the RGBA buffer; a contiguous copy (~10 us) pickles ~10x
+        # faster, which is what a SubprocVecEnv worker does with every observation
+        self._frame = np.ascontiguousarray(self.world.render())
         if self.cfg.obs_mode == "rgb":
             return self._frame
         us = np.array([float(m["coupled"]), m["similarity"], float(np.mean(m["contact"]))], dtype=np.float32)
