@@ -187,6 +187,38 @@ def test_motion_is_deterministic_and_bounded(kind):
         assert np.abs(trajectory(8) - a).max() > 1e-4  # another seed, another path
 
 
+def test_phantom_frame_follows_the_moving_phantom():
+    """The cached phantom transforms are those of the current pose, after motion and restore."""
+    w = World(WorldConfig(phantom="phantom3", motion=MotionConfig(kind="moving")), seed=3)
+    q0, _ = w.joint_state()
+    s = w.save_state()
+
+    def expected():
+        T = np.eye(4)
+        c, si = math.cos(w.phantom_yaw), math.sin(w.phantom_yaw)
+        T[:3, :3] = [[c, -si, 0], [si, c, 0], [0, 0, 1]]
+        T[:3, 3] = w.phantom_position
+        pos, R = w.probe_pose()
+        P = np.eye(4)
+        P[:3, :3], P[:3, 3] = R, pos
+        return T, np.linalg.inv(T) @ P, T[:3, :3] @ w.phantom.target_surface_point + T[:3, 3]
+
+    for steps in (0, 240, 1):
+        hold(w, q0, steps)
+        T, T_probe, target = expected()
+        np.testing.assert_array_equal(w.phantom_pose(), T)
+        np.testing.assert_array_equal(w.probe_in_phantom(), T_probe)
+        np.testing.assert_array_equal(w.target_position(), target)
+        contact, T_view = w.probe_view(16)
+        np.testing.assert_array_equal(contact, w.face_contact(16))
+        np.testing.assert_array_equal(T_view, T_probe)
+    w.phantom_pose()[:] = 0  # a copy: the world's own transform is untouched
+    np.testing.assert_array_equal(w.phantom_pose(), T)
+    w.restore_state(s)
+    np.testing.assert_array_equal(w.phantom_pose(), expected()[0])
+    w.close()
+
+
 @pytest.mark.parametrize("size", [64, 128, 256])
 def test_camera_images_and_depth(size):
     w = World(WorldConfig(camera=CameraConfig(width=size, height=size)), seed=0)

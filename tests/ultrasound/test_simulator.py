@@ -251,3 +251,13 @@ def test_speckle_free_rendering_is_the_mean_structure(sim1):
     tissue = sim1.labels(pose) == LABEL_BACKGROUND
     assert abs(smooth[tissue].mean() - speckled[tissue].mean()) < 4  # same mean gray (log-speckle bias)
     assert smooth[tissue].std() < 0.4 * speckled[tissue].std()  # no speckle
+
+
+def test_unchecked_inputs_give_the_same_image(sim1):
+    """validate=False (the env's hot path) skips the checks, not any of the imaging."""
+    rng = np.random.default_rng(4)
+    for dx in (0.0, 0.004, -0.01):
+        T = pressed_pose(sim1.phantom, 8.0, dx=dx)
+        contact = np.clip(rng.uniform(-0.5, 1.5, 16), 0.0, 1.0)
+        assert sim1.coupled(contact, 8.0, validate=False) == sim1.coupled(contact, 8.0)
+        np.testing.assert_array_equal(sim1.image(T, contact, 8.0, validate=False), sim1.image(T, contact, 8.0))

@@ -11,9 +11,14 @@ reversing every 2 s so the probe sweeps ±4 mm about the target. Every timed ste
 thus in contact with a US image and a similarity computed (``coupled_fraction`` reports
 it); no timed step runs past the end of an episode (that would raise).
 
+``raw_step_ms_128_in_contact`` is the same raw part measured in the landed state instead
+of at home (not part of the ratio): the camera frame and the physics cost more with the
+probe pressed on the phantom (more of the arm in view, contact solving), so the ratio
+cannot fall to 1 on this workload even without any overhead.
+
 ``cpu_ms_per_step`` gives the CPU time behind the figures (all threads of a process,
-from the kernel's accounting): on cores shared with other jobs it stays meaningful where
-wall-clock rates do not. For the 2-process run it is given per worker and for the parent
+from the kernel's accounting), and ``overhead_ratio_cpu`` the same ratio in CPU time: on
+cores shared with other jobs they stay meaningful where wall-clock rates do not. For the 2-process run it is given per worker and for the parent
 (which only sends actions and receives observations): when a worker needs as much CPU
 per step as the single process, the workers do not slow each other down, and a scaling
 below 2 means the cores were not free.
@@ -28,7 +33,7 @@ import time
 import gymnasium as gym
 import numpy as np
 
-from sonobot.utils.timing import add_bench_arguments, machine, median_seconds, write_json
+from sonobot.utils.timing import add_bench_arguments, machine, write_json
 
 ENV_ID = "sonobot/UltrasoundScan-v0"
 PRESS_N = 12.0
@@ -103,27 +108,37 @@ def _single_env(size: int, steps: int, repeats: int) -> dict:
         return [info]
 
     _land(step, [info])
+    world = env.unwrapped.world
+    landed = world.save_state()
+    raw_here, _ = _raw_step_s(world, repeats)
+    world.restore_state(landed)
     work = _Workload(step)
     wall, cpu = _timed(work.run, steps, repeats)
     env.close()
-    return {"steps_per_s": 1.0 / wall, "cpu_ms": cpu * 1e3, "coupled_fraction": work.coupled_fraction}
+    return {"steps_per_s": 1.0 / wall, "cpu_ms": cpu * 1e3, "coupled_fraction": work.coupled_fraction, "raw_in_contact_s": raw_here}
 
 
-def _raw_step_s(size: int, repeats: int) -> float:
+def _raw_step_s(world, repeats: int) -> tuple[float, float]:
+    """Median wall and CPU seconds of the raw part of one agent step in `world`: 24 physics
+    steps with computed-torque PD torques holding the arm where it is, and one camera frame."""
+    q0, _ = world.joint_state()
+
+    def steps(n: int) -> None:
+        for _ in range(n):
+            for _ in range(24):
+                q, qd = world.joint_state()
+                world.step(world.inverse_dynamics(q, qd, 1600.0 * (q0 - q) - 80.0 * qd))
+            world.render()
+
+    return _timed(steps, 10, repeats)
+
+
+def _raw_home_s(size: int, repeats: int) -> tuple[float, float]:
+    """The raw part of ``overhead_ratio``: :func:`_raw_step_s` in a fresh world, the arm at home (free air)."""
     from sonobot.sim.world import CameraConfig, World, WorldConfig
 
-    w = World(WorldConfig(camera=CameraConfig(width=size, height=size)), seed=0)
-    q0, _ = w.joint_state()
-
-    def step():
-        for _ in range(24):
-            q, qd = w.joint_state()
-            w.step(w.inverse_dynamics(q, qd, 1600.0 * (q0 - q) - 80.0 * qd))
-        w.render()
-
-    t = median_seconds(step, repeats, number=10)
-    w.close()
-    return t
+    with World(WorldConfig(camera=CameraConfig(width=size, height=size)), seed=0) as w:
+        return _raw_step_s(w, repeats)
 
 
 def _process_cpu_s(pid: int) -> float | None:
@@ -176,7 +191,7 @@ def run(args) -> int:
     t0 = time.perf_counter()
     single = {str(s): _single_env(s, steps, repeats) for s in (64, 128, 256)}
     rates = {k: round(v["steps_per_s"], 1) for k, v in single.items()}
-    raw = _raw_step_s(128, repeats)
+    raw, raw_cpu = _raw_home_s(128, repeats)
     overhead = (1.0 / single["128"]["steps_per_s"]) / raw
     vec = _vec_env(128, 2, steps, repeats)
     vec_rate = round(vec["steps_per_s"], 1)
@@ -186,6 +201,9 @@ def run(args) -> int:
         "scaling_2proc": round(vec_rate / rates["128"], 3),
         "overhead_ratio": round(overhead, 3),
         "raw_step_ms_128": round(raw * 1e3, 3),
+        "overhead_ratio_cpu": round(single["128"]["cpu_ms"] / (raw_cpu * 1e3), 3),
+        "raw_step_cpu_ms_128": round(raw_cpu * 1e3, 3),
+        "raw_step_ms_128_in_contact": round(single["128"]["raw_in_contact_s"] * 1e3, 3),
         "cpu_ms_per_step": {
             "1proc": {k: round(v["cpu_ms"], 3) for k, v in single.items()},
             "2proc_128_workers": vec["worker_cpu_ms"],
@@ -201,7 +219,7 @@ def run(args) -> int:
     workers = ", ".join("?" if w is None else f"{w:.2f}" for w in vec["worker_cpu_ms"])
     print(f"{'2 processes, 128 px':<26}{vec_rate:>8.1f} steps/s  (x{result['scaling_2proc']:.2f}; CPU per step: "
           f"workers {workers} ms, parent {vec['parent_cpu_ms']:.2f} ms)")
-    print(f"{'overhead ratio':<26}{overhead:>8.3f}  (env step / raw physics + render)")
+    print(f"{'overhead ratio':<26}{overhead:>8.3f}  (env step / raw physics + render; in CPU time {result['overhead_ratio_cpu']:.3f})")
     print(f"{'coupled steps':<26}{100 * result['coupled_fraction']:>7.1f}%")
     write_json(args.json, result)
     return 0
