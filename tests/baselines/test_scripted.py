@@ -61,6 +61,17 @@ def test_the_force_comes_down_when_the_image_recovers():
     assert 0.0 <= ctrl.press_boost < boosted
 
 
+@pytest.mark.parametrize("kwargs", [{"max_press_boost": -1.0}, {"max_press_boost": 4.0}, {"similarity_goal": float("nan")}, {"boost_delay_steps": 1.5}])
+def test_bad_image_feedback_settings_are_refused(kwargs):
+    with pytest.raises(ValueError, match=next(iter(kwargs))):
+        ScriptedConfig(**kwargs)
+
+
+def test_no_feedback_without_boost():
+    c = ScriptedConfig(max_press_boost=0.0)
+    assert following(PrivilegedController(config=c), 0.3, 40) == [c.press_force] * 40
+
+
 @pytest.mark.parametrize("kwargs", [{}, {"noise_std": 1.0, "rng": np.random.default_rng(1)}])
 def test_commands_stay_in_the_action_space(kwargs):
     ctrl = PrivilegedController(**kwargs)
@@ -72,4 +83,4 @@ def test_commands_stay_in_the_action_space(kwargs):
 def test_scripted_experiment_runs_one_case(tmp_path):
     assert main(["experiment", "scripted", "--phantoms", "phantom1", "--motions", "static", "--episodes", "1", "--out-dir", str(tmp_path)]) == 0
     summary = json.loads((tmp_path / "scripted.json").read_text())
-    assert set(summary) == {"phantom1/static", "seed", "wall_s"} and summary["phantom1/static"]["success_rate"] == 1.0
+    assert set(summary) == {"phantom1/static", "seed", "max_press_boost", "wall_s"} and summary["phantom1/static"]["success_rate"] == 1.0

@@ -10,16 +10,19 @@ The imaging force has integral action on the image: once the probe has sat on a 
 target for ``boost_delay_steps`` with the force settled, a similarity
 (``info["us_similarity"]``) below ``similarity_goal`` raises the normal force step by
 step, up to ``max_press_boost`` above ``press_force``, and a similarity above it lowers
-it again. On a curved surface (the dome) the flat face couples only partly at the
-nominal force, and pressing harder couples more of it: on the dome the similarity on
-target was 0.53-0.58 at 12 N for phantom yaws of -7 to -10° (no success in 20 s) and
-0.79 at 15 N. The delay leaves the images that reach the goal on their own untouched;
-a moving target disables the feedback, because there the margin to the 20 N limit is
-needed for the force spikes when the surface moves under the probe.
+it again. On a curved surface (the dome) the flat face, held vertical, couples only
+partly at the nominal force and the image can stay below the success threshold with the
+probe right on the target; pressing harder couples more of the face. Without the
+feedback the dome's static success rate was 90%, with it 100% (``sonobot experiment
+scripted --phantoms phantom3 [--max-press-boost 0]``, seeds 0-99). The delay leaves the
+images that reach the goal on their own untouched; a moving target disables the
+feedback, because there the margin to the 20 N limit is needed for the force spikes
+when the surface moves under the probe.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,6 +67,17 @@ class ScriptedConfig:
     still_target_step: float = 2e-4
     """Largest target displacement (m) between two steps for which the target counts as
     still (2 mm/s at 10 Hz; the "moving" phantom drifts at up to 20 mm/s)."""
+
+    def __post_init__(self) -> None:
+        for name in ("similarity_goal", "press_boost_gain", "max_press_boost", "boost_radius", "boost_force_band", "still_target_step"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise ValueError(f"ScriptedConfig.{name} must be a finite value >= 0, got {v!r}")
+        if self.press_force + self.max_press_boost > self.max_force:
+            raise ValueError(f"ScriptedConfig.press_force + max_press_boost must stay within max_force ({self.max_force} N), "
+                             f"got {self.press_force} + {self.max_press_boost}")
+        if not (isinstance(self.boost_delay_steps, int) and self.boost_delay_steps >= 0):
+            raise ValueError(f"ScriptedConfig.boost_delay_steps must be an integer >= 0, got {self.boost_delay_steps!r}")
 
 
 class PrivilegedController:

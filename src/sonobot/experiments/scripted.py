@@ -14,7 +14,7 @@ from pathlib import Path
 
 import gymnasium as gym
 
-from sonobot.baselines.scripted import PrivilegedController
+from sonobot.baselines.scripted import PrivilegedController, ScriptedConfig
 from sonobot.evaluation import evaluate, results_rows
 from sonobot.utils.timing import write_json
 
@@ -26,6 +26,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--episodes", type=int, default=100, help="episodes per phantom and motion")
     parser.add_argument("--phantoms", nargs="+", choices=PHANTOM_NAMES, default=list(PHANTOM_NAMES), help="phantoms to run (default: all)")
     parser.add_argument("--motions", nargs="+", choices=MOTIONS, default=list(MOTIONS), help="motions to run (default: all)")
+    parser.add_argument("--max-press-boost", type=float, default=ScriptedConfig().max_press_boost,
+                        help="largest extra imaging force (N) of the controller's image feedback; 0 turns the feedback off "
+                             f"(the controller before issue 5's fix; default {ScriptedConfig().max_press_boost})")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
     parser.add_argument("--out-dir", default="results", help="output folder")
 
@@ -40,7 +43,7 @@ def run(args) -> int:
     for phantom in args.phantoms:
         for motion in args.motions:
             env = gym.make("sonobot/UltrasoundScan-v0", phantom=phantom, motion=motion, terminate_on_success=True)
-            ctrl = PrivilegedController(env.unwrapped)
+            ctrl = PrivilegedController(env.unwrapped, ScriptedConfig(max_press_boost=args.max_press_boost))
             s, res = evaluate(env, lambda obs, info: ctrl.act(info), args.episodes, args.seed, desc=f"{phantom}/{motion}")
             env.close()
             summary[f"{phantom}/{motion}"] = s
@@ -48,6 +51,7 @@ def run(args) -> int:
             print(f"{phantom:<9} {motion:<7} success {100 * s['success_rate']:5.1f}%  efficiency {s['efficiency_mean']}  "
                   f"time {s['time_to_image_s']} s  force {s['force_mean']} ± {s['force_std']} N  violations {s['safety_violations']}")
     summary["seed"] = args.seed
+    summary["max_press_boost"] = args.max_press_boost
     summary["wall_s"] = round(time.perf_counter() - t0, 1)
     write_json(out / "scripted.json", summary)
     with open(out / "scripted.csv", "w", newline="") as fh:
