@@ -16,6 +16,12 @@ of at home (not part of the ratio): the camera frame and the physics cost more w
 probe pressed on the phantom (more of the arm in view, contact solving), so the ratio
 cannot fall to 1 on this workload even without any overhead.
 
+``profile_cpu_ms_128`` splits one 128 px step (CPU ms): render, physics (joint reads, inverse
+dynamics, world steps: what the raw part times), sensor_reads (F/T and probe pose per
+substep), control_chain (admittance, IK/Jacobian, safety, PD law, the rest of the arm's
+loop), us_image, similarity, contact_and_pose (contact rays, probe pose in the phantom),
+rest (observation, reward, info, bookkeeping).
+
 ``cpu_ms_per_step`` gives the CPU time behind the figures (all threads of a process,
 from the kernel's accounting), and ``overhead_ratio_cpu`` the same ratio in CPU time: on
 cores shared with other jobs they stay meaningful where wall-clock rates do not. For the 2-process run it is given per worker and for the parent
@@ -114,8 +120,62 @@ def _single_env(size: int, steps: int, repeats: int) -> dict:
     world.restore_state(landed)
     work = _Workload(step)
     wall, cpu = _timed(work.run, steps, repeats)
+    profile = _profile(env.unwrapped, work, steps)
     env.close()
-    return {"steps_per_s": 1.0 / wall, "cpu_ms": cpu * 1e3, "coupled_fraction": work.coupled_fraction, "raw_in_contact_s": raw_here}
+    return {"steps_per_s": 1.0 / wall, "cpu_ms": cpu * 1e3, "coupled_fraction": work.coupled_fraction, "raw_in_contact_s": raw_here,
+            "profile_ms": profile}
+
+
+PROFILE_PARTS = {
+    "physics": ("world", ("joint_state", "inverse_dynamics", "step")),
+    "sensor_reads": ("world", ("sense_force",)),
+    "control_chain": ("arm", ("apply",)),
+    "render": ("world", ("render",)),
+    "measure": ("env", ("_measure",)),
+    "us_image": ("sim", ("image",)),
+    "similarity": ("matcher", ("similarity",)),
+}
+"""Profile entries: the objects and methods whose CPU time each one sums (``control_chain``
+is then reduced by the physics and sensor reads inside it, ``measure`` is reported less the
+US image and similarity, as ``contact_and_pose``)."""
+
+
+def _profile(env, work: _Workload, steps: int) -> dict:
+    """CPU ms per agent step of the parts of an env step, from timers wrapped around the
+    methods of PROFILE_PARTS during `steps` more steps of the workload (the timers add a few
+    microseconds per wrapped call, ~0.1 ms per step)."""
+    targets = {"world": env.world, "arm": env.arm, "env": env, "sim": env._us_sim(), "matcher": env._matcher()}
+    totals = dict.fromkeys(PROFILE_PARTS, 0.0)
+    clock = time.process_time
+
+    def timed(part: str, fn):
+        def wrapper(*args, **kwargs):
+            t0 = clock()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                totals[part] += clock() - t0
+        return wrapper
+
+    wrapped = []
+    for part, (owner, names) in PROFILE_PARTS.items():
+        obj = targets[owner]
+        for name in names:
+            setattr(obj, name, timed(part, getattr(obj, name)))
+            wrapped.append((obj, name))
+    try:
+        t0 = clock()
+        work.run(steps)
+        total = clock() - t0
+    finally:
+        for obj, name in wrapped:
+            delattr(obj, name)  # the instance attribute shadowed the class's method
+    ms = {k: v / steps * 1e3 for k, v in totals.items()}
+    out = {"env_step": total / steps * 1e3, "render": ms["render"], "physics": ms["physics"], "sensor_reads": ms["sensor_reads"],
+           "control_chain": ms["control_chain"] - ms["physics"] - ms["sensor_reads"], "us_image": ms["us_image"],
+           "similarity": ms["similarity"], "contact_and_pose": ms["measure"] - ms["us_image"] - ms["similarity"]}
+    out["rest"] = out["env_step"] - ms["control_chain"] - ms["measure"] - ms["render"]
+    return {k: round(v, 3) for k, v in out.items()}
 
 
 def _raw_step_s(world, repeats: int) -> tuple[float, float]:
@@ -204,6 +264,7 @@ def run(args) -> int:
         "overhead_ratio_cpu": round(single["128"]["cpu_ms"] / (raw_cpu * 1e3), 3),
         "raw_step_cpu_ms_128": round(raw_cpu * 1e3, 3),
         "raw_step_ms_128_in_contact": round(single["128"]["raw_in_contact_s"] * 1e3, 3),
+        "profile_cpu_ms_128": single["128"]["profile_ms"],
         "cpu_ms_per_step": {
             "1proc": {k: round(v["cpu_ms"], 3) for k, v in single.items()},
             "2proc_128_workers": vec["worker_cpu_ms"],
@@ -221,5 +282,6 @@ def run(args) -> int:
           f"workers {workers} ms, parent {vec['parent_cpu_ms']:.2f} ms)")
     print(f"{'overhead ratio':<26}{overhead:>8.3f}  (env step / raw physics + render; in CPU time {result['overhead_ratio_cpu']:.3f})")
     print(f"{'coupled steps':<26}{100 * result['coupled_fraction']:>7.1f}%")
+    print("CPU ms per 128 px step: " + ", ".join(f"{k} {v:.2f}" for k, v in result["profile_cpu_ms_128"].items()))
     write_json(args.json, result)
     return 0
