@@ -80,15 +80,15 @@ def rollout_labelled(venv, episodes: int, act, noise_std: float, bound: float, r
     every visited state is labelled with the privileged controller's clean action."""
     from sonobot.baselines.scripted import PrivilegedController
 
-    ctrl = PrivilegedController()
     base = _base_venv(venv)
+    ctrls = [PrivilegedController() for _ in range(venv.num_envs)]  # one per env: the controller follows its episodes
     raw = getattr(venv, "get_original_obs", None)
     obs = venv.reset()
     infos = list(base.reset_infos)
     xs, ys, rewards, ends, success = [], [], [], [], []
     bar = tqdm(total=episodes, desc=desc, disable=not progress, leave=False)
     while len(success) < episodes:
-        labels = np.stack([ctrl.act(info) / bound for info in infos]).astype(np.float32)
+        labels = np.stack([ctrl.act(info) / bound for ctrl, info in zip(ctrls, infos)]).astype(np.float32)
         xs.append(np.asarray(raw() if raw else obs, dtype=np.float32))
         ys.append(labels)
         drive = labels if act is None else np.asarray(act(obs), dtype=np.float32)

@@ -31,6 +31,7 @@ from sonobot.sim.motion import MOTION_KINDS, MotionConfig
 from sonobot.sim.phantoms import PhantomSpec
 from sonobot.sim.world import CameraConfig, InterferenceConfig, World, WorldConfig, face_points
 from sonobot.ultrasound import TemplateMatcher, UltrasoundConfig, UltrasoundSimulator, probe_pose_on_surface
+from sonobot.utils.blas import single_blas_thread
 
 OBS_MODES: tuple[str, ...] = ("rgb", "rgb_force_us")
 INTERFERENCES: tuple[str, ...] = ("none", "occlusion", "push", "both")
@@ -181,13 +182,14 @@ class UltrasoundScanEnv(gym.Env):
         w = self.world
         force = self.arm.force
         normal = max(0.0, -float(force[2]))
-        contact = w.face_contact(N_CONTACT_RAYS)
+        contact, T_probe = w.probe_view(N_CONTACT_RAYS)
         sim = self._us_sim()
-        coupled = bool(sim.coupled(contact, normal))
+        coupled = bool(sim.coupled(contact, normal, validate=False))
         if coupled:
-            sim.image(w.probe_in_phantom(), contact, normal, out=self.us_image)
-            matcher = self._matcher()
-            mi = float(matcher.similarity(self.us_image))
+            with single_blas_thread():  # 128x128 products: more threads only wait on busy cores
+                sim.image(T_probe, contact, normal, out=self.us_image, validate=False)
+                matcher = self._matcher()
+                mi = float(matcher.similarity(self.us_image))
             similarity = min(1.0, mi / matcher.self_similarity) if matcher.self_similarity > 0 else 0.0
         else:
             self.us_image[...] = 0
@@ -197,7 +199,9 @@ class UltrasoundScanEnv(gym.Env):
                 "probe": probe, "target": target, "distance": float(np.linalg.norm(probe - target))}
 
     def _observation(self, m: dict[str, Any]):
-        self._frame = self.world.render()
+        # the render is a view into the RGBA buffer; a contiguous copy (~10 us) pickles ~10x
+        # faster, which is what a SubprocVecEnv worker does with every observation
+        self._frame = np.ascontiguousarray(self.world.render())
         if self.cfg.obs_mode == "rgb":
             return self._frame
         us = np.array([float(m["coupled"]), m["similarity"], float(np.mean(m["contact"]))], dtype=np.float32)
