@@ -19,20 +19,6 @@ def sonobot(*args, cwd=None):
 
 
 @pytest.fixture(scope="module")
-def sr_checkpoint(tmp_path_factory):
-    import torch
-
-    from sonobot.representation.checkpoint import save_sr_checkpoint
-    from sonobot.representation.config import SRModelConfig
-    from sonobot.representation.models import SRModel
-
-    torch.manual_seed(0)
-    path = tmp_path_factory.mktemp("sr") / "sr.pt"
-    save_sr_checkpoint(path, SRModel(SRModelConfig(image_size=64, model_size=32, channels=(4, 8, 8))))
-    return path
-
-
-@pytest.fixture(scope="module")
 def trained_run(tmp_path_factory, sr_checkpoint):
     """Train 64 steps, then resume to 128: the round trip of `sonobot train`."""
     run = tmp_path_factory.mktemp("run") / "ours"

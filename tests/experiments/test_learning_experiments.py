@@ -5,7 +5,6 @@ import json
 import subprocess
 import sys
 
-import pytest
 
 def tiny(steps=64, seeds=2):
     return ["--steps", str(steps), "--seeds", str(seeds), "--episodes", "2", "--envs", "2", "--n-steps", "32", "--batch-size", "32",
@@ -14,20 +13,6 @@ def tiny(steps=64, seeds=2):
 
 def sonobot(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "sonobot.cli", *args], capture_output=True, text=True, cwd=cwd, timeout=900)
-
-
-@pytest.fixture(scope="module")
-def sr_checkpoint(tmp_path_factory):
-    import torch
-
-    from sonobot.representation.checkpoint import save_sr_checkpoint
-    from sonobot.representation.config import SRModelConfig
-    from sonobot.representation.models import SRModel
-
-    torch.manual_seed(0)
-    path = tmp_path_factory.mktemp("sr") / "sr.pt"
-    save_sr_checkpoint(path, SRModel(SRModelConfig(image_size=64, model_size=32, channels=(4, 8, 8))))
-    return path
 
 
 def test_pipelines_experiment_writes_its_files_and_resumes(tmp_path, sr_checkpoint):
