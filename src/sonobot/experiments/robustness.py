@@ -15,6 +15,7 @@ interrupted run resumes.
 from __future__ import annotations
 
 import csv
+import hashlib
 import json
 import time
 from pathlib import Path
@@ -87,7 +88,8 @@ def run(args) -> int:
                 options["interference"] = args.interference_kind
             for method in args.methods:
                 who = str(policy.path) if method == "ours" else "depth-camera"
-                key = cache / f"{method}__{phantom}__{cond}__{options['interference']}__{args.seed}_{args.trials}.json"
+                tag = hashlib.sha1(who.encode()).hexdigest()[:8]  # one cache entry per policy
+                key = cache / f"{method}__{phantom}__{cond}__{options['interference']}__{args.seed}_{args.trials}__{tag}.json"
                 cached = json.loads(key.read_text()) if key.exists() else None
                 if cached is None or cached.get("policy") != who:
                     summary, results = run_cell(method, phantom, options, args.trials, args.seed, policy)
