@@ -48,6 +48,7 @@ def test_robustness_experiment_writes_table_one_and_resumes(tmp_path):
     assert set(cells["phantom1/static"]) == {"ours", "baseline"}
     cached = sorted(p.name for p in (tmp_path / "cache").iterdir())
     assert len(cached) == 4 and any("occlusion" in name for name in cached)
+    assert "| phantom1 |" in (tmp_path / "results" / "robustness.md").read_text()
     mtimes = {p: p.stat().st_mtime for p in (tmp_path / "cache").iterdir()}
     again = sonobot(*args)  # every cell comes from the cache
     assert again.returncode == 0 and {p: p.stat().st_mtime for p in mtimes} == mtimes

@@ -66,6 +66,24 @@ def run_cell(method: str, phantom: str, options: dict, trials: int, seed: int, p
     return summary, results
 
 
+def markdown_table(rows: list[dict]) -> str:
+    """Table I as markdown: one line per phantom, success (time to image) per condition and method."""
+    conds = list(dict.fromkeys(r["condition"] for r in rows))
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    cell = {(r["phantom"], r["condition"], r["method"]): r for r in rows}
+    head = "| phantom | " + " | ".join(f"{c}: {m}" for c in conds for m in methods) + " |"
+    lines = [head, "|---" * (1 + len(conds) * len(methods)) + "|"]
+    for phantom in dict.fromkeys(r["phantom"] for r in rows):
+        vals = []
+        for c in conds:
+            for m in methods:
+                r = cell.get((phantom, c, m))
+                t = f" ({r['time_to_image_s']:.1f} s)" if r and r["time_to_image_s"] is not None else ""
+                vals.append(f"{100 * r['success_rate']:.0f}%{t}" if r else "—")
+        lines.append(f"| {phantom} | " + " | ".join(vals) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def run(args) -> int:
     from dataclasses import asdict
 
@@ -113,5 +131,6 @@ def run(args) -> int:
     write_json(out / "robustness.json", {"cells": table, "trials": args.trials, "seed": args.seed, "interference": args.interference_kind,
                                          "policy": str(policy.path) if policy else None, "paper": PAPER_TABLE_I,
                                          "wall_s": round(time.perf_counter() - t0, 1)})
-    print(f"wrote {out / 'robustness.csv'}, {out / 'robustness.json'}, {out / 'robustness_episodes.csv'}")
+    (out / "robustness.md").write_text(markdown_table(rows))
+    print(f"wrote {out / 'robustness.csv'}, {out / 'robustness.json'}, {out / 'robustness_episodes.csv'}, {out / 'robustness.md'}")
     return 0
