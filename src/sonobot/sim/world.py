@@ -570,9 +570,13 @@ class World:
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(h, w, 4)[:, :, :3]
         if not depth:
             return rgb
-        d = np.asarray(dbuf, dtype=np.float32).reshape(h, w)
-        z = cam.far * cam.near / (cam.far - (cam.far - cam.near) * d)
-        return rgb, z.astype(np.float32)
+        return rgb, self._metric_depth(dbuf, w, h)
+
+    def _metric_depth(self, dbuf, w: int, h: int) -> np.ndarray:
+        """OpenGL depth buffer values (0..1) -> metric depth (m) float32 (h, w)."""
+        cam = self.config.camera
+        d = np.asarray(dbuf, dtype=np.float64).reshape(h, w)
+        return (cam.far * cam.near / (cam.far - (cam.far - cam.near) * d)).astype(np.float32)
 
     def render_depth(self, width: int | None = None, height: int | None = None) -> np.ndarray:
         """Metric depth (m, along the optical axis) float32 (H, W) seen from the scene camera's
@@ -585,8 +589,7 @@ class World:
                              f"{cam.width}:{cam.height}, got {w}x{h}")
         _, _, _, dbuf, _ = self.client.getCameraImage(w, h, self._view, self._proj, renderer=p.ER_TINY_RENDERER,
                                                       flags=p.ER_NO_SEGMENTATION_MASK, shadow=0)
-        d = np.asarray(dbuf, dtype=np.float64).reshape(h, w)
-        return (cam.far * cam.near / (cam.far - (cam.far - cam.near) * d)).astype(np.float32)
+        return self._metric_depth(dbuf, w, h)
 
     def camera_matrices(self) -> tuple[np.ndarray, np.ndarray]:
         """(view, projection) 4x4 OpenGL matrices (column-major as PyBullet returns them, reshaped)."""
