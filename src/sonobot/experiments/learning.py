@@ -78,7 +78,7 @@ def add_study_arguments(parser, root: str) -> None:
     parser.add_argument("--eval-seed", type=int, default=1000)
     parser.add_argument("--envs", type=int, default=2)
     parser.add_argument("--root", default=root, help="folder of the run directories (re-run to resume)")
-    parser.add_argument("--sr", default="src/sonobot/pretrained/sr.pt", metavar="CKPT", help="SR checkpoint (ours, p2, p3)")
+    parser.add_argument("--sr", default=None, metavar="CKPT", help="SR checkpoint (ours, p2, p3; default: the shipped policy's)")
     parser.add_argument("--checkpoint-every", type=int, default=20_000)
     parser.add_argument("--out-dir", default="results")
     parser.add_argument("--n-steps", type=int, default=PPOConfig.n_steps)
@@ -91,6 +91,10 @@ def add_study_arguments(parser, root: str) -> None:
 
 def study_from_args(args, **env_defaults) -> StudyConfig:
     opts = {**env_defaults, **env_options_from_args(args)}
+    if args.sr is None:
+        from sonobot.agents.policy import PRETRAINED_DIR
+
+        args.sr = str(PRETRAINED_DIR / "sr.pt")
     return StudyConfig(steps=args.steps, seeds=args.seeds, episodes=args.episodes, eval_seed=args.eval_seed, envs=args.envs,
                        root=args.root, sr_checkpoint=args.sr, checkpoint_every=args.checkpoint_every,
                        env_options=tuple(sorted(opts.items())),
