@@ -3,7 +3,7 @@ image, force while imaging, safety violations (JSON). Without --policy: the ship
 
 from __future__ import annotations
 
-from sonobot.agents.policy import TrainedPolicy, load_shipped_policy
+from sonobot.agents.policy import policy_or_shipped
 from sonobot.agents.train import add_env_arguments, env_options_from_args
 from sonobot.evaluation import evaluate
 from sonobot.utils.timing import write_json
@@ -18,9 +18,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    policy = TrainedPolicy(args.policy) if args.policy else load_shipped_policy()
-    if policy is None:
-        raise ValueError("no --policy given and this installation ships no trained policy")
+    policy = policy_or_shipped(args.policy)
     env = policy.make_env(**env_options_from_args(args), terminate_on_success=True)
     summary, _ = evaluate(env, policy.act, args.episodes, args.seed)
     env.close()

@@ -94,6 +94,16 @@ class TrainedPolicy:
         return action
 
 
+def policy_or_shipped(path: str | Path | None) -> TrainedPolicy:
+    """The checkpoint at `path`, or the shipped policy when `path` is None (ValueError if none ships)."""
+    if path:
+        return TrainedPolicy(path)
+    policy = load_shipped_policy()
+    if policy is None:
+        raise ValueError("no --policy given and this installation ships no trained policy")
+    return policy
+
+
 def load_shipped_policy() -> TrainedPolicy | None:
     """The policy shipped in the package, or None if this installation has none."""
     if not (PRETRAINED_DIR / "run.json").exists():

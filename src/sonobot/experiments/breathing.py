@@ -12,12 +12,11 @@ force (paper: 11.3 ± 4.8 N breathing, 12.1 N lifting). Writes ``results/breathi
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import numpy as np
 
-from sonobot.utils.timing import write_json
+from sonobot.utils.timing import write_csv, write_json
 
 CASES = ("breathing", "lifting")
 PAPER = {"breathing": "11.3 ± 4.8 N", "lifting": "12.1 N (mean)"}
@@ -35,14 +34,13 @@ def run_traces(policy, motion: str, seed: int, seconds: float) -> list[dict]:
     """One episode: a row per agent step."""
     env = policy.make_env(motion=motion, max_episode_seconds=seconds)
     obs, info = env.reset(seed=seed)
-    world = env.unwrapped.world
     rows, done, success = [], False, False
     while not done:
         obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
         done = terminated or truncated
         success |= bool(info["is_success"])
         rows.append({"case": motion, "seed": seed, "t": info["time_s"], "normal_force": info["normal_force"],
-                     "probe_z": float(info["probe_position"][2]), "surface_z": float(world.target_position()[2]),
+                     "probe_z": float(info["probe_position"][2]), "surface_z": float(info["target_position"][2]),
                      "imaging": int(success and info["contact_ok"]), "safety": info["safety_violation"] or ""})
     env.close()
     return rows
@@ -84,22 +82,17 @@ def plot(rows: list[dict], path: Path) -> None:
 
 
 def run(args) -> int:
-    from sonobot.agents.policy import TrainedPolicy, load_shipped_policy
+    from sonobot.agents.policy import policy_or_shipped
 
     if args.episodes < 1 or args.seconds <= 0:
         raise ValueError(f"--episodes must be >= 1 and --seconds > 0, got {args.episodes}, {args.seconds}")
-    policy = TrainedPolicy(args.policy) if args.policy else load_shipped_policy()
-    if policy is None:
-        raise ValueError("no --policy given and this installation ships no trained policy")
+    policy = policy_or_shipped(args.policy)
     rows = [r for case in CASES for k in range(args.episodes) for r in run_traces(policy, case, args.seed + k, args.seconds)]
     out = Path(args.out_dir)
     summary = {case: {**summarize([r for r in rows if r["case"] == case]), "paper": PAPER[case]} for case in CASES}
     summary.update(policy=str(policy.path), seed=args.seed, seconds=args.seconds)
     write_json(out / "breathing.json", summary)
-    with open(out / "breathing_traces.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(out / "breathing_traces.csv", rows)
     plot(rows, out / "breathing.png")
     for case in CASES:
         s = summary[case]

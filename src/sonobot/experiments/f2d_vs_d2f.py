@@ -18,8 +18,8 @@ import numpy as np
 
 from sonobot.agents.bc import BCConfig
 from sonobot.experiments.learning import (Arm, add_study_arguments, aggregate, plot_curves, run_study, seed_mean, study_curves,
-                                          study_from_args, write_rows)
-from sonobot.utils.timing import write_json
+                                          study_from_args)
+from sonobot.utils.timing import write_csv, write_json
 
 ARMS = [Arm(name="f2d", pipeline="ours", action_mode="force"), Arm(name="d2f", pipeline="ours", action_mode="position")]
 SOFT_STIFFNESS = (1.0, 6.0)
@@ -34,7 +34,7 @@ def run(args) -> int:
     study = replace(study_from_args(args, stiffness_range=SOFT_STIFFNESS), bc=BCConfig())
     rows = run_study(study, ARMS)
     out = Path(args.out_dir)
-    write_rows(rows, out / "f2d_vs_d2f.csv", ("arm", "action_mode", "seed", "success_rate", "efficiency_mean", "force_mean",
+    write_csv(out / "f2d_vs_d2f.csv", rows, ("arm", "action_mode", "seed", "success_rate", "efficiency_mean", "force_mean",
                                               "force_std", "safety_violations", "episodes", "train_wall_s"))
     centres, curves = study_curves(study, ARMS, n_bins=10)
     summary = aggregate(rows, ARMS)

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import csv
 import json
-import time
 import warnings
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -127,11 +126,8 @@ def train_and_evaluate(study: StudyConfig, arm: Arm, seed: int) -> dict:
     cfg = train_config(study, arm, seed)
     run_dir = Path(cfg.run_dir)
     ckpt = _finished(cfg)
-    if ckpt is None:
-        t0 = time.perf_counter()
+    if ckpt is None:  # train() appends its wall time to wall_time.csv
         ckpt = train(cfg, resume=latest_checkpoint(run_dir) is not None)
-        with open(run_dir / "study_wall_time.csv", "a") as fh:
-            fh.write(f"{ckpt.name},{time.perf_counter() - t0:.1f}\n")
     cache = run_dir / f"eval_{ckpt.name}_{study.eval_seed}_{study.episodes}.json"
     if cache.exists():
         summary = json.loads(cache.read_text())
@@ -225,12 +221,3 @@ def aggregate(rows: list[dict], arms: list[Arm]) -> dict:
                          "safety_violations": int(sum(r["safety_violations"] for r in mine)),
                          "train_wall_s": [r["train_wall_s"] for r in mine]}
     return out
-
-
-def write_rows(rows: list[dict], path: Path, fields: tuple[str, ...]) -> None:
-    """The per-run CSV."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(fields), extrasaction="ignore")
-        w.writeheader()
-        w.writerows(rows)

@@ -12,8 +12,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from sonobot.experiments.learning import (Arm, add_study_arguments, aggregate, plot_curves, run_study, study_curves,
-                                          study_from_args, write_rows)
-from sonobot.utils.timing import write_json
+                                          study_from_args)
+from sonobot.utils.timing import write_csv, write_json
 
 PAPER_TABLE_II = {"p1": 0.63, "p2": 0.83, "p3": 0.85, "ours": 0.93}
 """Success rates of the paper's Table II."""
@@ -29,7 +29,7 @@ def run(args) -> int:
     arms = [Arm(name=p, pipeline=p) for p in args.pipelines]
     rows = run_study(study, arms)
     out = Path(args.out_dir)
-    write_rows(rows, out / "pipelines.csv", ("pipeline", "seed", "success_rate", "efficiency_mean", "efficiency_std",
+    write_csv(out / "pipelines.csv", rows, ("pipeline", "seed", "success_rate", "efficiency_mean", "efficiency_std",
                                              "time_to_image_s", "force_mean", "safety_violations", "episodes", "train_wall_s"))
     summary = aggregate(rows, arms)
     for name, s in summary.items():

@@ -14,13 +14,12 @@ interrupted run resumes.
 
 from __future__ import annotations
 
-import csv
 import hashlib
 import json
 import time
 from pathlib import Path
 
-from sonobot.utils.timing import write_json
+from sonobot.utils.timing import write_csv, write_json
 
 PHANTOMS = ("phantom1", "phantom2", "phantom3", "spine")
 CONDITIONS: dict[str, dict] = {
@@ -91,11 +90,9 @@ def run(args) -> int:
         raise ValueError(f"--trials must be >= 1, got {args.trials}")
     policy = None
     if "ours" in args.methods:
-        from sonobot.agents.policy import TrainedPolicy, load_shipped_policy
+        from sonobot.agents.policy import policy_or_shipped
 
-        policy = TrainedPolicy(args.policy) if args.policy else load_shipped_policy()
-        if policy is None:
-            raise ValueError("no --policy given and this installation ships no trained policy")
+        policy = policy_or_shipped(args.policy)
     cache = Path(args.cache_dir)
     cache.mkdir(parents=True, exist_ok=True)
     rows, episodes, t0 = [], [], time.perf_counter()
@@ -109,7 +106,7 @@ def run(args) -> int:
                 tag = hashlib.sha1(who.encode()).hexdigest()[:8]  # one cache entry per policy
                 key = cache / f"{method}__{phantom}__{cond}__{options['interference']}__{args.seed}_{args.trials}__{tag}.json"
                 cached = json.loads(key.read_text()) if key.exists() else None
-                if cached is None or cached.get("policy") != who:
+                if cached is None:
                     summary, results = run_cell(method, phantom, options, args.trials, args.seed, policy)
                     cached = {"summary": summary, "episodes": [asdict(r) for r in results], "policy": who}
                     write_json(key, cached)
@@ -119,12 +116,8 @@ def run(args) -> int:
                 episodes += [{"condition": cond, "method": method, **e} for e in cached["episodes"]]
                 print(f"{phantom:<9} {cond:<20} {method:<8} success {100 * s['success_rate']:5.1f}%  time {s['time_to_image_s']} s")
     out = Path(args.out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    for name, data in (("robustness.csv", rows), ("robustness_episodes.csv", episodes)):
-        with open(out / name, "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(data[0]))
-            w.writeheader()
-            w.writerows(data)
+    write_csv(out / "robustness.csv", rows)
+    write_csv(out / "robustness_episodes.csv", episodes)
     table = {f"{r['phantom']}/{r['condition']}": {} for r in rows}
     for r in rows:
         table[f"{r['phantom']}/{r['condition']}"][r["method"]] = {"success_rate": r["success_rate"], "time_to_image_s": r["time_to_image_s"]}

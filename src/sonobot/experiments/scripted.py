@@ -8,7 +8,6 @@ seeded episodes per phantom, static and moving, success terminating the episode
 
 from __future__ import annotations
 
-import csv
 import time
 from pathlib import Path
 
@@ -16,7 +15,7 @@ import gymnasium as gym
 
 from sonobot.baselines.scripted import PrivilegedController, ScriptedConfig
 from sonobot.evaluation import evaluate, results_rows
-from sonobot.utils.timing import write_json
+from sonobot.utils.timing import write_csv, write_json
 
 PHANTOM_NAMES = ("phantom1", "phantom2", "phantom3", "spine")
 MOTIONS = ("static", "moving")
@@ -54,9 +53,6 @@ def run(args) -> int:
     summary["max_press_boost"] = args.max_press_boost
     summary["wall_s"] = round(time.perf_counter() - t0, 1)
     write_json(out / "scripted.json", summary)
-    with open(out / "scripted.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(out / "scripted.csv", rows)
     print(f"wrote {out / 'scripted.json'} and {out / 'scripted.csv'}")
     return 0

@@ -70,14 +70,11 @@ def plot(panels: dict[str, list[np.ndarray]], template: np.ndarray, path: Path) 
 
 
 def run(args) -> int:
-    from sonobot.agents.policy import TrainedPolicy, load_shipped_policy
+    from sonobot.agents.policy import TrainedPolicy, policy_or_shipped
 
     if args.episodes < 1 or args.examples < 0:
         raise ValueError(f"--episodes must be >= 1 and --examples >= 0, got {args.episodes}, {args.examples}")
-    base = TrainedPolicy(args.policy) if args.policy else load_shipped_policy()
-    if base is None:
-        raise ValueError("no --policy given and this installation ships no trained policy")
-    policies = {"not retrained": base}
+    policies = {"not retrained": policy_or_shipped(args.policy)}
     if args.retrained:
         policies["retrained"] = TrainedPolicy(args.retrained)
     summary, panels, template = {}, {}, None

@@ -44,6 +44,19 @@ def write_json(path: str | Path | None, data: dict) -> None:
     path.write_text(json.dumps(data, indent=2) + "\n")
 
 
+def write_csv(path: str | Path, rows: list[dict], fields: list[str] | tuple[str, ...] | None = None) -> None:
+    """Write `rows` as CSV to `path` (parent folders created); columns `fields` (default: the
+    keys of the first row), keys outside them ignored."""
+    import csv
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(fields or rows[0]), extrasaction="ignore")
+        w.writeheader()
+        w.writerows(rows)
+
+
 def add_bench_arguments(parser, default_repeats: int = 7) -> None:
     """The options every benchmark takes."""
     parser.add_argument("--json", metavar="FILE", default=None, help="write the figures to FILE as JSON")
