@@ -25,6 +25,7 @@ BENCHES: dict[str, str] = {
     "sim": "sonobot.sim.bench",
     "ultrasound": "sonobot.ultrasound.bench",
     "env": "sonobot.env.bench",
+    "sr": "sonobot.representation.bench",
 }
 EXPERIMENTS: dict[str, str] = {
     "force-tracking": "sonobot.experiments.force_tracking",

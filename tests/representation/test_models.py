@@ -80,3 +80,47 @@ def test_config_validation_names_the_field():
     with pytest.raises(ValueError, match=r"unknown SRModelConfig field\(s\) \['colour'\]"):
         config_from_dict(SRModelConfig, {"colour": 1})
     assert config_from_dict(SRModelConfig, config_to_dict(TINY_MODEL)) == TINY_MODEL
+
+
+def _trained_like_encoder(cfg: SRModelConfig):
+    """A state encoder with non-trivial weights and state normalization."""
+    torch.manual_seed(1)
+    model = SRModel(cfg)
+    with torch.no_grad():
+        for p in model.parameters():
+            p.add_(0.05 * torch.randn_like(p))
+    model.set_state_normalization(torch.randn(cfg.state_dim), torch.rand(cfg.state_dim) + 0.5)
+    return model.state_encoder()
+
+
+@pytest.mark.parametrize("cfg", [SRModelConfig(), TINY_MODEL], ids=["default", "tiny"])
+def test_fused_fast_path_equals_the_layer_by_layer_state(cfg):
+    enc = _trained_like_encoder(cfg)
+    s = cfg.image_size
+    rng = np.random.default_rng(0)
+    hwc = torch.from_numpy(rng.integers(0, 256, (3, s, s, 3), dtype=np.uint8))
+    images = hwc.permute(0, 3, 1, 2)  # the env's layout
+    ref = enc.reference(images)
+    for batch in (images[:1], images, images.float(), images.contiguous()):
+        torch.testing.assert_close(enc(batch), ref[: len(batch)], atol=1e-4, rtol=1e-4)
+    assert enc.__dict__.get("_fast") is not None  # the fast path was taken
+
+
+def test_fast_path_follows_weight_changes_and_survives_copies():
+    import copy
+    import pickle
+
+    enc = _trained_like_encoder(TINY_MODEL)
+    images = torch.randint(0, 256, (2, 3, 32, 32), dtype=torch.uint8)
+    before = enc(images)
+    with torch.no_grad():
+        enc.reward_encoder.fc.bias.add_(1.0)  # in place, as load_state_dict does
+    after = enc(images)
+    assert not torch.allclose(after, before)
+    torch.testing.assert_close(after, enc.reference(images), atol=1e-4, rtol=1e-4)
+    fresh = _trained_like_encoder(TINY_MODEL)
+    fresh(images)
+    fresh.load_state_dict(enc.state_dict())
+    torch.testing.assert_close(fresh(images), after, atol=1e-4, rtol=1e-4)
+    for clone in (copy.deepcopy(enc), pickle.loads(pickle.dumps(enc))):
+        torch.testing.assert_close(clone(images), after, atol=1e-4, rtol=1e-4)

@@ -17,6 +17,7 @@ from __future__ import annotations
 import copy
 import statistics
 import time
+import warnings
 
 import torch
 import torch.nn.functional as F
@@ -156,9 +157,110 @@ class StateEncoder(nn.Module):
 
     def forward(self, images: torch.Tensor) -> torch.Tensor:
         with torch.no_grad():
+            fast = self._fast_path(images)
+            if fast is not None:
+                return fast(images)
+            return self.reference(images)
+
+    def reference(self, images: torch.Tensor) -> torch.Tensor:
+        """S_t computed layer by layer as trained (the fast path is checked against this)."""
+        with torch.no_grad():
             x = model_input(images, self.config)
             state = torch.cat([self.image_encoder(x), self.reward_encoder(x)], dim=1)
             return (state - self.state_mean) / self.state_std
+
+    def _weights_version(self) -> tuple[int, ...]:
+        """In-place change counters of every weight: a fast path built from older values is stale."""
+        return tuple(t._version for t in (*self.parameters(), *self.buffers())) + tuple(id(t) for t in self.parameters())
+
+    def _fast_path(self, images: torch.Tensor):
+        """The compiled :class:`FusedStateEncoder` for CPU inputs (built on first use, rebuilt
+        after any weight change), or None where it does not apply or cannot be built."""
+        if images.device.type != "cpu" or images.ndim != 4 or images.shape[0] == 0 or self.state_mean.device.type != "cpu":
+            return None
+        model_input(images[:1], self.config)  # the shape check and its error message
+        cache = self.__dict__.get("_fast")
+        try:
+            version = self._weights_version()
+        except RuntimeError:  # inference tensors keep no version counter: no safe cache
+            return None
+        if cache is None or cache[0] != version:
+            cache = (version, FusedStateEncoder(self).compiled(images[:1]))
+            self.__dict__["_fast"] = cache
+        return cache[1]
+
+    def __getstate__(self) -> dict:
+        """Pickles and deep copies leave the compiled fast path behind (rebuilt on first use)."""
+        state = self.__dict__.copy()
+        state.pop("_fast", None)
+        return state
+
+
+class FusedStateEncoder(nn.Module):
+    """The two encoders of a :class:`StateEncoder` as one network, for inference only.
+
+    Same outputs as :meth:`StateEncoder.reference` (to float rounding), fewer and cheaper
+    calls: the first convolutions of both encoders share their input and become one
+    convolution with both filter sets; the second and third become grouped convolutions
+    (groups=2: each half sees only its own encoder's channels); the 1/255 scaling and the
+    mean of the area downsampling are folded into the first filters, the state
+    standardization into the final linear layers. :meth:`compiled` traces it and lets torch
+    fold it into oneDNN kernels with pre-packed weights: at batch 1 the plain layers fall
+    back to a slow im2col convolution and repack their weights on every call, which made up
+    most of the time per frame.
+    """
+
+    def __init__(self, encoder: StateEncoder) -> None:
+        super().__init__()
+        cfg = encoder.config
+        a_blocks, b_blocks = encoder.image_encoder.blocks, encoder.reward_encoder.blocks
+        self.factor = cfg.downsample
+        convs = []
+        for i, (a, b) in enumerate(zip((blk.conv for blk in a_blocks), (blk.conv for blk in b_blocks))):
+            groups = 1 if i == 0 else 2
+            conv = nn.Conv2d(a.in_channels * groups, 2 * a.out_channels, a.kernel_size, padding=a.padding, groups=groups)
+            weight = torch.cat([a.weight, b.weight])
+            if i == 0:
+                weight = weight / (255.0 * self.factor**2)  # inputs arrive as 0..255 block sums
+            conv.weight.data = weight.detach().clone().contiguous()
+            conv.bias.data = torch.cat([a.bias, b.bias]).detach().clone()
+            convs.append(conv)
+        self.convs = nn.ModuleList(convs)
+        self.acts = nn.ModuleList(blk.act for blk in a_blocks)
+        self.split = a_blocks[-1].conv.out_channels
+        latent = cfg.latent_dim
+        self.heads = nn.ModuleList()
+        for fc, mean, std in ((encoder.image_encoder.fc, encoder.state_mean[:latent], encoder.state_std[:latent]), (encoder.reward_encoder.fc, encoder.state_mean[latent:], encoder.state_std[latent:])):
+            head = nn.Linear(fc.in_features, fc.out_features)
+            head.weight.data = (fc.weight / std[:, None]).detach().clone()
+            head.bias.data = ((fc.bias - mean) / std).detach().clone()
+            self.heads.append(head)
+        self.requires_grad_(False)
+        self.eval()
+
+    def forward(self, images: torch.Tensor) -> torch.Tensor:
+        x = images.float()
+        k = self.factor
+        if k > 1:  # sum over k x k blocks by strided slices (the 1/k² is in the first filters)
+            x = sum(x[:, :, i::k, j::k] for i in range(k) for j in range(k))
+        for conv, act in zip(self.convs, self.acts):
+            x = act(F.max_pool2d(conv(x), 2))
+        parts = (x[:, : self.split], x[:, self.split :])
+        return torch.cat([head(part.flatten(1)) for head, part in zip(self.heads, parts)], dim=1)
+
+    def compiled(self, example: torch.Tensor):
+        """This network traced on `example` and optimized for CPU inference (any batch size
+        works afterwards); the eager module where tracing is not possible."""
+        try:
+            with torch.no_grad(), warnings.catch_warnings():
+                # torch marks TorchScript deprecated in favour of torch.compile, which needs
+                # a C++ toolchain and tens of seconds per model on a CPU; while it lasts,
+                # TorchScript is the cheap way to oneDNN here
+                warnings.simplefilter("ignore", DeprecationWarning)
+                traced = torch.jit.trace(self, example.float(), check_trace=False)
+                return torch.jit.optimize_for_inference(traced.eval())
+        except (RuntimeError, AttributeError, torch.jit.Error):
+            return self
 
 
 def model_input(images: torch.Tensor, cfg: SRModelConfig) -> torch.Tensor:
@@ -211,9 +313,10 @@ class SRModel(nn.Module):
 
 def measure_state_encoder_ms(encoder: StateEncoder, batch_size: int = 1, repeats: int = 7, number: int = 50) -> float:
     """Median wall time (ms) per frame of ``encoder`` on random uint8 images of the model's
-    size, in batches of `batch_size`, with the current torch thread setting."""
+    size, in batches of `batch_size`, with the current torch thread setting. The images are
+    laid out as the env hands them over: (N, H, W, 3) memory seen channels-first."""
     size = encoder.config.image_size
-    images = torch.randint(0, 256, (batch_size, 3, size, size), dtype=torch.uint8)
+    images = torch.randint(0, 256, (batch_size, size, size, 3), dtype=torch.uint8).permute(0, 3, 1, 2)
     number = max(1, number // batch_size)
     encoder(images)
     times = []
