@@ -23,7 +23,8 @@ def trained_run(tmp_path_factory, sr_checkpoint):
     """Train 64 steps, then resume to 128: the round trip of `sonobot train`."""
     run = tmp_path_factory.mktemp("run") / "ours"
     base = ["train", "--pipeline", "ours", "--sr", str(sr_checkpoint), "--run-dir", str(run), "--envs", "2",
-            "--n-steps", "32", "--batch-size", "32", "--checkpoint-every", "64", "--bc-episodes", "1", "--dagger-rounds", "1", "--dagger-episodes", "2", *ENV]
+            "--n-steps", "32", "--batch-size", "32", "--checkpoint-every", "64", "--bc-episodes", "1", "--dagger-rounds", "1", "--dagger-episodes", "2",
+            "--env-variant", "motion=static", "--env-variant", "motion=moving,interference=occlusion", *ENV]
     first = sonobot(*base, "--steps", "64")
     assert first.returncode == 0, first.stderr[-2000:]
     assert (run / "checkpoints" / "latest").read_text() == "step_64"
@@ -38,7 +39,9 @@ def test_train_checkpoint_resume_round_trip(trained_run):
     latest = trained_run / "checkpoints" / (trained_run / "checkpoints" / "latest").read_text()
     assert latest.name == "step_128"
     assert {"model.zip", "vecnormalize.pkl", "run.json", "sr.pt"} <= {p.name for p in latest.iterdir()}
-    assert json.loads((trained_run / "config.json").read_text())["pipeline"] == "ours"
+    config = json.loads((trained_run / "config.json").read_text())
+    assert config["pipeline"] == "ours"
+    assert config["env_variants"] == [{"motion": "static"}, {"motion": "moving", "interference": "occlusion"}]
     bc = json.loads((trained_run / "bc.json").read_text())
     assert bc["samples"] > 0  # warm start ran: demonstrations, then one DAgger round driven by the policy
     assert [r["driver"] for r in bc["rounds"]] == ["expert", "policy"] and bc["rounds"][1]["episodes"] == 2
@@ -99,3 +102,23 @@ def test_demo_runs_end_to_end_and_writes_its_files(tmp_path):
 def test_bad_cli_input_gives_a_clear_error():
     proc = sonobot("train", "--pipeline", "ours", "--run-dir", "/tmp/x", "--steps", "10")
     assert proc.returncode == 2 and "needs --sr" in proc.stderr
+
+
+def test_env_variants_give_each_env_its_options_and_refuse_bad_ones():
+    from sonobot.agents.train import TrainConfig, _vec_env, parse_env_variant
+
+    assert parse_env_variant("motion=moving, interference=occlusion") == {"motion": "moving", "interference": "occlusion"}
+    with pytest.raises(ValueError, match="KEY=VALUE"):
+        parse_env_variant("motion")
+    with pytest.raises(ValueError, match=r"env_variants\[1\].*motion must be one of"):
+        TrainConfig(pipeline="p1", env_variants=({}, {"motion": "wobbly"}))
+    with pytest.raises(ValueError, match=r"env_variants\[0\]: unknown or not overridable option\(s\) \['colour'\]"):
+        TrainConfig(pipeline="p1", env_variants=({"colour": "red"},))
+    cfg = TrainConfig(pipeline="p1", envs=3, env_options={"image_size": 32, "max_episode_seconds": 1},
+                      env_variants=({"motion": "static"}, {"motion": "moving", "interference": "occlusion"}))
+    assert [cfg.env_kwargs(k)["motion"] for k in range(3)] == ["static", "moving", "static"]
+    venv = _vec_env(cfg, None, 1, seed=0)
+    try:
+        assert venv.envs[0].unwrapped.cfg.motion == "static" and venv.envs[0].unwrapped.cfg.image_size == 32
+    finally:
+        venv.close()

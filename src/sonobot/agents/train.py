@@ -83,6 +83,9 @@ class TrainConfig:
     """Save a checkpoint every this many steps."""
     env_options: dict = field(default_factory=dict)
     """Options of sonobot/UltrasoundScan-v0 (phantom, motion, image_size, ...)."""
+    env_variants: tuple[dict, ...] = ()
+    """Per-env overrides of env_options: env k runs with ``env_variants[k % len]`` on top (e.g.
+    static and moving phantoms, with and without occlusion, in one run); () = all alike."""
     ppo: PPOConfig = field(default_factory=PPOConfig)
     """PPO hyperparameters."""
     bc: BCConfig = field(default_factory=BCConfig)
@@ -98,29 +101,70 @@ class TrainConfig:
                 raise ValueError(f"{name} must be >= {lo}, got {getattr(self, name)!r}")
         if needs_sr(self.pipeline) and not self.sr_checkpoint:
             raise ValueError(f"pipeline {self.pipeline!r} needs --sr CKPT (a state-representation checkpoint)")
+        check_env_variants(self.env_variants, self.env_options)
         if self.bc.episodes and self.action_mode != "force":
             raise ValueError("the behaviour-cloning warm start imitates the F2D privileged controller: it needs action_mode 'force'")
 
-    def env_kwargs(self) -> dict:
-        """Env options including the action mode."""
-        return dict(self.env_options, action_mode=self.action_mode)
+    def env_kwargs(self, rank: int = 0) -> dict:
+        """Env options of env `rank` (its variant on top of env_options), with the action mode."""
+        variant = self.env_variants[rank % len(self.env_variants)] if self.env_variants else {}
+        return dict(self.env_options, **variant, action_mode=self.action_mode)
+
+
+def check_env_variants(variants, env_options: dict) -> None:
+    """ValueError naming the bad entry unless every variant is a dict of valid env options."""
+    from sonobot.env.scan_env import ScanConfig
+
+    if not isinstance(variants, tuple):
+        raise ValueError(f"env_variants must be a tuple of dicts, got {type(variants).__name__}")
+    for k, variant in enumerate(variants):
+        if not isinstance(variant, dict):
+            raise ValueError(f"env_variants[{k}] must be a dict of env options, got {variant!r}")
+        unknown = set(variant) - set(ScanConfig.__dataclass_fields__) or set(variant) & {"action_mode"}
+        if unknown:
+            raise ValueError(f"env_variants[{k}]: unknown or not overridable option(s) {sorted(unknown)}")
+        try:
+            ScanConfig(**{**env_options, **variant})
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"env_variants[{k}] {variant}: {exc}") from None
+
+
+def parse_env_variant(text: str) -> dict:
+    """``"motion=moving,interference=occlusion"`` -> {"motion": "moving", "interference": "occlusion"}
+    (values are strings; ``none`` stays the string "none", as the env options spell it)."""
+    out = {}
+    for item in filter(None, (part.strip() for part in text.split(","))):
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip() or not value.strip():
+            raise ValueError(f"--env-variant wants KEY=VALUE[,KEY=VALUE...], got {text!r}")
+        out[key.strip().replace("-", "_")] = value.strip()
+    return out
 
 
 def _vec_env(cfg: TrainConfig, sr_path: str | None, n_envs: int, seed: int):
-    from stable_baselines3.common.env_util import make_vec_env
+    """SubprocVecEnv (DummyVecEnv for one env) of Monitor-wrapped envs, env k seeded seed + k,
+    as ``make_vec_env`` does, but with each env's own variant of the options."""
+    from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
-    kwargs = cfg.env_kwargs()
     single_threaded_workers()
 
-    def factory(**_):
-        import torch
+    def factory(rank: int):
+        kwargs = cfg.env_kwargs(rank)
 
-        torch.set_num_threads(1)
-        return make_env(cfg.pipeline, kwargs, sr_path)
+        def make():
+            import torch
 
-    return make_vec_env(factory, n_envs=n_envs, seed=seed, vec_env_cls=SubprocVecEnv if n_envs > 1 else DummyVecEnv,
-                        monitor_kwargs={"info_keywords": ("episode_success", "episode_force_mean")})
+            torch.set_num_threads(1)
+            env = make_env(cfg.pipeline, kwargs, sr_path)
+            env.action_space.seed(seed + rank)
+            return Monitor(env, info_keywords=("episode_success", "episode_force_mean"))
+
+        return make
+
+    venv = (SubprocVecEnv if n_envs > 1 else DummyVecEnv)([factory(k) for k in range(n_envs)])
+    venv.seed(seed)
+    return venv
 
 
 def _normalize(venv, cfg: TrainConfig, path: Path | None = None):
@@ -159,11 +203,14 @@ def config_from_dict(d: dict) -> TrainConfig:
     ppo = dict(d.pop("ppo", {}))
     if "net_arch" in ppo:
         ppo["net_arch"] = tuple(ppo["net_arch"])
-    opts = d.pop("env_options", {}) or {}
-    for k in ("stiffness_range",):
-        if isinstance(opts.get(k), list):
-            opts[k] = tuple(opts[k])
-    return TrainConfig(**d, env_options=opts, ppo=PPOConfig(**ppo), bc=bc)
+    opts = _tuples(d.pop("env_options", {}) or {})
+    variants = tuple(_tuples(v) for v in d.pop("env_variants", ()) or ())
+    return TrainConfig(**d, env_options=opts, env_variants=variants, ppo=PPOConfig(**ppo), bc=bc)
+
+
+def _tuples(opts: dict) -> dict:
+    """Env options read back from JSON: the tuple-valued ones as tuples again."""
+    return {k: tuple(v) if k == "stiffness_range" and isinstance(v, list) else v for k, v in opts.items()}
 
 
 class _Callbacks:
@@ -292,6 +339,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--dagger-rounds", type=int, default=0, help="DAgger rounds after the demonstrations (needs --bc-episodes)")
     parser.add_argument("--dagger-episodes", type=int, default=BCConfig.dagger_episodes, help="policy-driven episodes per DAgger round")
     parser.add_argument("--bc-epochs", type=int, default=BCConfig.epochs, help="passes over the warm-start data after each round")
+    parser.add_argument("--env-variant", action="append", default=None, metavar="KEY=VALUE[,...]",
+                        help="options of one env on top of the others (repeat: env k gets variant k mod count), "
+                             "e.g. --env-variant motion=static --env-variant motion=moving,interference=occlusion")
     add_env_arguments(parser)
 
 
@@ -319,11 +369,13 @@ def run(args) -> int:
     run_dir = Path(args.run_dir)
     if args.resume and (run_dir / "config.json").exists():
         saved = config_from_dict(json.loads((run_dir / "config.json").read_text()))
-        cfg = TrainConfig(**{**_config_dict(saved), "steps": args.steps, "ppo": saved.ppo, "bc": saved.bc, "env_options": saved.env_options})
+        cfg = TrainConfig(**{**_config_dict(saved), "steps": args.steps, "ppo": saved.ppo, "bc": saved.bc, "env_options": saved.env_options,
+                             "env_variants": saved.env_variants})
     else:
         cfg = TrainConfig(pipeline=args.pipeline, action_mode=args.action_mode, steps=args.steps, seed=args.seed, envs=args.envs,
                           run_dir=args.run_dir, sr_checkpoint=args.sr, checkpoint_every=args.checkpoint_every,
                           env_options=env_options_from_args(args),
+                          env_variants=tuple(parse_env_variant(v) for v in args.env_variant or ()),
                           ppo=PPOConfig(n_steps=args.n_steps, batch_size=args.batch_size, log_std_init=args.log_std_init,
                                         learning_rate=args.learning_rate, target_kl=args.target_kl),
                           bc=BCConfig(episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds,
