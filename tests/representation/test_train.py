@@ -77,3 +77,22 @@ def test_ridge_probe_and_r2():
     assert r2[0] > 0.999 and np.isnan(r2[1])  # constant target: R² undefined
     res = ridge_probe(X[:150], Y[:150], X[150:], Y[150:], np.repeat(np.arange(15), 10))
     assert res["r2"][0] > 0.99 and res["r2"][1] is None
+
+
+def test_training_ends_with_the_weights_of_the_best_validation_epoch(stub_dataset, tmp_path):
+    from dataclasses import replace
+
+    from sonobot.representation.train import evaluate, prepare
+
+    cfg = replace(TINY_TRAIN, epochs=4, learning_rate=0.05)
+    report = train_sr(stub_dataset, tmp_path / "sr.pt", cfg, TINY_MODEL, progress=False, timing=False)
+    losses = [h["val_recon_bce"] + h["val_reward_loss"] for h in report["history"]]
+    assert report["kept_epoch"] == int(np.argmin(losses)) + 1
+    ckpt = load_sr_checkpoint(tmp_path / "sr.pt", image_size=32)
+    data = prepare([stub_dataset], TINY_MODEL, cfg, progress=False)
+    ds = data.ds
+    val_idx = np.flatnonzero(~data.train_mask)
+    batches = list(pack_batches(segments(val_idx, ds.transition_episode, cfg.segment_length, None), ds.t_frame, 512))
+    reward_norm = ckpt.model.normalize_reward(torch.from_numpy(ds.reward_target(cfg.reward_target)))
+    val = evaluate(ckpt.model, ds.frames, batches, reward_norm, cfg)
+    assert val["recon_bce"] + val["reward_loss"] == pytest.approx(min(losses), abs=2e-5)

@@ -169,25 +169,29 @@ class StateEncoder(nn.Module):
             state = torch.cat([self.image_encoder(x), self.reward_encoder(x)], dim=1)
             return (state - self.state_mean) / self.state_std
 
-    def _weights_version(self) -> tuple[int, ...]:
-        """In-place change counters of every weight: a fast path built from older values is stale."""
-        return tuple(t._version for t in (*self.parameters(), *self.buffers())) + tuple(id(t) for t in self.parameters())
-
     def _fast_path(self, images: torch.Tensor):
         """The compiled :class:`FusedStateEncoder` for CPU inputs (built on first use, rebuilt
-        after any weight change), or None where it does not apply or cannot be built."""
+        after any in-place change of a weight, as ``load_state_dict`` makes, or a ``.to()``),
+        or None where it does not apply."""
         if images.device.type != "cpu" or images.ndim != 4 or images.shape[0] == 0 or self.state_mean.device.type != "cpu":
             return None
-        model_input(images[:1], self.config)  # the shape check and its error message
+        check_images(images, self.config)
         cache = self.__dict__.get("_fast")
+        if cache is not None and all(t._version == v for t, v in zip(cache[0], cache[1])):
+            return cache[2]
+        tensors = [*self.parameters(), *self.buffers()]
         try:
-            version = self._weights_version()
+            versions = [t._version for t in tensors]
         except RuntimeError:  # inference tensors keep no version counter: no safe cache
             return None
-        if cache is None or cache[0] != version:
-            cache = (version, FusedStateEncoder(self).compiled(images[:1]))
-            self.__dict__["_fast"] = cache
-        return cache[1]
+        compiled = FusedStateEncoder(self).compiled(images[:1])
+        self.__dict__["_fast"] = (tensors, versions, compiled)
+        return compiled
+
+    def _apply(self, fn, *args, **kwargs):
+        """``.to()``, ``.float()`` and the like swap the weight tensors: drop the fast path."""
+        self.__dict__.pop("_fast", None)
+        return super()._apply(fn, *args, **kwargs)
 
     def __getstate__(self) -> dict:
         """Pickles and deep copies leave the compiled fast path behind (rebuilt on first use)."""
@@ -242,7 +246,10 @@ class FusedStateEncoder(nn.Module):
         x = images.float()
         k = self.factor
         if k > 1:  # sum over k x k blocks by strided slices (the 1/k² is in the first filters)
-            x = sum(x[:, :, i::k, j::k] for i in range(k) for j in range(k))
+            blocks = [x[:, :, i::k, j::k] for i in range(k) for j in range(k)]
+            x = blocks[0]
+            for block in blocks[1:]:
+                x = x + block
         for conv, act in zip(self.convs, self.acts):
             x = act(F.max_pool2d(conv(x), 2))
         parts = (x[:, : self.split], x[:, self.split :])
@@ -263,10 +270,15 @@ class FusedStateEncoder(nn.Module):
             return self
 
 
-def model_input(images: torch.Tensor, cfg: SRModelConfig) -> torch.Tensor:
-    """(N, 3, image_size, image_size) images, 0..255 -> float (N, 3, s, s) in [0, 1]."""
+def check_images(images: torch.Tensor, cfg: SRModelConfig) -> None:
+    """ValueError unless `images` has the shape (N, 3, image_size, image_size)."""
     if images.ndim != 4 or images.shape[1] != 3 or images.shape[2] != cfg.image_size or images.shape[3] != cfg.image_size:
         raise ValueError(f"images must have shape (N, 3, {cfg.image_size}, {cfg.image_size}) (RGB, channels first), got {tuple(images.shape)}")
+
+
+def model_input(images: torch.Tensor, cfg: SRModelConfig) -> torch.Tensor:
+    """(N, 3, image_size, image_size) images, 0..255 -> float (N, 3, s, s) in [0, 1]."""
+    check_images(images, cfg)
     return area_downsample(images.float(), cfg.downsample) / 255.0
 
 

@@ -193,6 +193,7 @@ def fit(model: SRModel, data: TrainingData, cfg: SRTrainConfig, progress: bool) 
     history: list[dict[str, Any]] = []
     seen = {"transitions": 0, "encoded_frames": 0}
     seconds, stopped = 0.0, False
+    best: tuple[float, int, dict] | None = None  # (validation loss, epoch, weights)
     deadline = time.perf_counter() + 60 * cfg.max_minutes if cfg.max_minutes else None
     try:
         for epoch in range(1, cfg.epochs + 1):
@@ -220,15 +221,21 @@ def fit(model: SRModel, data: TrainingData, cfg: SRTrainConfig, progress: bool) 
             val = evaluate(model, ds.frames, val_batches, reward_norm, cfg)
             history.append({"epoch": epoch, "train_recon_bce": round(sums[0] / max(count, 1), 5), "train_reward_loss": round(sums[1] / max(count, 1), 5),
                             "val_recon_bce": val["recon_bce"], "val_reward_loss": val["reward_loss"], "seconds": round(time.perf_counter() - t0, 2)})
+            val_loss = val["recon_bce"] + cfg.reward_weight * val["reward_loss"]
+            if cfg.keep_best and (best is None or val_loss < best[0]):
+                best = (val_loss, epoch, {k: v.detach().clone() for k, v in model.state_dict().items()})
             if stopped:
                 break
     finally:
         if bar is not None:
             bar.close()
+    if best is not None and best[1] != history[-1]["epoch"]:
+        model.load_state_dict(best[2])
     model.eval()
     fps = seen["transitions"] / seconds if seconds else float("nan")
     return {
         "history": history,
+        "kept_epoch": best[1] if best is not None else (history[-1]["epoch"] if history else 0),
         "precision": "bf16" if bf16 else "fp32",
         "stopped_early": stopped,
         "timing": {
