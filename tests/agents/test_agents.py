@@ -122,3 +122,11 @@ def test_env_variants_give_each_env_its_options_and_refuse_bad_ones():
         assert venv.envs[0].unwrapped.cfg.motion == "static" and venv.envs[0].unwrapped.cfg.image_size == 32
     finally:
         venv.close()
+
+
+def test_bc_config_refuses_an_unknown_expert_boost():
+    from sonobot.agents.bc import BCConfig
+
+    assert BCConfig(expert_boost="proportional").expert_boost == "proportional"
+    with pytest.raises(ValueError, match="expert_boost must be one of"):
+        BCConfig(expert_boost="derivative")

@@ -61,7 +61,23 @@ def test_the_force_comes_down_when_the_image_recovers():
     assert 0.0 <= ctrl.press_boost < boosted
 
 
-@pytest.mark.parametrize("kwargs", [{"max_press_boost": -1.0}, {"max_press_boost": 4.0}, {"similarity_goal": float("nan")}, {"boost_delay_steps": 1.5}])
+def test_proportional_boost_is_a_function_of_the_current_step_alone():
+    c = ScriptedConfig(boost_mode="proportional")
+    ctrl = PrivilegedController(config=c)
+    first = normal_commands(ctrl, [pressing(0.0, 0.6)])  # no hold window, no history
+    assert first == [pytest.approx(c.press_force + c.proportional_gain * (c.similarity_goal - 0.6))]
+    # the same state gives the same command whatever came before, moving target included
+    later = normal_commands(ctrl, [pressing(0.1 * k, 0.6, TARGET + [0.001 * k, 0, 0]) for k in range(1, 20)])
+    assert later == first * 19
+    assert normal_commands(ctrl, [pressing(3.0, 0.2)]) == [pytest.approx(c.press_force + c.max_press_boost)]  # capped
+    assert normal_commands(ctrl, [pressing(3.1, 0.9), pressing(3.2, None)]) == [c.press_force] * 2
+    off = pressing(3.3, 0.2)
+    off["probe_position"] = TARGET + [2 * c.boost_radius, 0, 0]
+    assert normal_commands(ctrl, [off]) == [c.press_force]  # only on the target
+
+
+@pytest.mark.parametrize("kwargs", [{"max_press_boost": -1.0}, {"max_press_boost": 4.0}, {"similarity_goal": float("nan")}, {"boost_delay_steps": 1.5},
+                                    {"boost_mode": "derivative"}, {"proportional_gain": -2.0}])
 def test_bad_image_feedback_settings_are_refused(kwargs):
     with pytest.raises(ValueError, match=next(iter(kwargs))):
         ScriptedConfig(**kwargs)

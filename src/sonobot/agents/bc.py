@@ -18,6 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 from tqdm import tqdm
 
+from sonobot.baselines.scripted import BOOST_MODES, PrivilegedController, ScriptedConfig
+
 
 @dataclass(frozen=True)
 class BCConfig:
@@ -39,12 +41,17 @@ class BCConfig:
     """Episodes the policy drives per DAgger round."""
     dagger_noise_std: float = 0.5
     """Std (N per axis) of the noise added to the policy's actions in DAgger rounds."""
+    expert_boost: str = "integral"
+    """ScriptedConfig.boost_mode of the privileged controller that labels the states:
+    "proportional" gives labels a single image can explain (see ScriptedConfig.boost_mode)."""
 
     def __post_init__(self) -> None:
         if self.episodes < 0 or self.epochs < 1 or self.batch_size < 1 or not (0 <= self.noise_std <= 15):
             raise ValueError(f"BCConfig needs episodes >= 0, epochs >= 1, batch_size >= 1, 0 <= noise_std <= 15 N, got {self}")
         if self.dagger_rounds < 0 or self.dagger_episodes < 1 or not (0 <= self.dagger_noise_std <= 15):
             raise ValueError(f"BCConfig needs dagger_rounds >= 0, dagger_episodes >= 1, 0 <= dagger_noise_std <= 15 N, got {self}")
+        if self.expert_boost not in BOOST_MODES:
+            raise ValueError(f"BCConfig.expert_boost must be one of {BOOST_MODES}, got {self.expert_boost!r}")
         if self.dagger_rounds and not self.episodes:
             raise ValueError("BCConfig: DAgger rounds need demonstration episodes first (episodes >= 1)")
 
@@ -73,15 +80,14 @@ class Rollout:
 
 
 def rollout_labelled(venv, episodes: int, act, noise_std: float, bound: float, rng: np.random.Generator,
-                     progress: bool = True, desc: str = "rollouts", gamma: float = 0.98) -> Rollout:
+                     progress: bool = True, desc: str = "rollouts", gamma: float = 0.98, expert=None) -> Rollout:
     """Run `episodes` episodes on `venv` (SB3 VecEnv, possibly VecNormalize-wrapped).
 
     `act(obs) -> actions in [-1, 1]` drives (None: the privileged controller drives);
-    every visited state is labelled with the privileged controller's clean action."""
-    from sonobot.baselines.scripted import PrivilegedController
-
+    every visited state is labelled with the privileged controller's clean action (its
+    ScriptedConfig `expert`, default the default one)."""
     base = _base_venv(venv)
-    ctrls = [PrivilegedController() for _ in range(venv.num_envs)]  # one per env: the controller follows its episodes
+    ctrls = [PrivilegedController(config=expert) for _ in range(venv.num_envs)]  # one per env: it follows its episodes
     raw = getattr(venv, "get_original_obs", None)
     obs = venv.reset()
     infos = list(base.reset_infos)
@@ -186,7 +192,8 @@ def warm_start(model, venv, cfg: BCConfig, bound: float, seed: int, progress: bo
         expert = k == 0
         ro = rollout_labelled(venv, cfg.episodes if expert else cfg.dagger_episodes, None if expert else act,
                               cfg.noise_std if expert else cfg.dagger_noise_std, bound, rng, progress,
-                              desc="demonstrations" if expert else f"DAgger round {k}", gamma=model.gamma)
+                              desc="demonstrations" if expert else f"DAgger round {k}", gamma=model.gamma,
+                              expert=ScriptedConfig(boost_mode=cfg.expert_boost))
         success = ro.success
         xs.append(ro.obs)
         ys.append(ro.labels)

@@ -339,6 +339,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--dagger-rounds", type=int, default=0, help="DAgger rounds after the demonstrations (needs --bc-episodes)")
     parser.add_argument("--dagger-episodes", type=int, default=BCConfig.dagger_episodes, help="policy-driven episodes per DAgger round")
     parser.add_argument("--bc-epochs", type=int, default=BCConfig.epochs, help="passes over the warm-start data after each round")
+    parser.add_argument("--expert-boost", choices=("integral", "proportional"), default=BCConfig.expert_boost,
+                        help="similarity feedback of the labelling controller (see ScriptedConfig.boost_mode; default integral)")
     parser.add_argument("--env-variant", action="append", default=None, metavar="KEY=VALUE[,...]",
                         help="options of one env on top of the others (repeat: env k gets variant k mod count), "
                              "e.g. --env-variant motion=static --env-variant motion=moving,interference=occlusion")
@@ -379,7 +381,7 @@ def run(args) -> int:
                           ppo=PPOConfig(n_steps=args.n_steps, batch_size=args.batch_size, log_std_init=args.log_std_init,
                                         learning_rate=args.learning_rate, target_kl=args.target_kl),
                           bc=BCConfig(episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds,
-                                       dagger_episodes=args.dagger_episodes, epochs=args.bc_epochs))
+                                       dagger_episodes=args.dagger_episodes, epochs=args.bc_epochs, expert_boost=args.expert_boost))
     final = train(cfg, resume=args.resume)
     print(f"trained {cfg.pipeline} ({cfg.action_mode}) to {final}")
     return 0

@@ -27,6 +27,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+BOOST_MODES = ("integral", "proportional")
+"""Values of :attr:`ScriptedConfig.boost_mode`."""
+
 
 @dataclass(frozen=True)
 class ScriptedConfig:
@@ -71,12 +74,28 @@ class ScriptedConfig:
     boost_delay_steps: int = 10
     """Steps on target (force settled, target still) before the feedback acts: the success
     hold window at 10 Hz, so a view that is good at the nominal force is imaged at it."""
+    boost_mode: str = "integral"
+    """How the similarity raises the normal force: "integral" (the action above: step by step,
+    after boost_delay_steps on a still target; the controller keeps state) or "proportional"
+    (stateless: ``proportional_gain`` × (similarity_goal − similarity), up to max_press_boost,
+    whenever the probe is coupled within boost_radius of the target). The proportional form
+    is a function of the current state alone, so a learner can imitate it from images; the
+    integral one's extra force depends on how long the probe has sat there, which one image
+    does not show (measured on phantom 3, seeds 5000-5029: integral 100%, proportional 100%,
+    none 53%; the general DAgger policy, imitating the integral form, pressed at ~12 N and
+    imaged 47%)."""
+    proportional_gain: float = 20.0
+    """N per unit of similarity below the goal for boost_mode "proportional" (0.15 below the
+    goal: the full 3 N)."""
     still_target_step: float = 2e-4
     """Largest target displacement (m) between two steps for which the target counts as
     still (2 mm/s at 10 Hz; the "moving" phantom drifts at up to 20 mm/s)."""
 
     def __post_init__(self) -> None:
-        for name in ("similarity_goal", "press_boost_gain", "max_press_boost", "boost_radius", "boost_force_band", "still_target_step"):
+        if self.boost_mode not in BOOST_MODES:
+            raise ValueError(f"ScriptedConfig.boost_mode must be one of {BOOST_MODES}, got {self.boost_mode!r}")
+        for name in ("similarity_goal", "press_boost_gain", "max_press_boost", "boost_radius", "boost_force_band", "still_target_step",
+                     "proportional_gain"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"ScriptedConfig.{name} must be a finite value >= 0, got {v!r}")
@@ -147,6 +166,8 @@ class PrivilegedController:
         """Integral action of the image on the normal force (N). Off a still target it
         restarts; with the force not settled, no image or no similarity in `info` it holds."""
         c = self.config
+        if c.boost_mode == "proportional":
+            return self._proportional_boost(info, e)
         if not still or float(np.hypot(e[0], e[1])) > c.boost_radius:
             self._restart_boost()
             return 0.0
@@ -159,3 +180,11 @@ class PrivilegedController:
             step = c.press_boost_gain * (c.similarity_goal - float(similarity))
             self.press_boost = min(c.max_press_boost, max(0.0, self.press_boost + step))
         return self.press_boost
+
+    def _proportional_boost(self, info: dict, e: np.ndarray) -> float:
+        """boost_mode "proportional": the extra normal force (N) from the current image alone."""
+        c = self.config
+        similarity = info.get("us_similarity")
+        if similarity is None or not info.get("us_coupled", True) or float(np.hypot(e[0], e[1])) > c.boost_radius:
+            return 0.0
+        return float(min(c.max_press_boost, max(0.0, c.proportional_gain * (c.similarity_goal - float(similarity)))))
