@@ -99,4 +99,4 @@ def test_commands_stay_in_the_action_space(kwargs):
 def test_scripted_experiment_runs_one_case(tmp_path):
     assert main(["experiment", "scripted", "--phantoms", "phantom1", "--motions", "static", "--episodes", "1", "--out-dir", str(tmp_path)]) == 0
     summary = json.loads((tmp_path / "scripted.json").read_text())
-    assert set(summary) == {"phantom1/static", "seed", "max_press_boost", "wall_s"} and summary["phantom1/static"]["success_rate"] == 1.0
+    assert set(summary) == {"phantom1/static", "seed", "max_press_boost", "boost_mode", "wall_s"} and summary["phantom1/static"]["success_rate"] == 1.0
