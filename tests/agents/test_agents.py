@@ -130,3 +130,14 @@ def test_bc_config_refuses_an_unknown_expert_boost():
     assert BCConfig(expert_boost="proportional").expert_boost == "proportional"
     with pytest.raises(ValueError, match="expert_boost must be one of"):
         BCConfig(expert_boost="derivative")
+
+
+def test_resume_sees_the_same_sr_file_named_two_ways_as_the_same_run(tmp_path, monkeypatch):
+    from dataclasses import replace
+
+    from sonobot.agents.train import TrainConfig, _resume_view
+
+    monkeypatch.chdir(tmp_path)
+    rel = TrainConfig(pipeline="ours", sr_checkpoint="sr.pt", steps=10)
+    assert _resume_view(rel) == _resume_view(replace(rel, sr_checkpoint=str(tmp_path / "sr.pt"), steps=1000))
+    assert _resume_view(rel) != _resume_view(replace(rel, seed=1))

@@ -256,6 +256,15 @@ def _warm_start(model, venv, cfg: TrainConfig, progress: bool) -> None:
     Path(cfg.run_dir, "bc.json").write_text(json.dumps({**summary, **asdict(cfg.bc)}, indent=2))
 
 
+def _resume_view(cfg: TrainConfig) -> dict:
+    """What must match for a resume: the config without the step budget, the SR checkpoint
+    as a resolved path (the same file named relatively or absolutely is the same run)."""
+    d = _config_dict(cfg) | {"steps": 0}
+    if d.get("sr_checkpoint"):
+        d["sr_checkpoint"] = str(Path(d["sr_checkpoint"]).resolve())
+    return d
+
+
 def latest_checkpoint(run_dir: Path) -> Path | None:
     """The newest checkpoint folder of a run, or None."""
     marker = run_dir / "checkpoints" / "latest"
@@ -284,8 +293,10 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     run_dir.mkdir(parents=True, exist_ok=True)
     if resume:
         saved = config_from_dict(json.loads((run_dir / "config.json").read_text()))
-        if _config_dict(saved) | {"steps": 0} != _config_dict(cfg) | {"steps": 0}:
-            raise ValueError(f"--resume: the options differ from the run's config.json in {run_dir} (only --steps may change)")
+        ours, theirs = _resume_view(cfg), _resume_view(saved)
+        if ours != theirs:
+            differ = sorted(k for k in ours if ours[k] != theirs.get(k))
+            raise ValueError(f"--resume: the options differ from the run's config.json in {run_dir} (only --steps may change): {differ}")
     else:
         if needs_sr(cfg.pipeline):
             from sonobot.representation.checkpoint import load_sr_checkpoint
