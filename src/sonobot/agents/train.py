@@ -18,12 +18,13 @@ import csv
 import json
 import shutil
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 
 from sonobot.agents.bc import BCConfig, warm_start
 from sonobot.agents.pipelines import FORCE_SCALE, PIPELINES, make_env, needs_sr, single_threaded_workers
+from sonobot.baselines.scripted import BOOST_MODES
 
 RUN_FORMAT = 1
 
@@ -350,7 +351,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--dagger-rounds", type=int, default=0, help="DAgger rounds after the demonstrations (needs --bc-episodes)")
     parser.add_argument("--dagger-episodes", type=int, default=BCConfig.dagger_episodes, help="policy-driven episodes per DAgger round")
     parser.add_argument("--bc-epochs", type=int, default=BCConfig.epochs, help="passes over the warm-start data after each round")
-    parser.add_argument("--expert-boost", choices=("integral", "proportional"), default=BCConfig.expert_boost,
+    parser.add_argument("--expert-boost", choices=BOOST_MODES, default=BCConfig.expert_boost,
                         help="similarity feedback of the labelling controller (see ScriptedConfig.boost_mode; default integral)")
     parser.add_argument("--env-variant", action="append", default=None, metavar="KEY=VALUE[,...]",
                         help="options of one env on top of the others (repeat: env k gets variant k mod count), "
@@ -382,8 +383,7 @@ def run(args) -> int:
     run_dir = Path(args.run_dir)
     if args.resume and (run_dir / "config.json").exists():
         saved = config_from_dict(json.loads((run_dir / "config.json").read_text()))
-        cfg = TrainConfig(**{**_config_dict(saved), "steps": args.steps, "ppo": saved.ppo, "bc": saved.bc, "env_options": saved.env_options,
-                             "env_variants": saved.env_variants})
+        cfg = replace(saved, steps=args.steps)
     else:
         cfg = TrainConfig(pipeline=args.pipeline, action_mode=args.action_mode, steps=args.steps, seed=args.seed, envs=args.envs,
                           run_dir=args.run_dir, sr_checkpoint=args.sr, checkpoint_every=args.checkpoint_every,

@@ -81,9 +81,10 @@ class ScriptedConfig:
     whenever the probe is coupled within boost_radius of the target). The proportional form
     is a function of the current state alone, so a learner can imitate it from images; the
     integral one's extra force depends on how long the probe has sat there, which one image
-    does not show (measured on phantom 3, seeds 5000-5029: integral 100%, proportional 100%,
-    none 53%; the general DAgger policy, imitating the integral form, pressed at ~12 N and
-    imaged 47%)."""
+    does not show. Both image every static phantom (``sonobot experiment scripted
+    [--boost-mode proportional]``, seeds 0-99: 100%); without feedback the static dome
+    images 73% of seeds 5000-5029 (``--max-press-boost 0``), and the general DAgger policy
+    pressed there at ~12 N and imaged 47% (integral labels) and 43% (proportional)."""
     proportional_gain: float = 20.0
     """N per unit of similarity below the goal for boost_mode "proportional" (0.15 below the
     goal: the full 3 N)."""

@@ -47,11 +47,11 @@ def run(args) -> int:
         raise ValueError(f"--repeats must be >= 1, got {repeats}")
     path = args.checkpoint or str(PRETRAINED_DIR / "sr.pt")
     encoder = as_sr_model(path).state_encoder()
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
     def median_ms(enc, batch: int) -> float:
         return statistics.median(measure_state_encoder_ms(enc, batch_size=batch) for _ in range(repeats))
 
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
     try:
         fast = {b: median_ms(encoder, b) for b in BATCHES}
         reference = {b: median_ms(_Reference(encoder), b) for b in BATCHES}

@@ -173,9 +173,9 @@ class StateEncoder(nn.Module):
         """The compiled :class:`FusedStateEncoder` for CPU inputs (built on first use, rebuilt
         after any in-place change of a weight, as ``load_state_dict`` makes, or a ``.to()``),
         or None where it does not apply."""
-        if images.device.type != "cpu" or images.ndim != 4 or images.shape[0] == 0 or self.state_mean.device.type != "cpu":
-            return None
         check_images(images, self.config)
+        if images.device.type != "cpu" or images.shape[0] == 0 or self.state_mean.device.type != "cpu":
+            return None
         cache = self.__dict__.get("_fast")
         if cache is not None and all(t._version == v for t, v in zip(cache[0], cache[1])):
             return cache[2]
