@@ -24,7 +24,7 @@ def trained_run(tmp_path_factory, sr_checkpoint):
     run = tmp_path_factory.mktemp("run") / "ours"
     base = ["train", "--pipeline", "ours", "--sr", str(sr_checkpoint), "--run-dir", str(run), "--envs", "2",
             "--n-steps", "32", "--batch-size", "32", "--checkpoint-every", "64", "--bc-episodes", "1", "--dagger-rounds", "1", "--dagger-episodes", "2",
-            "--env-variant", "motion=static", "--env-variant", "motion=moving,interference=occlusion", *ENV]
+            "--env-variant", "motion=static", "--env-variant", "motion=moving,interference=occlusion", "--history", "1", *ENV]
     first = sonobot(*base, "--steps", "64")
     assert first.returncode == 0, first.stderr[-2000:]
     assert (run / "checkpoints" / "latest").read_text() == "step_64"
@@ -42,6 +42,9 @@ def test_train_checkpoint_resume_round_trip(trained_run):
     config = json.loads((trained_run / "config.json").read_text())
     assert config["pipeline"] == "ours"
     assert config["env_variants"] == [{"motion": "static"}, {"motion": "moving", "interference": "occlusion"}]
+    assert config["history"] == 1
+    policy = TrainedPolicy(latest)
+    assert policy.model.observation_space.shape == (2 * 256 + 3,)  # [s_t, s_t-1, a_t-1]
     bc = json.loads((trained_run / "bc.json").read_text())
     assert bc["samples"] > 0  # warm start ran: demonstrations, then one DAgger round driven by the policy
     assert [r["driver"] for r in bc["rounds"]] == ["expert", "policy"] and bc["rounds"][1]["episodes"] == 2
@@ -141,3 +144,34 @@ def test_resume_sees_the_same_sr_file_named_two_ways_as_the_same_run(tmp_path, m
     rel = TrainConfig(pipeline="ours", sr_checkpoint="sr.pt", steps=10)
     assert _resume_view(rel) == _resume_view(replace(rel, sr_checkpoint=str(tmp_path / "sr.pt"), steps=1000))
     assert _resume_view(rel) != _resume_view(replace(rel, seed=1))
+
+
+def test_history_appends_the_last_observations_and_actions(sr_checkpoint):
+    from sonobot.agents.pipelines import make_env
+    from sonobot.agents.train import TrainConfig
+
+    plain = make_env("p3", {"image_size": 64, "max_episode_seconds": 2}, str(sr_checkpoint))
+    env = make_env("p3", {"image_size": 64, "max_episode_seconds": 2}, str(sr_checkpoint), history=2)
+    try:
+        d = plain.observation_space.shape[0]
+        assert env.observation_space.shape == (3 * d + 2 * 3,)
+        o0, _ = env.reset(seed=3)
+        p0, _ = plain.reset(seed=3)
+        assert np.allclose(o0[:d], p0) and np.allclose(o0[d:2 * d], p0) and np.allclose(o0[2 * d:3 * d], p0) and not o0[3 * d:].any()
+        a1, a2 = np.array([0.1, -0.2, -0.5], np.float32), np.array([0.0, 0.3, -0.8], np.float32)
+        o1 = env.step(a1)[0]
+        p1 = plain.step(a1)[0]
+        o2 = env.step(a2)[0]
+        p2 = plain.step(a2)[0]
+        assert np.allclose(o1[:d], p1) and np.allclose(o2[:d], p2)  # same seed, same actions: same trajectory
+        assert np.allclose(o2[d:2 * d], p1) and np.allclose(o2[2 * d:3 * d], p0)
+        assert np.allclose(o2[3 * d:], np.concatenate([a2, a1]))  # newest action first
+        again, _ = env.reset(seed=4)
+        assert not again[3 * d:].any() and np.allclose(again[d:2 * d], again[:d])  # a reset forgets the past
+    finally:
+        env.close()
+        plain.close()
+    with pytest.raises(ValueError, match="history must be an integer in"):
+        TrainConfig(pipeline="p3", sr_checkpoint="sr.pt", history=-1)
+    with pytest.raises(ValueError, match="pipeline 'p1'"):
+        TrainConfig(pipeline="p1", history=1)

@@ -8,6 +8,8 @@
 
 Every stack rescales the action to [-1, 1] (SB3's recommendation; the env's bounds are kept
 in the run config) and records per-episode success and mean contact force for the curves.
+The vector pipelines can add a short memory (``history``, :class:`HistoryObservation`): the
+last observations and the agent's own last actions, still nothing the camera does not show.
 """
 
 from __future__ import annotations
@@ -95,12 +97,88 @@ class LatentObservation(gym.ObservationWrapper):
         return np.concatenate([z, observation["force"] / FORCE_SCALE, observation["us"]]).astype(np.float32)
 
 
-def make_env(pipeline: str, env_options: dict, sr_checkpoint: str | None, render_mode: str | None = None) -> gym.Env:
-    """One environment with the pipeline's observation stack (not yet vectorized)."""
+MAX_HISTORY = 8
+"""Most past steps :class:`HistoryObservation` keeps."""
+
+
+def check_history(pipeline: str, history: int) -> None:
+    """ValueError unless `history` is a valid memory length for `pipeline` (p1 has none)."""
+    if not isinstance(history, int) or isinstance(history, bool) or not 0 <= history <= MAX_HISTORY:
+        raise ValueError(f"history must be an integer in [0, {MAX_HISTORY}], got {history!r}")
+    if history and pipeline == "p1":
+        raise ValueError("history needs a vector observation: pipeline 'p1' (raw image) has none")
+
+
+class HistoryObservation(gym.Wrapper):
+    """A vector observation with the last `history` observations and actions appended:
+    ``[o_t, o_{t-1}, ..., o_{t-h}, a_{t-1}, ..., a_{t-h}]`` (float32; after a reset the past
+    observations repeat the first one and the past actions are zero).
+
+    The actions are the agent's own (as the env stack receives them): with F2D the last
+    commanded forces, from which the policy can keep an integral of its own, e.g. press a
+    little harder each step while the image stays poor, as the privileged controller does.
+
+    >>> import numpy as np, gymnasium as gym
+    >>> class Count(gym.Env):
+    ...     observation_space = gym.spaces.Box(-9, 9, (1,), np.float32)
+    ...     action_space = gym.spaces.Box(-1, 1, (2,), np.float32)
+    ...     def reset(self, *, seed=None, options=None):
+    ...         self.t = 0
+    ...         return np.zeros(1, np.float32), {}
+    ...     def step(self, action):
+    ...         self.t += 1
+    ...         return np.full(1, self.t, np.float32), 0.0, False, False, {}
+    >>> env = HistoryObservation(Count(), history=2)
+    >>> env.reset()[0].tolist()
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    >>> env.step(np.array([0.5, -0.5]))[0].tolist()
+    [1.0, 0.0, 0.0, 0.5, -0.5, 0.0, 0.0]
+    """
+
+    def __init__(self, env: gym.Env, history: int) -> None:
+        super().__init__(env)
+        obs_space, act_space = env.observation_space, env.action_space
+        if not (isinstance(obs_space, spaces.Box) and len(obs_space.shape) == 1):
+            raise ValueError(f"HistoryObservation needs a 1-D Box observation, got {obs_space}")
+        if not (isinstance(act_space, spaces.Box) and len(act_space.shape) == 1):
+            raise ValueError(f"HistoryObservation needs a 1-D Box action, got {act_space}")
+        check_history("ours", history)
+        self.history = history
+        self._obs_dim, self._act_dim = obs_space.shape[0], act_space.shape[0]
+        lo = np.concatenate([np.tile(obs_space.low, history + 1), np.tile(act_space.low, history)])
+        hi = np.concatenate([np.tile(obs_space.high, history + 1), np.tile(act_space.high, history)])
+        self.observation_space = spaces.Box(lo.astype(np.float32), hi.astype(np.float32), dtype=np.float32)
+        self._observations = np.zeros((history + 1, self._obs_dim), np.float32)
+        self._actions = np.zeros((history, self._act_dim), np.float32)
+
+    def _stacked(self) -> np.ndarray:
+        return np.concatenate([self._observations.ravel(), self._actions.ravel()])
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        self._observations[:] = obs
+        self._actions[:] = 0.0
+        return self._stacked(), info
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self._observations[1:] = self._observations[:-1].copy()
+        self._observations[0] = obs
+        if self.history:
+            self._actions[1:] = self._actions[:-1].copy()
+            self._actions[0] = np.asarray(action, np.float32).reshape(self._act_dim)
+        return self._stacked(), reward, terminated, truncated, info
+
+
+def make_env(pipeline: str, env_options: dict, sr_checkpoint: str | None, render_mode: str | None = None,
+             history: int = 0) -> gym.Env:
+    """One environment with the pipeline's observation stack (not yet vectorized); `history`
+    past steps appended to the observation (:class:`HistoryObservation`; 0 = none)."""
     import sonobot.env  # noqa: F401
 
     if pipeline not in PIPELINES:
         raise ValueError(f"pipeline must be one of {sorted(PIPELINES)}, got {pipeline!r}")
+    check_history(pipeline, history)
     if needs_sr(pipeline) and not sr_checkpoint:
         raise ValueError(f"pipeline {pipeline!r} needs a state-representation checkpoint (--sr CKPT from `sonobot train-sr`)")
     options = dict(env_options)
@@ -115,4 +193,6 @@ def make_env(pipeline: str, env_options: dict, sr_checkpoint: str | None, render
         env = SRStateWrapper(env, sr_checkpoint)
     elif pipeline in ("p2", "p3"):
         env = LatentObservation(env, sr_checkpoint, with_force_us=pipeline == "p2")
+    if history:
+        env = HistoryObservation(env, history)
     return env

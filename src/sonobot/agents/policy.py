@@ -78,7 +78,7 @@ class TrainedPolicy:
 
         torch.set_num_threads(1)
         options = dict(self.config.env_kwargs(), **overrides)
-        env = make_env(self.config.pipeline, options, self.sr_path, render_mode=render_mode)
+        env = make_env(self.config.pipeline, options, self.sr_path, render_mode=render_mode, history=self.config.history)
         expected = self.model.observation_space.shape
         if env.observation_space.shape != expected:
             env.close()

@@ -23,7 +23,7 @@ from pathlib import Path
 
 
 from sonobot.agents.bc import BCConfig, warm_start
-from sonobot.agents.pipelines import FORCE_SCALE, PIPELINES, make_env, needs_sr, single_threaded_workers
+from sonobot.agents.pipelines import FORCE_SCALE, PIPELINES, check_history, make_env, needs_sr, single_threaded_workers
 from sonobot.baselines.scripted import BOOST_MODES
 
 RUN_FORMAT = 1
@@ -91,6 +91,10 @@ class TrainConfig:
     """PPO hyperparameters."""
     bc: BCConfig = field(default_factory=BCConfig)
     """Behaviour-cloning warm start from the privileged controller (off by default)."""
+    history: int = 0
+    """Past steps in the observation (vector pipelines): the last `history` observations and
+    the agent's own last actions are appended (sonobot.agents.pipelines.HistoryObservation);
+    0 = the current observation only, as in the paper."""
 
     def __post_init__(self) -> None:
         if self.pipeline not in PIPELINES:
@@ -103,6 +107,7 @@ class TrainConfig:
         if needs_sr(self.pipeline) and not self.sr_checkpoint:
             raise ValueError(f"pipeline {self.pipeline!r} needs --sr CKPT (a state-representation checkpoint)")
         check_env_variants(self.env_variants, self.env_options)
+        check_history(self.pipeline, self.history)
         if self.bc.episodes and self.action_mode != "force":
             raise ValueError("the behaviour-cloning warm start imitates the F2D privileged controller: it needs action_mode 'force'")
 
@@ -157,7 +162,7 @@ def _vec_env(cfg: TrainConfig, sr_path: str | None, n_envs: int, seed: int):
             import torch
 
             torch.set_num_threads(1)
-            env = make_env(cfg.pipeline, kwargs, sr_path)
+            env = make_env(cfg.pipeline, kwargs, sr_path, history=cfg.history)
             env.action_space.seed(seed + rank)
             return Monitor(env, info_keywords=("episode_success", "episode_force_mean"))
 
@@ -353,6 +358,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--bc-epochs", type=int, default=BCConfig.epochs, help="passes over the warm-start data after each round")
     parser.add_argument("--expert-boost", choices=BOOST_MODES, default=BCConfig.expert_boost,
                         help="similarity feedback of the labelling controller (see ScriptedConfig.boost_mode; default integral)")
+    parser.add_argument("--history", type=int, default=0, metavar="H",
+                        help="append the last H observations and actions to the observation (vector pipelines; default 0)")
     parser.add_argument("--env-variant", action="append", default=None, metavar="KEY=VALUE[,...]",
                         help="options of one env on top of the others (repeat: env k gets variant k mod count), "
                              "e.g. --env-variant motion=static --env-variant motion=moving,interference=occlusion")
@@ -392,7 +399,8 @@ def run(args) -> int:
                           ppo=PPOConfig(n_steps=args.n_steps, batch_size=args.batch_size, log_std_init=args.log_std_init,
                                         learning_rate=args.learning_rate, target_kl=args.target_kl),
                           bc=BCConfig(episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds,
-                                       dagger_episodes=args.dagger_episodes, epochs=args.bc_epochs, expert_boost=args.expert_boost))
+                                       dagger_episodes=args.dagger_episodes, epochs=args.bc_epochs, expert_boost=args.expert_boost),
+                          history=args.history)
     final = train(cfg, resume=args.resume)
     print(f"trained {cfg.pipeline} ({cfg.action_mode}) to {final}")
     return 0
