@@ -49,6 +49,7 @@ def test_train_checkpoint_resume_round_trip(trained_run):
     assert bc["samples"] > 0  # warm start ran: demonstrations, then one DAgger round driven by the policy
     assert [r["driver"] for r in bc["rounds"]] == ["expert", "policy"] and bc["rounds"][1]["episodes"] == 2
     assert bc["critic_samples"] > 0 and bc["critic_mse"] >= 0  # the critic was fitted to the last rollouts
+    assert bc["wall_s"] > 0  # the warm start's wall time, counted in a study's training time
     assert (trained_run / "curves.csv").read_text().startswith("timesteps,episode_reward")
     assert (trained_run / "progress.csv").exists()
     assert any(p.name.startswith("events.out.tfevents") for p in trained_run.rglob("*"))  # TensorBoard

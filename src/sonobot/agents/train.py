@@ -258,7 +258,9 @@ class _Callbacks:
 def _warm_start(model, venv, cfg: TrainConfig, progress: bool) -> None:
     """Behaviour cloning + DAgger from the privileged controller before PPO (sonobot.agents.bc),
     on the training envs themselves (so the observation normalization sees the same data)."""
+    t0 = time.perf_counter()
     summary = warm_start(model, venv, cfg.bc, FORCE_SCALE, cfg.seed + 100_000, progress)
+    summary["wall_s"] = round(time.perf_counter() - t0, 1)
     Path(cfg.run_dir, "bc.json").write_text(json.dumps({**summary, **asdict(cfg.bc)}, indent=2))
 
 

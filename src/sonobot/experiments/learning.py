@@ -83,6 +83,8 @@ def add_study_arguments(parser, root: str) -> None:
     parser.add_argument("--n-steps", type=int, default=PPOConfig.n_steps)
     parser.add_argument("--batch-size", type=int, default=PPOConfig.batch_size)
     parser.add_argument("--learning-rate", type=float, default=PPOConfig.learning_rate)
+    parser.add_argument("--log-std-init", type=float, default=PPOConfig.log_std_init)
+    parser.add_argument("--target-kl", type=float, default=None, help="PPO early-stopping KL (0.01-0.02 with a warm start)")
     parser.add_argument("--bc-episodes", type=int, default=0, help="warm start (F2D arms only; default none, as the paper)")
     parser.add_argument("--dagger-rounds", type=int, default=0)
     add_env_arguments(parser)
@@ -97,7 +99,8 @@ def study_from_args(args, **env_defaults) -> StudyConfig:
     return StudyConfig(steps=args.steps, seeds=args.seeds, episodes=args.episodes, eval_seed=args.eval_seed, envs=args.envs,
                        root=args.root, sr_checkpoint=args.sr, checkpoint_every=args.checkpoint_every,
                        env_options=tuple(sorted(opts.items())),
-                       ppo=replace(PPOConfig(), n_steps=args.n_steps, batch_size=args.batch_size, learning_rate=args.learning_rate),
+                       ppo=replace(PPOConfig(), n_steps=args.n_steps, batch_size=args.batch_size, learning_rate=args.learning_rate,
+                                   log_std_init=args.log_std_init, target_kl=args.target_kl),
                        bc=BCConfig(episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds))
 
 
@@ -138,6 +141,10 @@ def train_and_evaluate(study: StudyConfig, arm: Arm, seed: int) -> dict:
         env.close()
         write_json(cache, summary)
     wall = sum(float(line.split(",")[1]) for line in (run_dir / "wall_time.csv").read_text().split()) if (run_dir / "wall_time.csv").exists() else None
+    bc_path = run_dir / "bc.json"
+    warm = json.loads(bc_path.read_text()).get("wall_s") if bc_path.exists() else None
+    if wall is not None and warm is not None:
+        wall += warm  # the warm start (demonstrations, DAgger) is part of the training budget
     return {"arm": arm.name, "pipeline": arm.pipeline, "action_mode": arm.action_mode, "seed": seed,
             "checkpoint": str(ckpt), "train_wall_s": wall, **summary}
 

@@ -9,6 +9,7 @@ evaluates each on the same seeded trials with randomly placed targets, and write
 
 from __future__ import annotations
 
+from dataclasses import asdict
 from pathlib import Path
 
 from sonobot.experiments.learning import (Arm, add_study_arguments, aggregate, plot_curves, run_study, study_curves,
@@ -35,7 +36,8 @@ def run(args) -> int:
     for name, s in summary.items():
         s["paper_success_rate"] = PAPER_TABLE_II[name]
     summary["study"] = {"steps": study.steps, "seeds": study.seeds, "episodes": study.episodes, "eval_seed": study.eval_seed,
-                        "bc_episodes": study.bc.episodes, "dagger_rounds": study.bc.dagger_rounds, "env_options": dict(study.env_options)}
+                        "bc_episodes": study.bc.episodes, "dagger_rounds": study.bc.dagger_rounds, "env_options": dict(study.env_options),
+                        "ppo": {k: v for k, v in asdict(study.ppo).items() if k != "net_arch"}}
     write_json(out / "pipelines.json", summary)
     centres, curves = study_curves(study, arms)
     plot_curves(centres, curves, out / "pipelines_curves.png", f"Pipelines (Fig. 5): {study.seeds} seeds, {study.steps} steps")
