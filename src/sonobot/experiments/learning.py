@@ -194,8 +194,9 @@ def plot_curves(centres: np.ndarray, curves: dict, path: Path, title: str) -> No
                 warnings.simplefilter("ignore", RuntimeWarning)
                 lo, hi = np.nanmin(c[key], 0), np.nanmax(c[key], 0)
             mean = seed_mean(c[key])
-            (line,) = ax.plot(centres, mean, label=name)
-            ax.fill_between(centres, lo, hi, color=line.get_color(), alpha=0.2)
+            ok = np.isfinite(mean)  # bins where some seed ended an episode: joined over the empty ones
+            (line,) = ax.plot(centres[ok], mean[ok], label=name, marker="o" if not ok.all() else None, markersize=3)
+            ax.fill_between(centres[ok], lo[ok], hi[ok], color=line.get_color(), alpha=0.2)
     axes[0].set_ylabel("episode reward")
     axes[1].set_ylabel("rollout success rate")
     for ax in axes:
