@@ -101,10 +101,14 @@ MAX_HISTORY = 8
 """Most past steps :class:`HistoryObservation` keeps."""
 
 
-def check_history(pipeline: str, history: int) -> None:
-    """ValueError unless `history` is a valid memory length for `pipeline` (p1 has none)."""
+def _check_history_length(history: int) -> None:
     if not isinstance(history, int) or isinstance(history, bool) or not 0 <= history <= MAX_HISTORY:
         raise ValueError(f"history must be an integer in [0, {MAX_HISTORY}], got {history!r}")
+
+
+def check_history(pipeline: str, history: int) -> None:
+    """ValueError unless `history` is a valid memory length for `pipeline` (p1 has none)."""
+    _check_history_length(history)
     if history and pipeline == "p1":
         raise ValueError("history needs a vector observation: pipeline 'p1' (raw image) has none")
 
@@ -142,7 +146,7 @@ class HistoryObservation(gym.Wrapper):
             raise ValueError(f"HistoryObservation needs a 1-D Box observation, got {obs_space}")
         if not (isinstance(act_space, spaces.Box) and len(act_space.shape) == 1):
             raise ValueError(f"HistoryObservation needs a 1-D Box action, got {act_space}")
-        check_history("ours", history)
+        _check_history_length(history)
         self.history = history
         self._obs_dim, self._act_dim = obs_space.shape[0], act_space.shape[0]
         lo = np.concatenate([np.tile(obs_space.low, history + 1), np.tile(act_space.low, history)])

@@ -349,11 +349,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--sr", default=None, metavar="CKPT", help="state-representation checkpoint (ours, p2, p3)")
     parser.add_argument("--checkpoint-every", type=int, default=50_000)
     parser.add_argument("--resume", action="store_true", help="continue the run in --run-dir from its last checkpoint")
-    parser.add_argument("--n-steps", type=int, default=PPOConfig.n_steps, help="PPO rollout length per environment")
-    parser.add_argument("--batch-size", type=int, default=PPOConfig.batch_size, help="PPO minibatch size")
-    parser.add_argument("--log-std-init", type=float, default=PPOConfig.log_std_init, help="initial log std of the policy")
-    parser.add_argument("--learning-rate", type=float, default=PPOConfig.learning_rate, help="PPO Adam learning rate")
-    parser.add_argument("--target-kl", type=float, default=None, help="PPO early-stopping KL per update")
+    add_ppo_arguments(parser)
     parser.add_argument("--bc-episodes", type=int, default=0, help="privileged demonstrations for a behaviour-cloning warm start")
     parser.add_argument("--dagger-rounds", type=int, default=0, help="DAgger rounds after the demonstrations (needs --bc-episodes)")
     parser.add_argument("--dagger-episodes", type=int, default=BCConfig.dagger_episodes, help="policy-driven episodes per DAgger round")
@@ -366,6 +362,21 @@ def add_arguments(parser) -> None:
                         help="options of one env on top of the others (repeat: env k gets variant k mod count), "
                              "e.g. --env-variant motion=static --env-variant motion=moving,interference=occlusion")
     add_env_arguments(parser)
+
+
+def add_ppo_arguments(parser) -> None:
+    """The PPO hyperparameters settable on the command line (train and the learning studies)."""
+    parser.add_argument("--n-steps", type=int, default=PPOConfig.n_steps, help="PPO rollout length per environment")
+    parser.add_argument("--batch-size", type=int, default=PPOConfig.batch_size, help="PPO minibatch size")
+    parser.add_argument("--log-std-init", type=float, default=PPOConfig.log_std_init, help="initial log std of the policy")
+    parser.add_argument("--learning-rate", type=float, default=PPOConfig.learning_rate, help="PPO Adam learning rate")
+    parser.add_argument("--target-kl", type=float, default=None, help="PPO early-stopping KL per update (0.01-0.02 with a warm start)")
+
+
+def ppo_config_from_args(args) -> PPOConfig:
+    """The PPOConfig of the options of :func:`add_ppo_arguments` (the rest at their defaults)."""
+    return PPOConfig(n_steps=args.n_steps, batch_size=args.batch_size, log_std_init=args.log_std_init,
+                     learning_rate=args.learning_rate, target_kl=args.target_kl)
 
 
 def add_env_arguments(parser) -> None:
@@ -398,8 +409,7 @@ def run(args) -> int:
                           run_dir=args.run_dir, sr_checkpoint=args.sr, checkpoint_every=args.checkpoint_every,
                           env_options=env_options_from_args(args),
                           env_variants=tuple(parse_env_variant(v) for v in args.env_variant or ()),
-                          ppo=PPOConfig(n_steps=args.n_steps, batch_size=args.batch_size, log_std_init=args.log_std_init,
-                                        learning_rate=args.learning_rate, target_kl=args.target_kl),
+                          ppo=ppo_config_from_args(args),
                           bc=BCConfig(episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds,
                                        dagger_episodes=args.dagger_episodes, epochs=args.bc_epochs, expert_boost=args.expert_boost),
                           history=args.history)

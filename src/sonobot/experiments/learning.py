@@ -15,13 +15,14 @@ from __future__ import annotations
 import csv
 import json
 import warnings
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from sonobot.agents.bc import BCConfig
-from sonobot.agents.train import PPOConfig, TrainConfig, add_env_arguments, env_options_from_args, latest_checkpoint, train
+from sonobot.agents.train import (PPOConfig, TrainConfig, add_env_arguments, add_ppo_arguments, env_options_from_args, latest_checkpoint,
+                                  ppo_config_from_args, train)
 from sonobot.utils.timing import write_json
 
 
@@ -80,11 +81,7 @@ def add_study_arguments(parser, root: str) -> None:
     parser.add_argument("--sr", default=None, metavar="CKPT", help="SR checkpoint (ours, p2, p3; default: the shipped policy's)")
     parser.add_argument("--checkpoint-every", type=int, default=20_000)
     parser.add_argument("--out-dir", default="results")
-    parser.add_argument("--n-steps", type=int, default=PPOConfig.n_steps)
-    parser.add_argument("--batch-size", type=int, default=PPOConfig.batch_size)
-    parser.add_argument("--learning-rate", type=float, default=PPOConfig.learning_rate)
-    parser.add_argument("--log-std-init", type=float, default=PPOConfig.log_std_init)
-    parser.add_argument("--target-kl", type=float, default=None, help="PPO early-stopping KL (0.01-0.02 with a warm start)")
+    add_ppo_arguments(parser)
     parser.add_argument("--bc-episodes", type=int, default=0, help="warm start (F2D arms only; default none, as the paper)")
     parser.add_argument("--dagger-rounds", type=int, default=0)
     add_env_arguments(parser)
@@ -99,8 +96,7 @@ def study_from_args(args, **env_defaults) -> StudyConfig:
     return StudyConfig(steps=args.steps, seeds=args.seeds, episodes=args.episodes, eval_seed=args.eval_seed, envs=args.envs,
                        root=args.root, sr_checkpoint=args.sr, checkpoint_every=args.checkpoint_every,
                        env_options=tuple(sorted(opts.items())),
-                       ppo=replace(PPOConfig(), n_steps=args.n_steps, batch_size=args.batch_size, learning_rate=args.learning_rate,
-                                   log_std_init=args.log_std_init, target_kl=args.target_kl),
+                       ppo=ppo_config_from_args(args),
                        bc=BCConfig(episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds))
 
 
