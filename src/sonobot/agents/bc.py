@@ -44,6 +44,12 @@ class BCConfig:
     expert_boost: str = "integral"
     """ScriptedConfig.boost_mode of the privileged controller that labels the states:
     "proportional" gives labels a single image can explain (see ScriptedConfig.boost_mode)."""
+    expert_press_force: float = ScriptedConfig.press_force
+    """ScriptedConfig.press_force of the labelling controller (N): the normal force it presses
+    with before any image feedback."""
+    expert_max_boost: float = ScriptedConfig.max_press_boost
+    """ScriptedConfig.max_press_boost of the labelling controller (N): the most its image
+    feedback adds; 0 turns the feedback off, so the labels depend on no US image at all."""
 
     def __post_init__(self) -> None:
         if self.episodes < 0 or self.epochs < 1 or self.batch_size < 1 or not (0 <= self.noise_std <= 15):
@@ -52,8 +58,13 @@ class BCConfig:
             raise ValueError(f"BCConfig needs dagger_rounds >= 0, dagger_episodes >= 1, 0 <= dagger_noise_std <= 15 N, got {self}")
         if self.expert_boost not in BOOST_MODES:
             raise ValueError(f"BCConfig.expert_boost must be one of {BOOST_MODES}, got {self.expert_boost!r}")
+        self.expert_config()  # refuses a press force and boost beyond the controller's limit
         if self.dagger_rounds and not self.episodes:
             raise ValueError("BCConfig: DAgger rounds need demonstration episodes first (episodes >= 1)")
+
+    def expert_config(self) -> ScriptedConfig:
+        """The ScriptedConfig of the labelling controller."""
+        return ScriptedConfig(boost_mode=self.expert_boost, press_force=self.expert_press_force, max_press_boost=self.expert_max_boost)
 
 
 def _base_venv(venv):
@@ -193,7 +204,7 @@ def warm_start(model, venv, cfg: BCConfig, bound: float, seed: int, progress: bo
         ro = rollout_labelled(venv, cfg.episodes if expert else cfg.dagger_episodes, None if expert else act,
                               cfg.noise_std if expert else cfg.dagger_noise_std, bound, rng, progress,
                               desc="demonstrations" if expert else f"DAgger round {k}", gamma=model.gamma,
-                              expert=ScriptedConfig(boost_mode=cfg.expert_boost))
+                              expert=cfg.expert_config())
         success = ro.success
         xs.append(ro.obs)
         ys.append(ro.labels)

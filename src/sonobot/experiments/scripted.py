@@ -28,6 +28,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--max-press-boost", type=float, default=ScriptedConfig().max_press_boost,
                         help="largest extra imaging force (N) of the controller's image feedback; 0 turns the feedback off "
                              f"(the controller before issue 5's fix; default {ScriptedConfig().max_press_boost})")
+    parser.add_argument("--press-force", type=float, default=ScriptedConfig().press_force,
+                        help=f"normal force (N) the controller presses with before any image feedback (default {ScriptedConfig().press_force})")
     parser.add_argument("--boost-mode", choices=BOOST_MODES, default=ScriptedConfig().boost_mode,
                         help="form of the image feedback (see ScriptedConfig.boost_mode; default integral)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
@@ -44,7 +46,7 @@ def run(args) -> int:
     for phantom in args.phantoms:
         for motion in args.motions:
             env = gym.make("sonobot/UltrasoundScan-v0", phantom=phantom, motion=motion, terminate_on_success=True)
-            ctrl = PrivilegedController(env.unwrapped, ScriptedConfig(max_press_boost=args.max_press_boost, boost_mode=args.boost_mode))
+            ctrl = PrivilegedController(env.unwrapped, ScriptedConfig(press_force=args.press_force, max_press_boost=args.max_press_boost, boost_mode=args.boost_mode))
             s, res = evaluate(env, lambda obs, info: ctrl.act(info), args.episodes, args.seed, desc=f"{phantom}/{motion}")
             env.close()
             summary[f"{phantom}/{motion}"] = s
@@ -54,6 +56,7 @@ def run(args) -> int:
     summary["seed"] = args.seed
     summary["max_press_boost"] = args.max_press_boost
     summary["boost_mode"] = args.boost_mode
+    summary["press_force"] = args.press_force
     summary["wall_s"] = round(time.perf_counter() - t0, 1)
     write_json(out / "scripted.json", summary)
     write_csv(out / "scripted.csv", rows)
