@@ -55,3 +55,17 @@ def test_f2d_vs_d2f_experiment_trains_both_action_modes(tmp_path, sr_checkpoint)
 def test_bad_study_options_are_refused(tmp_path):
     proc = sonobot("experiment", "pipelines", "--steps", "0", "--root", str(tmp_path))
     assert proc.returncode != 0 and "steps" in proc.stderr
+
+
+def test_study_options_set_the_labelling_controller_of_every_warm_started_arm(tmp_path):
+    import argparse
+
+    from sonobot.experiments.learning import Arm, add_study_arguments, study_from_args, train_config
+
+    parser = argparse.ArgumentParser()
+    add_study_arguments(parser, root=str(tmp_path))
+    args = parser.parse_args(["--sr", "sr.pt", "--bc-episodes", "4", "--expert-press-force", "15", "--expert-max-boost", "0"])
+    study = study_from_args(args)
+    cfg = train_config(study, Arm(name="ours", pipeline="ours"), seed=0)
+    assert (cfg.bc.episodes, cfg.bc.expert_press_force, cfg.bc.expert_max_boost) == (4, 15.0, 0.0)
+    assert train_config(study, Arm(name="d2f", pipeline="ours", action_mode="position"), seed=0).bc.episodes == 0

@@ -354,18 +354,28 @@ def add_arguments(parser) -> None:
     parser.add_argument("--dagger-rounds", type=int, default=0, help="DAgger rounds after the demonstrations (needs --bc-episodes)")
     parser.add_argument("--dagger-episodes", type=int, default=BCConfig.dagger_episodes, help="policy-driven episodes per DAgger round")
     parser.add_argument("--bc-epochs", type=int, default=BCConfig.epochs, help="passes over the warm-start data after each round")
-    parser.add_argument("--expert-boost", choices=BOOST_MODES, default=BCConfig.expert_boost,
-                        help="similarity feedback of the labelling controller (see ScriptedConfig.boost_mode; default integral)")
-    parser.add_argument("--expert-press-force", type=float, default=BCConfig.expert_press_force,
-                        help=f"normal force (N) the labelling controller presses with (default {BCConfig.expert_press_force})")
-    parser.add_argument("--expert-max-boost", type=float, default=BCConfig.expert_max_boost,
-                        help=f"most force (N) the labelling controller's image feedback adds; 0: labels without it (default {BCConfig.expert_max_boost})")
+    add_expert_arguments(parser)
     parser.add_argument("--history", type=int, default=0, metavar="H",
                         help="append the last H observations and actions to the observation (vector pipelines; default 0)")
     parser.add_argument("--env-variant", action="append", default=None, metavar="KEY=VALUE[,...]",
                         help="options of one env on top of the others (repeat: env k gets variant k mod count), "
                              "e.g. --env-variant motion=static --env-variant motion=moving,interference=occlusion")
     add_env_arguments(parser)
+
+
+def add_expert_arguments(parser) -> None:
+    """The options of the controller that labels the warm-start data (train and the learning studies)."""
+    parser.add_argument("--expert-boost", choices=BOOST_MODES, default=BCConfig.expert_boost,
+                        help="similarity feedback of the labelling controller (see ScriptedConfig.boost_mode; default integral)")
+    parser.add_argument("--expert-press-force", type=float, default=BCConfig.expert_press_force,
+                        help=f"normal force (N) the labelling controller presses with (default {BCConfig.expert_press_force})")
+    parser.add_argument("--expert-max-boost", type=float, default=BCConfig.expert_max_boost,
+                        help=f"most force (N) the labelling controller's image feedback adds; 0: labels without it (default {BCConfig.expert_max_boost})")
+
+
+def expert_options_from_args(args) -> dict:
+    """The BCConfig fields of the options of :func:`add_expert_arguments`."""
+    return {"expert_boost": args.expert_boost, "expert_press_force": args.expert_press_force, "expert_max_boost": args.expert_max_boost}
 
 
 def add_ppo_arguments(parser) -> None:
@@ -415,8 +425,7 @@ def run(args) -> int:
                           env_variants=tuple(parse_env_variant(v) for v in args.env_variant or ()),
                           ppo=ppo_config_from_args(args),
                           bc=BCConfig(episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds,
-                                       dagger_episodes=args.dagger_episodes, epochs=args.bc_epochs, expert_boost=args.expert_boost,
-                                       expert_press_force=args.expert_press_force, expert_max_boost=args.expert_max_boost),
+                                       dagger_episodes=args.dagger_episodes, epochs=args.bc_epochs, **expert_options_from_args(args)),
                           history=args.history)
     final = train(cfg, resume=args.resume)
     print(f"trained {cfg.pipeline} ({cfg.action_mode}) to {final}")

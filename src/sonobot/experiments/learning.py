@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from sonobot.agents.bc import BCConfig
-from sonobot.agents.train import (PPOConfig, TrainConfig, add_env_arguments, add_ppo_arguments, env_options_from_args, latest_checkpoint,
-                                  ppo_config_from_args, train)
+from sonobot.agents.train import (PPOConfig, TrainConfig, add_env_arguments, add_expert_arguments, add_ppo_arguments, env_options_from_args,
+                                  expert_options_from_args, latest_checkpoint, ppo_config_from_args, train)
 from sonobot.utils.timing import write_json
 
 
@@ -84,6 +84,7 @@ def add_study_arguments(parser, root: str) -> None:
     add_ppo_arguments(parser)
     parser.add_argument("--bc-episodes", type=int, default=0, help="warm start (F2D arms only; default none, as the paper)")
     parser.add_argument("--dagger-rounds", type=int, default=0)
+    add_expert_arguments(parser)
     add_env_arguments(parser)
 
 
@@ -97,7 +98,7 @@ def study_from_args(args, **env_defaults) -> StudyConfig:
                        root=args.root, sr_checkpoint=args.sr, checkpoint_every=args.checkpoint_every,
                        env_options=tuple(sorted(opts.items())),
                        ppo=ppo_config_from_args(args),
-                       bc=BCConfig(episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds))
+                       bc=BCConfig(episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds, **expert_options_from_args(args)))
 
 
 def train_config(study: StudyConfig, arm: Arm, seed: int) -> TrainConfig:

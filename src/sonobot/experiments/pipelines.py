@@ -36,7 +36,7 @@ def run(args) -> int:
     for name, s in summary.items():
         s["paper_success_rate"] = PAPER_TABLE_II[name]
     summary["study"] = {"steps": study.steps, "seeds": study.seeds, "episodes": study.episodes, "eval_seed": study.eval_seed,
-                        "bc_episodes": study.bc.episodes, "dagger_rounds": study.bc.dagger_rounds, "env_options": dict(study.env_options),
+                        "bc": asdict(study.bc), "env_options": dict(study.env_options),
                         "ppo": {k: v for k, v in asdict(study.ppo).items() if k != "net_arch"}}
     write_json(out / "pipelines.json", summary)
     centres, curves = study_curves(study, arms)
