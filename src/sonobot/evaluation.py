@@ -37,6 +37,12 @@ class EpisodeResult:
     """Phantom of the episode."""
     steps: int
     """Agent steps taken."""
+    final_probe_x_mm: float = float("nan")
+    """Probe face centre at the last step, x in the phantom frame (mm; the footprint centre is 0)."""
+    final_probe_y_mm: float = float("nan")
+    """Probe face centre at the last step, y in the phantom frame (mm)."""
+    final_offset_mm: float = float("nan")
+    """Lateral (x-y) distance from the probe face centre to the target surface point at the last step (mm)."""
 
 
 def run_episode(env, act: Policy, seed: int) -> EpisodeResult:
@@ -55,6 +61,9 @@ def run_episode(env, act: Policy, seed: int) -> EpisodeResult:
             eff = info["initial_distance"] / max(info["path_length"], 1e-9)
         violation = violation or info["safety_violation"]
     f = np.asarray(forces)
+    world = env.unwrapped.world
+    probe = world.probe_in_phantom()[:3, 3] * 1e3
+    target = np.asarray(world.phantom.target_surface_point, float) * 1e3
     return EpisodeResult(
         seed=seed,
         success=not np.isnan(t_success),
@@ -65,6 +74,9 @@ def run_episode(env, act: Policy, seed: int) -> EpisodeResult:
         safety_violation=violation,
         phantom=env.unwrapped.world.phantom.name,
         steps=steps,
+        final_probe_x_mm=round(float(probe[0]), 2),
+        final_probe_y_mm=round(float(probe[1]), 2),
+        final_offset_mm=round(float(np.hypot(*(probe[:2] - target[:2]))), 2),
     )
 
 
@@ -77,12 +89,14 @@ def evaluate(env, act: Policy, episodes: int, seed: int, progress: bool = True, 
 
 
 def summarize(results: list[EpisodeResult]) -> dict:
-    """success_rate, efficiency_mean/std, time_to_image_s, force_mean/std, safety_violations, episodes."""
+    """success_rate, efficiency_mean/std, time_to_image_s, force_mean/std, safety_violations,
+    miss_offset_mm (median lateral probe-target distance at the end of the failed episodes), episodes."""
     ok = [r for r in results if r.success]
     eff = np.array([r.efficiency for r in ok])
     tti = np.array([r.time_to_image_s for r in ok])
     fm = np.array([r.force_mean for r in results if not np.isnan(r.force_mean)])
     fs = np.array([r.force_std for r in results if not np.isnan(r.force_std)])
+    miss = np.array([r.final_offset_mm for r in results if not r.success and not np.isnan(r.final_offset_mm)])
 
     def stat(a: np.ndarray, fn) -> float | None:
         return round(float(fn(a)), 4) if a.size else None
@@ -96,6 +110,7 @@ def summarize(results: list[EpisodeResult]) -> dict:
         "force_mean": stat(fm, np.mean),
         "force_std": stat(fs, np.mean),
         "safety_violations": sum(r.safety_violation is not None for r in results),
+        "miss_offset_mm": stat(miss, np.median),
         "episodes": len(results),
     }
 

@@ -189,6 +189,8 @@ def test_episode_reaches_success_without_the_true_target():
             result = run_episode(env, act, seed=seed)
             assert result.success and result.safety_violation is None
             assert 3.0 <= result.force_mean <= 15.0 + 2.0
+            # where it ended, in the phantom frame: on phantom 1's target (x = +20 mm, y = 0)
+            assert result.final_offset_mm < 5.0 and abs(result.final_probe_x_mm - 20.0) < 5.0 and abs(result.final_probe_y_mm) < 5.0
             assert ctl.phase == "press" and ctl.scans >= 1 and ctl.estimate is not None
     finally:
         env.close()

@@ -27,6 +27,9 @@ def test_spine_experiment_evaluates_the_policy_on_the_spine(tmp_path):
     assert proc.returncode == 0, proc.stderr[-3000:]
     summary = json.loads((tmp_path / "spine.json").read_text())
     assert summary["not retrained"]["episodes"] == 2 and summary["not retrained"]["trained_on"] == "phantom1"
+    assert summary["not retrained"]["target_mm"] == [0.0, 0.0]  # the middle vertebra, under the midline
+    ended = summary["not retrained"]["failed_final_probe_mm"]
+    assert ended is None or (len(ended) == 2 and summary["not retrained"]["miss_offset_mm"] >= 0)
     assert (tmp_path / "spine.png").exists()
 
 

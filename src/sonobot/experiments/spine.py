@@ -42,8 +42,16 @@ def evaluate_on_spine(policy, episodes: int, seed: int, examples: int) -> tuple[
         if res.success and len(images) < examples:
             images.append(env.unwrapped.us_image.copy())
     template = env.unwrapped._matcher().template  # the vertebra template of the last episode
+    target = np.asarray(env.unwrapped.world.phantom.target_surface_point[:2]) * 1e3
     env.close()
-    return summarize(results), images, template
+    summary = summarize(results)
+    failed = [r for r in results if not r.success]
+    # where the failed episodes ended, in the phantom frame: beside the target, or where
+    # the target of a training phantom would be
+    summary["target_mm"] = [round(float(v), 1) for v in target]
+    summary["failed_final_probe_mm"] = ([round(float(np.median([getattr(r, f"final_probe_{a}_mm") for r in failed])), 1) for a in "xy"]
+                                        if failed else None)
+    return summary, images, template
 
 
 def plot(panels: dict[str, list[np.ndarray]], template: np.ndarray, path: Path) -> None:
@@ -82,7 +90,8 @@ def run(args) -> int:
         s, images, template = evaluate_on_spine(policy, args.episodes, args.seed, args.examples)
         summary[name] = {**s, "policy": str(policy.path), "trained_on": policy.config.env_options.get("phantom", "phantom1")}
         panels[name] = images
-        print(f"{name:<14} success {100 * s['success_rate']:5.1f}%  efficiency {s['efficiency_mean']}  violations {s['safety_violations']}")
+        print(f"{name:<14} success {100 * s['success_rate']:5.1f}%  efficiency {s['efficiency_mean']}  violations {s['safety_violations']}  "
+              f"failed episodes end at {s['failed_final_probe_mm']} mm (target {s['target_mm']} mm, phantom frame)")
     summary["seed"] = args.seed
     out = Path(args.out_dir)
     write_json(out / "spine.json", summary)
