@@ -99,4 +99,17 @@ def test_commands_stay_in_the_action_space(kwargs):
 def test_scripted_experiment_runs_one_case(tmp_path):
     assert main(["experiment", "scripted", "--phantoms", "phantom1", "--motions", "static", "--episodes", "1", "--out-dir", str(tmp_path)]) == 0
     summary = json.loads((tmp_path / "scripted.json").read_text())
-    assert set(summary) == {"phantom1/static", "seed", "max_press_boost", "boost_mode", "wall_s"} and summary["phantom1/static"]["success_rate"] == 1.0
+    assert set(summary) == {"phantom1/static", "seed", "max_press_boost", "boost_mode", "press_force", "wall_s"}
+    assert summary["phantom1/static"]["success_rate"] == 1.0 and summary["press_force"] == 12.0
+
+
+def test_scripted_experiment_presses_the_force_it_is_given_and_refuses_one_past_the_limit(tmp_path, capsys):
+    args = ["experiment", "scripted", "--phantoms", "phantom1", "--motions", "static", "--episodes", "1", "--out-dir", str(tmp_path)]
+    assert main([*args, "--press-force", "15", "--max-press-boost", "0"]) == 0
+    summary = json.loads((tmp_path / "scripted.json").read_text())
+    assert summary["press_force"] == 15.0 and summary["phantom1/static"]["success_rate"] == 1.0
+    assert summary["phantom1/static"]["force_mean"] > 13.0  # 12 N presses gave ~11 (docs/results.md)
+    (tmp_path / "scripted.json").unlink()
+    assert main([*args, "--press-force", "15"]) != 0  # 15 N + the default 3 N boost > the controller's 15 N limit
+    assert "press_force + max_press_boost must stay within max_force" in capsys.readouterr().err
+    assert not (tmp_path / "scripted.json").exists()

@@ -39,6 +39,7 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     import sonobot.env  # noqa: F401
 
+    cfg = ScriptedConfig(press_force=args.press_force, max_press_boost=args.max_press_boost, boost_mode=args.boost_mode)  # refuses bad values first
     out = Path(args.out_dir)
     out.mkdir(parents=True, exist_ok=True)
     summary, rows = {}, []
@@ -46,7 +47,7 @@ def run(args) -> int:
     for phantom in args.phantoms:
         for motion in args.motions:
             env = gym.make("sonobot/UltrasoundScan-v0", phantom=phantom, motion=motion, terminate_on_success=True)
-            ctrl = PrivilegedController(env.unwrapped, ScriptedConfig(press_force=args.press_force, max_press_boost=args.max_press_boost, boost_mode=args.boost_mode))
+            ctrl = PrivilegedController(env.unwrapped, cfg)
             s, res = evaluate(env, lambda obs, info: ctrl.act(info), args.episodes, args.seed, desc=f"{phantom}/{motion}")
             env.close()
             summary[f"{phantom}/{motion}"] = s
