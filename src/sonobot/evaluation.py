@@ -72,7 +72,7 @@ def run_episode(env, act: Policy, seed: int) -> EpisodeResult:
         force_mean=float(f.mean()) if f.size else float("nan"),
         force_std=float(f.std()) if f.size else float("nan"),
         safety_violation=violation,
-        phantom=env.unwrapped.world.phantom.name,
+        phantom=world.phantom.name,
         steps=steps,
         final_probe_x_mm=round(float(probe[0]), 2),
         final_probe_y_mm=round(float(probe[1]), 2),

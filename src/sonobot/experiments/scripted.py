@@ -55,9 +55,7 @@ def run(args) -> int:
             print(f"{phantom:<9} {motion:<7} success {100 * s['success_rate']:5.1f}%  efficiency {s['efficiency_mean']}  "
                   f"time {s['time_to_image_s']} s  force {s['force_mean']} ± {s['force_std']} N  violations {s['safety_violations']}")
     summary["seed"] = args.seed
-    summary["max_press_boost"] = args.max_press_boost
-    summary["boost_mode"] = args.boost_mode
-    summary["press_force"] = args.press_force
+    summary.update(max_press_boost=cfg.max_press_boost, boost_mode=cfg.boost_mode, press_force=cfg.press_force)
     summary["wall_s"] = round(time.perf_counter() - t0, 1)
     write_json(out / "scripted.json", summary)
     write_csv(out / "scripted.csv", rows)

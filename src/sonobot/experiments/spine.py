@@ -49,8 +49,8 @@ def evaluate_on_spine(policy, episodes: int, seed: int, examples: int) -> tuple[
     # where the failed episodes ended, in the phantom frame: beside the target, or where
     # the target of a training phantom would be
     summary["target_mm"] = [round(float(v), 1) for v in target]
-    summary["failed_final_probe_mm"] = ([round(float(np.median([getattr(r, f"final_probe_{a}_mm") for r in failed])), 1) for a in "xy"]
-                                        if failed else None)
+    ends = np.median([[r.final_probe_x_mm, r.final_probe_y_mm] for r in failed], axis=0) if failed else None
+    summary["failed_final_probe_mm"] = None if ends is None else [round(float(v), 1) for v in ends]
     return summary, images, template
 
 
