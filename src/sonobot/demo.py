@@ -20,7 +20,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--episodes", type=int, default=3, help="number of seeded episodes (>= 1)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
     parser.add_argument("--out", default=DEFAULT_OUT, help="output folder")
-    parser.add_argument("--phantom", default=None, help="phantom name or 'random' (default: the policy's training world, phantom1)")
+    parser.add_argument("--phantom", default=None, help="phantom name, 'random' or 'any' (default: the policy's training world, phantom1)")
     parser.add_argument("--seconds", type=float, default=20.0, help="episode time limit (simulated s)")
     parser.add_argument("--controller", choices=("auto", "policy", "scripted"), default="auto",
                         help="auto: the shipped policy if present, else the scripted scan")

@@ -25,7 +25,7 @@ def test_default_architecture_shapes():
     assert model.reward_model(x, x).shape == (2,)
     assert model.state_encoder()(images).shape == (2, 256)
     convs = [m for m in model.autoencoder.encoder.modules() if isinstance(m, torch.nn.Conv2d)]
-    assert [c.out_channels for c in convs] == [16, 32, 64]
+    assert [c.out_channels for c in convs] == list(cfg.channels) == [16, 32, 32]
     assert sum(isinstance(m, torch.nn.Linear) for m in model.reward_model.head) == 3
 
 

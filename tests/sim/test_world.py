@@ -9,7 +9,7 @@ import pytest
 
 from sonobot.sim import urdf
 from sonobot.sim.motion import MotionConfig
-from sonobot.sim.phantoms import PHANTOMS, PhantomSpec, TissueRegion
+from sonobot.sim.phantoms import PAPER_PHANTOMS, PHANTOMS, PhantomSpec, TissueRegion
 from sonobot.sim.world import CameraConfig, InterferenceConfig, World, WorldConfig
 
 
@@ -242,3 +242,19 @@ def test_occlusion_changes_the_view_and_push_moves_the_probe():
     hold(w, q0, 48)
     assert np.linalg.norm(w.probe_pose()[0] - p0) > 0.003
     w.close()
+
+
+def test_phantom_sets_draw_from_their_members_per_reset():
+    assert {s.name for s in WorldConfig(phantom="random").candidate_phantoms()} == set(PAPER_PHANTOMS)
+    assert {s.name for s in WorldConfig(phantom="any").candidate_phantoms()} == set(PHANTOMS)
+    w = World(WorldConfig(phantom="any"), seed=0)
+    try:
+        seen = set()
+        for seed in range(12):
+            w.reset(seed=seed)
+            seen.add(w.phantom.name)
+    finally:
+        w.close()
+    assert "spine" in seen and len(seen) >= 3
+    with pytest.raises(ValueError, match="'any'"):
+        WorldConfig(phantom="anything")

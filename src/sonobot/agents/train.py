@@ -395,7 +395,7 @@ def ppo_config_from_args(args) -> PPOConfig:
 
 def add_env_arguments(parser) -> None:
     """Env options shared by train and evaluate."""
-    parser.add_argument("--phantom", default=None, help="phantom name or 'random' (default: the env's)")
+    parser.add_argument("--phantom", default=None, help="phantom name, 'random' or 'any' (default: the env's)")
     parser.add_argument("--motion", default=None, choices=("static", "moving", "breathing", "lifting"))
     parser.add_argument("--interference", default=None, choices=("none", "occlusion", "push", "both"))
     parser.add_argument("--image-size", type=int, default=None)

@@ -53,7 +53,8 @@ class ScanConfig:
     obs_mode: str = "rgb"
     """"rgb" (camera image only) or "rgb_force_us" (Dict: image, force, US state)."""
     phantom: str | PhantomSpec = "phantom1"
-    """A built-in phantom name, "random" (one of the paper's three per episode) or a PhantomSpec."""
+    """A built-in phantom name, "random" (one of the paper's three per episode), "any" (one of
+    all built-in phantoms, the spine included) or a PhantomSpec."""
     motion: str = "static"
     """Phantom motion: "static", "moving", "breathing" or "lifting"."""
     interference: str = "none"
@@ -86,7 +87,7 @@ class ScanConfig:
         if not (isinstance(self.max_episode_seconds, (int, float)) and 0.1 <= self.max_episode_seconds <= 600):
             raise ValueError(f"max_episode_seconds must be in [0.1, 600] s, got {self.max_episode_seconds!r}")
         if not isinstance(self.phantom, (str, PhantomSpec)):
-            raise ValueError(f"phantom must be a name, 'random' or a PhantomSpec, got {type(self.phantom).__name__}")
+            raise ValueError(f"phantom must be a name, 'random', 'any' or a PhantomSpec, got {type(self.phantom).__name__}")
 
 
 class UltrasoundScanEnv(gym.Env):

@@ -72,9 +72,13 @@ class SRModelConfig:
     ``downsample`` × ``downsample`` blocks) from ``image_size`` to this size first. 64 keeps
     training on 100k frames within the 2-core budget; 128 runs the paper's resolution at
     ~4x the cost. Must divide ``image_size`` and be a multiple of 8 (three 2x poolings)."""
-    channels: tuple[int, int, int] = (16, 32, 64)
+    channels: tuple[int, int, int] = (16, 32, 32)
     """Output channels of the three convolution layers of each encoder; the decoder mirrors
-    them."""
+    them. 32 in the third layer (not 64) halves the flattened feature map the latent layers
+    read (2048 inputs), their largest cost per frame at batch 1: the state encoder's
+    single-frame time falls from ~1.05 to ~0.8 ms with the held-out reward R² above 0.8
+    (docs/results.md "State representation", docs/performance.md "State encoder").
+    Checkpoints store their own channels, so older (16, 32, 64) models load unchanged."""
     kernel_size: int = 3
     """Side of the (odd, same-padded) convolution kernels."""
     latent_dim: int = 128

@@ -306,6 +306,10 @@ PHANTOMS: dict[str, PhantomSpec] = {
 
 PAPER_PHANTOMS: tuple[str, ...] = ("phantom1", "phantom2", "phantom3")
 
+PHANTOM_SETS: dict[str, tuple[str, ...]] = {"random": PAPER_PHANTOMS, "any": tuple(PHANTOMS)}
+"""Names that draw one phantom per reset: "random" (one of the paper's three), "any" (one of
+every built-in phantom, the spine included)."""
+
 
 def get_phantom(name_or_spec: str | PhantomSpec) -> PhantomSpec:
     """Resolve a phantom name (see :data:`PHANTOMS`) or pass a spec through."""
@@ -321,6 +325,7 @@ def get_phantom(name_or_spec: str | PhantomSpec) -> PhantomSpec:
 __all__ = [
     "PHANTOMS",
     "PAPER_PHANTOMS",
+    "PHANTOM_SETS",
     "PhantomSpec",
     "TissueRegion",
     "get_phantom",

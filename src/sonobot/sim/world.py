@@ -22,7 +22,7 @@ from pybullet_utils import bullet_client
 
 from sonobot.sim import urdf
 from sonobot.sim.motion import MotionConfig, PhantomMotion
-from sonobot.sim.phantoms import PHANTOMS, PhantomSpec, get_phantom
+from sonobot.sim.phantoms import PHANTOM_SETS, PHANTOMS, PhantomSpec, get_phantom
 
 GRAVITY = 9.81
 HOME_Q = (2.7577, -1.6547, 1.6678, -1.5839, -1.5708, -1.9547)
@@ -131,7 +131,8 @@ class WorldConfig:
 
     phantom: str | PhantomSpec = "phantom1"
     """A built-in phantom name (see sonobot.sim.phantoms.PHANTOMS), "random" (one of the
-    paper's three per reset), or a PhantomSpec."""
+    paper's three per reset), "any" (one of all built-in phantoms per reset, the spine
+    included), or a PhantomSpec."""
     physics_hz: int = 240
     """Physics (and inner control loop) rate in Hz (>= 240)."""
     solver_iterations: int = 30
@@ -155,10 +156,10 @@ class WorldConfig:
     """Occlusion and push disturbances."""
 
     def __post_init__(self) -> None:
-        if isinstance(self.phantom, str) and self.phantom != "random":
-            get_phantom(self.phantom)  # raises ValueError naming the allowed names
-        elif not isinstance(self.phantom, (str, PhantomSpec)):
-            raise ValueError(f"WorldConfig.phantom must be a name, 'random' or a PhantomSpec, got {type(self.phantom).__name__}")
+        if isinstance(self.phantom, str) and self.phantom not in PHANTOM_SETS and self.phantom not in PHANTOMS:
+            raise ValueError(f"WorldConfig.phantom must be one of {sorted(PHANTOMS)}, one of {sorted(PHANTOM_SETS)} or a PhantomSpec, got {self.phantom!r}")
+        if not isinstance(self.phantom, (str, PhantomSpec)):
+            raise ValueError(f"WorldConfig.phantom must be a name, one of {sorted(PHANTOM_SETS)} or a PhantomSpec, got {type(self.phantom).__name__}")
         if not isinstance(self.physics_hz, (int, np.integer)) or not (240 <= self.physics_hz <= 2000):
             raise ValueError(f"WorldConfig.physics_hz must be an integer in [240, 2000] Hz, got {self.physics_hz!r}")
         if not isinstance(self.solver_iterations, (int, np.integer)) or not (1 <= self.solver_iterations <= 500):
@@ -191,8 +192,8 @@ class WorldConfig:
         """The phantoms a reset may choose from."""
         if isinstance(self.phantom, PhantomSpec):
             return (self.phantom,)
-        if self.phantom == "random":
-            return tuple(PHANTOMS[n] for n in ("phantom1", "phantom2", "phantom3"))
+        if self.phantom in PHANTOM_SETS:
+            return tuple(PHANTOMS[n] for n in PHANTOM_SETS[self.phantom])
         return (get_phantom(self.phantom),)
 
 
