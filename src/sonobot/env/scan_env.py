@@ -28,7 +28,7 @@ from gymnasium import spaces
 from sonobot.env.task import RewardConfig, SuccessConfig, contact_ok, reward_terms, stable_image
 from sonobot.sim.arm import ArmController, ControllerConfig
 from sonobot.sim.motion import MOTION_KINDS, MotionConfig
-from sonobot.sim.phantoms import PhantomSpec
+from sonobot.sim.phantoms import PHANTOM_SETS, PhantomSpec
 from sonobot.sim.world import CameraConfig, InterferenceConfig, World, WorldConfig, face_points
 from sonobot.ultrasound import TemplateMatcher, UltrasoundConfig, UltrasoundSimulator, probe_pose_on_surface
 from sonobot.utils.blas import single_blas_thread
@@ -87,7 +87,7 @@ class ScanConfig:
         if not (isinstance(self.max_episode_seconds, (int, float)) and 0.1 <= self.max_episode_seconds <= 600):
             raise ValueError(f"max_episode_seconds must be in [0.1, 600] s, got {self.max_episode_seconds!r}")
         if not isinstance(self.phantom, (str, PhantomSpec)):
-            raise ValueError(f"phantom must be a name, 'random', 'any' or a PhantomSpec, got {type(self.phantom).__name__}")
+            raise ValueError(f"phantom must be a name, one of {sorted(PHANTOM_SETS)} or a PhantomSpec, got {type(self.phantom).__name__}")
 
 
 class UltrasoundScanEnv(gym.Env):

@@ -156,9 +156,10 @@ class WorldConfig:
     """Occlusion and push disturbances."""
 
     def __post_init__(self) -> None:
-        if isinstance(self.phantom, str) and self.phantom not in PHANTOM_SETS and self.phantom not in PHANTOMS:
-            raise ValueError(f"WorldConfig.phantom must be one of {sorted(PHANTOMS)}, one of {sorted(PHANTOM_SETS)} or a PhantomSpec, got {self.phantom!r}")
-        if not isinstance(self.phantom, (str, PhantomSpec)):
+        if isinstance(self.phantom, str):
+            if self.phantom not in PHANTOMS and self.phantom not in PHANTOM_SETS:
+                raise ValueError(f"WorldConfig.phantom must be one of {sorted(PHANTOMS)}, one of {sorted(PHANTOM_SETS)} or a PhantomSpec, got {self.phantom!r}")
+        elif not isinstance(self.phantom, PhantomSpec):
             raise ValueError(f"WorldConfig.phantom must be a name, one of {sorted(PHANTOM_SETS)} or a PhantomSpec, got {type(self.phantom).__name__}")
         if not isinstance(self.physics_hz, (int, np.integer)) or not (240 <= self.physics_hz <= 2000):
             raise ValueError(f"WorldConfig.physics_hz must be an integer in [240, 2000] Hz, got {self.physics_hz!r}")
