@@ -139,11 +139,13 @@ def test_bc_config_refuses_an_unknown_expert_boost():
 def test_bc_config_builds_the_labelling_controller_and_refuses_forces_past_its_limit():
     from sonobot.agents.bc import BCConfig
 
-    expert = BCConfig(expert_press_force=15.0, expert_max_boost=0.0).expert_config()
-    assert (expert.press_force, expert.max_press_boost) == (15.0, 0.0)
-    assert BCConfig().expert_config().press_force == 12.0
+    expert = BCConfig(expert_press_force=15.0, expert_max_boost=0.0, expert_recover_force=4.0).expert_config()
+    assert (expert.press_force, expert.max_press_boost, expert.recover_force) == (15.0, 0.0, 4.0)
+    assert (BCConfig().expert_config().press_force, BCConfig().expert_config().recover_force) == (12.0, None)
     with pytest.raises(ValueError, match="press_force \\+ max_press_boost must stay within max_force"):
         BCConfig(expert_press_force=15.0, expert_max_boost=3.0)
+    with pytest.raises(ValueError, match="recover_force"):
+        BCConfig(expert_recover_force=-1.0)
 
 
 def test_resume_sees_the_same_sr_file_named_two_ways_as_the_same_run(tmp_path, monkeypatch):

@@ -83,6 +83,31 @@ def test_bad_image_feedback_settings_are_refused(kwargs):
         ScriptedConfig(**kwargs)
 
 
+def test_far_from_the_target_the_probe_slides_back_with_a_light_touch():
+    c = ScriptedConfig(press_force=15.0, max_press_boost=0.0, recover_force=4.0)
+    lo, hi = c.recover_distance
+
+    def command(offset: float) -> np.ndarray:
+        info = pressing(0.0, 0.5, normal=15.0)
+        info["probe_position"] = TARGET + [0.0, offset, 0.0]
+        info["contact_force"] = np.array([0.0, -6.0, -15.0])  # a slope's push towards the centre
+        return PrivilegedController(config=c).act(info)
+
+    near, mid, far = command(lo / 2), command((lo + hi) / 2), command(2 * hi)
+    assert -near[2] == pytest.approx(15.0) and -mid[2] == pytest.approx(9.5) and -far[2] == pytest.approx(4.0)
+    assert far[1] == -c.max_force  # the lateral servo still slides it back at full force
+    # off (the default), the imaging force everywhere
+    assert -PrivilegedController(config=ScriptedConfig(press_force=15.0, max_press_boost=0.0)).act(
+        {**pressing(0.0, 0.5), "probe_position": TARGET + [0.0, 2 * hi, 0.0]})[2] == pytest.approx(15.0)
+
+
+@pytest.mark.parametrize("kwargs", [{"recover_force": 0.0}, {"recover_force": 16.0}, {"recover_force": float("nan")},
+                                    {"recover_distance": (0.02, 0.01)}, {"recover_distance": (-0.01, 0.01)}])
+def test_bad_recovery_settings_are_refused(kwargs):
+    with pytest.raises(ValueError, match=next(iter(kwargs))):
+        ScriptedConfig(**kwargs)
+
+
 def test_no_feedback_without_boost():
     c = ScriptedConfig(max_press_boost=0.0)
     assert following(PrivilegedController(config=c), 0.3, 40) == [c.press_force] * 40
@@ -99,7 +124,7 @@ def test_commands_stay_in_the_action_space(kwargs):
 def test_scripted_experiment_runs_one_case(tmp_path):
     assert main(["experiment", "scripted", "--phantoms", "phantom1", "--motions", "static", "--episodes", "1", "--out-dir", str(tmp_path)]) == 0
     summary = json.loads((tmp_path / "scripted.json").read_text())
-    assert set(summary) == {"phantom1/static", "seed", "max_press_boost", "boost_mode", "press_force", "wall_s"}
+    assert set(summary) == {"phantom1/static", "seed", "max_press_boost", "boost_mode", "press_force", "recover_force", "wall_s"}
     assert summary["phantom1/static"]["success_rate"] == 1.0 and summary["press_force"] == 12.0
 
 

@@ -50,6 +50,9 @@ class BCConfig:
     expert_max_boost: float = ScriptedConfig.max_press_boost
     """ScriptedConfig.max_press_boost of the labelling controller (N): the most its image
     feedback adds; 0 turns the feedback off, so the labels depend on no US image at all."""
+    expert_recover_force: float | None = ScriptedConfig.recover_force
+    """ScriptedConfig.recover_force of the labelling controller (N): the light normal force it
+    slides back with when it touches far from the target (None: the imaging force everywhere)."""
 
     def __post_init__(self) -> None:
         if self.episodes < 0 or self.epochs < 1 or self.batch_size < 1 or not (0 <= self.noise_std <= 15):
@@ -64,7 +67,8 @@ class BCConfig:
 
     def expert_config(self) -> ScriptedConfig:
         """The ScriptedConfig of the labelling controller."""
-        return ScriptedConfig(boost_mode=self.expert_boost, press_force=self.expert_press_force, max_press_boost=self.expert_max_boost)
+        return ScriptedConfig(boost_mode=self.expert_boost, press_force=self.expert_press_force, max_press_boost=self.expert_max_boost,
+                              recover_force=self.expert_recover_force)
 
 
 def _base_venv(venv):

@@ -371,11 +371,15 @@ def add_expert_arguments(parser) -> None:
                         help=f"normal force (N) the labelling controller presses with (default {BCConfig.expert_press_force})")
     parser.add_argument("--expert-max-boost", type=float, default=BCConfig.expert_max_boost,
                         help=f"most force (N) the labelling controller's image feedback adds; 0: labels without it (default {BCConfig.expert_max_boost})")
+    parser.add_argument("--expert-recover-force", type=float, default=BCConfig.expert_recover_force,
+                        help="light normal force (N) the labelling controller slides back with when it touches far from the target "
+                             "(see ScriptedConfig.recover_force; default: none, the imaging force everywhere)")
 
 
 def expert_options_from_args(args) -> dict:
     """The BCConfig fields of the options of :func:`add_expert_arguments`."""
-    return {"expert_boost": args.expert_boost, "expert_press_force": args.expert_press_force, "expert_max_boost": args.expert_max_boost}
+    return {"expert_boost": args.expert_boost, "expert_press_force": args.expert_press_force, "expert_max_boost": args.expert_max_boost,
+            "expert_recover_force": args.expert_recover_force}
 
 
 def add_ppo_arguments(parser) -> None:

@@ -88,6 +88,16 @@ class ScriptedConfig:
     proportional_gain: float = 20.0
     """N per unit of similarity below the goal for boost_mode "proportional" (0.15 below the
     goal: the full 3 N)."""
+    recover_force: float | None = None
+    """Normal force (N) to slide back with when the probe touches the surface far from the
+    target (None: press with the imaging force wherever it touches). On a slope the press
+    pushes the probe down the slope with press force × tan(slope), and on the dome's rim
+    (44° at 50 mm from its centre) that push matches the 15 N lateral bound, so the probe
+    cannot slide back, and the force's magnitude (15 N / cos 44° ≈ 21 N) trips the 20 N
+    limit; a light touch slides back with little push against it."""
+    recover_distance: tuple[float, float] = (0.008, 0.02)
+    """Lateral distances (m) from the target between which the normal force goes from the
+    imaging force down to recover_force (linearly; recover_force beyond the second)."""
     still_target_step: float = 2e-4
     """Largest target displacement (m) between two steps for which the target counts as
     still (2 mm/s at 10 Hz; the "moving" phantom drifts at up to 20 mm/s)."""
@@ -100,6 +110,12 @@ class ScriptedConfig:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"ScriptedConfig.{name} must be a finite value >= 0, got {v!r}")
+        if self.recover_force is not None and not (isinstance(self.recover_force, (int, float)) and math.isfinite(self.recover_force)
+                                                     and 0 < self.recover_force <= self.max_force):
+            raise ValueError(f"ScriptedConfig.recover_force must be None or in (0, {self.max_force}] N, got {self.recover_force!r}")
+        lo, hi = self.recover_distance
+        if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo < hi):
+            raise ValueError(f"ScriptedConfig.recover_distance must be two distances 0 <= near < far (m), got {self.recover_distance!r}")
         if self.press_force + self.max_press_boost > self.max_force:
             raise ValueError(f"ScriptedConfig.press_force + max_press_boost must stay within max_force ({self.max_force} N), "
                              f"got {self.press_force} + {self.max_press_boost}")
@@ -148,7 +164,7 @@ class PrivilegedController:
             # on the surface: hold the normal force, servo laterally against the measured
             # lateral force (friction, slope of the surface) so the probe goes where it is told
             a[:2] = force[:2] + c.lateral_gain * e[:2]
-            a[2] = -(c.press_force + self._update_boost(info, e, -float(force[2]), still))
+            a[2] = -self._normal_force(c.press_force + self._update_boost(info, e, -float(force[2]), still), e)
         else:
             self._restart_boost()
             e = e + np.array([0.0, 0.0, -c.aim_below])
@@ -158,6 +174,15 @@ class PrivilegedController:
         if self.noise_std:
             a = a + self.rng.normal(0.0, self.noise_std, 3)
         return np.clip(a, -c.max_force, c.max_force).astype(np.float32)
+
+    def _normal_force(self, imaging: float, e: np.ndarray) -> float:
+        """The normal force (N) to hold: `imaging` near the target, recover_force far from it."""
+        c = self.config
+        if c.recover_force is None:
+            return imaging
+        lo, hi = c.recover_distance
+        w = min(1.0, max(0.0, (float(np.hypot(e[0], e[1])) - lo) / (hi - lo)))
+        return imaging + w * (c.recover_force - imaging)
 
     def _restart_boost(self) -> None:
         self.press_boost = 0.0

@@ -32,6 +32,9 @@ def add_arguments(parser) -> None:
                         help=f"normal force (N) the controller presses with before any image feedback (default {ScriptedConfig().press_force})")
     parser.add_argument("--boost-mode", choices=BOOST_MODES, default=ScriptedConfig().boost_mode,
                         help="form of the image feedback (see ScriptedConfig.boost_mode; default integral)")
+    parser.add_argument("--recover-force", type=float, default=ScriptedConfig().recover_force,
+                        help="light normal force (N) to slide back with when the probe touches far from the target "
+                             "(see ScriptedConfig.recover_force; default: none, the imaging force everywhere)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
     parser.add_argument("--out-dir", default="results", help="output folder")
 
@@ -39,7 +42,8 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     import sonobot.env  # noqa: F401
 
-    cfg = ScriptedConfig(press_force=args.press_force, max_press_boost=args.max_press_boost, boost_mode=args.boost_mode)  # refuses bad values first
+    cfg = ScriptedConfig(press_force=args.press_force, max_press_boost=args.max_press_boost, boost_mode=args.boost_mode,
+                         recover_force=args.recover_force)  # refuses bad values first
     out = Path(args.out_dir)
     out.mkdir(parents=True, exist_ok=True)
     summary, rows = {}, []
@@ -55,7 +59,7 @@ def run(args) -> int:
             print(f"{phantom:<9} {motion:<7} success {100 * s['success_rate']:5.1f}%  efficiency {s['efficiency_mean']}  "
                   f"time {s['time_to_image_s']} s  force {s['force_mean']} ± {s['force_std']} N  violations {s['safety_violations']}")
     summary["seed"] = args.seed
-    summary.update(max_press_boost=cfg.max_press_boost, boost_mode=cfg.boost_mode, press_force=cfg.press_force)
+    summary.update(max_press_boost=cfg.max_press_boost, boost_mode=cfg.boost_mode, press_force=cfg.press_force, recover_force=cfg.recover_force)
     summary["wall_s"] = round(time.perf_counter() - t0, 1)
     write_json(out / "scripted.json", summary)
     write_csv(out / "scripted.csv", rows)
