@@ -95,9 +95,14 @@ class ScriptedConfig:
     (44° at 50 mm from its centre) that push matches the 15 N lateral bound, so the probe
     cannot slide back, and the force's magnitude (15 N / cos 44° ≈ 21 N) trips the 20 N
     limit; a light touch slides back with little push against it."""
-    recover_distance: tuple[float, float] = (0.008, 0.02)
+    recover_distance: tuple[float, float] = (0.02, 0.035)
     """Lateral distances (m) from the target between which the normal force goes from the
-    imaging force down to recover_force (linearly; recover_force beyond the second)."""
+    imaging force down to recover_force (linearly; recover_force beyond the second). From
+    20 mm on, where no image of the target succeeds (relative MI 0.29-0.58 at 20 mm off
+    against the 0.65 threshold, docs/results.md), so that the force near the
+    target, which a learner must copy from an image that cannot resolve millimetres, stays
+    the imaging force (a ramp from 8 mm made the DAgger policy press 8-13 N on the soft
+    phantom 2 and lose its images there)."""
     still_target_step: float = 2e-4
     """Largest target displacement (m) between two steps for which the target counts as
     still (2 mm/s at 10 Hz; the "moving" phantom drifts at up to 20 mm/s)."""
