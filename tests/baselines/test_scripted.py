@@ -138,3 +138,30 @@ def test_scripted_experiment_presses_the_force_it_is_given_and_refuses_one_past_
     assert main([*args, "--press-force", "15"]) != 0  # 15 N + the default 3 N boost > the controller's 15 N limit
     assert "press_force + max_press_boost must stay within max_force" in capsys.readouterr().err
     assert not (tmp_path / "scripted.json").exists()
+
+
+def test_the_labeller_comes_back_from_the_dome_rim_only_with_a_light_touch():
+    """Driven 30 mm past the dome's target for 8 s, then given the true target: pressing 15 N
+    it stays on the steep rim; with recover_force it slides back and images the target."""
+    seed = 1
+    import gymnasium as gym
+
+    import sonobot.env  # noqa: F401
+
+    def outcome(recover_force):
+        env = gym.make("sonobot/UltrasoundScan-v0", phantom="phantom3", motion="static", terminate_on_success=True)
+        ctrl = PrivilegedController(env.unwrapped, ScriptedConfig(press_force=15.0, max_press_boost=0.0, recover_force=recover_force))
+        _, info = env.reset(seed=seed)
+        for t in range(200):
+            shifted = {**info, "target_position": np.asarray(info["target_position"]) + [0.0, 0.03 if t < 80 else 0.0, 0.0]}
+            _, _, terminated, truncated, info = env.step(ctrl.act(shifted))
+            if t == 79:
+                past = float(info["probe_position"][1] - info["target_position"][1])
+            if terminated or truncated:
+                break
+        env.close()
+        return bool(info["is_success"]), past
+
+    stuck, past = outcome(None)
+    assert past > 0.04 and not stuck  # slid past the 44-degree line of the rim and never came back
+    assert outcome(4.0)[0]
