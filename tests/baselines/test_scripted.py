@@ -102,7 +102,9 @@ def test_far_from_the_target_the_probe_slides_back_with_a_light_touch():
 
 
 @pytest.mark.parametrize("kwargs", [{"recover_force": 0.0}, {"recover_force": 16.0}, {"recover_force": float("nan")},
-                                    {"recover_distance": (0.02, 0.01)}, {"recover_distance": (-0.01, 0.01)}])
+                                    {"recover_force": True},
+                                    {"recover_distance": (0.02, 0.01)}, {"recover_distance": (-0.01, 0.01)}, {"recover_distance": 0.02},
+                                    {"recover_distance": (0.01, "far")}])
 def test_bad_recovery_settings_are_refused(kwargs):
     with pytest.raises(ValueError, match=next(iter(kwargs))):
         ScriptedConfig(**kwargs)

@@ -18,6 +18,11 @@ scripted --phantoms phantom3 [--max-press-boost 0]``, seeds 0-99). The delay lea
 images that reach the goal on their own untouched; a moving target disables the
 feedback, because there the margin to the 20 N limit is needed for the force spikes
 when the surface moves under the probe.
+
+Optionally (``recover_force``) the normal force drops to a light touch where the probe
+touches far from the target, so that it slides back up a slope instead of being pushed
+down it (the moving dome: 83% → 97%, ``sonobot experiment scripted --press-force 15
+--max-press-boost 0 [--recover-force 4]``, seeds 0-99).
 """
 
 from __future__ import annotations
@@ -115,12 +120,13 @@ class ScriptedConfig:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"ScriptedConfig.{name} must be a finite value >= 0, got {v!r}")
-        if self.recover_force is not None and not (isinstance(self.recover_force, (int, float)) and math.isfinite(self.recover_force)
-                                                     and 0 < self.recover_force <= self.max_force):
-            raise ValueError(f"ScriptedConfig.recover_force must be None or in (0, {self.max_force}] N, got {self.recover_force!r}")
-        lo, hi = self.recover_distance
-        if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo < hi):
-            raise ValueError(f"ScriptedConfig.recover_distance must be two distances 0 <= near < far (m), got {self.recover_distance!r}")
+        rf = self.recover_force
+        if rf is not None and (isinstance(rf, bool) or not isinstance(rf, (int, float)) or not (math.isfinite(rf) and 0 < rf <= self.max_force)):
+            raise ValueError(f"ScriptedConfig.recover_force must be None or in (0, {self.max_force}] N, got {rf!r}")
+        rd = self.recover_distance
+        numbers = isinstance(rd, (tuple, list)) and len(rd) == 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in rd)
+        if not (numbers and math.isfinite(rd[0]) and math.isfinite(rd[1]) and 0 <= rd[0] < rd[1]):
+            raise ValueError(f"ScriptedConfig.recover_distance must be two distances 0 <= near < far (m), got {rd!r}")
         if self.press_force + self.max_press_boost > self.max_force:
             raise ValueError(f"ScriptedConfig.press_force + max_press_boost must stay within max_force ({self.max_force} N), "
                              f"got {self.press_force} + {self.max_press_boost}")
