@@ -2,9 +2,11 @@
 
 import json
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
+import sonobot.env  # noqa: F401  (registers the env ids)
 from sonobot.baselines.scripted import PrivilegedController, ScriptedConfig
 from sonobot.cli import main
 
@@ -144,16 +146,12 @@ def test_scripted_experiment_presses_the_force_it_is_given_and_refuses_one_past_
 
 def test_the_labeller_comes_back_from_the_dome_rim_only_with_a_light_touch():
     """Driven 30 mm past the dome's target for 8 s, then given the true target: pressing 15 N
-    it stays on the steep rim; with recover_force it slides back and images the target."""
-    seed = 1
-    import gymnasium as gym
-
-    import sonobot.env  # noqa: F401
+    it stays on the steep rim; with recover_force it slides back and images the target (seed 1)."""
 
     def outcome(recover_force):
         env = gym.make("sonobot/UltrasoundScan-v0", phantom="phantom3", motion="static", terminate_on_success=True)
         ctrl = PrivilegedController(env.unwrapped, ScriptedConfig(press_force=15.0, max_press_boost=0.0, recover_force=recover_force))
-        _, info = env.reset(seed=seed)
+        _, info = env.reset(seed=1)
         for t in range(200):
             shifted = {**info, "target_position": np.asarray(info["target_position"]) + [0.0, 0.03 if t < 80 else 0.0, 0.0]}
             _, _, terminated, truncated, info = env.step(ctrl.act(shifted))
