@@ -36,6 +36,7 @@ EXPERIMENTS: dict[str, str] = {
     "robustness": "sonobot.experiments.robustness",
     "breathing": "sonobot.experiments.breathing",
     "spine": "sonobot.experiments.spine",
+    "sr-offset": "sonobot.experiments.sr_offset",
 }
 
 

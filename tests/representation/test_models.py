@@ -64,7 +64,7 @@ def test_a_few_steps_lower_both_losses():
     opt = torch.optim.Adam(model.parameters(), lr=3e-3)
     first = None
     for _ in range(30):
-        recon, rl = batch_losses(model, inputs, batch, reward, TINY_TRAIN, bf16=False)
+        recon, rl, _ = batch_losses(model, inputs, batch, reward, TINY_TRAIN, bf16=False)
         first = first or (recon.item(), rl.item())
         opt.zero_grad()
         (recon + rl).backward()

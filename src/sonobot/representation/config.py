@@ -160,6 +160,22 @@ class SRTrainConfig:
     max_minutes: float = 0.0
     """Stop training after this many minutes (wall clock), 0 for no limit; the report still
     runs on what was trained."""
+    offset_weight: float = 0.0
+    """Weight of an auxiliary loss beside the reward loss: a linear read-out of S^R (the
+    reward encoder's latent) predicts the probe's offset from the target (the dataset's
+    ``probe_offset``, clipped to ±``offset_clip`` per axis and divided by it) under MSE.
+    0 (default) is the paper's SR: reconstruction and reward only. The reward already
+    supervises S^R with the true probe-target distance (R_distance, Eq. 6), but a distance
+    has no direction, and the reconstruction gives a 40 mm probe in a 128-px view (3.6 mm
+    per pixel, 7 mm at the 64-px model input) little weight; the offset makes S^R carry
+    where the target is from the probe. Like the reward, it comes from the simulator in
+    training only: the read-out is dropped and the agent still sees only S^I and S^R of the
+    RGB image. Needs data collected with the offset recorded (``sonobot collect`` since
+    session 8)."""
+    offset_clip: float = 0.05
+    """Per-axis clip (m) of the offset target: precision near the target is what the agent
+    needs, so offsets farther than this do not dominate the loss (within ±5 cm the probe is
+    over the phantom)."""
     keep_best: bool = True
     """End with the weights of the epoch with the lowest validation loss (BCE + reward_weight ×
     reward loss on the held-out episodes), not those of the last epoch: the reward predictor
@@ -181,6 +197,8 @@ class SRTrainConfig:
         _check_choice(o, "precision", self.precision, PRECISIONS)
         _check_int(o, "threads", self.threads, 0, 1024)
         _check_float(o, "max_minutes", self.max_minutes, 0.0, 1e6)
+        _check_float(o, "offset_weight", self.offset_weight, 0.0, 1e6)
+        _check_float(o, "offset_clip", self.offset_clip, 0.0, 10.0, open_lo=True)
         if not isinstance(self.keep_best, bool):
             raise ValueError(f"{o}.keep_best must be True or False, got {self.keep_best!r}")
 

@@ -20,6 +20,9 @@ normal_force        (F,) f4         normal (pressing) force (N, >= 0) at the fra
 in_contact          (F,) bool       probe touches the phantom
 us_coupled          (F,) bool       a US image exists (acoustic coupling)
 us_similarity       (F,) f4         mutual information (nats) of US image and template
+probe_offset        (F, 3) f4       probe position minus target position (m, world frame);
+                                    NaN if the env gave no positions or the chunk predates
+                                    the key (read as NaN then)
 t_frame             (N,) int64      index (in this chunk) of I_t; I_{t+1} is t_frame + 1
 action              (N, 3) f4       action taken at t (env units: desired force, N)
 reward              (N,) f4         reward R_t of the step t -> t+1
@@ -48,13 +51,21 @@ DATASET_FORMAT = "sonobot-sr-dataset"
 DATASET_VERSION = 1
 MANIFEST = "manifest.json"
 
-FRAME_KEYS: tuple[str, ...] = ("frames", "frame_episode", "frame_step", "force", "normal_force", "in_contact", "us_coupled", "us_similarity")
+FRAME_KEYS: tuple[str, ...] = ("frames", "frame_episode", "frame_step", "force", "normal_force", "in_contact", "us_coupled", "us_similarity",
+                               "probe_offset")
 TRANSITION_KEYS: tuple[str, ...] = ("t_frame", "action", "reward", "reward_safety", "terminated")
 EPISODE_KEYS: tuple[str, ...] = ("episode_id", "episode_policy")
 CHUNK_KEYS: tuple[str, ...] = FRAME_KEYS + TRANSITION_KEYS + EPISODE_KEYS
 
 INFO_KEYS: tuple[str, ...] = ("contact_force", "normal_force", "in_contact", "us_coupled", "us_similarity")
 """Keys every env ``info`` must carry for collection."""
+
+OFFSET_INFO_KEYS: tuple[str, str] = ("probe_position", "target_position")
+"""Info keys of the probe-target offset a frame records when the env gives both (NaN otherwise)."""
+
+ADDED_KEYS: tuple[str, ...] = ("probe_offset",)
+"""Frame keys added after the first datasets were collected: a chunk without them reads as
+NaN there (so older data still loads; what needs them checks for NaN)."""
 
 US_STATE_NAMES: tuple[str, ...] = ("us_coupled", "us_similarity")
 """The US state the linear probe recovers (with the three force components)."""
@@ -90,6 +101,11 @@ class EpisodeRecorder:
         f["in_contact"].append(bool(info["in_contact"]))
         f["us_coupled"].append(bool(info["us_coupled"]))
         f["us_similarity"].append(float(info["us_similarity"]))
+        if all(k in info for k in OFFSET_INFO_KEYS):
+            offset = np.asarray(info["probe_position"], dtype=np.float64).reshape(3) - np.asarray(info["target_position"], dtype=np.float64).reshape(3)
+        else:
+            offset = np.full(3, np.nan)
+        f["probe_offset"].append(offset.astype(np.float32))
 
     def start(self, obs: Any, info: dict[str, Any]) -> None:
         """Record the reset frame."""
@@ -124,6 +140,7 @@ class EpisodeRecorder:
             "in_contact": np.asarray(f["in_contact"], dtype=bool),
             "us_coupled": np.asarray(f["us_coupled"], dtype=bool),
             "us_similarity": np.asarray(f["us_similarity"], dtype=np.float32),
+            "probe_offset": np.stack(f["probe_offset"]).astype(np.float32),
             "t_frame": np.arange(n, dtype=np.int64),
             "action": np.stack(t["action"]).astype(np.float32) if n else np.zeros((0, 3), np.float32),
             "reward": np.asarray(t["reward"], dtype=np.float32),
@@ -173,6 +190,9 @@ def read_chunk(path: str | Path) -> dict[str, np.ndarray]:
             arrays = {k: data[k] for k in data.files}
     except Exception as exc:  # zipfile, OSError, pickle refusal, bad header ...
         raise ValueError(f"{path}: not a readable SR dataset chunk ({type(exc).__name__}: {exc})") from exc
+    for key in ADDED_KEYS:  # a chunk collected before the key existed
+        if key not in arrays and "frames" in arrays:
+            arrays[key] = np.full((len(arrays["frames"]), 3), np.nan, dtype=np.float32)
     missing = sorted(set(CHUNK_KEYS) - set(arrays))
     if missing:
         raise ValueError(f"{path}: SR dataset chunk lacks array(s) {missing}")
@@ -246,6 +266,9 @@ class SRDataset:
     """(F,) a US image exists."""
     us_similarity: np.ndarray
     """(F,) mutual information (nats) of US image and template."""
+    probe_offset: np.ndarray
+    """(F, 3) probe position minus target position (m, world frame) at each frame; NaN
+    where the data was collected without it (see :data:`ADDED_KEYS`)."""
     t_frame: np.ndarray
     """(N,) frame index of I_t of each transition; I_{t+1} is t_frame + 1."""
     action: np.ndarray

@@ -15,7 +15,7 @@ import torch
 
 from sonobot.representation.dataset import US_STATE_NAMES, SRDataset
 from sonobot.representation.models import SRModel, StateEncoder, measure_state_encoder_ms
-from sonobot.representation.probe import r2_score, ridge_probe
+from sonobot.representation.probe import Ridge, r2_score, ridge_probe
 
 PROBE_TARGETS: tuple[str, ...] = ("force_x", "force_y", "force_z") + US_STATE_NAMES
 """Columns the linear probes recover: contact force (N, world frame) and the US state."""
@@ -84,6 +84,33 @@ def probe_report(data: SRDataset, z_i: np.ndarray, z_r: np.ndarray, train_frames
         finite = [v for v in res["r2"] if v is not None]
         res["mean_r2"] = round(float(np.mean(finite)), 4) if finite else None
         res["dim"] = int(X.shape[1])
+        out[name] = res
+    return out
+
+
+OFFSET_NEAR_M = 0.05
+"""Frames whose probe is within this lateral distance (m) of the target are the ones the
+offset probe scores: the precision that decides an image is the one near the target."""
+
+
+def offset_report(data: SRDataset, z_i: np.ndarray, z_r: np.ndarray, train_frames: np.ndarray, near: float = OFFSET_NEAR_M) -> dict[str, Any] | None:
+    """Held-out linear probe of the lateral (x, y) probe-target offset (mm) from the full
+    state, from S^I and from S^R, fit and scored on frames within `near` of the target:
+    R² per axis and the RMS error (mm) of the offset vector. None where the data has no
+    offsets (collected before they were recorded)."""
+    lateral = data.probe_offset[:, :2].astype(np.float64) * 1000.0
+    known = np.isfinite(lateral).all(axis=1)
+    rows = known & (np.linalg.norm(np.nan_to_num(lateral), axis=1) <= near * 1000.0)
+    train, test = rows & train_frames, rows & ~train_frames
+    if train.sum() < 10 or test.sum() < 10:
+        return None
+    features = {"state_256": np.concatenate([z_i, z_r], axis=1), "image_latent": z_i, "reward_latent": z_r}
+    out: dict[str, Any] = {"near_mm": near * 1000.0, "train_frames": int(train.sum()), "val_frames": int(test.sum()),
+                           "val_offset_rms_mm": round(float(np.sqrt((lateral[test] ** 2).sum(axis=1).mean())), 2)}
+    for name, X in features.items():
+        res = ridge_probe(X[train], lateral[train], X[test], lateral[test], data.frame_episode[train])
+        err = Ridge(res["lambda"]).fit(X[train], lateral[train]).predict(X[test]) - lateral[test]
+        res["rmse_mm"] = round(float(np.sqrt((err ** 2).sum(axis=1).mean())), 2)
         out[name] = res
     return out
 

@@ -34,7 +34,7 @@ from sonobot.representation.checkpoint import save_sr_checkpoint
 from sonobot.representation.config import SRModelConfig, SRTrainConfig, config_to_dict
 from sonobot.representation.dataset import SRDataset, load_dataset, read_image_shape
 from sonobot.representation.models import SRModel, area_downsample
-from sonobot.representation.report import encoder_timing, frame_inputs, latents, probe_report, reconstruction_grid, reward_report, write_png
+from sonobot.representation.report import encoder_timing, frame_inputs, latents, offset_report, probe_report, reconstruction_grid, reward_report, write_png
 
 REPORT_NAME = "sr_report.json"
 RECONSTRUCTION_NAME = "sr_reconstruction.png"
@@ -116,33 +116,69 @@ def pack_batches(segs: Sequence[np.ndarray], t_frame: np.ndarray, batch_size: in
             group, count = [], 0
 
 
-def batch_losses(model: SRModel, inputs: np.ndarray, batch: tuple, reward_norm: torch.Tensor, cfg: SRTrainConfig, bf16: bool) -> tuple[torch.Tensor, torch.Tensor]:
-    """(reconstruction BCE per pixel, reward loss on the normalized reward) of one batch."""
+@dataclass
+class OffsetHead:
+    """The auxiliary read-out of :attr:`SRTrainConfig.offset_weight` (training only): a
+    linear map from S^R to the clipped, scaled probe-target offset of each frame."""
+
+    head: torch.nn.Linear
+    """S^R -> the 3 scaled offset components."""
+    targets: torch.Tensor
+    """(F, 3) float32: probe_offset clipped to ±offset_clip and divided by it, per frame."""
+
+
+def offset_head(ds: SRDataset, model: SRModel, cfg: SRTrainConfig) -> OffsetHead | None:
+    """The read-out for the offset loss, or None when ``cfg.offset_weight`` is 0. Refuses
+    data without the offset (collected before it was recorded)."""
+    if cfg.offset_weight == 0:
+        return None
+    missing = int(np.isnan(ds.probe_offset).any(axis=1).sum())
+    if missing:
+        raise ValueError(f"data: {missing} of {ds.n_frames} frames have no probe_offset (collected before sonobot recorded it, "
+                         "or from an env without probe_position/target_position); recollect with `sonobot collect`, or train with offset_weight 0")
+    targets = torch.from_numpy(np.clip(ds.probe_offset, -cfg.offset_clip, cfg.offset_clip) / cfg.offset_clip).float()
+    return OffsetHead(torch.nn.Linear(model.config.latent_dim, 3), targets)
+
+
+def batch_losses(model: SRModel, inputs: np.ndarray, batch: tuple, reward_norm: torch.Tensor, cfg: SRTrainConfig, bf16: bool,
+                 offset: OffsetHead | None = None) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """(reconstruction BCE per pixel, reward loss on the normalized reward, offset MSE on the
+    scaled offset — 0 without `offset`) of one batch."""
     frames, a, b, trans = batch
     x = frame_inputs(inputs, frames)
     with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
         _, logits = model.autoencoder(x)
         z_r = model.reward_model.encoder(x)
         pred = model.reward_model.predict(z_r[torch.from_numpy(a)], z_r[torch.from_numpy(b)])
+        pred_offset = offset.head(z_r) if offset is not None else None
     recon = F.binary_cross_entropy_with_logits(logits.float(), x)
     target = reward_norm[torch.from_numpy(trans)]
     reward = F.mse_loss(pred.float(), target) if cfg.reward_loss == "mse" else F.huber_loss(pred.float(), target)
-    return recon, reward
+    off = F.mse_loss(pred_offset.float(), offset.targets[torch.from_numpy(frames)]) if offset is not None else torch.zeros(())
+    return recon, reward, off
+
+
+def total_loss(cfg: SRTrainConfig, recon, reward, off):
+    """The training objective from the three batch losses (tensors or floats)."""
+    return recon + cfg.reward_weight * reward + cfg.offset_weight * off
+
+
+LOSS_NAMES = ("recon_bce", "reward_loss", "offset_loss")
+"""Names of the three batch losses in the history."""
 
 
 @torch.no_grad()
-def evaluate(model: SRModel, inputs: np.ndarray, batches: list[tuple], reward_norm: torch.Tensor, cfg: SRTrainConfig) -> dict[str, float]:
+def evaluate(model: SRModel, inputs: np.ndarray, batches: list[tuple], reward_norm: torch.Tensor, cfg: SRTrainConfig,
+             offset: OffsetHead | None = None) -> dict[str, float]:
     """Mean losses over `batches` (weighted by transitions), fp32, eval mode."""
     model.eval()
-    total = {"recon_bce": 0.0, "reward_loss": 0.0}
+    total = np.zeros(3)
     n = 0
     for batch in batches:
-        recon, reward = batch_losses(model, inputs, batch, reward_norm, cfg, bf16=False)
         k = len(batch[3])
-        total["recon_bce"] += float(recon) * k
-        total["reward_loss"] += float(reward) * k
+        total += k * np.array([float(v) for v in batch_losses(model, inputs, batch, reward_norm, cfg, False, offset)])
         n += k
-    return {key: round(v / max(n, 1), 5) for key, v in total.items()}
+    return {key: round(float(v) / max(n, 1), 5) for key, v in zip(LOSS_NAMES, total)}
 
 
 @dataclass
@@ -181,7 +217,9 @@ def fit(model: SRModel, data: TrainingData, cfg: SRTrainConfig, progress: bool) 
     rewards = target[train_idx].astype(np.float64)
     model.set_reward_normalization(float(rewards.mean()), float(max(rewards.std(), 1e-6)))
     reward_norm = model.normalize_reward(torch.from_numpy(target))
-    opt = torch.optim.Adam(model.parameters(), lr=cfg.learning_rate, weight_decay=cfg.weight_decay)
+    offset = offset_head(ds, model, cfg)
+    params = list(model.parameters()) + (list(offset.head.parameters()) if offset is not None else [])
+    opt = torch.optim.Adam(params, lr=cfg.learning_rate, weight_decay=cfg.weight_decay)
     bf16 = use_bf16(cfg.precision)
     rng = np.random.default_rng(cfg.seed)
     val_batches = list(pack_batches(segments(val_idx, trans_ep, cfg.segment_length, None), ds.t_frame, 512))
@@ -200,14 +238,14 @@ def fit(model: SRModel, data: TrainingData, cfg: SRTrainConfig, progress: bool) 
             model.train()
             segs = segments(train_idx, trans_ep, cfg.segment_length, rng)
             t0 = time.perf_counter()
-            sums, count = np.zeros(2), 0
+            sums, count = np.zeros(3), 0
             for batch in pack_batches([segs[i] for i in rng.permutation(len(segs))], ds.t_frame, cfg.batch_size):
-                recon, reward = batch_losses(model, ds.frames, batch, reward_norm, cfg, bf16)
+                losses = batch_losses(model, ds.frames, batch, reward_norm, cfg, bf16, offset)
                 opt.zero_grad(set_to_none=True)
-                (recon + cfg.reward_weight * reward).backward()
+                total_loss(cfg, *losses).backward()
                 opt.step()
                 k = len(batch[3])
-                sums += k * np.array([recon.item(), reward.item()])
+                sums += k * np.array([v.item() for v in losses])
                 count += k
                 seen["transitions"] += k
                 seen["encoded_frames"] += len(batch[0])
@@ -218,10 +256,14 @@ def fit(model: SRModel, data: TrainingData, cfg: SRTrainConfig, progress: bool) 
                 if stopped:
                     break
             seconds += time.perf_counter() - t0
-            val = evaluate(model, ds.frames, val_batches, reward_norm, cfg)
-            history.append({"epoch": epoch, "train_recon_bce": round(sums[0] / max(count, 1), 5), "train_reward_loss": round(sums[1] / max(count, 1), 5),
-                            "val_recon_bce": val["recon_bce"], "val_reward_loss": val["reward_loss"], "seconds": round(time.perf_counter() - t0, 2)})
-            val_loss = val["recon_bce"] + cfg.reward_weight * val["reward_loss"]
+            val = evaluate(model, ds.frames, val_batches, reward_norm, cfg, offset)
+            names = LOSS_NAMES if offset is not None else LOSS_NAMES[:2]
+            entry: dict[str, Any] = {"epoch": epoch}
+            entry.update({f"train_{name}": round(float(v) / max(count, 1), 5) for name, v in zip(names, sums)})
+            entry.update({f"val_{name}": val[name] for name in names})
+            entry["seconds"] = round(time.perf_counter() - t0, 2)
+            history.append(entry)
+            val_loss = total_loss(cfg, *(val[name] for name in LOSS_NAMES))
             if cfg.keep_best and (best is None or val_loss < best[0]):
                 best = (val_loss, epoch, {k: v.detach().clone() for k, v in model.state_dict().items()})
             if stopped:
@@ -289,6 +331,7 @@ def train_sr(data: str | Path | Sequence[str | Path], out: str | Path, cfg: SRTr
         **result,
         "reward_prediction": reward_report(model, ds, z_r, prepared.train_mask, cfg.reward_target),
         "linear_probe": probe_report(ds, z_i, z_r, train_frames),
+        "offset_probe": offset_report(ds, z_i, z_r, train_frames),
     }
     if timing:
         report["timing"]["state_encoder"] = encoder_timing(model.state_encoder())
@@ -326,13 +369,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--latent-dim", type=int, default=m.latent_dim, help=f"size of S^I and of S^R each (default {m.latent_dim})")
     parser.add_argument("--precision", choices=("auto", "fp32", "bf16"), default=d.precision, help="training arithmetic (default auto: bf16 where the CPU has it natively)")
     parser.add_argument("--threads", type=int, default=d.threads, help=f"torch threads, 0 for torch's choice (default {d.threads}; see SRTrainConfig.threads)")
+    parser.add_argument("--offset-weight", type=float, default=d.offset_weight,
+                        help=f"weight of the auxiliary probe-target offset loss on S^R (default {d.offset_weight}: the paper's SR; see SRTrainConfig.offset_weight)")
     parser.add_argument("--max-minutes", type=float, default=d.max_minutes, help="stop training after this long (default 0: no limit)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def run(args: argparse.Namespace) -> int:
     cfg = SRTrainConfig(epochs=args.epochs, batch_size=args.batch_size, seed=args.seed, val_fraction=args.val_fraction, learning_rate=args.lr,
-                        reward_target=args.reward_target, reward_loss=args.reward_loss, precision=args.precision, threads=args.threads, max_minutes=args.max_minutes)
+                        reward_target=args.reward_target, reward_loss=args.reward_loss, precision=args.precision, threads=args.threads, max_minutes=args.max_minutes,
+                        offset_weight=args.offset_weight)
     model_cfg = default_model_config(args.data, model_size=args.model_size, channels=tuple(args.channels), latent_dim=args.latent_dim)
     report = train_sr(args.data, args.out, cfg, model_cfg, progress=not args.no_progress)
     rp, probe, t = report["reward_prediction"], report["linear_probe"], report["timing"]

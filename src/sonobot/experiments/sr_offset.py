@@ -1,0 +1,65 @@
+"""``sonobot experiment sr-offset``: how precisely SR models encode where the target is.
+
+For each checkpoint, the held-out linear probe of the lateral probe-target offset
+(:func:`sonobot.representation.report.offset_report`) on dataset folders that record the
+offset (``sonobot collect`` since session 8). The episodes are split as ``train-sr`` splits
+them (the checkpoint's seed and validation fraction), so with the folders a checkpoint was
+trained on, in the same order, the scored episodes are ones it never saw. Writes
+``--out`` (JSON).
+
+Example::
+
+    sonobot experiment sr-offset --sr runs/sr_all/sr.pt runs/sr_offset/sr.pt --data data8/sr_phantom1 data8/sr_moving
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from sonobot.representation.report import OFFSET_NEAR_M
+from sonobot.utils.timing import write_json
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--sr", nargs="+", required=True, metavar="CKPT", help="SR checkpoint(s) to score")
+    parser.add_argument("--data", nargs="+", required=True, metavar="DIR", help="dataset folder(s) with the probe offset recorded")
+    parser.add_argument("--near-mm", type=float, default=1000 * OFFSET_NEAR_M,
+                        help=f"score frames with the probe within this lateral distance (mm) of the target (default {1000 * OFFSET_NEAR_M:g})")
+    parser.add_argument("--out", default="results/sr_offset.json", help="JSON file to write (default results/sr_offset.json)")
+
+
+def score(checkpoint: str | Path, folders: list[str], near_mm: float = 1000 * OFFSET_NEAR_M) -> dict:
+    """The offset probe of one checkpoint on `folders` (held-out episodes)."""
+    from sonobot.representation.checkpoint import load_sr_checkpoint
+    from sonobot.representation.config import SRTrainConfig
+    from sonobot.representation.report import latents, offset_report
+    from sonobot.representation.train import prepare
+
+    ckpt = load_sr_checkpoint(checkpoint)
+    cfg = ckpt.train_config or SRTrainConfig()
+    data = prepare(folders, ckpt.config, cfg, progress=False)
+    if np.isnan(data.ds.probe_offset).all():
+        raise ValueError(f"data: {folders} record no probe offset (collected before it was recorded); recollect with `sonobot collect`")
+    z_i, z_r = latents(ckpt.model, data.ds.frames)
+    report = offset_report(data.ds, z_i, z_r, np.isin(data.ds.frame_episode, data.train_episodes), near=near_mm / 1000.0)
+    if report is None:
+        raise ValueError(f"data: too few frames near the target in {folders} to fit and score the probe")
+    return {"checkpoint": str(checkpoint), "offset_weight": cfg.offset_weight, "model_size": ckpt.config.model_size, **report}
+
+
+def run(args) -> int:
+    if not (np.isfinite(args.near_mm) and args.near_mm > 0):
+        raise ValueError(f"--near-mm must be a positive number of millimetres, got {args.near_mm!r}")
+    t0 = time.perf_counter()
+    results = []
+    for path in args.sr:
+        r = score(path, list(args.data), args.near_mm)
+        results.append(r)
+        print(f"{path}: lateral offset RMSE {r['state_256']['rmse_mm']} mm from the state (S^I {r['image_latent']['rmse_mm']}, "
+              f"S^R {r['reward_latent']['rmse_mm']}; offsets {r['val_offset_rms_mm']} mm RMS, {r['val_frames']} held-out frames)")
+    write_json(Path(args.out), {"data": list(args.data), "results": results, "wall_s": round(time.perf_counter() - t0, 1)})
+    print(f"wrote {args.out}")
+    return 0
