@@ -1,7 +1,9 @@
 """``sonobot train-sr``: fit the autoencoder and the reward predictor, write checkpoint + report.
 
-Both parts train jointly (one optimizer, loss = BCE(reconstruction) + w · reward loss) on
-the training episodes; whole episodes are held out for validation and for the report.
+Both parts train jointly (one optimizer, loss = BCE(reconstruction) + w · reward loss, plus
+with ``--offset-weight`` an auxiliary probe-target offset loss on S^R, see
+:attr:`SRTrainConfig.offset_weight`) on the training episodes; whole episodes are held out
+for validation and for the report.
 A batch is made of contiguous segments of episodes: a segment of L transitions needs
 L + 1 frames, each encoded once, so I_t and I_{t+1} cost ~1 encoder pass per transition.
 
@@ -9,7 +11,8 @@ Written next to the checkpoint (``--out``):
 
 * ``sr_report.json``: dataset, configs, per-epoch losses, timings (training frames/s,
   encoder ms/frame), reward-prediction R² on held-out episodes, linear-probe R² of force
-  and US state from the 256-D state, from S^I alone and from S^R alone;
+  and US state from the 256-D state, from S^I alone and from S^R alone; the offset probe
+  (lateral probe-target offset, mm, near the target) where the data record the offset;
 * ``sr_reconstruction.png``: held-out frames (top) beside their reconstructions (bottom).
 
 Example::
