@@ -112,6 +112,23 @@ def test_bad_recovery_settings_are_refused(kwargs):
         ScriptedConfig(**kwargs)
 
 
+def test_an_aim_offset_steers_to_a_point_beside_the_target():
+    c = ScriptedConfig(press_force=15.0, max_press_boost=0.0, aim_offset=(0.006, -0.003))
+    info = {**pressing(0.0, 0.5), "probe_position": TARGET + [0.006, -0.003, 0.0], "contact_force": np.array([0.0, 0.0, -15.0])}
+    held = PrivilegedController(config=c).act(info)
+    assert held[:2] == pytest.approx([0.0, 0.0], abs=1e-6)  # on the aimed point: no lateral command
+    plain = PrivilegedController(config=ScriptedConfig(press_force=15.0, max_press_boost=0.0)).act(info)
+    assert plain[0] < -5 and plain[1] > 2  # the default steers back to the true target
+    shifted = {**info, "target_position": TARGET + [0.006, -0.003, 0.0]}
+    np.testing.assert_allclose(held, PrivilegedController(config=ScriptedConfig(press_force=15.0, max_press_boost=0.0)).act(shifted))
+
+
+@pytest.mark.parametrize("bad", [(0.2, 0.0), (float("nan"), 0.0), 0.005, (0.001, True), (0.001,)])
+def test_bad_aim_offsets_are_refused(bad):
+    with pytest.raises(ValueError, match="aim_offset"):
+        ScriptedConfig(aim_offset=bad)
+
+
 def test_no_feedback_without_boost():
     c = ScriptedConfig(max_press_boost=0.0)
     assert following(PrivilegedController(config=c), 0.3, 40) == [c.press_force] * 40
@@ -128,8 +145,10 @@ def test_commands_stay_in_the_action_space(kwargs):
 def test_scripted_experiment_runs_one_case(tmp_path):
     assert main(["experiment", "scripted", "--phantoms", "phantom1", "--motions", "static", "--episodes", "1", "--out-dir", str(tmp_path)]) == 0
     summary = json.loads((tmp_path / "scripted.json").read_text())
-    assert set(summary) == {"phantom1/static", "seed", "max_press_boost", "boost_mode", "press_force", "recover_force", "wall_s"}
+    assert set(summary) == {"phantom1/static", "seed", "max_press_boost", "boost_mode", "press_force", "recover_force", "aim_offset_mm", "wall_s"}
     assert summary["phantom1/static"]["success_rate"] == 1.0 and summary["press_force"] == 12.0
+    assert main(["experiment", "scripted", "--episodes", "1", "--aim-offset-mm", "200", "0", "--out-dir", str(tmp_path / "bad")]) == 2
+    assert not (tmp_path / "bad").exists()  # refused before anything ran
 
 
 def test_scripted_experiment_presses_the_force_it_is_given_and_refuses_one_past_the_limit(tmp_path, capsys):

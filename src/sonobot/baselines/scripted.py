@@ -108,6 +108,11 @@ class ScriptedConfig:
     target, which a learner must copy from an image that cannot resolve millimetres, stays
     the imaging force (a ramp from 8 mm made the DAgger policy press 8-13 N on the soft
     phantom 2 and lose its images there)."""
+    aim_offset: tuple[float, float] = (0.0, 0.0)
+    """Lateral offset (m, world x and y) added to the true target the controller steers to.
+    (0, 0), the default, is the controller of issue 5; an offset makes a controller that
+    misjudges the target by a fixed amount, as a learned policy does, and measures how
+    precisely a policy must place the probe to image (docs/results.md, Table I)."""
     still_target_step: float = 2e-4
     """Largest target displacement (m) between two steps for which the target counts as
     still (2 mm/s at 10 Hz; the "moving" phantom drifts at up to 20 mm/s)."""
@@ -127,6 +132,10 @@ class ScriptedConfig:
         numbers = isinstance(rd, (tuple, list)) and len(rd) == 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in rd)
         if not (numbers and math.isfinite(rd[0]) and math.isfinite(rd[1]) and 0 <= rd[0] < rd[1]):
             raise ValueError(f"ScriptedConfig.recover_distance must be two distances 0 <= near < far (m), got {rd!r}")
+        ao = self.aim_offset
+        pair = isinstance(ao, (tuple, list)) and len(ao) == 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in ao)
+        if not (pair and all(math.isfinite(v) and abs(v) <= 0.1 for v in ao)):
+            raise ValueError(f"ScriptedConfig.aim_offset must be two lateral offsets (m) within ±0.1, got {ao!r}")
         if self.press_force + self.max_press_boost > self.max_force:
             raise ValueError(f"ScriptedConfig.press_force + max_press_boost must stay within max_force ({self.max_force} N), "
                              f"got {self.press_force} + {self.max_press_boost}")
@@ -158,7 +167,7 @@ class PrivilegedController:
         """The desired contact force (N, world frame) for the state described by `info`."""
         c = self.config
         probe = np.asarray(info["probe_position"], dtype=float)
-        target = np.asarray(info["target_position"], dtype=float)
+        target = np.asarray(info["target_position"], dtype=float) + np.array([c.aim_offset[0], c.aim_offset[1], 0.0])
         force = np.asarray(info["contact_force"], dtype=float)
         e = target - probe
         a = np.zeros(3)

@@ -35,6 +35,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--recover-force", type=float, default=ScriptedConfig().recover_force,
                         help="light normal force (N) to slide back with when the probe touches far from the target "
                              "(see ScriptedConfig.recover_force; default: none, the imaging force everywhere)")
+    parser.add_argument("--aim-offset-mm", type=float, nargs=2, default=(0.0, 0.0), metavar=("DX", "DY"),
+                        help="steer to the true target plus this lateral offset (mm, world x and y): a controller that misjudges "
+                             "the target by a fixed amount (see ScriptedConfig.aim_offset; default 0 0)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
     parser.add_argument("--out-dir", default="results", help="output folder")
 
@@ -43,7 +46,7 @@ def run(args) -> int:
     import sonobot.env  # noqa: F401
 
     cfg = ScriptedConfig(press_force=args.press_force, max_press_boost=args.max_press_boost, boost_mode=args.boost_mode,
-                         recover_force=args.recover_force)  # refuses bad values first
+                         recover_force=args.recover_force, aim_offset=tuple(v / 1000.0 for v in args.aim_offset_mm))  # refuses bad values first
     out = Path(args.out_dir)
     out.mkdir(parents=True, exist_ok=True)
     summary, rows = {}, []
@@ -59,7 +62,8 @@ def run(args) -> int:
             print(f"{phantom:<9} {motion:<7} success {100 * s['success_rate']:5.1f}%  efficiency {s['efficiency_mean']}  "
                   f"time {s['time_to_image_s']} s  force {s['force_mean']} ± {s['force_std']} N  violations {s['safety_violations']}")
     summary["seed"] = args.seed
-    summary.update(max_press_boost=cfg.max_press_boost, boost_mode=cfg.boost_mode, press_force=cfg.press_force, recover_force=cfg.recover_force)
+    summary.update(max_press_boost=cfg.max_press_boost, boost_mode=cfg.boost_mode, press_force=cfg.press_force, recover_force=cfg.recover_force,
+                   aim_offset_mm=list(args.aim_offset_mm))
     summary["wall_s"] = round(time.perf_counter() - t0, 1)
     write_json(out / "scripted.json", summary)
     write_csv(out / "scripted.csv", rows)
