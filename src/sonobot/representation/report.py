@@ -72,12 +72,17 @@ def reward_report(model: SRModel, data: SRDataset, z_r: np.ndarray, train_mask: 
     }
 
 
+def feature_sets(z_i: np.ndarray, z_r: np.ndarray) -> dict[str, np.ndarray]:
+    """What the probes read: the full state, S^I alone and S^R alone."""
+    return {"state_256": np.concatenate([z_i, z_r], axis=1), "image_latent": z_i, "reward_latent": z_r}
+
+
 def probe_report(data: SRDataset, z_i: np.ndarray, z_r: np.ndarray, train_frames: np.ndarray) -> dict[str, Any]:
     """Held-out R² of linear probes for force and US state from the full state, from S^I
     alone and from S^R alone (mask over frames)."""
     Y = np.concatenate([data.force, data.us_state()], axis=1).astype(np.float64)
     groups = data.frame_episode[train_frames]
-    features = {"state_256": np.concatenate([z_i, z_r], axis=1), "image_latent": z_i, "reward_latent": z_r}
+    features = feature_sets(z_i, z_r)
     out: dict[str, Any] = {"targets": list(PROBE_TARGETS), "val_frames": int((~train_frames).sum())}
     for name, X in features.items():
         res = ridge_probe(X[train_frames], Y[train_frames], X[~train_frames], Y[~train_frames], groups)
@@ -96,15 +101,16 @@ offset probe scores: the precision that decides an image is the one near the tar
 def offset_report(data: SRDataset, z_i: np.ndarray, z_r: np.ndarray, train_frames: np.ndarray, near: float = OFFSET_NEAR_M) -> dict[str, Any] | None:
     """Held-out linear probe of the lateral (x, y) probe-target offset (mm) from the full
     state, from S^I and from S^R, fit and scored on frames within `near` of the target:
-    R² per axis and the RMS error (mm) of the offset vector. None where the data has no
-    offsets (collected before they were recorded)."""
+    R² per axis and the RMS error (mm) of the offset vector. None where fewer than 10
+    training or held-out frames qualify (as where the data has no offsets, collected before
+    they were recorded)."""
     lateral = data.probe_offset[:, :2].astype(np.float64) * 1000.0
     known = np.isfinite(lateral).all(axis=1)
     rows = known & (np.linalg.norm(np.nan_to_num(lateral), axis=1) <= near * 1000.0)
     train, test = rows & train_frames, rows & ~train_frames
     if train.sum() < 10 or test.sum() < 10:
         return None
-    features = {"state_256": np.concatenate([z_i, z_r], axis=1), "image_latent": z_i, "reward_latent": z_r}
+    features = feature_sets(z_i, z_r)
     out: dict[str, Any] = {"near_mm": near * 1000.0, "train_frames": int(train.sum()), "val_frames": int(test.sum()),
                            "val_offset_rms_mm": round(float(np.sqrt((lateral[test] ** 2).sum(axis=1).mean())), 2)}
     for name, X in features.items():
