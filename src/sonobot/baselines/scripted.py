@@ -129,18 +129,22 @@ class ScriptedConfig:
         if rf is not None and (isinstance(rf, bool) or not isinstance(rf, (int, float)) or not (math.isfinite(rf) and 0 < rf <= self.max_force)):
             raise ValueError(f"ScriptedConfig.recover_force must be None or in (0, {self.max_force}] N, got {rf!r}")
         rd = self.recover_distance
-        numbers = isinstance(rd, (tuple, list)) and len(rd) == 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in rd)
-        if not (numbers and math.isfinite(rd[0]) and math.isfinite(rd[1]) and 0 <= rd[0] < rd[1]):
+        if not (_finite_pair(rd) and 0 <= rd[0] < rd[1]):
             raise ValueError(f"ScriptedConfig.recover_distance must be two distances 0 <= near < far (m), got {rd!r}")
         ao = self.aim_offset
-        pair = isinstance(ao, (tuple, list)) and len(ao) == 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in ao)
-        if not (pair and all(math.isfinite(v) and abs(v) <= 0.1 for v in ao)):
+        if not (_finite_pair(ao) and all(abs(v) <= 0.1 for v in ao)):
             raise ValueError(f"ScriptedConfig.aim_offset must be two lateral offsets (m) within ±0.1, got {ao!r}")
         if self.press_force + self.max_press_boost > self.max_force:
             raise ValueError(f"ScriptedConfig.press_force + max_press_boost must stay within max_force ({self.max_force} N), "
                              f"got {self.press_force} + {self.max_press_boost}")
         if not (isinstance(self.boost_delay_steps, int) and self.boost_delay_steps >= 0):
             raise ValueError(f"ScriptedConfig.boost_delay_steps must be an integer >= 0, got {self.boost_delay_steps!r}")
+
+
+def _finite_pair(value) -> bool:
+    """`value` is a tuple or list of two finite real numbers (bools excluded)."""
+    return (isinstance(value, (tuple, list)) and len(value) == 2
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value))
 
 
 class PrivilegedController:
@@ -157,6 +161,7 @@ class PrivilegedController:
         self.rng = rng if rng is not None else np.random.default_rng(0)
         if env is not None and getattr(getattr(env, "cfg", None), "action_mode", "force") != "force":
             raise ValueError("PrivilegedController drives the F2D interface: the env's action_mode must be 'force'")
+        self._aim = np.array([self.config.aim_offset[0], self.config.aim_offset[1], 0.0])
         self.press_boost = 0.0
         """Extra normal force (N) the similarity feedback currently adds to press_force."""
         self._last_time: float | None = None
@@ -167,7 +172,7 @@ class PrivilegedController:
         """The desired contact force (N, world frame) for the state described by `info`."""
         c = self.config
         probe = np.asarray(info["probe_position"], dtype=float)
-        target = np.asarray(info["target_position"], dtype=float) + np.array([c.aim_offset[0], c.aim_offset[1], 0.0])
+        target = np.asarray(info["target_position"], dtype=float) + self._aim
         force = np.asarray(info["contact_force"], dtype=float)
         e = target - probe
         a = np.zeros(3)

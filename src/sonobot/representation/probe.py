@@ -60,12 +60,11 @@ def _score(r2: np.ndarray) -> float:
     return float(finite.mean()) if finite.size else -np.inf
 
 
-def ridge_probe(X_train: np.ndarray, Y_train: np.ndarray, X_test: np.ndarray, Y_test: np.ndarray, groups_train: np.ndarray, lambdas: tuple[float, ...] = LAMBDAS) -> dict:
-    """Fit ridge from X to Y on the training rows, report per-column R² on the test rows.
+def fit_probe(X_train: np.ndarray, Y_train: np.ndarray, X_test: np.ndarray, groups_train: np.ndarray, lambdas: tuple[float, ...] = LAMBDAS) -> tuple[np.ndarray, float]:
+    """(prediction for X_test, λ) of ridge from X to Y fit on the training rows.
 
     The penalty is the one with the best mean R² on the last fifth of the training groups
-    when fit on the rest; the final fit uses all training rows. Returns
-    ``{"r2": [...], "lambda": λ}`` (NaN R² -> None for JSON).
+    when fit on the rest; the final fit uses all training rows.
     """
     groups_train = np.asarray(groups_train)
     if len(groups_train) != len(X_train):
@@ -77,5 +76,16 @@ def ridge_probe(X_train: np.ndarray, Y_train: np.ndarray, X_test: np.ndarray, Y_
         inner = np.isin(groups_train, unique[-n_inner:])
         scores = [_score(r2_score(Y_train[inner], Ridge(lam).fit(X_train[~inner], Y_train[~inner]).predict(X_train[inner]))) for lam in lambdas]
         best = lambdas[int(np.argmax(scores))]
-    r2 = r2_score(Y_test, Ridge(best).fit(X_train, Y_train).predict(X_test))
-    return {"r2": [None if not np.isfinite(v) else round(float(v), 4) for v in r2], "lambda": best}
+    return Ridge(best).fit(X_train, Y_train).predict(X_test), best
+
+
+def r2_list(y_true: np.ndarray, y_pred: np.ndarray) -> list[float | None]:
+    """Per-column R² rounded for JSON (NaN -> None)."""
+    return [None if not np.isfinite(v) else round(float(v), 4) for v in r2_score(y_true, y_pred)]
+
+
+def ridge_probe(X_train: np.ndarray, Y_train: np.ndarray, X_test: np.ndarray, Y_test: np.ndarray, groups_train: np.ndarray, lambdas: tuple[float, ...] = LAMBDAS) -> dict:
+    """Fit ridge from X to Y on the training rows (:func:`fit_probe`), report per-column R²
+    on the test rows: ``{"r2": [...], "lambda": λ}`` (NaN R² -> None for JSON)."""
+    prediction, best = fit_probe(X_train, Y_train, X_test, groups_train, lambdas)
+    return {"r2": r2_list(Y_test, prediction), "lambda": best}

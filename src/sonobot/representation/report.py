@@ -15,7 +15,7 @@ import torch
 
 from sonobot.representation.dataset import US_STATE_NAMES, SRDataset
 from sonobot.representation.models import SRModel, StateEncoder, measure_state_encoder_ms
-from sonobot.representation.probe import Ridge, r2_score, ridge_probe
+from sonobot.representation.probe import fit_probe, r2_list, r2_score, ridge_probe
 
 PROBE_TARGETS: tuple[str, ...] = ("force_x", "force_y", "force_z") + US_STATE_NAMES
 """Columns the linear probes recover: contact force (N, world frame) and the US state."""
@@ -114,10 +114,9 @@ def offset_report(data: SRDataset, z_i: np.ndarray, z_r: np.ndarray, train_frame
     out: dict[str, Any] = {"near_mm": near * 1000.0, "train_frames": int(train.sum()), "val_frames": int(test.sum()),
                            "val_offset_rms_mm": round(float(np.sqrt((lateral[test] ** 2).sum(axis=1).mean())), 2)}
     for name, X in features.items():
-        res = ridge_probe(X[train], lateral[train], X[test], lateral[test], data.frame_episode[train])
-        err = Ridge(res["lambda"]).fit(X[train], lateral[train]).predict(X[test]) - lateral[test]
-        res["rmse_mm"] = round(float(np.sqrt((err ** 2).sum(axis=1).mean())), 2)
-        out[name] = res
+        prediction, lam = fit_probe(X[train], lateral[train], X[test], data.frame_episode[train])
+        err = prediction - lateral[test]
+        out[name] = {"r2": r2_list(lateral[test], prediction), "lambda": lam, "rmse_mm": round(float(np.sqrt((err ** 2).sum(axis=1).mean())), 2)}
     return out
 
 
