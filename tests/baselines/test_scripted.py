@@ -129,6 +129,28 @@ def test_bad_aim_offsets_are_refused(bad):
         ScriptedConfig(aim_offset=bad)
 
 
+def test_a_yaw_blind_controller_steers_to_the_target_turned_back_to_yaw_zero():
+    c = ScriptedConfig(press_force=15.0, max_press_boost=0.0)
+    centre, yaw = np.array([0.33, 0.0]), np.radians(20.0)
+    lesion = np.array([0.0, 0.015])  # the dome's, in its frame
+    rot = np.array([[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]])
+    true = np.array([*(centre + rot @ lesion), 0.05])
+    at_zero = np.array([*(centre + lesion), 0.05])
+    info = {**pressing(0.0, 0.5, target=true), "probe_position": at_zero, "contact_force": np.array([0.0, 0.0, -15.0]),
+            "phantom_pose": np.array([*centre, yaw])}
+    blind = PrivilegedController(config=ScriptedConfig(press_force=15.0, max_press_boost=0.0, yaw_blind=True)).act(info)
+    assert blind[:2] == pytest.approx([0.0, 0.0], abs=1e-9)  # already where the yaw-0 target lies
+    assert abs(PrivilegedController(config=c).act(info)[0]) > 1.0  # the sighted one moves to the true target (5 mm off in x)
+    square = {**info, "phantom_pose": np.array([*centre, 0.0])}
+    np.testing.assert_allclose(PrivilegedController(config=ScriptedConfig(press_force=15.0, max_press_boost=0.0, yaw_blind=True)).act(square),
+                               PrivilegedController(config=c).act(square))  # at yaw 0 the two agree
+    without_pose = {k: v for k, v in info.items() if k != "phantom_pose"}
+    with pytest.raises(ValueError, match="phantom_pose"):
+        PrivilegedController(config=ScriptedConfig(yaw_blind=True)).act(without_pose)
+    with pytest.raises(ValueError, match="yaw_blind"):
+        ScriptedConfig(yaw_blind=1)
+
+
 def test_no_feedback_without_boost():
     c = ScriptedConfig(max_press_boost=0.0)
     assert following(PrivilegedController(config=c), 0.3, 40) == [c.press_force] * 40
@@ -145,9 +167,11 @@ def test_commands_stay_in_the_action_space(kwargs):
 def test_scripted_experiment_runs_one_case(tmp_path):
     assert main(["experiment", "scripted", "--phantoms", "phantom1", "--motions", "static", "--episodes", "1", "--out-dir", str(tmp_path)]) == 0
     summary = json.loads((tmp_path / "scripted.json").read_text())
-    assert set(summary) == {"phantom1/static", "seed", "max_press_boost", "boost_mode", "press_force", "recover_force", "aim_offset_mm", "wall_s"}
+    assert set(summary) == {"phantom1/static", "seed", "max_press_boost", "boost_mode", "press_force", "recover_force", "aim_offset_mm", "yaw_blind",
+                           "yaw_range_deg", "wall_s"}
     assert summary["phantom1/static"]["success_rate"] == 1.0 and summary["press_force"] == 12.0
     assert main(["experiment", "scripted", "--episodes", "1", "--aim-offset-mm", "200", "0", "--out-dir", str(tmp_path / "bad")]) == 2
+    assert main(["experiment", "scripted", "--episodes", "1", "--yaw-range-deg", "-1", "--out-dir", str(tmp_path / "bad")]) == 2
     assert not (tmp_path / "bad").exists()  # refused before anything ran
 
 

@@ -82,11 +82,28 @@ def test_nan_action_is_refused_and_the_robot_untouched():
         (dict(image_size=0), "image_size"),
         (dict(colour="red"), "unknown option"),
         (dict(phantom={"shape": "box"}), "phantom"),
+        (dict(yaw_range_deg=-5.0), "yaw_range_deg"),
+        (dict(yaw_range_deg=float("nan")), "yaw_range_deg"),
     ],
 )
 def test_bad_options_fail_at_construction(kwargs, match):
     with pytest.raises(ValueError, match=match):
         gym.make("sonobot/UltrasoundScan-v0", **kwargs)
+
+
+def test_a_zero_yaw_range_squares_the_phantom_and_keeps_every_other_draw():
+    poses = []
+    for yaw_range in (20.0, 0.0):
+        env = gym.make("sonobot/UltrasoundScan-v0", image_size=64, phantom="random", yaw_range_deg=yaw_range)
+        _, info = env.reset(seed=3)
+        w = env.unwrapped.world
+        np.testing.assert_allclose(info["phantom_pose"], [*w.phantom_position[:2], w.phantom_yaw])
+        poses.append((info["phantom_pose"], w.phantom.name))
+        env.close()
+    (tilted, name20), (square, name0) = poses
+    assert abs(tilted[2]) > 1e-3 and square[2] == 0.0
+    np.testing.assert_allclose(square[:2], tilted[:2])  # the same placement, only the yaw differs
+    assert name0 == name20
 
 
 def test_user_phantom_spec_is_accepted():

@@ -55,3 +55,15 @@ def test_robustness_experiment_writes_table_one_and_resumes(tmp_path):
     mtimes = {p: p.stat().st_mtime for p in (tmp_path / "cache").iterdir()}
     again = sonobot(*args)  # every cell comes from the cache
     assert again.returncode == 0 and {p: p.stat().st_mtime for p in mtimes} == mtimes
+
+
+def test_robustness_experiment_caches_a_square_phantom_apart_and_refuses_a_bad_yaw_range(tmp_path):
+    args = ["experiment", "robustness", "--trials", "1", "--phantoms", "phantom3", "--conditions", "static", "--methods", "baseline",
+            "--out-dir", str(tmp_path / "results"), "--cache-dir", str(tmp_path / "cache")]
+    proc = sonobot(*args, "--yaw-range-deg", "0")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert [p.name.endswith("__yaw0.json") for p in (tmp_path / "cache").iterdir()] == [True]
+    assert json.loads((tmp_path / "results" / "robustness.json").read_text())["yaw_range_deg"] == 0.0
+    bad = sonobot(*args[:-4], "--out-dir", str(tmp_path / "bad"), "--cache-dir", str(tmp_path / "bad_cache"), "--yaw-range-deg", "200")
+    assert bad.returncode == 2 and "yaw_range_deg" in bad.stderr
+    assert not (tmp_path / "bad_cache").exists()  # refused before any cell ran

@@ -1,16 +1,23 @@
 """A tiny stand-in for the ultrasound env: cheap, deterministic, with learnable images.
 
 A "probe" (white square) moves in the image plane under the action; the "target" (red
-square) is drawn per episode. Reward = −distance (plus a bonus when "coupled"), so a
-reward predictor can learn it from two frames. Info carries every key collection reads.
+square) is drawn per episode, and so is a "phantom" yaw, shown as the row of a green mark
+(``world.phantom`` is a box, so collection records the yaw). Reward = −distance (plus a
+bonus when "coupled"), so a reward predictor can learn it from two frames. Info carries
+every key collection reads.
 """
 
 from __future__ import annotations
+
+from types import SimpleNamespace
 
 import gymnasium as gym
 import numpy as np
 
 from sonobot.representation.config import CollectConfig
+from sonobot.sim.phantoms import PHANTOMS
+
+YAW_RANGE = np.radians(20.0)
 
 
 class StubCameraEnv(gym.Env):
@@ -21,12 +28,15 @@ class StubCameraEnv(gym.Env):
         self.max_steps = max_steps
         self.observation_space = gym.spaces.Box(0, 255, (image_size, image_size, 3), np.uint8)
         self.action_space = gym.spaces.Box(-15.0, 15.0, (3,), np.float32)
+        self.world = SimpleNamespace(phantom=PHANTOMS["phantom1"])
 
     def _image(self) -> np.ndarray:
         img = self.np_random.integers(0, 40, (self.size, self.size, 3), dtype=np.uint8)
         for pos, colour in ((self.target, (255, 0, 0)), (self.probe, (255, 255, 255))):
             r, c = (pos[:2] * (self.size - 4)).astype(int)
             img[r : r + 4, c : c + 4] = colour
+        row = int(round((self.yaw / YAW_RANGE + 1) / 2 * (self.size - 4)))
+        img[row : row + 4, :4] = (0, 255, 0)
         return img
 
     def _info(self) -> dict:
@@ -40,12 +50,14 @@ class StubCameraEnv(gym.Env):
             "us_similarity": max(0.0, 0.5 - d) if coupled else 0.0,
             "probe_position": self.probe.copy(),
             "target_position": self.target.copy(),
+            "phantom_pose": np.array([0.5, 0.5, self.yaw]),
         }
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
         self.probe = self.np_random.uniform(0, 1, 3)
         self.target = self.np_random.uniform(0, 1, 3)
+        self.yaw = float(self.np_random.uniform(-YAW_RANGE, YAW_RANGE))
         self.force = np.zeros(3)
         self.steps = 0
         return self._image(), self._info()

@@ -50,7 +50,7 @@ import numpy as np
 from scipy import ndimage
 from scipy.optimize import least_squares
 
-from sonobot.sim.phantoms import PhantomSpec
+from sonobot.sim.phantoms import PhantomSpec, yaw_symmetry
 
 RENDER_PIXEL_OFFSET = (0.0, 1.0)
 """Where PyBullet's TinyRenderer samples pixel (col, row): at (col + 0.0, row + 1.0) pixels
@@ -405,14 +405,6 @@ def model_signed_distance(spec: PhantomSpec, local: np.ndarray) -> np.ndarray:
         inside = np.minimum(d.max(axis=1), 0.0)
         best = np.minimum(best, outside + inside)
     return best
-
-
-def yaw_symmetry(spec: PhantomSpec) -> int:
-    """Order of the model's symmetry about z (0 = any yaw looks the same: the dome)."""
-    if spec.shape == "dome":
-        return 0
-    sx, sy, _ = spec.size
-    return 4 if math.isclose(sx, sy, rel_tol=1e-6) else 2
 
 
 def _wrap_near(yaw: float, prior: float, order: int) -> float:

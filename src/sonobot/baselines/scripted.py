@@ -113,6 +113,12 @@ class ScriptedConfig:
     (0, 0), the default, is the controller of issue 5; an offset makes a controller that
     misjudges the target by a fixed amount, as a learned policy does, and measures how
     precisely a policy must place the probe to image (docs/results.md, Table I)."""
+    yaw_blind: bool = False
+    """Steer to where the target would lie were the phantom at yaw 0 (its position, motion and
+    surface otherwise true; ``info["phantom_pose"]`` gives the yaw to undo). The dome
+    (phantom 3) looks the same at every yaw, so a policy that sees only the camera image cannot
+    tell where its off-centre lesion lies better than this controller does: its success is
+    what any RGB-only policy can reach there (docs/results.md, Table I)."""
     still_target_step: float = 2e-4
     """Largest target displacement (m) between two steps for which the target counts as
     still (2 mm/s at 10 Hz; the "moving" phantom drifts at up to 20 mm/s)."""
@@ -137,6 +143,8 @@ class ScriptedConfig:
         if self.press_force + self.max_press_boost > self.max_force:
             raise ValueError(f"ScriptedConfig.press_force + max_press_boost must stay within max_force ({self.max_force} N), "
                              f"got {self.press_force} + {self.max_press_boost}")
+        if not isinstance(self.yaw_blind, bool):
+            raise ValueError(f"ScriptedConfig.yaw_blind must be True or False, got {self.yaw_blind!r}")
         if not (isinstance(self.boost_delay_steps, int) and self.boost_delay_steps >= 0):
             raise ValueError(f"ScriptedConfig.boost_delay_steps must be an integer >= 0, got {self.boost_delay_steps!r}")
 
@@ -145,6 +153,16 @@ def _finite_pair(value) -> bool:
     """`value` is a tuple or list of two finite real numbers (bools excluded)."""
     return (isinstance(value, (tuple, list)) and len(value) == 2
             and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value))
+
+
+def _at_yaw_zero(point: np.ndarray, info: dict) -> np.ndarray:
+    """`point` (world) turned about the phantom's vertical axis by minus its yaw."""
+    if "phantom_pose" not in info:
+        raise ValueError("ScriptedConfig.yaw_blind needs info['phantom_pose'] (x, y, yaw) from the env")
+    x, y, yaw = (float(v) for v in info["phantom_pose"])
+    dx, dy = point[0] - x, point[1] - y
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([x + c * dx + s * dy, y - s * dx + c * dy, point[2]])
 
 
 class PrivilegedController:
@@ -173,6 +191,8 @@ class PrivilegedController:
         c = self.config
         probe = np.asarray(info["probe_position"], dtype=float)
         target = np.asarray(info["target_position"], dtype=float) + self._aim
+        if c.yaw_blind:
+            target = _at_yaw_zero(target, info)
         force = np.asarray(info["contact_force"], dtype=float)
         e = target - probe
         a = np.zeros(3)

@@ -77,6 +77,10 @@ class ScanConfig:
     """End the episode at the first success (used in evaluation)."""
     force_noise_std: float = 0.05
     """F/T sensor noise (N per axis)."""
+    yaw_range_deg: float = 20.0
+    """The phantom's yaw is drawn uniformly in ±yaw_range_deg (degrees) at every reset. 0 places
+    every phantom square to the table with the same draws otherwise (its position is
+    unchanged), which isolates what the yaw costs a policy (docs/results.md, Table I)."""
 
     def __post_init__(self) -> None:
         for name, allowed in (("action_mode", ("force", "position")), ("obs_mode", OBS_MODES), ("motion", MOTION_KINDS), ("interference", INTERFERENCES)):
@@ -86,6 +90,9 @@ class ScanConfig:
             raise ValueError(f"image_size must be an integer in [16, 512] pixels, got {self.image_size!r}")
         if not (isinstance(self.max_episode_seconds, (int, float)) and 0.1 <= self.max_episode_seconds <= 600):
             raise ValueError(f"max_episode_seconds must be in [0.1, 600] s, got {self.max_episode_seconds!r}")
+        y = self.yaw_range_deg
+        if isinstance(y, bool) or not (isinstance(y, (int, float)) and math.isfinite(y) and 0 <= y <= 180):
+            raise ValueError(f"yaw_range_deg must be in [0, 180] degrees, got {y!r}")
         if not isinstance(self.phantom, (str, PhantomSpec)):
             raise ValueError(f"phantom must be a name, one of {sorted(PHANTOM_SETS)} or a PhantomSpec, got {type(self.phantom).__name__}")
 
@@ -115,6 +122,7 @@ class UltrasoundScanEnv(gym.Env):
             interference=InterferenceConfig(occlusion=c.interference in ("occlusion", "both"), push=c.interference in ("push", "both")),
             stiffness_range=c.stiffness_range,
             sensor=replace(WorldConfig().sensor, force_noise_std=c.force_noise_std),
+            yaw_range_deg=c.yaw_range_deg,
         )
         self.controller_config = ControllerConfig(action_mode=c.action_mode, agent_hz=c.agent_hz)
         self.controller_config.substeps(self.world_config.physics_hz)  # refuse a bad agent period now
@@ -217,6 +225,7 @@ class UltrasoundScanEnv(gym.Env):
             "us_coupled": m["coupled"],
             "probe_position": m["probe"],
             "target_position": m["target"],
+            "phantom_pose": np.array([*self.world.phantom_position[:2], self.world.phantom_yaw]),
             "us_similarity": m["similarity"],
             "us_mi": m["mi"],
             "reward_terms": terms,

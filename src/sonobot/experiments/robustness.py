@@ -19,6 +19,7 @@ import json
 import time
 from pathlib import Path
 
+from sonobot.experiments.scripted import add_yaw_range_argument
 from sonobot.utils.timing import write_csv, write_json
 
 PHANTOMS = ("phantom1", "phantom2", "phantom3", "spine")
@@ -41,6 +42,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
     parser.add_argument("--interference", dest="interference_kind", default="occlusion", choices=("occlusion", "both"),
                         help="what 'Interference' means (default: camera occlusion, as in the paper)")
+    add_yaw_range_argument(parser)
     parser.add_argument("--out-dir", default="results")
     parser.add_argument("--cache-dir", default="runs/robustness", help="per-cell results (re-run to resume)")
 
@@ -86,8 +88,12 @@ def markdown_table(rows: list[dict]) -> str:
 def run(args) -> int:
     from dataclasses import asdict
 
+    from sonobot.env.scan_env import ScanConfig
+
     if args.trials < 1:
         raise ValueError(f"--trials must be >= 1, got {args.trials}")
+    default_yaw = args.yaw_range_deg == ScanConfig().yaw_range_deg
+    ScanConfig(yaw_range_deg=args.yaw_range_deg)  # refuses a bad range before any policy loads
     policy = None
     if "ours" in args.methods:
         from sonobot.agents.policy import policy_or_shipped
@@ -101,10 +107,12 @@ def run(args) -> int:
             options = dict(CONDITIONS[cond])
             if options["interference"] != "none":
                 options["interference"] = args.interference_kind
+            if not default_yaw:
+                options["yaw_range_deg"] = args.yaw_range_deg
             for method in args.methods:
                 who = str(policy.path) if method == "ours" else "depth-camera"
                 tag = hashlib.sha1(who.encode()).hexdigest()[:8]  # one cache entry per policy
-                key = cache / f"{method}__{phantom}__{cond}__{options['interference']}__{args.seed}_{args.trials}__{tag}.json"
+                key = cache / f"{method}__{phantom}__{cond}__{options['interference']}__{args.seed}_{args.trials}__{tag}{'' if default_yaw else f'__yaw{args.yaw_range_deg:g}'}.json"
                 cached = json.loads(key.read_text()) if key.exists() else None
                 if cached is None:
                     summary, results = run_cell(method, phantom, options, args.trials, args.seed, policy)
@@ -122,6 +130,7 @@ def run(args) -> int:
     for r in rows:
         table[f"{r['phantom']}/{r['condition']}"][r["method"]] = {"success_rate": r["success_rate"], "time_to_image_s": r["time_to_image_s"]}
     write_json(out / "robustness.json", {"cells": table, "trials": args.trials, "seed": args.seed, "interference": args.interference_kind,
+                                         "yaw_range_deg": args.yaw_range_deg,
                                          "policy": str(policy.path) if policy else None, "paper": PAPER_TABLE_I,
                                          "wall_s": round(time.perf_counter() - t0, 1)})
     (out / "robustness.md").write_text(markdown_table(rows))

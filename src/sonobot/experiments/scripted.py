@@ -14,6 +14,7 @@ from pathlib import Path
 import gymnasium as gym
 
 from sonobot.baselines.scripted import BOOST_MODES, PrivilegedController, ScriptedConfig
+from sonobot.env.scan_env import ScanConfig
 from sonobot.evaluation import evaluate, results_rows
 from sonobot.utils.timing import write_csv, write_json
 
@@ -38,22 +39,36 @@ def add_arguments(parser) -> None:
     parser.add_argument("--aim-offset-mm", type=float, nargs=2, default=(0.0, 0.0), metavar=("DX", "DY"),
                         help="steer to the true target plus this lateral offset (mm, world x and y): a controller that misjudges "
                              "the target by a fixed amount (see ScriptedConfig.aim_offset; default 0 0)")
+    parser.add_argument("--yaw-blind", action="store_true",
+                        help="steer to where the target would lie at phantom yaw 0 (see ScriptedConfig.yaw_blind): "
+                             "what a policy that cannot see the phantom's yaw can reach")
+    add_yaw_range_argument(parser)
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
     parser.add_argument("--out-dir", default="results", help="output folder")
+
+
+def add_yaw_range_argument(parser) -> None:
+    """``--yaw-range-deg``: the env's ``yaw_range_deg`` (shared by the evaluation experiments)."""
+    parser.add_argument("--yaw-range-deg", type=float, default=ScanConfig().yaw_range_deg,
+                        help="phantom yaw drawn in ± this many degrees per episode (ScanConfig.yaw_range_deg; "
+                             f"default {ScanConfig().yaw_range_deg}); 0 keeps every other draw the same")
 
 
 def run(args) -> int:
     import sonobot.env  # noqa: F401
 
     cfg = ScriptedConfig(press_force=args.press_force, max_press_boost=args.max_press_boost, boost_mode=args.boost_mode,
-                         recover_force=args.recover_force, aim_offset=tuple(v / 1000.0 for v in args.aim_offset_mm))  # refuses bad values first
+                         recover_force=args.recover_force, aim_offset=tuple(v / 1000.0 for v in args.aim_offset_mm),
+                         yaw_blind=args.yaw_blind)  # refuses bad values first
+    ScanConfig(yaw_range_deg=args.yaw_range_deg)
     out = Path(args.out_dir)
     out.mkdir(parents=True, exist_ok=True)
     summary, rows = {}, []
     t0 = time.perf_counter()
     for phantom in args.phantoms:
         for motion in args.motions:
-            env = gym.make("sonobot/UltrasoundScan-v0", phantom=phantom, motion=motion, terminate_on_success=True)
+            env = gym.make("sonobot/UltrasoundScan-v0", phantom=phantom, motion=motion, terminate_on_success=True,
+                           yaw_range_deg=args.yaw_range_deg)
             ctrl = PrivilegedController(env.unwrapped, cfg)
             s, res = evaluate(env, lambda obs, info: ctrl.act(info), args.episodes, args.seed, desc=f"{phantom}/{motion}")
             env.close()
@@ -63,7 +78,7 @@ def run(args) -> int:
                   f"time {s['time_to_image_s']} s  force {s['force_mean']} ± {s['force_std']} N  violations {s['safety_violations']}")
     summary["seed"] = args.seed
     summary.update(max_press_boost=cfg.max_press_boost, boost_mode=cfg.boost_mode, press_force=cfg.press_force, recover_force=cfg.recover_force,
-                   aim_offset_mm=list(args.aim_offset_mm))
+                   aim_offset_mm=list(args.aim_offset_mm), yaw_blind=cfg.yaw_blind, yaw_range_deg=args.yaw_range_deg)
     summary["wall_s"] = round(time.perf_counter() - t0, 1)
     write_json(out / "scripted.json", summary)
     write_csv(out / "scripted.csv", rows)

@@ -2,7 +2,8 @@
 
 For each checkpoint, the held-out linear probe of the lateral probe-target offset
 (:func:`sonobot.representation.report.offset_report`) on dataset folders that record the
-offset (``sonobot collect`` since session 8). The episodes are split as ``train-sr`` splits
+offset (``sonobot collect`` since session 8), and where they record the phantom's yaw
+(since session 9) the yaw probe (:func:`sonobot.representation.report.yaw_report`). The episodes are split as ``train-sr`` splits
 them (the checkpoint's seed and validation fraction), so with the folders a checkpoint was
 trained on, in the same order, the scored episodes are ones it never saw. Writes
 ``--out`` (JSON).
@@ -35,7 +36,7 @@ def score(checkpoint: str | Path, folders: list[str], near_mm: float = 1000 * OF
     """The offset probe of one checkpoint on `folders` (held-out episodes)."""
     from sonobot.representation.checkpoint import load_sr_checkpoint
     from sonobot.representation.config import SRTrainConfig
-    from sonobot.representation.report import latents, offset_report
+    from sonobot.representation.report import latents, offset_report, yaw_report
     from sonobot.representation.train import prepare
 
     ckpt = load_sr_checkpoint(checkpoint)
@@ -44,10 +45,12 @@ def score(checkpoint: str | Path, folders: list[str], near_mm: float = 1000 * OF
     if np.isnan(data.ds.probe_offset).all():
         raise ValueError(f"data: {folders} record no probe offset (collected before it was recorded); recollect with `sonobot collect`")
     z_i, z_r = latents(ckpt.model, data.ds.frames)
-    report = offset_report(data.ds, z_i, z_r, np.isin(data.ds.frame_episode, data.train_episodes), near=near_mm / 1000.0)
+    train_frames = np.isin(data.ds.frame_episode, data.train_episodes)
+    report = offset_report(data.ds, z_i, z_r, train_frames, near=near_mm / 1000.0)
     if report is None:
         raise ValueError(f"data: too few frames near the target in {folders} to fit and score the probe")
-    return {"checkpoint": str(checkpoint), "offset_weight": cfg.offset_weight, "model_size": ckpt.config.model_size, **report}
+    return {"checkpoint": str(checkpoint), "offset_weight": cfg.offset_weight, "yaw_weight": cfg.yaw_weight, "model_size": ckpt.config.model_size,
+            **report, "yaw_probe": yaw_report(data.ds, z_i, z_r, train_frames)}
 
 
 def run(args) -> int:
@@ -60,6 +63,10 @@ def run(args) -> int:
         results.append(r)
         print(f"{path}: lateral offset RMSE {r['state_256']['rmse_mm']} mm from the state (S^I {r['image_latent']['rmse_mm']}, "
               f"S^R {r['reward_latent']['rmse_mm']}; offsets {r['val_offset_rms_mm']} mm RMS, {r['val_frames']} held-out frames)")
+        if r["yaw_probe"] is not None:
+            y = r["yaw_probe"]
+            print(f"{path}: phantom yaw RMSE {y['state_256']['rmse_deg']}° from the state (S^I {y['image_latent']['rmse_deg']}°, "
+                  f"S^R {y['reward_latent']['rmse_deg']}°; yaws {y['val_yaw_rms_deg']}° RMS, {y['val_frames']} held-out frames)")
     write_json(Path(args.out), {"data": list(args.data), "results": results, "wall_s": round(time.perf_counter() - t0, 1)})
     print(f"wrote {args.out}")
     return 0

@@ -39,6 +39,7 @@ from sonobot.representation.dataset import (
     write_manifest,
 )
 from sonobot.representation.policies import POLICIES, check_mix, draw_kind, parse_mix
+from sonobot.sim.phantoms import yaw_symmetry
 
 EnvFactory = Callable[[CollectConfig], gym.Env]
 """Builds the environment a worker collects from."""
@@ -66,7 +67,8 @@ def run_episode(env: gym.Env, cfg: CollectConfig, episode: int) -> dict[str, np.
     kind = draw_kind(cfg.policy_mix, rng)
     obs, info = env.reset(seed=env_seed)
     policy = POLICIES[kind](env, rng, cfg)
-    recorder = EpisodeRecorder(episode, kind)
+    world = getattr(env.unwrapped, "world", None)
+    recorder = EpisodeRecorder(episode, kind, yaw_symmetry(world.phantom) if world is not None else None)
     recorder.start(obs, info)
     done = False
     while not done:

@@ -176,6 +176,16 @@ class SRTrainConfig:
     """Per-axis clip (m) of the offset target: precision near the target is what the agent
     needs, so offsets farther than this do not dominate the loss (within ±5 cm the probe is
     over the phantom)."""
+    yaw_weight: float = 0.0
+    """Weight of a second auxiliary loss on the same read-out of S^R: it also predicts the
+    phantom's yaw ψ as (sin kψ, cos kψ) (the dataset's ``yaw_feature``, k the shape's order of
+    symmetry about z), under MSE, on the frames where the yaw can be seen (not the dome). 0
+    (default) leaves it out. Where the lesion lies off the phantom's centre, the yaw moves it
+    sideways (20 mm × sin ψ on phantoms 1 and 2, whose yaw is drawn in ±20°), and with the
+    phantoms squared to the table a policy on the offset SR images phantom 2 in 93-97% of
+    the episodes instead of 80-87% (docs/results.md, Table I): the yaw is what its state
+    misses. Training only, like the offset; needs data collected with the yaw recorded
+    (``sonobot collect`` since session 9)."""
     keep_best: bool = True
     """End with the weights of the epoch with the lowest validation loss (BCE + reward_weight ×
     reward loss on the held-out episodes), not those of the last epoch: the reward predictor
@@ -199,6 +209,7 @@ class SRTrainConfig:
         _check_float(o, "max_minutes", self.max_minutes, 0.0, 1e6)
         _check_float(o, "offset_weight", self.offset_weight, 0.0, 1e6)
         _check_float(o, "offset_clip", self.offset_clip, 0.0, 10.0, open_lo=True)
+        _check_float(o, "yaw_weight", self.yaw_weight, 0.0, 1e6)
         if not isinstance(self.keep_best, bool):
             raise ValueError(f"{o}.keep_best must be True or False, got {self.keep_best!r}")
 

@@ -23,6 +23,10 @@ us_similarity       (F,) f4         mutual information (nats) of US image and te
 probe_offset        (F, 3) f4       probe position minus target position (m, world frame);
                                     NaN if the env gave no positions or the chunk predates
                                     the key (read as NaN then)
+yaw_feature         (F, 3) f4       the phantom's yaw ψ as (sin kψ, cos kψ, k), k its order of
+                                    symmetry about z (2 for the boxes); (0, 0, 0) where every
+                                    yaw looks the same (the dome: nothing to see); NaN if the
+                                    env gave no phantom pose or the chunk predates the key
 t_frame             (N,) int64      index (in this chunk) of I_t; I_{t+1} is t_frame + 1
 action              (N, 3) f4       action taken at t (env units: desired force, N)
 reward              (N,) f4         reward R_t of the step t -> t+1
@@ -40,6 +44,7 @@ not at all; the manifest is rewritten the same way after every chunk.
 from __future__ import annotations
 
 import json
+import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -52,7 +57,7 @@ DATASET_VERSION = 1
 MANIFEST = "manifest.json"
 
 FRAME_KEYS: tuple[str, ...] = ("frames", "frame_episode", "frame_step", "force", "normal_force", "in_contact", "us_coupled", "us_similarity",
-                               "probe_offset")
+                               "probe_offset", "yaw_feature")
 TRANSITION_KEYS: tuple[str, ...] = ("t_frame", "action", "reward", "reward_safety", "terminated")
 EPISODE_KEYS: tuple[str, ...] = ("episode_id", "episode_policy")
 CHUNK_KEYS: tuple[str, ...] = FRAME_KEYS + TRANSITION_KEYS + EPISODE_KEYS
@@ -63,9 +68,9 @@ INFO_KEYS: tuple[str, ...] = ("contact_force", "normal_force", "in_contact", "us
 OFFSET_INFO_KEYS: tuple[str, str] = ("probe_position", "target_position")
 """Info keys of the probe-target offset a frame records when the env gives both (NaN otherwise)."""
 
-ADDED_KEYS: tuple[str, ...] = ("probe_offset",)
-"""Frame keys added after the first datasets were collected: a chunk without them reads as
-NaN there (so older data still loads; what needs them checks for NaN)."""
+ADDED_KEYS: dict[str, int] = {"probe_offset": 3, "yaw_feature": 3}
+"""Frame keys added after the first datasets were collected, with their widths: a chunk
+without them reads as NaN there (so older data still loads; what needs them checks for NaN)."""
 
 US_STATE_NAMES: tuple[str, ...] = ("us_coupled", "us_similarity")
 """The US state the linear probe recovers (with the three force components)."""
@@ -76,12 +81,25 @@ def chunk_name(chunk: int) -> str:
     return f"chunk_{chunk:05d}.npz"
 
 
+def yaw_feature(phantom_pose, order: int | None) -> np.ndarray:
+    """(3,) f4: (sin kψ, cos kψ, k) of the pose's yaw ψ for a phantom of symmetry order k
+    (equal for every yaw that looks the same); (0, 0, 0) for k = 0; NaN if either is unknown."""
+    if phantom_pose is None or order is None:
+        return np.full(3, np.nan, dtype=np.float32)
+    if order == 0:
+        return np.zeros(3, dtype=np.float32)
+    yaw = float(np.asarray(phantom_pose, dtype=np.float64).reshape(3)[2])
+    return np.array([math.sin(order * yaw), math.cos(order * yaw), order], dtype=np.float32)
+
+
 class EpisodeRecorder:
     """Accumulates one episode: call :meth:`start` after reset, :meth:`step` after each step."""
 
-    def __init__(self, episode_id: int, policy_kind: str) -> None:
+    def __init__(self, episode_id: int, policy_kind: str, yaw_order: int | None = None) -> None:
         self.episode_id = int(episode_id)
         self.policy_kind = str(policy_kind)
+        self.yaw_order = yaw_order
+        """The phantom's order of symmetry about z (0: the dome), None if unknown."""
         self._frames: dict[str, list] = {k: [] for k in FRAME_KEYS}
         self._transitions: dict[str, list] = {k: [] for k in ("action", "reward", "reward_safety", "terminated")}
 
@@ -106,6 +124,7 @@ class EpisodeRecorder:
         else:
             offset = np.full(3, np.nan)
         f["probe_offset"].append(offset.astype(np.float32))
+        f["yaw_feature"].append(yaw_feature(info.get("phantom_pose"), self.yaw_order))
 
     def start(self, obs: Any, info: dict[str, Any]) -> None:
         """Record the reset frame."""
@@ -141,6 +160,7 @@ class EpisodeRecorder:
             "us_coupled": np.asarray(f["us_coupled"], dtype=bool),
             "us_similarity": np.asarray(f["us_similarity"], dtype=np.float32),
             "probe_offset": np.stack(f["probe_offset"]).astype(np.float32),
+            "yaw_feature": np.stack(f["yaw_feature"]).astype(np.float32),
             "t_frame": np.arange(n, dtype=np.int64),
             "action": np.stack(t["action"]).astype(np.float32) if n else np.zeros((0, 3), np.float32),
             "reward": np.asarray(t["reward"], dtype=np.float32),
@@ -190,9 +210,9 @@ def read_chunk(path: str | Path) -> dict[str, np.ndarray]:
             arrays = {k: data[k] for k in data.files}
     except Exception as exc:  # zipfile, OSError, pickle refusal, bad header ...
         raise ValueError(f"{path}: not a readable SR dataset chunk ({type(exc).__name__}: {exc})") from exc
-    for key in ADDED_KEYS:  # a chunk collected before the key existed
+    for key, width in ADDED_KEYS.items():  # a chunk collected before the key existed
         if key not in arrays and "frames" in arrays:
-            arrays[key] = np.full((len(arrays["frames"]), 3), np.nan, dtype=np.float32)
+            arrays[key] = np.full((len(arrays["frames"]), width), np.nan, dtype=np.float32)
     missing = sorted(set(CHUNK_KEYS) - set(arrays))
     if missing:
         raise ValueError(f"{path}: SR dataset chunk lacks array(s) {missing}")
@@ -269,6 +289,9 @@ class SRDataset:
     probe_offset: np.ndarray
     """(F, 3) probe position minus target position (m, world frame) at each frame; NaN
     where the data was collected without it (see :data:`ADDED_KEYS`)."""
+    yaw_feature: np.ndarray
+    """(F, 3) the phantom's yaw as (sin kψ, cos kψ, k), (0, 0, 0) where no yaw can be seen
+    (the dome), NaN where the data was collected without it (see :func:`yaw_feature`)."""
     t_frame: np.ndarray
     """(N,) frame index of I_t of each transition; I_{t+1} is t_frame + 1."""
     action: np.ndarray

@@ -120,6 +120,27 @@ def offset_report(data: SRDataset, z_i: np.ndarray, z_r: np.ndarray, train_frame
     return out
 
 
+def yaw_report(data: SRDataset, z_i: np.ndarray, z_r: np.ndarray, train_frames: np.ndarray) -> dict[str, Any] | None:
+    """Held-out linear probe of the phantom's yaw from the full state, from S^I and from S^R:
+    the probe predicts the yaw feature (sin kψ, cos kψ) and its angle gives ψ; the RMS error
+    (degrees) over every frame whose yaw can be seen (not the dome). None where fewer than
+    10 training or held-out frames qualify (as where the data has no yaw recorded)."""
+    feature, order = data.yaw_feature[:, :2].astype(np.float64), np.nan_to_num(data.yaw_feature[:, 2].astype(np.float64))
+    rows = np.isfinite(feature).all(axis=1) & (order > 0)
+    train, test = rows & train_frames, rows & ~train_frames
+    if train.sum() < 10 or test.sum() < 10:
+        return None
+    order = np.where(rows, order, 1.0)
+    yaw = np.degrees(np.arctan2(feature[:, 0], feature[:, 1]) / order)
+    out: dict[str, Any] = {"train_frames": int(train.sum()), "val_frames": int(test.sum()),
+                           "val_yaw_rms_deg": round(float(np.sqrt((yaw[test] ** 2).mean())), 2)}
+    for name, X in feature_sets(z_i, z_r).items():
+        prediction, lam = fit_probe(X[train], feature[train], X[test], data.frame_episode[train])
+        err = np.degrees(np.arctan2(prediction[:, 0], prediction[:, 1]) / order[test]) - yaw[test]
+        out[name] = {"lambda": lam, "rmse_deg": round(float(np.sqrt((err ** 2).mean())), 2)}
+    return out
+
+
 def reconstruction_grid(model: SRModel, inputs: np.ndarray, index: np.ndarray, scale: int = 2) -> np.ndarray:
     """uint8 RGB image: the frames `index` (top row) above their reconstructions (bottom),
     as the network sees them (``model_size``), enlarged `scale` times, 2-pixel gaps."""

@@ -1,8 +1,9 @@
 """``sonobot train-sr``: fit the autoencoder and the reward predictor, write checkpoint + report.
 
 Both parts train jointly (one optimizer, loss = BCE(reconstruction) + w · reward loss, plus
-with ``--offset-weight`` an auxiliary probe-target offset loss on S^R, see
-:attr:`SRTrainConfig.offset_weight`) on the training episodes; whole episodes are held out
+with ``--offset-weight`` an auxiliary probe-target offset loss on S^R and with
+``--yaw-weight`` one on the phantom's yaw, see :attr:`SRTrainConfig.offset_weight` and
+:attr:`SRTrainConfig.yaw_weight`) on the training episodes; whole episodes are held out
 for validation and for the report.
 A batch is made of contiguous segments of episodes: a segment of L transitions needs
 L + 1 frames, each encoded once, so I_t and I_{t+1} cost ~1 encoder pass per transition.
@@ -12,7 +13,8 @@ Written next to the checkpoint (``--out``):
 * ``sr_report.json``: dataset, configs, per-epoch losses, timings (training frames/s,
   encoder ms/frame), reward-prediction R² on held-out episodes, linear-probe R² of force
   and US state from the 256-D state, from S^I alone and from S^R alone; the offset probe
-  (lateral probe-target offset, mm, near the target) where the data record the offset;
+  (lateral probe-target offset, mm, near the target) where the data record the offset,
+  and the yaw probe (phantom yaw, degrees) where they record the yaw;
 * ``sr_reconstruction.png``: held-out frames (top) beside their reconstructions (bottom).
 
 Example::
@@ -37,7 +39,7 @@ from sonobot.representation.checkpoint import save_sr_checkpoint
 from sonobot.representation.config import SRModelConfig, SRTrainConfig, config_to_dict
 from sonobot.representation.dataset import SRDataset, load_dataset, read_image_shape
 from sonobot.representation.models import SRModel, area_downsample
-from sonobot.representation.report import encoder_timing, frame_inputs, latents, offset_report, probe_report, reconstruction_grid, reward_report, write_png
+from sonobot.representation.report import encoder_timing, frame_inputs, latents, offset_report, probe_report, reconstruction_grid, reward_report, write_png, yaw_report
 
 REPORT_NAME = "sr_report.json"
 RECONSTRUCTION_NAME = "sr_reconstruction.png"
@@ -121,32 +123,50 @@ def pack_batches(segs: Sequence[np.ndarray], t_frame: np.ndarray, batch_size: in
 
 @dataclass
 class OffsetHead:
-    """The auxiliary read-out of :attr:`SRTrainConfig.offset_weight` (training only): a
-    linear map from S^R to the clipped, scaled probe-target offset of each frame."""
+    """The auxiliary read-out of :attr:`SRTrainConfig.offset_weight` and
+    :attr:`SRTrainConfig.yaw_weight` (training only): a linear map from S^R to the clipped,
+    scaled probe-target offset (3) and, with the yaw loss, the phantom's yaw feature (2)."""
 
     head: torch.nn.Linear
-    """S^R -> the 3 scaled offset components."""
+    """S^R -> the 3 scaled offset components (and the 2 yaw components)."""
     targets: torch.Tensor
-    """(F, 3) float32: probe_offset clipped to ±offset_clip and divided by it, per frame."""
+    """(F, 3 or 5) float32: probe_offset clipped to ±offset_clip and divided by it, then the
+    yaw feature (sin kψ, cos kψ); 0 where a component is not scored."""
+    weights: torch.Tensor
+    """(F, 3 or 5) float32 loss weight of each component: offset_weight / 3 for the offset,
+    yaw_weight / 2 for the yaw where it can be seen, 0 elsewhere (with the offset alone the
+    loss is offset_weight × the offset's MSE)."""
 
 
 def offset_head(ds: SRDataset, model: SRModel, cfg: SRTrainConfig) -> OffsetHead | None:
-    """The read-out for the offset loss, or None when ``cfg.offset_weight`` is 0. Refuses
-    data without the offset (collected before it was recorded)."""
-    if cfg.offset_weight == 0:
+    """The read-out for the auxiliary losses, or None when both weights are 0. Refuses data
+    without what a loss needs (collected before it was recorded)."""
+    if cfg.offset_weight == 0 and cfg.yaw_weight == 0:
         return None
-    missing = int(np.isnan(ds.probe_offset).any(axis=1).sum())
-    if missing:
-        raise ValueError(f"data: {missing} of {ds.n_frames} frames have no probe_offset (collected before sonobot recorded it, "
-                         "or from an env without probe_position/target_position); recollect with `sonobot collect`, or train with offset_weight 0")
-    targets = torch.from_numpy(np.clip(ds.probe_offset, -cfg.offset_clip, cfg.offset_clip) / cfg.offset_clip).float()
-    return OffsetHead(torch.nn.Linear(model.config.latent_dim, 3), targets)
+    needs = [("probe_offset", ds.probe_offset, cfg.offset_weight, "probe_position/target_position", "offset_weight", "session 8")]
+    if cfg.yaw_weight:
+        needs.append(("yaw_feature", ds.yaw_feature, cfg.yaw_weight, "phantom_pose", "yaw_weight", "session 9"))
+    for key, values, weight, info_keys, option, since in needs:
+        missing = int(np.isnan(values).any(axis=1).sum())
+        if weight and missing:
+            raise ValueError(f"data: {missing} of {ds.n_frames} frames have no {key} (collected before sonobot recorded it in {since}, "
+                             f"or from an env without {info_keys}); recollect with `sonobot collect`, or train with {option} 0")
+    offset = np.clip(np.nan_to_num(ds.probe_offset), -cfg.offset_clip, cfg.offset_clip) / cfg.offset_clip
+    parts, weights = [offset], [np.full(offset.shape, cfg.offset_weight / 3.0)]
+    if cfg.yaw_weight:
+        yaw = np.nan_to_num(ds.yaw_feature[:, :2])
+        seen = (ds.yaw_feature[:, 2:] > 0).astype(np.float64)  # order 0: the dome, no yaw to see
+        parts.append(yaw)
+        weights.append(np.repeat(seen * cfg.yaw_weight / 2.0, 2, axis=1))
+    targets = torch.from_numpy(np.concatenate(parts, axis=1)).float()
+    return OffsetHead(torch.nn.Linear(model.config.latent_dim, targets.shape[1]), targets,
+                      torch.from_numpy(np.concatenate(weights, axis=1)).float())
 
 
 def batch_losses(model: SRModel, inputs: np.ndarray, batch: tuple, reward_norm: torch.Tensor, cfg: SRTrainConfig, bf16: bool,
                  offset: OffsetHead | None = None) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-    """(reconstruction BCE per pixel, reward loss on the normalized reward, offset MSE on the
-    scaled offset — 0 without `offset`) of one batch."""
+    """(reconstruction BCE per pixel, reward loss on the normalized reward, the weighted
+    auxiliary loss of `offset` — 0 without it) of one batch."""
     frames, a, b, trans = batch
     x = frame_inputs(inputs, frames)
     with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
@@ -157,17 +177,24 @@ def batch_losses(model: SRModel, inputs: np.ndarray, batch: tuple, reward_norm: 
     recon = F.binary_cross_entropy_with_logits(logits.float(), x)
     target = reward_norm[torch.from_numpy(trans)]
     reward = F.mse_loss(pred.float(), target) if cfg.reward_loss == "mse" else F.huber_loss(pred.float(), target)
-    off = F.mse_loss(pred_offset.float(), offset.targets[torch.from_numpy(frames)]) if offset is not None else torch.zeros(())
-    return recon, reward, off
+    if offset is not None:
+        idx = torch.from_numpy(frames)
+        aux = (offset.weights[idx] * (pred_offset.float() - offset.targets[idx]) ** 2).sum(dim=1).mean()
+    else:
+        aux = torch.zeros(())
+    return recon, reward, aux
 
 
-def total_loss(cfg: SRTrainConfig, recon, reward, off):
-    """The training objective from the three batch losses (tensors or floats)."""
-    return recon + cfg.reward_weight * reward + cfg.offset_weight * off
+def total_loss(cfg: SRTrainConfig, recon, reward, aux):
+    """The training objective from the three batch losses (tensors or floats; `aux` is
+    already weighted)."""
+    return recon + cfg.reward_weight * reward + aux
 
 
-LOSS_NAMES = ("recon_bce", "reward_loss", "offset_loss")
-"""Names of the three batch losses in the history."""
+LOSS_NAMES = ("recon_bce", "reward_loss", "aux_loss")
+"""Names of the three batch losses in the history ("aux_loss": offset_weight × the offset
+MSE + yaw_weight × the yaw MSE, only where either weight is set; runs before session 9 call
+its offset-only form, unweighted, "offset_loss")."""
 
 
 @torch.no_grad()
@@ -335,6 +362,7 @@ def train_sr(data: str | Path | Sequence[str | Path], out: str | Path, cfg: SRTr
         "reward_prediction": reward_report(model, ds, z_r, prepared.train_mask, cfg.reward_target),
         "linear_probe": probe_report(ds, z_i, z_r, train_frames),
         "offset_probe": offset_report(ds, z_i, z_r, train_frames),
+        "yaw_probe": yaw_report(ds, z_i, z_r, train_frames),
     }
     if timing:
         report["timing"]["state_encoder"] = encoder_timing(model.state_encoder())
@@ -374,6 +402,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--threads", type=int, default=d.threads, help=f"torch threads, 0 for torch's choice (default {d.threads}; see SRTrainConfig.threads)")
     parser.add_argument("--offset-weight", type=float, default=d.offset_weight,
                         help=f"weight of the auxiliary probe-target offset loss on S^R (default {d.offset_weight}: the paper's SR; see SRTrainConfig.offset_weight)")
+    parser.add_argument("--yaw-weight", type=float, default=d.yaw_weight,
+                        help=f"weight of the auxiliary phantom-yaw loss on S^R (default {d.yaw_weight}: none; see SRTrainConfig.yaw_weight)")
     parser.add_argument("--max-minutes", type=float, default=d.max_minutes, help="stop training after this long (default 0: no limit)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
@@ -381,7 +411,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     cfg = SRTrainConfig(epochs=args.epochs, batch_size=args.batch_size, seed=args.seed, val_fraction=args.val_fraction, learning_rate=args.lr,
                         reward_target=args.reward_target, reward_loss=args.reward_loss, precision=args.precision, threads=args.threads, max_minutes=args.max_minutes,
-                        offset_weight=args.offset_weight)
+                        offset_weight=args.offset_weight, yaw_weight=args.yaw_weight)
     model_cfg = default_model_config(args.data, model_size=args.model_size, channels=tuple(args.channels), latent_dim=args.latent_dim)
     report = train_sr(args.data, args.out, cfg, model_cfg, progress=not args.no_progress)
     rp, probe, t = report["reward_prediction"], report["linear_probe"], report["timing"]

@@ -245,6 +245,14 @@ def _lesion(x: float, y: float, z: float, r: float, echo: float | None = None) -
     return TissueRegion("lesion", "ellipsoid", (x, y, z), (r, r * 0.8, r * 0.7), echo)
 
 
+def yaw_symmetry(spec: PhantomSpec) -> int:
+    """Order of the shape's symmetry about z (0 = any yaw looks the same: the dome)."""
+    if spec.shape == "dome":
+        return 0
+    sx, sy, _ = spec.size
+    return 4 if math.isclose(sx, sy, rel_tol=1e-6) else 2
+
+
 PHANTOMS: dict[str, PhantomSpec] = {
     # Phantom 1: a rectangular block with one hypoechoic lesion off-centre and a bright inclusion.
     "phantom1": PhantomSpec(
