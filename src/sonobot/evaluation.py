@@ -43,11 +43,31 @@ class EpisodeResult:
     """Probe face centre at the last step, y in the phantom frame (mm)."""
     final_offset_mm: float = float("nan")
     """Lateral (x-y) distance from the probe face centre to the target surface point at the last step (mm)."""
+    phantom_yaw_deg: float = float("nan")
+    """The phantom's yaw (degrees) at the reset."""
+
+
+YAW_SPLIT_DEG = 10.0
+"""|yaw| (degrees) at which :func:`success_by_yaw` splits the episodes (half of the ±20° the
+phantoms are placed with)."""
+
+
+def success_by_yaw(results: list[dict]) -> dict[str, float | int | None]:
+    """Success rate of episodes (rows as ``asdict(EpisodeResult)``) with the phantom's |yaw|
+    below and from :data:`YAW_SPLIT_DEG`, and their counts; rows without a yaw are skipped."""
+    yaw = np.array([abs(r.get("phantom_yaw_deg", float("nan"))) for r in results], dtype=float)
+    ok = np.array([bool(r["success"]) for r in results])
+    out: dict[str, float | int | None] = {}
+    for name, rows in (("small_yaw", yaw < YAW_SPLIT_DEG), ("large_yaw", yaw >= YAW_SPLIT_DEG)):
+        out[f"{name}_episodes"] = int(rows.sum())
+        out[f"{name}_success_rate"] = round(float(ok[rows].mean()), 4) if rows.any() else None
+    return out
 
 
 def run_episode(env, act: Policy, seed: int) -> EpisodeResult:
     """Run one episode from ``env.reset(seed=seed)`` to termination or truncation."""
     obs, info = env.reset(seed=seed)
+    yaw = float(np.degrees(info["phantom_pose"][2])) if "phantom_pose" in info else float("nan")
     forces, violation, t_success, eff = [], None, float("nan"), float("nan")
     steps, done = 0, False
     while not done:
@@ -77,6 +97,7 @@ def run_episode(env, act: Policy, seed: int) -> EpisodeResult:
         final_probe_x_mm=round(float(probe[0]), 2),
         final_probe_y_mm=round(float(probe[1]), 2),
         final_offset_mm=round(float(np.hypot(*(probe[:2] - target[:2]))), 2),
+        phantom_yaw_deg=round(yaw, 3),
     )
 
 

@@ -47,6 +47,10 @@ def test_f2d_vs_d2f_experiment_trains_both_action_modes(tmp_path, sr_checkpoint)
     assert summary["f2d"]["action_mode"] == "force" and summary["d2f"]["action_mode"] == "position"
     assert summary["study"]["env_options"]["stiffness_range"] == [1.0, 6.0]
     assert isinstance(summary["f2d_higher_reward_at_every_budget"], bool)
+    for arm in ("f2d", "d2f"):  # one seed: its curve is the mean and has no spread
+        curve = summary[arm]
+        assert curve["reward_curve_per_seed"] == [curve["reward_curve_mean"]]
+        assert all(v in (None, 0.0) for v in curve["reward_curve_seed_std"]) and len(curve["reward_curve_seed_std"]) == 10
     assert (tmp_path / "results" / "f2d_vs_d2f.png").exists()
     run_cfg = json.loads((tmp_path / "runs" / "d2f__s0" / "config.json").read_text())
     assert run_cfg["action_mode"] == "position" and run_cfg["env_options"]["stiffness_range"] == [1.0, 6.0]

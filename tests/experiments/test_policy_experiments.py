@@ -63,7 +63,17 @@ def test_robustness_experiment_caches_a_square_phantom_apart_and_refuses_a_bad_y
     proc = sonobot(*args, "--yaw-range-deg", "0")
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert [p.name.endswith("__yaw0.json") for p in (tmp_path / "cache").iterdir()] == [True]
-    assert json.loads((tmp_path / "results" / "robustness.json").read_text())["yaw_range_deg"] == 0.0
+    written = json.loads((tmp_path / "results" / "robustness.json").read_text())
+    assert written["yaw_range_deg"] == 0.0 and written["cells"]["phantom3/static"]["baseline"]["small_yaw_episodes"] == 1
     bad = sonobot(*args[:-4], "--out-dir", str(tmp_path / "bad"), "--cache-dir", str(tmp_path / "bad_cache"), "--yaw-range-deg", "200")
     assert bad.returncode == 2 and "yaw_range_deg" in bad.stderr
     assert not (tmp_path / "bad_cache").exists()  # refused before any cell ran
+
+
+def test_success_is_split_by_the_phantoms_yaw():
+    from sonobot.evaluation import success_by_yaw
+
+    rows = [{"success": True, "phantom_yaw_deg": 3.0}, {"success": False, "phantom_yaw_deg": -15.0},
+            {"success": True, "phantom_yaw_deg": 12.0}, {"success": True, "phantom_yaw_deg": float("nan")}]
+    assert success_by_yaw(rows) == {"small_yaw_episodes": 1, "small_yaw_success_rate": 1.0, "large_yaw_episodes": 2, "large_yaw_success_rate": 0.5}
+    assert success_by_yaw([{"success": True}])["small_yaw_success_rate"] is None  # older cached episodes: no yaw

@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from sonobot.agents.bc import BCConfig
-from sonobot.experiments.learning import (Arm, add_study_arguments, aggregate, plot_curves, run_study, seed_mean, study_curves,
-                                          study_from_args)
+from sonobot.experiments.learning import (Arm, add_study_arguments, aggregate, plot_curves, run_study, seed_mean, seed_std,
+                                          study_curves, study_from_args)
 from sonobot.utils.timing import write_csv, write_json
 
 ARMS = [Arm(name="f2d", pipeline="ours", action_mode="force"), Arm(name="d2f", pipeline="ours", action_mode="position")]
@@ -38,8 +38,14 @@ def run(args) -> int:
                                               "force_std", "safety_violations", "episodes", "train_wall_s"))
     centres, curves = study_curves(study, ARMS, n_bins=10)
     summary = aggregate(rows, ARMS)
+    def rounded(values) -> list:
+        return [None if np.isnan(v) else round(float(v), 3) for v in values]
+
     for name in ("f2d", "d2f"):
-        summary[name]["reward_curve_mean"] = [None if np.isnan(v) else round(float(v), 3) for v in seed_mean(curves[name]["episode_reward"])]
+        per_seed = curves[name]["episode_reward"]
+        summary[name]["reward_curve_mean"] = rounded(seed_mean(per_seed))
+        summary[name]["reward_curve_per_seed"] = [rounded(row) for row in per_seed]
+        summary[name]["reward_curve_seed_std"] = rounded(seed_std(per_seed))
     f, d = np.array(summary["f2d"]["reward_curve_mean"], float), np.array(summary["d2f"]["reward_curve_mean"], float)
     both = ~np.isnan(f) & ~np.isnan(d)
     summary["budget_steps"] = [round(float(c)) for c in centres]

@@ -177,6 +177,14 @@ def seed_mean(curve: np.ndarray) -> np.ndarray:
         return np.nanmean(curve, 0)
 
 
+def seed_std(curve: np.ndarray) -> np.ndarray:
+    """Population std over seeds (axis 0) of a (seeds x bins) curve, as for the success
+    spreads; nan where no seed has an episode."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return np.nanstd(curve, 0)
+
+
 def plot_curves(centres: np.ndarray, curves: dict, path: Path, title: str) -> None:
     """Mean over seeds (line) and min-max spread (band) of reward and success rate."""
     import matplotlib

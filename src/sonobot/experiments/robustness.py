@@ -19,6 +19,7 @@ import json
 import time
 from pathlib import Path
 
+from sonobot.evaluation import success_by_yaw
 from sonobot.experiments.scripted import add_yaw_range_argument
 from sonobot.utils.timing import write_csv, write_json
 
@@ -128,7 +129,9 @@ def run(args) -> int:
     write_csv(out / "robustness_episodes.csv", episodes)
     table = {f"{r['phantom']}/{r['condition']}": {} for r in rows}
     for r in rows:
-        table[f"{r['phantom']}/{r['condition']}"][r["method"]] = {"success_rate": r["success_rate"], "time_to_image_s": r["time_to_image_s"]}
+        cell = [e for e in episodes if (e["phantom"], e["condition"], e["method"]) == (r["phantom"], r["condition"], r["method"])]
+        table[f"{r['phantom']}/{r['condition']}"][r["method"]] = {"success_rate": r["success_rate"], "time_to_image_s": r["time_to_image_s"],
+                                                                  **success_by_yaw(cell)}
     write_json(out / "robustness.json", {"cells": table, "trials": args.trials, "seed": args.seed, "interference": args.interference_kind,
                                          "yaw_range_deg": args.yaw_range_deg,
                                          "policy": str(policy.path) if policy else None, "paper": PAPER_TABLE_I,
