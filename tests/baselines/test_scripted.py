@@ -151,6 +151,29 @@ def test_a_yaw_blind_controller_steers_to_the_target_turned_back_to_yaw_zero():
         ScriptedConfig(yaw_blind=1)
 
 
+def test_a_sweep_steers_back_and_forth_along_the_targets_arc_once_on_the_surface():
+    c = ScriptedConfig(press_force=15.0, max_press_boost=0.0, sweep_amplitude=0.005, sweep_period=8.0)
+    ctrl = PrivilegedController(config=c)
+    centre = np.array([0.33, -0.015])  # the target lies 15 mm from it along +y: its arc runs along x here
+    far = {"probe_position": TARGET + [0.0, 0.0, 0.1], "target_position": TARGET, "contact_force": np.zeros(3), "in_contact": False,
+           "time_s": 0.0, "phantom_pose": np.array([*centre, 0.0])}
+    ctrl.act(far)  # in the air: no search yet
+    assert ctrl._sweep_start is None
+    lateral = []
+    for k, t in enumerate((1.0, 3.0, 5.0, 7.0, 9.0)):  # on the target from t = 1 s: wave 0, +1, 0, -1, 0
+        info = {**pressing(t, 0.5), "contact_force": np.array([0.0, 0.0, -15.0]), "phantom_pose": np.array([*centre, 0.0])}
+        lateral.append(ctrl.act(info)[:2])
+    lateral = np.array(lateral)
+    gain = c.lateral_gain
+    np.testing.assert_allclose(lateral[:, 1], 0.0, atol=1e-6)  # only along the arc (world x)
+    np.testing.assert_allclose(lateral[:, 0], -gain * 0.005 * np.array([0, 1, 0, -1, 0]), atol=1e-6)  # counter-clockwise first
+    ctrl.act({**far, "time_s": 0.0})  # a new episode restarts the search
+    assert ctrl._sweep_start is None
+    for bad in ({"sweep_amplitude": 0.05}, {"sweep_amplitude": float("nan")}, {"sweep_period": 0.1}):
+        with pytest.raises(ValueError, match=next(iter(bad))):
+            ScriptedConfig(**bad)
+
+
 def test_no_feedback_without_boost():
     c = ScriptedConfig(max_press_boost=0.0)
     assert following(PrivilegedController(config=c), 0.3, 40) == [c.press_force] * 40
@@ -168,7 +191,7 @@ def test_scripted_experiment_runs_one_case(tmp_path):
     assert main(["experiment", "scripted", "--phantoms", "phantom1", "--motions", "static", "--episodes", "1", "--out-dir", str(tmp_path)]) == 0
     summary = json.loads((tmp_path / "scripted.json").read_text())
     assert set(summary) == {"phantom1/static", "seed", "max_press_boost", "boost_mode", "press_force", "recover_force", "aim_offset_mm", "yaw_blind",
-                           "yaw_range_deg", "wall_s"}
+                           "yaw_range_deg", "sweep_mm", "sweep_period", "wall_s"}
     assert summary["phantom1/static"]["success_rate"] == 1.0 and summary["press_force"] == 12.0
     assert main(["experiment", "scripted", "--episodes", "1", "--aim-offset-mm", "200", "0", "--out-dir", str(tmp_path / "bad")]) == 2
     assert main(["experiment", "scripted", "--episodes", "1", "--yaw-range-deg", "-1", "--out-dir", str(tmp_path / "bad")]) == 2

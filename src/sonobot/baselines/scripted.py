@@ -119,6 +119,15 @@ class ScriptedConfig:
     (phantom 3) looks the same at every yaw, so a policy that sees only the camera image cannot
     tell where its off-centre lesion lies better than this controller does: its success is
     what any RGB-only policy can reach there (docs/results.md, Table I)."""
+    sweep_amplitude: float = 0.0
+    """Half width (m) of a search along the target's arc: from the first step on the
+    surface near the target, the controller steers to a point that moves back and forth
+    across the target, along the circle about the phantom's centre through it (the way the
+    target moves when the phantom turns, see ``yaw_blind``), in a triangle wave of period
+    ``sweep_period``. 0 (default): no search. With ``yaw_blind`` it measures what a search
+    gives a policy that cannot see the dome's yaw (docs/results.md, Table I)."""
+    sweep_period: float = 8.0
+    """Period (s) of the search: 4 × sweep_amplitude is covered in one period."""
     still_target_step: float = 2e-4
     """Largest target displacement (m) between two steps for which the target counts as
     still (2 mm/s at 10 Hz; the "moving" phantom drifts at up to 20 mm/s)."""
@@ -143,6 +152,10 @@ class ScriptedConfig:
         if self.press_force + self.max_press_boost > self.max_force:
             raise ValueError(f"ScriptedConfig.press_force + max_press_boost must stay within max_force ({self.max_force} N), "
                              f"got {self.press_force} + {self.max_press_boost}")
+        if not (isinstance(self.sweep_amplitude, (int, float)) and math.isfinite(self.sweep_amplitude) and 0 <= self.sweep_amplitude <= 0.03):
+            raise ValueError(f"ScriptedConfig.sweep_amplitude must be in [0, 0.03] m, got {self.sweep_amplitude!r}")
+        if not (isinstance(self.sweep_period, (int, float)) and math.isfinite(self.sweep_period) and self.sweep_period >= 0.5):
+            raise ValueError(f"ScriptedConfig.sweep_period must be a finite value >= 0.5 s, got {self.sweep_period!r}")
         if not isinstance(self.yaw_blind, bool):
             raise ValueError(f"ScriptedConfig.yaw_blind must be True or False, got {self.yaw_blind!r}")
         if not (isinstance(self.boost_delay_steps, int) and self.boost_delay_steps >= 0):
@@ -185,6 +198,7 @@ class PrivilegedController:
         self._last_time: float | None = None
         self._last_target: np.ndarray | None = None
         self._steps_on_target = 0
+        self._sweep_start: float | None = None
 
     def act(self, info: dict) -> np.ndarray:
         """The desired contact force (N, world frame) for the state described by `info`."""
@@ -194,18 +208,21 @@ class PrivilegedController:
         if c.yaw_blind:
             target = _at_yaw_zero(target, info)
         force = np.asarray(info["contact_force"], dtype=float)
-        e = target - probe
         a = np.zeros(3)
         t = info.get("time_s")
         if t is not None:
             if self._last_time is not None and t <= self._last_time:  # a new episode
                 self._restart_boost()
                 self._last_target = None
+                self._sweep_start = None
             self._last_time = t
         still = self._last_target is not None and float(np.linalg.norm(target - self._last_target)) <= c.still_target_step
         self._last_target = target
+        e = target - probe
         near = float(np.linalg.norm(e + np.array([0.0, 0.0, -c.aim_below]))) < c.press_distance
         if info.get("in_contact") or near:
+            if c.sweep_amplitude:
+                e = e + self._sweep(info, target)
             # on the surface: hold the normal force, servo laterally against the measured
             # lateral force (friction, slope of the surface) so the probe goes where it is told
             a[:2] = force[:2] + c.lateral_gain * e[:2]
@@ -219,6 +236,20 @@ class PrivilegedController:
         if self.noise_std:
             a = a + self.rng.normal(0.0, self.noise_std, 3)
         return np.clip(a, -c.max_force, c.max_force).astype(np.float32)
+
+    def _sweep(self, info: dict, target: np.ndarray) -> np.ndarray:
+        """The search's offset (m, world) from `target` now, on the surface (see
+        ScriptedConfig.sweep_amplitude); the first call of an episode starts the wave."""
+        c = self.config
+        t = float(info.get("time_s", 0.0))
+        if self._sweep_start is None:
+            self._sweep_start = t
+        x = ((t - self._sweep_start) / c.sweep_period) % 1.0
+        wave = 4 * x if x < 0.25 else (2 - 4 * x if x < 0.75 else 4 * x - 4)  # 0 -> 1 -> -1 -> 0
+        radial = target[:2] - np.asarray(info["phantom_pose"], dtype=float)[:2] if "phantom_pose" in info else np.zeros(2)
+        r = float(np.hypot(*radial))
+        tangent = np.array([-radial[1], radial[0]]) / r if r > 1e-3 else np.array([1.0, 0.0])  # world x at the centre
+        return np.array([*(c.sweep_amplitude * wave * tangent), 0.0])
 
     def _normal_force(self, imaging: float, e: np.ndarray) -> float:
         """The normal force (N) to hold: `imaging` near the target, recover_force far from it."""
