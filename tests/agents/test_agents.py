@@ -146,6 +146,10 @@ def test_bc_config_builds_the_labelling_controller_and_refuses_forces_past_its_l
         BCConfig(expert_press_force=15.0, expert_max_boost=3.0)
     with pytest.raises(ValueError, match="recover_force"):
         BCConfig(expert_recover_force=-1.0)
+    with pytest.raises(ValueError, match="yaw_blind"):
+        BCConfig(expert_yaw_blind="sometimes")
+    with pytest.raises(ValueError, match="sweep_amplitude"):
+        BCConfig(expert_sweep=0.5)
 
 
 def test_resume_sees_the_same_sr_file_named_two_ways_as_the_same_run(tmp_path, monkeypatch):

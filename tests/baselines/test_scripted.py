@@ -1,6 +1,7 @@
 """The privileged controller: approach, lateral servo, integral action of the image on the force."""
 
 import json
+from dataclasses import replace
 
 import gymnasium as gym
 import numpy as np
@@ -138,38 +139,49 @@ def test_a_yaw_blind_controller_steers_to_the_target_turned_back_to_yaw_zero():
     at_zero = np.array([*(centre + lesion), 0.05])
     info = {**pressing(0.0, 0.5, target=true), "probe_position": at_zero, "contact_force": np.array([0.0, 0.0, -15.0]),
             "phantom_pose": np.array([*centre, yaw])}
-    blind = PrivilegedController(config=ScriptedConfig(press_force=15.0, max_press_boost=0.0, yaw_blind=True)).act(info)
+    blind = PrivilegedController(config=ScriptedConfig(press_force=15.0, max_press_boost=0.0, yaw_blind="always")).act(info)
     assert blind[:2] == pytest.approx([0.0, 0.0], abs=1e-9)  # already where the yaw-0 target lies
     assert abs(PrivilegedController(config=c).act(info)[0]) > 1.0  # the sighted one moves to the true target (5 mm off in x)
     square = {**info, "phantom_pose": np.array([*centre, 0.0])}
-    np.testing.assert_allclose(PrivilegedController(config=ScriptedConfig(press_force=15.0, max_press_boost=0.0, yaw_blind=True)).act(square),
+    np.testing.assert_allclose(PrivilegedController(config=ScriptedConfig(press_force=15.0, max_press_boost=0.0, yaw_blind="always")).act(square),
                                PrivilegedController(config=c).act(square))  # at yaw 0 the two agree
     without_pose = {k: v for k, v in info.items() if k != "phantom_pose"}
     with pytest.raises(ValueError, match="phantom_pose"):
-        PrivilegedController(config=ScriptedConfig(yaw_blind=True)).act(without_pose)
+        PrivilegedController(config=ScriptedConfig(yaw_blind="always")).act(without_pose)
     with pytest.raises(ValueError, match="yaw_blind"):
-        ScriptedConfig(yaw_blind=1)
+        ScriptedConfig(yaw_blind="sometimes")
 
 
-def test_a_sweep_steers_back_and_forth_along_the_targets_arc_once_on_the_surface():
-    c = ScriptedConfig(press_force=15.0, max_press_boost=0.0, sweep_amplitude=0.005, sweep_period=8.0)
-    ctrl = PrivilegedController(config=c)
+def settled(ctrl, info: dict) -> np.ndarray:
+    """The command for `info` after one step in the same state (the target counts as still)."""
+    ctrl.act(info)
+    return ctrl.act({**info, "time_s": info["time_s"] + 0.1})
+
+
+def test_a_blind_search_runs_along_the_targets_arc_and_turns_back_at_its_ends():
+    c = ScriptedConfig(press_force=15.0, max_press_boost=0.0, yaw_blind="always", sweep_amplitude=0.005)
     centre = np.array([0.33, -0.015])  # the target lies 15 mm from it along +y: its arc runs along x here
-    far = {"probe_position": TARGET + [0.0, 0.0, 0.1], "target_position": TARGET, "contact_force": np.zeros(3), "in_contact": False,
-           "time_s": 0.0, "phantom_pose": np.array([*centre, 0.0])}
-    ctrl.act(far)  # in the air: no search yet
-    assert ctrl._sweep_start is None
-    lateral = []
-    for k, t in enumerate((1.0, 3.0, 5.0, 7.0, 9.0)):  # on the target from t = 1 s: wave 0, +1, 0, -1, 0
-        info = {**pressing(t, 0.5), "contact_force": np.array([0.0, 0.0, -15.0]), "phantom_pose": np.array([*centre, 0.0])}
-        lateral.append(ctrl.act(info)[:2])
-    lateral = np.array(lateral)
-    gain = c.lateral_gain
-    np.testing.assert_allclose(lateral[:, 1], 0.0, atol=1e-6)  # only along the arc (world x)
-    np.testing.assert_allclose(lateral[:, 0], -gain * 0.005 * np.array([0, 1, 0, -1, 0]), atol=1e-6)  # counter-clockwise first
-    ctrl.act({**far, "time_s": 0.0})  # a new episode restarts the search
-    assert ctrl._sweep_start is None
-    for bad in ({"sweep_amplitude": 0.05}, {"sweep_amplitude": float("nan")}, {"sweep_period": 0.1}):
+    lead = c.lateral_gain * c.sweep_lead
+
+    def command(dx: float, last_x: float, visible: bool = False) -> np.ndarray:
+        info = {**pressing(0.0, 0.5), "probe_position": TARGET + [dx, 0.0, 0.0], "contact_force": np.array([0.0, 0.0, -15.0]),
+                "phantom_pose": np.array([*centre, 0.0]), "last_action": np.array([last_x, 0.0, -15.0]), "phantom_yaw_visible": visible}
+        return settled(PrivilegedController(config=c), info)
+
+    assert command(0.0, +2.0)[:2] == pytest.approx([lead, 0.0], abs=1e-6)  # keeps going +x
+    assert command(0.002, -2.0)[:2] == pytest.approx([-lead, 0.0], abs=1e-6)  # keeps going -x
+    assert command(0.006, +2.0)[:2] == pytest.approx([-lead, 0.0], abs=1e-6)  # past the end: back
+    assert command(-0.006, -2.0)[:2] == pytest.approx([lead, 0.0], abs=1e-6)
+    unseen = replace(c, yaw_blind="unseen")
+    info = {**pressing(0.0, 0.5), "contact_force": np.array([0.0, 0.0, -15.0]), "phantom_pose": np.array([*centre, 0.0]),
+            "last_action": np.array([2.0, 0.0, -15.0]), "phantom_yaw_visible": True}
+    np.testing.assert_allclose(settled(PrivilegedController(config=unseen), info), settled(PrivilegedController(config=replace(c, yaw_blind="never")), info))
+    assert settled(PrivilegedController(config=unseen), {**info, "phantom_yaw_visible": False})[0] == pytest.approx(lead, abs=1e-6)
+    moving = PrivilegedController(config=unseen)
+    moving.act({**info, "phantom_yaw_visible": False})
+    shifted = {**info, "phantom_yaw_visible": False, "time_s": 0.1, "target_position": TARGET + [0.0, 0.003, 0.0]}
+    assert moving.act(shifted)[0] == pytest.approx(0.0, abs=1e-6)  # no search while the target moves
+    for bad in ({"sweep_amplitude": 0.05}, {"sweep_amplitude": float("nan")}, {"sweep_lead": 0.0}, {"yaw_blind": True}):
         with pytest.raises(ValueError, match=next(iter(bad))):
             ScriptedConfig(**bad)
 
@@ -191,7 +203,7 @@ def test_scripted_experiment_runs_one_case(tmp_path):
     assert main(["experiment", "scripted", "--phantoms", "phantom1", "--motions", "static", "--episodes", "1", "--out-dir", str(tmp_path)]) == 0
     summary = json.loads((tmp_path / "scripted.json").read_text())
     assert set(summary) == {"phantom1/static", "seed", "max_press_boost", "boost_mode", "press_force", "recover_force", "aim_offset_mm", "yaw_blind",
-                           "yaw_range_deg", "sweep_mm", "sweep_period", "wall_s"}
+                           "yaw_range_deg", "sweep_mm", "sweep_lead_mm", "wall_s"}
     assert summary["phantom1/static"]["success_rate"] == 1.0 and summary["press_force"] == 12.0
     assert main(["experiment", "scripted", "--episodes", "1", "--aim-offset-mm", "200", "0", "--out-dir", str(tmp_path / "bad")]) == 2
     assert main(["experiment", "scripted", "--episodes", "1", "--yaw-range-deg", "-1", "--out-dir", str(tmp_path / "bad")]) == 2

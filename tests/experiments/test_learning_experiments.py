@@ -69,8 +69,10 @@ def test_study_options_set_the_labelling_controller_of_every_warm_started_arm(tm
     parser = argparse.ArgumentParser()
     add_study_arguments(parser, root=str(tmp_path))
     args = parser.parse_args(["--sr", "sr.pt", "--bc-episodes", "4", "--expert-press-force", "15", "--expert-max-boost", "0",
-                              "--expert-recover-force", "4"])
+                              "--expert-recover-force", "4", "--expert-yaw-blind", "unseen", "--expert-sweep-mm", "5"])
     study = study_from_args(args)
     cfg = train_config(study, Arm(name="ours", pipeline="ours"), seed=0)
     assert (cfg.bc.episodes, cfg.bc.expert_press_force, cfg.bc.expert_max_boost, cfg.bc.expert_recover_force) == (4, 15.0, 0.0, 4.0)
+    expert = cfg.bc.expert_config()
+    assert (expert.yaw_blind, expert.sweep_amplitude) == ("unseen", 0.005)
     assert train_config(study, Arm(name="d2f", pipeline="ours", action_mode="position"), seed=0).bc.episodes == 0

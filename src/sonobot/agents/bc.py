@@ -53,6 +53,12 @@ class BCConfig:
     expert_recover_force: float | None = ScriptedConfig.recover_force
     """ScriptedConfig.recover_force of the labelling controller (N): the light normal force it
     slides back with when it touches far from the target (None: the imaging force everywhere)."""
+    expert_yaw_blind: str = ScriptedConfig.yaw_blind
+    """ScriptedConfig.yaw_blind of the labelling controller: "unseen" labels the dome's states
+    with what the camera can show (the target as at yaw 0), not with its true target."""
+    expert_sweep: float = ScriptedConfig.sweep_amplitude
+    """ScriptedConfig.sweep_amplitude of the labelling controller (m): its search along the
+    target's arc while blind to the yaw (0: none)."""
 
     def __post_init__(self) -> None:
         if self.episodes < 0 or self.epochs < 1 or self.batch_size < 1 or not (0 <= self.noise_std <= 15):
@@ -68,7 +74,7 @@ class BCConfig:
     def expert_config(self) -> ScriptedConfig:
         """The ScriptedConfig of the labelling controller."""
         return ScriptedConfig(boost_mode=self.expert_boost, press_force=self.expert_press_force, max_press_boost=self.expert_max_boost,
-                              recover_force=self.expert_recover_force)
+                              recover_force=self.expert_recover_force, yaw_blind=self.expert_yaw_blind, sweep_amplitude=self.expert_sweep)
 
 
 def _base_venv(venv):

@@ -24,7 +24,7 @@ from pathlib import Path
 
 from sonobot.agents.bc import BCConfig, warm_start
 from sonobot.agents.pipelines import FORCE_SCALE, PIPELINES, check_history, make_env, needs_sr, single_threaded_workers
-from sonobot.baselines.scripted import BOOST_MODES
+from sonobot.baselines.scripted import BOOST_MODES, YAW_BLIND_MODES
 
 RUN_FORMAT = 1
 
@@ -374,12 +374,19 @@ def add_expert_arguments(parser) -> None:
     parser.add_argument("--expert-recover-force", type=float, default=BCConfig.expert_recover_force,
                         help="light normal force (N) the labelling controller slides back with when it touches far from the target "
                              "(see ScriptedConfig.recover_force; default: none, the imaging force everywhere)")
+    parser.add_argument("--expert-yaw-blind", choices=YAW_BLIND_MODES, default=BCConfig.expert_yaw_blind,
+                        help="where the labelling controller steers to the target as at phantom yaw 0: never (default), always, or "
+                             "unseen (only where no camera can see the yaw: the dome); see ScriptedConfig.yaw_blind")
+    parser.add_argument("--expert-sweep-mm", type=float, default=1000 * BCConfig.expert_sweep,
+                        help="half width (mm) of the labelling controller's search along the target's arc while blind to the yaw "
+                             "(see ScriptedConfig.sweep_amplitude; default 0: none)")
 
 
 def expert_options_from_args(args) -> dict:
     """The BCConfig fields of the options of :func:`add_expert_arguments`."""
     return {"expert_boost": args.expert_boost, "expert_press_force": args.expert_press_force, "expert_max_boost": args.expert_max_boost,
-            "expert_recover_force": args.expert_recover_force}
+            "expert_recover_force": args.expert_recover_force, "expert_yaw_blind": args.expert_yaw_blind,
+            "expert_sweep": args.expert_sweep_mm / 1000.0}
 
 
 def add_ppo_arguments(parser) -> None:

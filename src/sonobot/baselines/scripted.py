@@ -113,21 +113,28 @@ class ScriptedConfig:
     (0, 0), the default, is the controller of issue 5; an offset makes a controller that
     misjudges the target by a fixed amount, as a learned policy does, and measures how
     precisely a policy must place the probe to image (docs/results.md, Table I)."""
-    yaw_blind: bool = False
-    """Steer to where the target would lie were the phantom at yaw 0 (its position, motion and
-    surface otherwise true; ``info["phantom_pose"]`` gives the yaw to undo). The dome
-    (phantom 3) looks the same at every yaw, so a policy that sees only the camera image cannot
-    tell where its off-centre lesion lies better than this controller does: its success is
-    what any RGB-only policy can reach there (docs/results.md, Table I)."""
+    yaw_blind: str = "never"
+    """When to steer to where the target would lie were the phantom at yaw 0 (its position,
+    motion and surface otherwise true; ``info["phantom_pose"]`` gives the yaw to undo):
+    "never" (default), "always", or "unseen", only on phantoms whose yaw no camera can see
+    (``info["phantom_yaw_visible"]`` false: the dome). The dome looks the same at every yaw,
+    so a policy that sees only the camera image cannot tell where its off-centre lesion lies
+    better than this controller does: blind, it measures what any RGB-only policy can reach
+    there, and "unseen" labels for a learner only what the camera can show
+    (docs/results.md, Table I)."""
     sweep_amplitude: float = 0.0
-    """Half width (m) of a search along the target's arc: from the first step on the
-    surface near the target, the controller steers to a point that moves back and forth
-    across the target, along the circle about the phantom's centre through it (the way the
-    target moves when the phantom turns, see ``yaw_blind``), in a triangle wave of period
-    ``sweep_period``. 0 (default): no search. With ``yaw_blind`` it measures what a search
-    gives a policy that cannot see the dome's yaw (docs/results.md, Table I)."""
-    sweep_period: float = 8.0
-    """Period (s) of the search: 4 × sweep_amplitude is covered in one period."""
+    """Half width (m) of a search along the target's arc while blind to the yaw: on the
+    surface, the controller steers ``sweep_lead`` ahead along the circle about the
+    phantom's centre through the target (the way the target moves when the phantom turns),
+    keeps the direction of its last command (``info["last_action"]``, minus the measured
+    force) and turns back beyond ± sweep_amplitude from the target, while the target is
+    still (a search on a moving phantom added force-limit stops: 5 in 30 episodes on the
+    moving dome). So the search needs no clock: its next command follows from the probe's
+    place and the last command, both of which a policy with one step of history sees.
+    0 (default): no search."""
+    sweep_lead: float = 0.001
+    """How far ahead (m) along the arc the search steers: its speed is lateral_gain ×
+    sweep_lead / the admittance damping (1500 × 0.001 / 500 = 3 mm/s)."""
     still_target_step: float = 2e-4
     """Largest target displacement (m) between two steps for which the target counts as
     still (2 mm/s at 10 Hz; the "moving" phantom drifts at up to 20 mm/s)."""
@@ -154,12 +161,16 @@ class ScriptedConfig:
                              f"got {self.press_force} + {self.max_press_boost}")
         if not (isinstance(self.sweep_amplitude, (int, float)) and math.isfinite(self.sweep_amplitude) and 0 <= self.sweep_amplitude <= 0.03):
             raise ValueError(f"ScriptedConfig.sweep_amplitude must be in [0, 0.03] m, got {self.sweep_amplitude!r}")
-        if not (isinstance(self.sweep_period, (int, float)) and math.isfinite(self.sweep_period) and self.sweep_period >= 0.5):
-            raise ValueError(f"ScriptedConfig.sweep_period must be a finite value >= 0.5 s, got {self.sweep_period!r}")
-        if not isinstance(self.yaw_blind, bool):
-            raise ValueError(f"ScriptedConfig.yaw_blind must be True or False, got {self.yaw_blind!r}")
+        if not (isinstance(self.sweep_lead, (int, float)) and math.isfinite(self.sweep_lead) and 0 < self.sweep_lead <= 0.01):
+            raise ValueError(f"ScriptedConfig.sweep_lead must be in (0, 0.01] m, got {self.sweep_lead!r}")
+        if self.yaw_blind not in YAW_BLIND_MODES:
+            raise ValueError(f"ScriptedConfig.yaw_blind must be one of {YAW_BLIND_MODES}, got {self.yaw_blind!r}")
         if not (isinstance(self.boost_delay_steps, int) and self.boost_delay_steps >= 0):
             raise ValueError(f"ScriptedConfig.boost_delay_steps must be an integer >= 0, got {self.boost_delay_steps!r}")
+
+
+YAW_BLIND_MODES = ("never", "always", "unseen")
+"""ScriptedConfig.yaw_blind values."""
 
 
 def _finite_pair(value) -> bool:
@@ -198,14 +209,14 @@ class PrivilegedController:
         self._last_time: float | None = None
         self._last_target: np.ndarray | None = None
         self._steps_on_target = 0
-        self._sweep_start: float | None = None
 
     def act(self, info: dict) -> np.ndarray:
         """The desired contact force (N, world frame) for the state described by `info`."""
         c = self.config
         probe = np.asarray(info["probe_position"], dtype=float)
         target = np.asarray(info["target_position"], dtype=float) + self._aim
-        if c.yaw_blind:
+        blind = c.yaw_blind == "always" or (c.yaw_blind == "unseen" and not info.get("phantom_yaw_visible", True))
+        if blind:
             target = _at_yaw_zero(target, info)
         force = np.asarray(info["contact_force"], dtype=float)
         a = np.zeros(3)
@@ -214,15 +225,14 @@ class PrivilegedController:
             if self._last_time is not None and t <= self._last_time:  # a new episode
                 self._restart_boost()
                 self._last_target = None
-                self._sweep_start = None
             self._last_time = t
         still = self._last_target is not None and float(np.linalg.norm(target - self._last_target)) <= c.still_target_step
         self._last_target = target
         e = target - probe
         near = float(np.linalg.norm(e + np.array([0.0, 0.0, -c.aim_below]))) < c.press_distance
         if info.get("in_contact") or near:
-            if c.sweep_amplitude:
-                e = e + self._sweep(info, target)
+            if c.sweep_amplitude and blind and still:
+                e = self._sweep(info, target, probe, force, e)
             # on the surface: hold the normal force, servo laterally against the measured
             # lateral force (friction, slope of the surface) so the probe goes where it is told
             a[:2] = force[:2] + c.lateral_gain * e[:2]
@@ -237,19 +247,23 @@ class PrivilegedController:
             a = a + self.rng.normal(0.0, self.noise_std, 3)
         return np.clip(a, -c.max_force, c.max_force).astype(np.float32)
 
-    def _sweep(self, info: dict, target: np.ndarray) -> np.ndarray:
-        """The search's offset (m, world) from `target` now, on the surface (see
-        ScriptedConfig.sweep_amplitude); the first call of an episode starts the wave."""
+    def _sweep(self, info: dict, target: np.ndarray, probe: np.ndarray, force: np.ndarray, e: np.ndarray) -> np.ndarray:
+        """The lateral error (m, world) the search steers by (see ScriptedConfig.sweep_amplitude):
+        onto the target's arc across, sweep_lead along it in the search's direction."""
         c = self.config
-        t = float(info.get("time_s", 0.0))
-        if self._sweep_start is None:
-            self._sweep_start = t
-        x = ((t - self._sweep_start) / c.sweep_period) % 1.0
-        wave = 4 * x if x < 0.25 else (2 - 4 * x if x < 0.75 else 4 * x - 4)  # 0 -> 1 -> -1 -> 0
         radial = target[:2] - np.asarray(info["phantom_pose"], dtype=float)[:2] if "phantom_pose" in info else np.zeros(2)
         r = float(np.hypot(*radial))
         tangent = np.array([-radial[1], radial[0]]) / r if r > 1e-3 else np.array([1.0, 0.0])  # world x at the centre
-        return np.array([*(c.sweep_amplitude * wave * tangent), 0.0])
+        along = float(-e[:2] @ tangent)  # the probe's place on the arc, from the target
+        pushed = float((np.asarray(info.get("last_action", np.zeros(3)), dtype=float)[:2] - force[:2]) @ tangent)
+        direction = -1.0 if pushed < 0 else 1.0  # the way the last command drove the probe
+        if along >= c.sweep_amplitude:
+            direction = -1.0
+        elif along <= -c.sweep_amplitude:
+            direction = 1.0
+        out = e.copy()
+        out[:2] = e[:2] + (along + direction * c.sweep_lead) * tangent
+        return out
 
     def _normal_force(self, imaging: float, e: np.ndarray) -> float:
         """The normal force (N) to hold: `imaging` near the target, recover_force far from it."""

@@ -28,7 +28,7 @@ from gymnasium import spaces
 from sonobot.env.task import RewardConfig, SuccessConfig, contact_ok, reward_terms, stable_image
 from sonobot.sim.arm import ArmController, ControllerConfig
 from sonobot.sim.motion import MOTION_KINDS, MotionConfig
-from sonobot.sim.phantoms import PHANTOM_SETS, PhantomSpec
+from sonobot.sim.phantoms import PHANTOM_SETS, PhantomSpec, yaw_symmetry
 from sonobot.sim.world import CameraConfig, InterferenceConfig, World, WorldConfig, face_points
 from sonobot.ultrasound import TemplateMatcher, UltrasoundConfig, UltrasoundSimulator, probe_pose_on_surface
 from sonobot.utils.blas import single_blas_thread
@@ -226,6 +226,8 @@ class UltrasoundScanEnv(gym.Env):
             "probe_position": m["probe"],
             "target_position": m["target"],
             "phantom_pose": np.array([*self.world.phantom_position[:2], self.world.phantom_yaw]),
+            "phantom_yaw_visible": yaw_symmetry(self.world.phantom) > 0,
+            "last_action": self._last_action.copy(),
             "us_similarity": m["similarity"],
             "us_mi": m["mi"],
             "reward_terms": terms,
@@ -250,6 +252,7 @@ class UltrasoundScanEnv(gym.Env):
         self._imaging = False
         self._succeeded = False
         self._path_length = 0.0
+        self._last_action = np.zeros(3)
         self._force_trace = []
         m = self._measure()
         self._initial_distance = m["distance"]
@@ -260,6 +263,7 @@ class UltrasoundScanEnv(gym.Env):
         if self.world is None:
             raise RuntimeError("call reset() before step()")
         report = self.arm.apply(action)  # raises ValueError on a non-finite action, before moving
+        self._last_action = np.asarray(action, dtype=float).reshape(3).copy()
         self._steps += 1
         self._path_length += report.path_length
         m = self._measure()

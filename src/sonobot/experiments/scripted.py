@@ -13,7 +13,7 @@ from pathlib import Path
 
 import gymnasium as gym
 
-from sonobot.baselines.scripted import BOOST_MODES, PrivilegedController, ScriptedConfig
+from sonobot.baselines.scripted import BOOST_MODES, YAW_BLIND_MODES, PrivilegedController, ScriptedConfig
 from sonobot.env.scan_env import ScanConfig
 from sonobot.evaluation import evaluate, results_rows
 from sonobot.utils.timing import write_csv, write_json
@@ -39,13 +39,14 @@ def add_arguments(parser) -> None:
     parser.add_argument("--aim-offset-mm", type=float, nargs=2, default=(0.0, 0.0), metavar=("DX", "DY"),
                         help="steer to the true target plus this lateral offset (mm, world x and y): a controller that misjudges "
                              "the target by a fixed amount (see ScriptedConfig.aim_offset; default 0 0)")
-    parser.add_argument("--yaw-blind", action="store_true",
-                        help="steer to where the target would lie at phantom yaw 0 (see ScriptedConfig.yaw_blind): "
-                             "what a policy that cannot see the phantom's yaw can reach")
+    parser.add_argument("--yaw-blind", choices=YAW_BLIND_MODES, default=ScriptedConfig().yaw_blind,
+                        help="steer to where the target would lie at phantom yaw 0: never (default), always, or only where no camera "
+                             "can see the yaw (unseen: the dome); see ScriptedConfig.yaw_blind")
     parser.add_argument("--sweep-mm", type=float, default=0.0,
-                        help="half width (mm) of a search along the target's arc once on the surface (see ScriptedConfig.sweep_amplitude; default 0: none)")
-    parser.add_argument("--sweep-period", type=float, default=ScriptedConfig().sweep_period,
-                        help=f"period (s) of the search (default {ScriptedConfig().sweep_period:g})")
+                        help="half width (mm) of a search along the target's arc while blind to the yaw (see ScriptedConfig.sweep_amplitude; "
+                             "default 0: none)")
+    parser.add_argument("--sweep-lead-mm", type=float, default=1000 * ScriptedConfig().sweep_lead,
+                        help=f"how far ahead (mm) the search steers (default {1000 * ScriptedConfig().sweep_lead:g}: 3 mm/s)")
     add_yaw_range_argument(parser)
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
     parser.add_argument("--out-dir", default="results", help="output folder")
@@ -63,7 +64,8 @@ def run(args) -> int:
 
     cfg = ScriptedConfig(press_force=args.press_force, max_press_boost=args.max_press_boost, boost_mode=args.boost_mode,
                          recover_force=args.recover_force, aim_offset=tuple(v / 1000.0 for v in args.aim_offset_mm),
-                         yaw_blind=args.yaw_blind, sweep_amplitude=args.sweep_mm / 1000.0, sweep_period=args.sweep_period)  # refuses bad values first
+                         yaw_blind=args.yaw_blind, sweep_amplitude=args.sweep_mm / 1000.0,
+                         sweep_lead=args.sweep_lead_mm / 1000.0)  # refuses bad values first
     ScanConfig(yaw_range_deg=args.yaw_range_deg)
     out = Path(args.out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -83,7 +85,7 @@ def run(args) -> int:
     summary["seed"] = args.seed
     summary.update(max_press_boost=cfg.max_press_boost, boost_mode=cfg.boost_mode, press_force=cfg.press_force, recover_force=cfg.recover_force,
                    aim_offset_mm=list(args.aim_offset_mm), yaw_blind=cfg.yaw_blind, yaw_range_deg=args.yaw_range_deg,
-                   sweep_mm=args.sweep_mm, sweep_period=cfg.sweep_period)
+                   sweep_mm=args.sweep_mm, sweep_lead_mm=args.sweep_lead_mm)
     summary["wall_s"] = round(time.perf_counter() - t0, 1)
     write_json(out / "scripted.json", summary)
     write_csv(out / "scripted.csv", rows)
