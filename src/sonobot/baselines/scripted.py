@@ -232,7 +232,7 @@ class PrivilegedController:
         near = float(np.linalg.norm(e + np.array([0.0, 0.0, -c.aim_below]))) < c.press_distance
         if info.get("in_contact") or near:
             if c.sweep_amplitude and blind and still:
-                e = self._sweep(info, target, probe, force, e)
+                e = self._sweep(info, target, force, e)
             # on the surface: hold the normal force, servo laterally against the measured
             # lateral force (friction, slope of the surface) so the probe goes where it is told
             a[:2] = force[:2] + c.lateral_gain * e[:2]
@@ -247,7 +247,7 @@ class PrivilegedController:
             a = a + self.rng.normal(0.0, self.noise_std, 3)
         return np.clip(a, -c.max_force, c.max_force).astype(np.float32)
 
-    def _sweep(self, info: dict, target: np.ndarray, probe: np.ndarray, force: np.ndarray, e: np.ndarray) -> np.ndarray:
+    def _sweep(self, info: dict, target: np.ndarray, force: np.ndarray, e: np.ndarray) -> np.ndarray:
         """The lateral error (m, world) the search steers by (see ScriptedConfig.sweep_amplitude):
         onto the target's arc across, sweep_lead along it in the search's direction."""
         c = self.config
