@@ -183,9 +183,11 @@ class SRTrainConfig:
     (default) leaves it out. Where the lesion lies off the phantom's centre, the yaw moves it
     sideways (20 mm × sin ψ on phantoms 1 and 2, whose yaw is drawn in ±20°), and with the
     phantoms squared to the table a policy on the offset SR images phantom 2 in 93-97% of
-    the episodes instead of 80-87% (docs/results.md, Table I): the yaw is what its state
-    misses. Training only, like the offset; needs data collected with the yaw recorded
-    (``sonobot collect`` since session 9)."""
+    the episodes instead of 80-87% (docs/results.md, Table I). With the loss the state
+    carries the yaw (2.5° RMS from a linear probe, against 6.1° without) and the policy's
+    success on phantom 2 no longer depends on the yaw, but it did not rise (same section).
+    Training only, like the offset; needs data collected with the yaw recorded (``sonobot
+    collect`` since session 9)."""
     keep_best: bool = True
     """End with the weights of the epoch with the lowest validation loss (BCE + reward_weight ×
     reward loss on the held-out episodes), not those of the last epoch: the reward predictor
