@@ -135,3 +135,13 @@ def test_privileged_controller_reaches_a_stable_image_of_the_target():
     assert info["us_similarity"] >= env.unwrapped.cfg.success.similarity_threshold
     assert 0.5 < d0 / info["path_length"] <= 1.0  # efficiency index, paper Section III-B
     env.close()
+
+
+def test_info_reports_the_applied_action_and_whether_the_yaw_can_be_seen():
+    for phantom, visible in (("phantom1", True), ("phantom3", False)):
+        env = gym.make("sonobot/UltrasoundScan-v0", image_size=64, phantom=phantom)
+        _, info = env.reset(seed=0)
+        assert info["phantom_yaw_visible"] is visible and info["last_action"].tolist() == [0.0, 0.0, 0.0]
+        _, _, _, _, info = env.step(np.array([1.0, -2.0, 3.0], dtype=np.float32))
+        assert info["last_action"].tolist() == [1.0, -2.0, 3.0]
+        env.close()

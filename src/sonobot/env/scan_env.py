@@ -4,13 +4,18 @@ Observation: the scene camera's RGB image (uint8, HWC) — the paper's single ob
 or, with ``obs_mode="rgb_force_us"``, a Dict that adds the measured force and the US
 state (Pipeline 2). Action: a desired contact force F_c in [−15, 15]³ N (F2D, default) or
 a probe displacement increment (D2F), world frame. Reward: Eq. 6-9 with a safety penalty
-(:mod:`sonobot.env.task`).
+(:mod:`sonobot.env.task`). Info (every step): the success and safety flags, the force
+and contact state, probe and target positions (m, world), the US similarity, the reward
+terms, path length and time; for analysis and privileged controllers also the phantom's
+pose (``phantom_pose``: x, y in m, yaw in rad), whether a camera can see its yaw
+(``phantom_yaw_visible``: false on the rotationally symmetric dome) and the action applied
+last (``last_action``, env units; zeros after a reset).
 
 >>> import gymnasium as gym, sonobot.env
 >>> env = gym.make("sonobot/UltrasoundScan-v0")
 >>> obs, info = env.reset(seed=0)
->>> obs.shape, sorted(info)[:3]
-((128, 128, 3), ['contact_force', 'in_contact', 'is_success'])
+>>> obs.shape, sorted(info)[:4]
+((128, 128, 3), ['contact_force', 'contact_ok', 'imaging', 'in_contact'])
 >>> env.close()
 """
 
