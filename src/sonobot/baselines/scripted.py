@@ -251,7 +251,7 @@ class PrivilegedController:
         """The lateral error (m, world) the search steers by (see ScriptedConfig.sweep_amplitude):
         onto the target's arc across, sweep_lead along it in the search's direction."""
         c = self.config
-        radial = target[:2] - np.asarray(info["phantom_pose"], dtype=float)[:2] if "phantom_pose" in info else np.zeros(2)
+        radial = target[:2] - np.asarray(info["phantom_pose"], dtype=float)[:2]  # blind: the pose is there
         r = float(np.hypot(*radial))
         tangent = np.array([-radial[1], radial[0]]) / r if r > 1e-3 else np.array([1.0, 0.0])  # world x at the centre
         along = float(-e[:2] @ tangent)  # the probe's place on the arc, from the target

@@ -231,8 +231,8 @@ class UltrasoundScanEnv(gym.Env):
             "probe_position": m["probe"],
             "target_position": m["target"],
             "phantom_pose": np.array([*self.world.phantom_position[:2], self.world.phantom_yaw]),
-            "phantom_yaw_visible": yaw_symmetry(self.world.phantom) > 0,
-            "last_action": self._last_action.copy(),
+            "phantom_yaw_visible": self._yaw_visible,
+            "last_action": self._last_action,  # replaced, never changed in place
             "us_similarity": m["similarity"],
             "us_mi": m["mi"],
             "reward_terms": terms,
@@ -249,6 +249,7 @@ class UltrasoundScanEnv(gym.Env):
         super().reset(seed=seed)
         self._ensure_world()
         self.world.reset(rng=self.np_random)
+        self._yaw_visible = yaw_symmetry(self.world.phantom) > 0  # the phantom is drawn at reset
         self.arm.reset()
         self._steps = 0
         self._us_sum = 0.0
@@ -268,7 +269,7 @@ class UltrasoundScanEnv(gym.Env):
         if self.world is None:
             raise RuntimeError("call reset() before step()")
         report = self.arm.apply(action)  # raises ValueError on a non-finite action, before moving
-        self._last_action = np.asarray(action, dtype=float).reshape(3).copy()
+        self._last_action = np.array(action, dtype=float).reshape(3)
         self._steps += 1
         self._path_length += report.path_length
         m = self._measure()

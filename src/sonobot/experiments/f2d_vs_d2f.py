@@ -26,6 +26,11 @@ SOFT_STIFFNESS = (1.0, 6.0)
 """N/mm: the range the phantom stiffness is drawn from per episode (as in the force-tracking experiment)."""
 
 
+def rounded(values) -> list:
+    """`values` rounded for JSON, NaN as None."""
+    return [None if np.isnan(v) else round(float(v), 3) for v in values]
+
+
 def add_arguments(parser) -> None:
     add_study_arguments(parser, root="runs/f2d_vs_d2f")
 
@@ -38,9 +43,6 @@ def run(args) -> int:
                                               "force_std", "safety_violations", "episodes", "train_wall_s"))
     centres, curves = study_curves(study, ARMS, n_bins=10)
     summary = aggregate(rows, ARMS)
-    def rounded(values) -> list:
-        return [None if np.isnan(v) else round(float(v), 3) for v in values]
-
     for name in ("f2d", "d2f"):
         per_seed = curves[name]["episode_reward"]
         summary[name]["reward_curve_mean"] = rounded(seed_mean(per_seed))

@@ -102,7 +102,8 @@ def run(args) -> int:
         policy = policy_or_shipped(args.policy)
     cache = Path(args.cache_dir)
     cache.mkdir(parents=True, exist_ok=True)
-    rows, episodes, t0 = [], [], time.perf_counter()
+    rows, episodes, by_yaw, t0 = [], [], {}, time.perf_counter()
+    yaw_tag = "" if default_yaw else f"__yaw{args.yaw_range_deg:g}"
     for phantom in args.phantoms:
         for cond in args.conditions:
             options = dict(CONDITIONS[cond])
@@ -113,7 +114,7 @@ def run(args) -> int:
             for method in args.methods:
                 who = str(policy.path) if method == "ours" else "depth-camera"
                 tag = hashlib.sha1(who.encode()).hexdigest()[:8]  # one cache entry per policy
-                key = cache / f"{method}__{phantom}__{cond}__{options['interference']}__{args.seed}_{args.trials}__{tag}{'' if default_yaw else f'__yaw{args.yaw_range_deg:g}'}.json"
+                key = cache / f"{method}__{phantom}__{cond}__{options['interference']}__{args.seed}_{args.trials}__{tag}{yaw_tag}.json"
                 cached = json.loads(key.read_text()) if key.exists() else None
                 if cached is None:
                     summary, results = run_cell(method, phantom, options, args.trials, args.seed, policy)
@@ -123,15 +124,15 @@ def run(args) -> int:
                 rows.append({"phantom": phantom, "condition": cond, "method": method, **{k: s[k] for k in (
                     "success_rate", "time_to_image_s", "efficiency_mean", "force_mean", "safety_violations", "episodes")}})
                 episodes += [{"condition": cond, "method": method, **e} for e in cached["episodes"]]
+                by_yaw[(phantom, cond, method)] = success_by_yaw(cached["episodes"])
                 print(f"{phantom:<9} {cond:<20} {method:<8} success {100 * s['success_rate']:5.1f}%  time {s['time_to_image_s']} s")
     out = Path(args.out_dir)
     write_csv(out / "robustness.csv", rows)
     write_csv(out / "robustness_episodes.csv", episodes)
     table = {f"{r['phantom']}/{r['condition']}": {} for r in rows}
     for r in rows:
-        cell = [e for e in episodes if (e["phantom"], e["condition"], e["method"]) == (r["phantom"], r["condition"], r["method"])]
         table[f"{r['phantom']}/{r['condition']}"][r["method"]] = {"success_rate": r["success_rate"], "time_to_image_s": r["time_to_image_s"],
-                                                                  **success_by_yaw(cell)}
+                                                                  **by_yaw[(r["phantom"], r["condition"], r["method"])]}
     write_json(out / "robustness.json", {"cells": table, "trials": args.trials, "seed": args.seed, "interference": args.interference_kind,
                                          "yaw_range_deg": args.yaw_range_deg,
                                          "policy": str(policy.path) if policy else None, "paper": PAPER_TABLE_I,

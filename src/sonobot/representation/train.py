@@ -143,12 +143,11 @@ def offset_head(ds: SRDataset, model: SRModel, cfg: SRTrainConfig) -> OffsetHead
     without what a loss needs (collected before it was recorded)."""
     if cfg.offset_weight == 0 and cfg.yaw_weight == 0:
         return None
-    needs = [("probe_offset", ds.probe_offset, cfg.offset_weight, "probe_position/target_position", "offset_weight", "session 8")]
-    if cfg.yaw_weight:
-        needs.append(("yaw_feature", ds.yaw_feature, cfg.yaw_weight, "phantom_pose", "yaw_weight", "session 9"))
-    for key, values, weight, info_keys, option, since in needs:
-        missing = int(np.isnan(values).any(axis=1).sum())
-        if weight and missing:
+    needs = (("probe_offset", cfg.offset_weight, "probe_position/target_position", "offset_weight", "session 8"),
+             ("yaw_feature", cfg.yaw_weight, "phantom_pose", "yaw_weight", "session 9"))
+    for key, weight, info_keys, option, since in needs:
+        missing = int(np.isnan(getattr(ds, key)).any(axis=1).sum()) if weight else 0
+        if missing:
             raise ValueError(f"data: {missing} of {ds.n_frames} frames have no {key} (collected before sonobot recorded it in {since}, "
                              f"or from an env without {info_keys}); recollect with `sonobot collect`, or train with {option} 0")
     offset = np.clip(np.nan_to_num(ds.probe_offset), -cfg.offset_clip, cfg.offset_clip) / cfg.offset_clip
