@@ -55,6 +55,26 @@ def test_train_checkpoint_resume_round_trip(trained_run):
     assert any(p.name.startswith("events.out.tfevents") for p in trained_run.rglob("*"))  # TensorBoard
 
 
+def test_warm_start_of_the_raw_image_pipeline_fits_its_cnn(tmp_path):
+    """p1's BC/DAgger fits take the envs' HWC images to the channel-first CNN (they once
+    reached it unchanged and the fit failed on the channel count)."""
+    run = tmp_path / "p1"
+    proc = sonobot("train", "--pipeline", "p1", "--run-dir", str(run), "--envs", "1", "--steps", "0", "--bc-episodes", "1",
+                   "--dagger-rounds", "1", "--dagger-episodes", "1", *ENV)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    bc = json.loads((run / "bc.json").read_text())
+    assert [r["driver"] for r in bc["rounds"]] == ["expert", "policy"] and bc["critic_samples"] > 0
+    assert all(np.isfinite(r["final_mse"]) for r in bc["rounds"])
+    policy = TrainedPolicy(run / "checkpoints" / "step_0")  # and it loads and drives its env
+    assert policy.model.observation_space.shape == (3, 64, 64)
+    env = policy.make_env()
+    try:
+        summary, _ = evaluate(env, policy.act, episodes=1, seed=3, progress=False)
+    finally:
+        env.close()
+    assert summary["episodes"] == 1
+
+
 def test_evaluate_command_writes_the_figures(trained_run, tmp_path):
     latest = trained_run / "checkpoints" / "step_128"
     out = tmp_path / "eval.json"

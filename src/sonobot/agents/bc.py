@@ -201,9 +201,16 @@ def pretrain_actor(model, obs: np.ndarray, actions: np.ndarray, cfg: BCConfig, s
 def warm_start(model, venv, cfg: BCConfig, bound: float, seed: int, progress: bool = True) -> dict:
     """Round 0 (noisy demonstrations) and `cfg.dagger_rounds` DAgger rounds on `venv`;
     fits the actor of `model` after each. Returns a summary with per-round figures."""
+    from stable_baselines3.common.preprocessing import maybe_transpose
+
     rng = np.random.default_rng(seed)
     norm = getattr(venv, "normalize_obs", None)
     xs, ys, rounds = [], [], []
+
+    def policy_input(obs: np.ndarray) -> np.ndarray:
+        # what the networks take: normalized vectors, or images channel first (the envs give
+        # HWC; SB3's predict transposes on its own, the fits here must do it themselves)
+        return maybe_transpose(norm(obs) if norm else obs, model.observation_space)
 
     def act(obs):
         return model.predict(obs, deterministic=True)[0]
@@ -221,7 +228,7 @@ def warm_start(model, venv, cfg: BCConfig, bound: float, seed: int, progress: bo
         if k == cfg.dagger_rounds:  # the critic learns the values of the last (best) rollouts
             last = ro
         data = np.concatenate(xs)
-        loss = pretrain_actor(model, norm(data) if norm else data, np.concatenate(ys), cfg, seed + k)
+        loss = pretrain_actor(model, policy_input(data), np.concatenate(ys), cfg, seed + k)
         rounds.append({"round": k, "driver": "expert" if expert else "policy", "episodes": len(success),
                        "rollout_success": float(np.mean(success)), "samples": int(len(data)), "final_mse": loss})
         if progress:
@@ -229,5 +236,5 @@ def warm_start(model, venv, cfg: BCConfig, bound: float, seed: int, progress: bo
             print(f"warm start round {k} ({r['driver']} drives): rollout success {r['rollout_success']:.2f}, "
                   f"{r['samples']} samples, fit MSE {loss:.4f}", flush=True)
     x = last.obs[last.complete]
-    critic = pretrain_critic(model, norm(x) if norm else x, last.returns[last.complete], cfg, seed)
+    critic = pretrain_critic(model, policy_input(x), last.returns[last.complete], cfg, seed)
     return {"samples": int(sum(len(y) for y in ys)), "final_mse": rounds[-1]["final_mse"], "rounds": rounds, **critic}

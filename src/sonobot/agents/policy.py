@@ -65,7 +65,9 @@ class TrainedPolicy:
         except (pickle.UnpicklingError, EOFError, AttributeError, ModuleNotFoundError) as exc:
             raise ValueError(f"policy checkpoint {norm_path} is corrupt: {exc}") from None
         self.norm_obs = bool(norm.norm_obs)
-        self.obs_rms = norm.obs_rms
+        # read from the instance: an unpickled VecNormalize has no venv, and its attribute
+        # lookup recurses where the attribute is missing (no obs_rms without norm_obs: p1)
+        self.obs_rms = vars(norm).get("obs_rms")
         self.clip_obs = float(norm.clip_obs)
         self.epsilon = float(norm.epsilon)
 
@@ -80,7 +82,7 @@ class TrainedPolicy:
         options = dict(self.config.env_kwargs(), **overrides)
         env = make_env(self.config.pipeline, options, self.sr_path, render_mode=render_mode, history=self.config.history)
         expected = self.model.observation_space.shape
-        if env.observation_space.shape != expected:
+        if env.observation_space.shape != expected and _channel_first(env.observation_space.shape) != expected:
             env.close()
             raise ValueError(f"policy checkpoint {self.path} expects observations of shape {expected}, "
                              f"the env gives {env.observation_space.shape} (image_size or pipeline mismatch)")
@@ -92,6 +94,11 @@ class TrainedPolicy:
             obs = np.clip((obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon), -self.clip_obs, self.clip_obs).astype(np.float32)
         action, _ = self.model.predict(obs, deterministic=True)
         return action
+
+
+def _channel_first(shape: tuple) -> tuple:
+    """The shape SB3's CNN policy stores for an HWC image env (its predict transposes)."""
+    return (shape[2], shape[0], shape[1]) if len(shape) == 3 else shape
 
 
 def policy_or_shipped(path: str | Path | None) -> TrainedPolicy:

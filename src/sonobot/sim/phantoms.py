@@ -278,7 +278,9 @@ PHANTOMS: dict[str, PhantomSpec] = {
             TissueRegion("vessel", "cylinder_x", (0.0, 0.02, 0.022), (0.07, 0.004, 0.004)),
         ),
     ),
-    # Phantom 3: a dome (spherical cap) with a central hypoechoic lesion.
+    # Phantom 3: a dome (spherical cap) with a hypoechoic lesion 15 mm off its axis (along y):
+    # the dome looks the same at every yaw, so no camera can tell where the lesion lies
+    # better than its arc (docs/results.md, Table I, "The phantom's yaw").
     "phantom3": PhantomSpec(
         name="phantom3",
         shape="dome",
