@@ -116,7 +116,8 @@ def rollout_labelled(venv, episodes: int, act, noise_std: float, bound: float, r
     bar = tqdm(total=episodes, desc=desc, disable=not progress, leave=False)
     while len(success) < episodes:
         labels = np.stack([ctrl.act(info) / bound for ctrl, info in zip(ctrls, infos)]).astype(np.float32)
-        xs.append(np.asarray(raw() if raw else obs, dtype=np.float32))
+        x = np.asarray(raw() if raw else obs)
+        xs.append(x if x.dtype == np.uint8 else np.asarray(x, dtype=np.float32))  # images stay uint8: 4x less memory
         ys.append(labels)
         drive = labels if act is None else np.asarray(act(obs), dtype=np.float32)
         executed = np.clip(drive + rng.normal(0.0, noise_std / bound, drive.shape), -1.0, 1.0).astype(np.float32)
@@ -147,7 +148,7 @@ def _fit(params, predict, x, y, cfg: "BCConfig", seed: int) -> float:
 
     torch.manual_seed(seed)
     opt = torch.optim.Adam(params, lr=cfg.learning_rate)
-    x = torch.as_tensor(x, dtype=torch.float32)
+    x = torch.as_tensor(x)  # images stay uint8 until their minibatch is drawn
     y = torch.as_tensor(y, dtype=torch.float32)
     gen = torch.Generator().manual_seed(seed)
     loss = torch.tensor(0.0)
@@ -155,7 +156,7 @@ def _fit(params, predict, x, y, cfg: "BCConfig", seed: int) -> float:
         perm = torch.randperm(x.shape[0], generator=gen)
         for i in range(0, x.shape[0], cfg.batch_size):
             idx = perm[i : i + cfg.batch_size]
-            loss = torch.mean((predict(x[idx]) - y[idx]) ** 2)
+            loss = torch.mean((predict(x[idx].float()) - y[idx]) ** 2)
             opt.zero_grad()
             loss.backward()
             opt.step()
@@ -178,7 +179,7 @@ def pretrain_critic(model, obs: np.ndarray, returns: np.ndarray, cfg: "BCConfig"
     loss = _fit(params, value, obs, returns, cfg, seed)
     policy.set_training_mode(False)
     with torch.no_grad():
-        pred = value(torch.as_tensor(obs, dtype=torch.float32)).numpy()
+        pred = value(torch.as_tensor(obs).float()).numpy()
     ev = 1.0 - float(np.var(returns - pred)) / max(float(np.var(returns)), 1e-12)
     return {"critic_mse": loss, "critic_explained_variance": round(ev, 4), "critic_samples": int(len(returns))}
 
