@@ -89,7 +89,7 @@ class Rollout:
     """What :func:`rollout_labelled` recorded, one row per visited state (all envs)."""
 
     obs: np.ndarray
-    """Raw (unnormalized) observations."""
+    """Raw (unnormalized) observations: uint8 images as the env gives them, vectors as float32."""
     labels: np.ndarray
     """The privileged controller's clean actions, in [-1, 1]."""
     returns: np.ndarray
