@@ -205,7 +205,8 @@ def warm_start(model, venv, cfg: BCConfig, bound: float, seed: int, progress: bo
     from stable_baselines3.common.preprocessing import maybe_transpose
 
     rng = np.random.default_rng(seed)
-    norm = getattr(venv, "normalize_obs", None)
+    # a VecNormalize without norm_obs (p1's images) would only deep-copy the whole data set
+    norm = venv.normalize_obs if getattr(venv, "norm_obs", False) else None
     xs, ys, rounds = [], [], []
 
     def policy_input(obs: np.ndarray) -> np.ndarray:

@@ -82,7 +82,7 @@ class TrainedPolicy:
         options = dict(self.config.env_kwargs(), **overrides)
         env = make_env(self.config.pipeline, options, self.sr_path, render_mode=render_mode, history=self.config.history)
         expected = self.model.observation_space.shape
-        if env.observation_space.shape != expected and _channel_first(env.observation_space.shape) != expected:
+        if _as_model_sees(env.observation_space).shape != expected:
             env.close()
             raise ValueError(f"policy checkpoint {self.path} expects observations of shape {expected}, "
                              f"the env gives {env.observation_space.shape} (image_size or pipeline mismatch)")
@@ -96,9 +96,15 @@ class TrainedPolicy:
         return action
 
 
-def _channel_first(shape: tuple) -> tuple:
-    """The shape SB3's CNN policy stores for an HWC image env (its predict transposes)."""
-    return (shape[2], shape[0], shape[1]) if len(shape) == 3 else shape
+def _as_model_sees(space):
+    """`space` as SB3 stores it in the model: an HWC image space channel first (its predict
+    transposes the env's images), any other space unchanged."""
+    from stable_baselines3.common.preprocessing import is_image_space, is_image_space_channels_first
+    from stable_baselines3.common.vec_env import VecTransposeImage
+
+    if is_image_space(space) and not is_image_space_channels_first(space):
+        return VecTransposeImage.transpose_space(space)
+    return space
 
 
 def policy_or_shipped(path: str | Path | None) -> TrainedPolicy:
