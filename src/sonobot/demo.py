@@ -20,10 +20,13 @@ def add_arguments(parser) -> None:
     parser.add_argument("--episodes", type=int, default=3, help="number of seeded episodes (>= 1)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
     parser.add_argument("--out", default=DEFAULT_OUT, help="output folder")
-    parser.add_argument("--phantom", default=None, help="phantom name, 'random' or 'any' (default: the policy's training world, phantom1)")
+    parser.add_argument("--phantom", default=None, help="phantom name, 'random' or 'any' (default: the policy's training world)")
     parser.add_argument("--seconds", type=float, default=20.0, help="episode time limit (simulated s)")
     parser.add_argument("--controller", choices=("auto", "policy", "scripted"), default="auto",
-                        help="auto: the shipped policy if present, else the scripted scan")
+                        help="auto: the policy if present, else the scripted scan")
+    parser.add_argument("--policy", default="phantom1",
+                        help="a shipped policy (phantom1, the default; general: phantoms 1-3 and the spine, moving and occluded too) "
+                             "or a checkpoint folder")
 
 
 def _setup(args):
@@ -31,16 +34,21 @@ def _setup(args):
     import gymnasium as gym
 
     import sonobot.env  # noqa: F401  (registers the ids)
-    from sonobot.agents.policy import load_shipped_policy
+    from sonobot.agents.policy import SHIPPED_POLICIES, load_shipped_policy, policy_or_shipped
 
     options = {"max_episode_seconds": args.seconds}
     if args.phantom is not None:
         options["phantom"] = args.phantom
-    policy = load_shipped_policy() if args.controller in ("auto", "policy") else None
+    policy = None
+    if args.controller in ("auto", "policy"):
+        shipped = args.policy in SHIPPED_POLICIES and not Path(args.policy).exists()
+        # auto falls back to the scripted scan only where a shipped policy is missing; a folder must load
+        policy = load_shipped_policy(args.policy) if shipped else policy_or_shipped(args.policy)
     if policy is not None:
-        return policy.make_env(render_mode="rgb_array", **options), policy.act, "shipped PPO policy"
+        what = f"shipped PPO policy {args.policy!r}" if shipped else f"PPO policy {args.policy}"
+        return policy.make_env(render_mode="rgb_array", **options), policy.act, what
     if args.controller == "policy":
-        raise ValueError("no shipped policy in this installation; use --controller scripted")
+        raise ValueError(f"this installation does not ship the policy {args.policy!r}; use --controller scripted")
     from sonobot.baselines.scripted import PrivilegedController
 
     env = gym.make("sonobot/UltrasoundScan-v0", render_mode="rgb_array", **options)

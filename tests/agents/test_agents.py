@@ -123,6 +123,29 @@ def test_demo_runs_end_to_end_and_writes_its_files(tmp_path):
     assert "success" in proc.stdout and str((tmp_path / "demo").resolve()) in proc.stdout
 
 
+def test_policy_names_resolve_to_the_shipped_policies_and_refuse_ambiguity(trained_run, tmp_path, monkeypatch):
+    from sonobot.agents import policy as policy_module
+    from sonobot.agents.policy import SHIPPED_POLICIES, load_shipped_policy, policy_or_shipped
+
+    assert policy_or_shipped(None).path == policy_or_shipped("phantom1").path == SHIPPED_POLICIES["phantom1"]
+    with pytest.raises(ValueError, match="no shipped policy is called 'tiny'"):
+        load_shipped_policy("tiny")
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "general").mkdir()  # a folder called like a shipped policy: the user must say which
+    with pytest.raises(ValueError, match=r"pass \./general"):
+        policy_or_shipped("general")
+    proc = sonobot("demo", "--episodes", "1", "--seconds", "1", "--out", str(tmp_path / "demo"),
+                   "--policy", str(trained_run / "checkpoints" / "step_128"), cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "PPO policy" in proc.stdout and (tmp_path / "demo" / "episode_0.gif").exists()
+    proc = sonobot("demo", "--policy", "general", "--out", str(tmp_path / "demo"), cwd=tmp_path)
+    assert proc.returncode == 2 and "./general" in proc.stderr  # nothing ran
+    monkeypatch.setitem(policy_module.SHIPPED_POLICIES, "general", tmp_path / "not_installed")
+    monkeypatch.chdir(trained_run)
+    with pytest.raises(ValueError, match="does not ship the policy 'general'"):
+        policy_or_shipped("general")
+
+
 def test_bad_cli_input_gives_a_clear_error():
     proc = sonobot("train", "--pipeline", "ours", "--run-dir", "/tmp/x", "--steps", "10")
     assert proc.returncode == 2 and "needs --sr" in proc.stderr

@@ -107,8 +107,23 @@ def _as_model_sees(space):
     return space
 
 
+SHIPPED_POLICIES: dict[str, Path] = {"phantom1": PRETRAINED_DIR, "general": PRETRAINED_DIR / "general"}
+"""The policies shipped in the package, by the name ``--policy`` takes: "phantom1" (the
+default; trained on phantom 1, static) and "general" (phantoms 1-3 and the spine, static and
+moving, with camera occlusions). Their READMEs say how each was made."""
+
+
 def policy_or_shipped(path: str | Path | None) -> TrainedPolicy:
-    """The checkpoint at `path`, or the shipped policy when `path` is None (ValueError if none ships)."""
+    """The checkpoint folder `path`, the shipped policy a name of SHIPPED_POLICIES names, or
+    the default shipped policy when `path` is None (ValueError if it does not ship)."""
+    if isinstance(path, str) and path in SHIPPED_POLICIES:
+        if Path(path).exists():
+            raise ValueError(f"--policy {path!r} is both a folder here and the name of a shipped policy: "
+                             f"pass ./{path} for the folder")
+        policy = load_shipped_policy(path)
+        if policy is None:
+            raise ValueError(f"this installation does not ship the policy {path!r} ({SHIPPED_POLICIES[path]} has no run.json)")
+        return policy
     if path:
         return TrainedPolicy(path)
     policy = load_shipped_policy()
@@ -117,8 +132,11 @@ def policy_or_shipped(path: str | Path | None) -> TrainedPolicy:
     return policy
 
 
-def load_shipped_policy() -> TrainedPolicy | None:
-    """The policy shipped in the package, or None if this installation has none."""
-    if not (PRETRAINED_DIR / "run.json").exists():
+def load_shipped_policy(name: str = "phantom1") -> TrainedPolicy | None:
+    """The shipped policy `name` (a key of SHIPPED_POLICIES), or None if this installation lacks it."""
+    if name not in SHIPPED_POLICIES:
+        raise ValueError(f"no shipped policy is called {name!r}; shipped: {', '.join(SHIPPED_POLICIES)}")
+    folder = SHIPPED_POLICIES[name]
+    if not (folder / "run.json").exists():
         return None
-    return TrainedPolicy(PRETRAINED_DIR)
+    return TrainedPolicy(folder)
