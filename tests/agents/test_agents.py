@@ -128,6 +128,9 @@ def test_policy_names_resolve_to_the_shipped_policies_and_refuse_ambiguity(train
     from sonobot.agents.policy import SHIPPED_POLICIES, load_shipped_policy, policy_or_shipped
 
     assert policy_or_shipped(None).path == policy_or_shipped("phantom1").path == SHIPPED_POLICIES["phantom1"]
+    general = policy_or_shipped("general")  # shipped: one policy for all four phantoms
+    assert general.path == SHIPPED_POLICIES["general"] and general.config.env_options["phantom"] == "any"
+    assert general.config.history == 1 and general.make_env(phantom="spine").observation_space.shape == general.model.observation_space.shape
     with pytest.raises(ValueError, match="no shipped policy is called 'tiny'"):
         load_shipped_policy("tiny")
     monkeypatch.chdir(tmp_path)
