@@ -14,7 +14,7 @@ def test_one_thread_inside_the_block_and_restored_after():
     expected = a @ a
     with single_blas_thread():
         assert blas_threads() == [1] * len(before)
-        np.testing.assert_array_equal(a @ a, expected)  # same products, one thread
+        np.testing.assert_allclose(a @ a, expected, rtol=1e-5)  # same products, one thread (summed in another order)
     assert blas_threads() == before
 
 
