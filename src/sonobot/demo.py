@@ -34,14 +34,14 @@ def _setup(args):
     import gymnasium as gym
 
     import sonobot.env  # noqa: F401  (registers the ids)
-    from sonobot.agents.policy import SHIPPED_POLICIES, load_shipped_policy, policy_or_shipped
+    from sonobot.agents.policy import load_shipped_policy, names_shipped_policy, policy_or_shipped
 
     options = {"max_episode_seconds": args.seconds}
     if args.phantom is not None:
         options["phantom"] = args.phantom
     policy = None
     if args.controller in ("auto", "policy"):
-        shipped = args.policy in SHIPPED_POLICIES and not Path(args.policy).exists()
+        shipped = names_shipped_policy(args.policy)
         # auto falls back to the scripted scan only where a shipped policy is missing; a folder must load
         policy = load_shipped_policy(args.policy) if shipped else policy_or_shipped(args.policy)
     if policy is not None:

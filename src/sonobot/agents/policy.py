@@ -113,11 +113,16 @@ default; trained on phantom 1, static) and "general" (phantoms 1-3 and the spine
 moving, with camera occlusions). Their READMEs say how each was made."""
 
 
+def names_shipped_policy(path) -> bool:
+    """Whether `path` (as given on the command line) is the name of a shipped policy rather than a folder."""
+    return isinstance(path, str) and path in SHIPPED_POLICIES and not Path(path).exists()
+
+
 def policy_or_shipped(path: str | Path | None) -> TrainedPolicy:
     """The checkpoint folder `path`, the shipped policy a name of SHIPPED_POLICIES names, or
     the default shipped policy when `path` is None (ValueError if it does not ship)."""
     if isinstance(path, str) and path in SHIPPED_POLICIES:
-        if Path(path).exists():
+        if not names_shipped_policy(path):
             raise ValueError(f"--policy {path!r} is both a folder here and the name of a shipped policy: "
                              f"pass ./{path} for the folder")
         policy = load_shipped_policy(path)
