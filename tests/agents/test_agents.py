@@ -238,3 +238,47 @@ def test_history_appends_the_last_observations_and_actions(sr_checkpoint):
         TrainConfig(pipeline="p3", sr_checkpoint="sr.pt", history=-1)
     with pytest.raises(ValueError, match="pipeline 'p1'"):
         TrainConfig(pipeline="p1", history=1)
+
+
+def test_a_warm_start_stopped_between_rounds_resumes_to_the_same_policy(tmp_path, monkeypatch, sr_checkpoint):
+    """A stop inside the BC/DAgger warm start loses at most the round in progress: `--resume`
+    continues from the last saved round, and the warm-started policy equals that of a run
+    that never stopped."""
+    import torch
+
+    from sonobot.agents import bc
+    from sonobot.agents.bc import BCConfig
+    from sonobot.agents.train import PPOConfig, TrainConfig, can_resume, train
+
+    def config(name):
+        return TrainConfig(pipeline="ours", sr_checkpoint=str(sr_checkpoint), steps=0, envs=1, run_dir=str(tmp_path / name),
+                           env_options={"image_size": 64, "max_episode_seconds": 1.0}, ppo=PPOConfig(n_steps=32, batch_size=32),
+                           bc=BCConfig(episodes=1, dagger_rounds=2, dagger_episodes=1, epochs=2))
+
+    whole = train(config("whole"), progress=False)
+    real = bc.rollout_labelled
+
+    def stop_in_round_2(*args, **kwargs):
+        if kwargs.get("desc") == "DAgger round 2":
+            raise KeyboardInterrupt  # the session is stopped inside the last round
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(bc, "rollout_labelled", stop_in_round_2)
+    stopped = config("stopped")
+    with pytest.raises(KeyboardInterrupt):
+        train(stopped, progress=False)
+    run = tmp_path / "stopped"
+    assert not (run / "checkpoints").exists() and can_resume(run)
+    assert json.loads((run / "warm_start" / "progress.json").read_text())["rounds_done"] == 2
+    with pytest.raises(ValueError, match="--resume"):
+        train(stopped, progress=False)  # never starts the stopped run over
+    monkeypatch.setattr(bc, "rollout_labelled", real)
+    resumed = train(stopped, resume=True, progress=False)
+    assert not (run / "warm_start").exists()  # its rounds now live in step_0
+    a, b = (TrainedPolicy(p).model.policy.state_dict() for p in (whole, resumed))
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    rounds = json.loads((run / "bc.json").read_text())["rounds"]
+    assert [r["round"] for r in rounds] == [0, 1, 2] and rounds[0]["wall_s"] <= rounds[2]["wall_s"]
+    assert [r["final_mse"] for r in rounds] == [r["final_mse"] for r in json.loads((tmp_path / "whole" / "bc.json").read_text())["rounds"]]
+    with pytest.raises(ValueError, match="no warm start in progress"):
+        train(config("never_started"), resume=True, progress=False)

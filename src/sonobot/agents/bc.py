@@ -13,7 +13,12 @@ the states its own mistakes lead to. PPO then fine-tunes on the environment rewa
 
 from __future__ import annotations
 
+import json
+import os
+import pickle
+import shutil
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from tqdm import tqdm
@@ -199,15 +204,87 @@ def pretrain_actor(model, obs: np.ndarray, actions: np.ndarray, cfg: BCConfig, s
     return loss
 
 
-def warm_start(model, venv, cfg: BCConfig, bound: float, seed: int, progress: bool = True) -> dict:
+class WarmStartState:
+    """The progress of a warm start on disk, written after every round so that a stopped run
+    resumes at the next round (``sonobot train --resume``), with the same result as one that
+    never stopped: each round's data, the model and normalization after its fit, the noise
+    generator's state and the per-round figures. ``progress.json`` is written last (renamed
+    into place), so a stop while a round is saved leaves the previous round's state intact."""
+
+    def __init__(self, folder) -> None:
+        self.folder = Path(folder)
+
+    @property
+    def _progress(self):
+        return self.folder / "progress.json"
+
+    def exists(self) -> bool:
+        """Whether at least one round has been saved."""
+        return self._progress.exists()
+
+    def save(self, k: int, ro: Rollout, model, venv, rng: np.random.Generator, rounds: list[dict]) -> None:
+        """Save round `k` (its rollout `ro`) and the state after its fit."""
+        self.folder.mkdir(parents=True, exist_ok=True)
+        np.savez(self.folder / f"round_{k}.npz", obs=ro.obs, labels=ro.labels, returns=ro.returns, complete=ro.complete,
+                 success=np.asarray(ro.success))
+        model.save(self.folder / f"model_{k}.zip")
+        norm = {"obs_rms": getattr(venv, "obs_rms", None), "ret_rms": getattr(venv, "ret_rms", None)}
+        (self.folder / f"norm_{k}.pkl").write_bytes(pickle.dumps(norm))
+        tmp = self._progress.with_suffix(".tmp")
+        tmp.write_text(json.dumps({"rounds_done": k + 1, "rng": rng.bit_generator.state, "rounds": rounds}))
+        os.replace(tmp, self._progress)
+        for old in (f"model_{k - 1}.zip", f"norm_{k - 1}.pkl"):
+            (self.folder / old).unlink(missing_ok=True)
+
+    def load(self, model, venv, rng: np.random.Generator) -> tuple[int, list[Rollout], list[dict]]:
+        """Restore model, normalization and `rng` in place; returns (rounds done, their
+        rollouts, their figures)."""
+        import json
+        import pickle
+
+        progress = json.loads(self._progress.read_text())
+        done = int(progress["rounds_done"])
+        model.set_parameters(str(self.folder / f"model_{done - 1}.zip"), exact_match=True, device="cpu")
+        norm = pickle.loads((self.folder / f"norm_{done - 1}.pkl").read_bytes())
+        for key, value in norm.items():
+            if value is not None:
+                setattr(venv, key, value)
+        rng.bit_generator.state = progress["rng"]
+        rollouts = []
+        for k in range(done):
+            with np.load(self.folder / f"round_{k}.npz") as z:
+                rollouts.append(Rollout(z["obs"], z["labels"], z["returns"], z["complete"], [float(v) for v in z["success"]]))
+        return done, rollouts, progress["rounds"]
+
+    def remove(self) -> None:
+        """Delete the saved state (once the warm start is done and checkpointed)."""
+        shutil.rmtree(self.folder, ignore_errors=True)
+
+
+def warm_start(model, venv, cfg: BCConfig, bound: float, seed: int, progress: bool = True, state: WarmStartState | None = None) -> dict:
     """Round 0 (noisy demonstrations) and `cfg.dagger_rounds` DAgger rounds on `venv`;
-    fits the actor of `model` after each. Returns a summary with per-round figures."""
+    fits the actor of `model` after each. Returns a summary with per-round figures and the
+    wall time (of all rounds, those before a stop included).
+
+    With `state`, every round is saved there and a warm start saved there before resumes
+    after its last saved round."""
+    import time
+
     from stable_baselines3.common.preprocessing import maybe_transpose
 
+    t0 = time.perf_counter()
     rng = np.random.default_rng(seed)
     # a VecNormalize without norm_obs (p1's images) would only deep-copy the whole data set
     norm = venv.normalize_obs if getattr(venv, "norm_obs", False) else None
-    xs, ys, rounds = [], [], []
+    rollouts, rounds, start = [], [], 0
+    if state is not None and state.exists():
+        start, rollouts, rounds = state.load(model, venv, rng)
+        if progress:
+            print(f"warm start: resuming after round {start - 1} from {state.folder}", flush=True)
+    before = rounds[-1]["wall_s"] if rounds else 0.0  # wall time of the rounds run before a stop
+
+    def wall() -> float:
+        return round(before + time.perf_counter() - t0, 1)
 
     def policy_input(obs: np.ndarray) -> np.ndarray:
         # what the networks take: normalized vectors, or images channel first (the envs give
@@ -217,26 +294,26 @@ def warm_start(model, venv, cfg: BCConfig, bound: float, seed: int, progress: bo
     def act(obs):
         return model.predict(obs, deterministic=True)[0]
 
-    for k in range(cfg.dagger_rounds + 1):
+    for k in range(start, cfg.dagger_rounds + 1):
         venv.seed(seed + 10_000 * k)
         expert = k == 0
         ro = rollout_labelled(venv, cfg.episodes if expert else cfg.dagger_episodes, None if expert else act,
                               cfg.noise_std if expert else cfg.dagger_noise_std, bound, rng, progress,
                               desc="demonstrations" if expert else f"DAgger round {k}", gamma=model.gamma,
                               expert=cfg.expert_config())
-        success = ro.success
-        xs.append(ro.obs)
-        ys.append(ro.labels)
-        if k == cfg.dagger_rounds:  # the critic learns the values of the last (best) rollouts
-            last = ro
-        data = np.concatenate(xs)
-        loss = pretrain_actor(model, policy_input(data), np.concatenate(ys), cfg, seed + k)
-        rounds.append({"round": k, "driver": "expert" if expert else "policy", "episodes": len(success),
-                       "rollout_success": float(np.mean(success)), "samples": int(len(data)), "final_mse": loss})
+        rollouts.append(ro)
+        data = np.concatenate([r.obs for r in rollouts])
+        loss = pretrain_actor(model, policy_input(data), np.concatenate([r.labels for r in rollouts]), cfg, seed + k)
+        rounds.append({"round": k, "driver": "expert" if expert else "policy", "episodes": len(ro.success),
+                       "rollout_success": float(np.mean(ro.success)), "samples": int(len(data)), "final_mse": loss, "wall_s": wall()})
+        if state is not None:
+            state.save(k, ro, model, venv, rng, rounds)
         if progress:
             r = rounds[-1]
             print(f"warm start round {k} ({r['driver']} drives): rollout success {r['rollout_success']:.2f}, "
                   f"{r['samples']} samples, fit MSE {loss:.4f}", flush=True)
+    last = rollouts[-1]  # the critic learns the values of the last (best) rollouts
     x = last.obs[last.complete]
     critic = pretrain_critic(model, policy_input(x), last.returns[last.complete], cfg, seed)
-    return {"samples": int(sum(len(y) for y in ys)), "final_mse": rounds[-1]["final_mse"], "rounds": rounds, **critic}
+    return {"samples": int(sum(len(r.labels) for r in rollouts)), "final_mse": rounds[-1]["final_mse"], "rounds": rounds, **critic,
+            "wall_s": wall()}

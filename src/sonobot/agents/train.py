@@ -8,8 +8,12 @@ Run directory layout::
     DIR/curves.csv                  per episode: timesteps, reward, length, success, force
     DIR/checkpoints/step_N/         model.zip, vecnormalize.pkl, run.json (all a policy needs)
     DIR/checkpoints/latest          name of the newest checkpoint
+    DIR/warm_start/                 a BC/DAgger warm start's saved rounds, until step_0 is written
+    DIR/bc.json                     the warm start's per-round figures and wall time
 
-``--resume`` continues from ``checkpoints/latest`` up to ``--steps`` in total.
+``--resume`` continues from ``checkpoints/latest`` up to ``--steps`` in total; a run stopped
+inside its warm start resumes at the round after the last one saved (same policy as a run
+that never stopped).
 """
 
 from __future__ import annotations
@@ -22,7 +26,7 @@ from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 
-from sonobot.agents.bc import BCConfig, warm_start
+from sonobot.agents.bc import BCConfig, WarmStartState, warm_start
 from sonobot.agents.pipelines import FORCE_SCALE, PIPELINES, check_history, make_env, needs_sr, single_threaded_workers
 from sonobot.baselines.scripted import BOOST_MODES, YAW_BLIND_MODES
 
@@ -258,10 +262,13 @@ class _Callbacks:
 def _warm_start(model, venv, cfg: TrainConfig, progress: bool) -> None:
     """Behaviour cloning + DAgger from the privileged controller before PPO (sonobot.agents.bc),
     on the training envs themselves (so the observation normalization sees the same data)."""
-    t0 = time.perf_counter()
-    summary = warm_start(model, venv, cfg.bc, FORCE_SCALE, cfg.seed + 100_000, progress)
-    summary["wall_s"] = round(time.perf_counter() - t0, 1)
+    summary = warm_start(model, venv, cfg.bc, FORCE_SCALE, cfg.seed + 100_000, progress, warm_state(Path(cfg.run_dir)))
     Path(cfg.run_dir, "bc.json").write_text(json.dumps({**summary, **asdict(cfg.bc)}, indent=2))
+
+
+def warm_state(run_dir: Path) -> WarmStartState:
+    """Where a run keeps its warm start's progress until the warm-started policy is saved."""
+    return WarmStartState(run_dir / "warm_start")
 
 
 def _resume_view(cfg: TrainConfig) -> dict:
@@ -282,6 +289,12 @@ def latest_checkpoint(run_dir: Path) -> Path | None:
     return path if path.exists() else None
 
 
+def can_resume(run_dir: Path) -> bool:
+    """Whether `run_dir` holds a run that ``--resume`` continues: a checkpoint, or a warm start
+    stopped after one of its rounds."""
+    return latest_checkpoint(Path(run_dir)) is not None or warm_state(Path(run_dir)).exists()
+
+
 def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path:
     """Train (or resume) a run; returns the final checkpoint folder."""
     import torch
@@ -294,9 +307,10 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
 
     run_dir = Path(cfg.run_dir)
     ckpt = latest_checkpoint(run_dir) if resume else None
-    if resume and ckpt is None:
-        raise ValueError(f"--resume: no checkpoint in {run_dir / 'checkpoints'}")
-    if not resume and (run_dir / "checkpoints").exists():
+    warm = warm_state(run_dir).exists()  # a warm start stopped before its policy was saved
+    if resume and ckpt is None and not warm:
+        raise ValueError(f"--resume: no checkpoint in {run_dir / 'checkpoints'} and no warm start in progress in {run_dir / 'warm_start'}")
+    if not resume and ((run_dir / "checkpoints").exists() or warm):
         raise ValueError(f"{run_dir} already holds a run; use --resume to continue it or another --run-dir")
     run_dir.mkdir(parents=True, exist_ok=True)
     if resume:
@@ -327,6 +341,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
         if cfg.bc.episodes:
             _warm_start(model, venv, cfg, progress)
             save_checkpoint(model, venv, cfg, run_dir)  # step_0: the warm-started policy before PPO
+            warm_state(run_dir).remove()  # step_0 holds it now; the rounds' data can be large
     model.set_logger(configure(str(run_dir), ["csv", "tensorboard"]))
     remaining = cfg.steps - model.num_timesteps
     t0 = time.perf_counter()
@@ -443,4 +458,4 @@ def run(args) -> int:
     return 0
 
 
-__all__ = ["PPOConfig", "TrainConfig", "train", "latest_checkpoint"]
+__all__ = ["PPOConfig", "TrainConfig", "train", "latest_checkpoint", "can_resume"]

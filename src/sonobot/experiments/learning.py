@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from sonobot.agents.bc import BCConfig
-from sonobot.agents.train import (PPOConfig, TrainConfig, add_env_arguments, add_expert_arguments, add_ppo_arguments, env_options_from_args,
+from sonobot.agents.train import (PPOConfig, TrainConfig, add_env_arguments, add_expert_arguments, add_ppo_arguments, can_resume, env_options_from_args,
                                   expert_options_from_args, latest_checkpoint, ppo_config_from_args, train)
 from sonobot.utils.timing import write_json
 
@@ -127,7 +127,7 @@ def train_and_evaluate(study: StudyConfig, arm: Arm, seed: int) -> dict:
     run_dir = Path(cfg.run_dir)
     ckpt = _finished(cfg)
     if ckpt is None:  # train() appends its wall time to wall_time.csv
-        ckpt = train(cfg, resume=latest_checkpoint(run_dir) is not None)
+        ckpt = train(cfg, resume=can_resume(run_dir))
     cache = run_dir / f"eval_{ckpt.name}_{study.eval_seed}_{study.episodes}.json"
     if cache.exists():
         summary = json.loads(cache.read_text())
