@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -199,7 +200,6 @@ def test_bc_config_builds_the_labelling_controller_and_refuses_forces_past_its_l
 
 
 def test_resume_sees_the_same_sr_file_named_two_ways_as_the_same_run(tmp_path, monkeypatch):
-    from dataclasses import replace
 
     from sonobot.agents.train import TrainConfig, _resume_view
 
@@ -282,3 +282,32 @@ def test_a_warm_start_stopped_between_rounds_resumes_to_the_same_policy(tmp_path
     assert [r["final_mse"] for r in rounds] == [r["final_mse"] for r in json.loads((tmp_path / "whole" / "bc.json").read_text())["rounds"]]
     with pytest.raises(ValueError, match="no warm start in progress"):
         train(config("never_started"), resume=True, progress=False)
+
+
+def test_init_from_starts_a_run_from_a_trained_policy_and_refuses_one_that_does_not_fit(trained_run, tmp_path, sr_checkpoint):
+    """--init-from: the run starts from the checkpoint's weights and normalization (a warm start
+    with a vanishing learning rate leaves them as they were) and brings its SR model."""
+    import torch
+
+    from sonobot.agents.bc import BCConfig
+    from sonobot.agents.train import PPOConfig, TrainConfig, train
+
+    init = trained_run / "checkpoints" / "step_128"
+    cfg = TrainConfig(pipeline="ours", steps=0, envs=1, run_dir=str(tmp_path / "tuned"), init_from=str(init), history=1,
+                      env_options={"image_size": 64, "max_episode_seconds": 1.0}, ppo=PPOConfig(n_steps=32, batch_size=32),
+                      bc=BCConfig(episodes=1, epochs=1, learning_rate=1e-12))
+    tuned = TrainedPolicy(train(cfg, progress=False))
+    before = TrainedPolicy(init)
+    a, b = before.model.policy.state_dict(), tuned.model.policy.state_dict()
+    assert all(torch.allclose(a[k], b[k], atol=1e-6) for k in a)
+    assert tuned.obs_rms.count > before.obs_rms.count  # the normalization went on from the checkpoint's
+    assert (tmp_path / "tuned" / "sr.pt").read_bytes() == (init / "sr.pt").read_bytes()
+    # a fresh run's weights are not the checkpoint's: the comparison above could fail
+    fresh = TrainedPolicy(train(replace(cfg, init_from=None, sr_checkpoint=str(sr_checkpoint), run_dir=str(tmp_path / "fresh")), progress=False))
+    assert not all(torch.allclose(a[k], fresh.model.policy.state_dict()[k], atol=1e-6) for k in a)
+    for changes, message in (({"history": 0}, "history is 1"), ({"ppo": PPOConfig(net_arch=(64, 64))}, "net_arch"),
+                             ({"init_from": str(tmp_path / "nowhere")}, "not a folder"),
+                             ({"sr_checkpoint": str(trained_run / "config.json")}, "leave --sr out")):
+        with pytest.raises(ValueError, match=message):
+            train(replace(cfg, run_dir=str(tmp_path / "refused"), **changes), progress=False)
+    assert not (tmp_path / "refused").exists()  # refused before anything was written

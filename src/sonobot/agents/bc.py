@@ -66,8 +66,8 @@ class BCConfig:
     target's arc while blind to the yaw (0: none)."""
 
     def __post_init__(self) -> None:
-        if self.episodes < 0 or self.epochs < 1 or self.batch_size < 1 or not (0 <= self.noise_std <= 15):
-            raise ValueError(f"BCConfig needs episodes >= 0, epochs >= 1, batch_size >= 1, 0 <= noise_std <= 15 N, got {self}")
+        if self.episodes < 0 or self.epochs < 1 or self.batch_size < 1 or not (0 <= self.noise_std <= 15) or not self.learning_rate > 0:
+            raise ValueError(f"BCConfig needs episodes >= 0, epochs >= 1, batch_size >= 1, 0 <= noise_std <= 15 N, learning_rate > 0, got {self}")
         if self.dagger_rounds < 0 or self.dagger_episodes < 1 or not (0 <= self.dagger_noise_std <= 15):
             raise ValueError(f"BCConfig needs dagger_rounds >= 0, dagger_episodes >= 1, 0 <= dagger_noise_std <= 15 N, got {self}")
         if self.expert_boost not in BOOST_MODES:

@@ -99,6 +99,11 @@ class TrainConfig:
     """Past steps in the observation (vector pipelines): the last `history` observations and
     the agent's own last actions are appended (sonobot.agents.pipelines.HistoryObservation);
     0 = the current observation only, as in the paper."""
+    init_from: str | None = None
+    """Checkpoint folder, or the name of a shipped policy ("general"), whose policy weights and
+    observation normalization the run starts from instead of random ones (fine-tuning by a
+    warm start and/or PPO); its pipeline, action mode, history and network must be this run's,
+    and it brings its SR model (None: a fresh policy)."""
 
     def __post_init__(self) -> None:
         if self.pipeline not in PIPELINES:
@@ -108,7 +113,7 @@ class TrainConfig:
         for name, lo in (("steps", 0 if self.bc.episodes else 1), ("envs", 1), ("checkpoint_every", 1)):
             if int(getattr(self, name)) < lo:
                 raise ValueError(f"{name} must be >= {lo}, got {getattr(self, name)!r}")
-        if needs_sr(self.pipeline) and not self.sr_checkpoint:
+        if needs_sr(self.pipeline) and not self.sr_checkpoint and not self.init_from:
             raise ValueError(f"pipeline {self.pipeline!r} needs --sr CKPT (a state-representation checkpoint)")
         check_env_variants(self.env_variants, self.env_options)
         check_history(self.pipeline, self.history)
@@ -289,6 +294,26 @@ def latest_checkpoint(run_dir: Path) -> Path | None:
     return path if path.exists() else None
 
 
+def _init_policy(cfg: TrainConfig):
+    """The policy `cfg.init_from` names (sonobot.agents.policy.TrainedPolicy), checked to fit the
+    run: ValueError naming what differs."""
+    from sonobot.agents.policy import policy_or_shipped
+
+    try:
+        init = policy_or_shipped(cfg.init_from)
+    except ValueError as exc:
+        raise ValueError(f"--init-from: {exc}") from None
+    theirs = init.config
+    for name, ours, them in (("pipeline", cfg.pipeline, theirs.pipeline), ("action_mode", cfg.action_mode, theirs.action_mode),
+                             ("history", cfg.history, theirs.history), ("net_arch", cfg.ppo.net_arch, theirs.ppo.net_arch)):
+        if ours != them:
+            raise ValueError(f"--init-from {cfg.init_from}: its {name} is {them!r}, this run's {ours!r}")
+    if cfg.sr_checkpoint and init.sr_path and Path(cfg.sr_checkpoint).read_bytes() != Path(init.sr_path).read_bytes():
+        raise ValueError(f"--init-from {cfg.init_from}: its policy reads the states of its own SR model ({init.sr_path}), "
+                         f"not of --sr {cfg.sr_checkpoint}; leave --sr out")
+    return init
+
+
 def can_resume(run_dir: Path) -> bool:
     """Whether `run_dir` holds a run that ``--resume`` continues: a checkpoint, or a warm start
     stopped after one of its rounds."""
@@ -312,6 +337,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
         raise ValueError(f"--resume: no checkpoint in {run_dir / 'checkpoints'} and no warm start in progress in {run_dir / 'warm_start'}")
     if not resume and ((run_dir / "checkpoints").exists() or warm):
         raise ValueError(f"{run_dir} already holds a run; use --resume to continue it or another --run-dir")
+    init = _init_policy(cfg) if cfg.init_from else None
+    sr_source = cfg.sr_checkpoint or (init.sr_path if init else None)
     run_dir.mkdir(parents=True, exist_ok=True)
     if resume:
         saved = config_from_dict(json.loads((run_dir / "config.json").read_text()))
@@ -323,11 +350,12 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
         if needs_sr(cfg.pipeline):
             from sonobot.representation.checkpoint import load_sr_checkpoint
 
-            load_sr_checkpoint(cfg.sr_checkpoint, image_size=int(cfg.env_options.get("image_size", 128)))  # refuse a bad one now
-            shutil.copy2(cfg.sr_checkpoint, run_dir / "sr.pt")
+            load_sr_checkpoint(sr_source, image_size=int(cfg.env_options.get("image_size", 128)))  # refuse a bad one now
+            shutil.copy2(sr_source, run_dir / "sr.pt")
         (run_dir / "config.json").write_text(json.dumps(_config_dict(cfg), indent=2))
     sr_path = str(run_dir / "sr.pt") if needs_sr(cfg.pipeline) else None
-    venv = _normalize(_vec_env(cfg, sr_path, cfg.envs, cfg.seed), cfg, ckpt / "vecnormalize.pkl" if ckpt else None)
+    start = ckpt or (init.path if init else None)  # where the normalization (and, below, the weights) come from
+    venv = _normalize(_vec_env(cfg, sr_path, cfg.envs, cfg.seed), cfg, start / "vecnormalize.pkl" if start else None)
     p = cfg.ppo
     if ckpt is not None:
         model = PPO.load(ckpt / "model.zip", env=venv, device="cpu")
@@ -338,6 +366,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
                     gamma=p.gamma, gae_lambda=p.gae_lambda, clip_range=p.clip_range, ent_coef=p.ent_coef, vf_coef=p.vf_coef,
                     target_kl=p.target_kl,
                     policy_kwargs=kwargs, seed=cfg.seed, device="cpu", verbose=0)
+        if init is not None:
+            model.set_parameters(str(init.path / "model.zip"), exact_match=True, device="cpu")
         if cfg.bc.episodes:
             _warm_start(model, venv, cfg, progress)
             save_checkpoint(model, venv, cfg, run_dir)  # step_0: the warm-started policy before PPO
@@ -361,7 +391,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--envs", type=int, default=2, help="environment processes")
     parser.add_argument("--run-dir", required=True)
-    parser.add_argument("--sr", default=None, metavar="CKPT", help="state-representation checkpoint (ours, p2, p3)")
+    parser.add_argument("--sr", default=None, metavar="CKPT", help="state-representation checkpoint (ours, p2, p3; with --init-from: its own)")
+    parser.add_argument("--init-from", default=None, metavar="NAME|FOLDER",
+                        help="start from this checkpoint's (or shipped policy's) weights and normalization: fine-tuning")
     parser.add_argument("--checkpoint-every", type=int, default=50_000)
     parser.add_argument("--resume", action="store_true", help="continue the run in --run-dir from its last checkpoint")
     add_ppo_arguments(parser)
@@ -369,6 +401,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--dagger-rounds", type=int, default=0, help="DAgger rounds after the demonstrations (needs --bc-episodes)")
     parser.add_argument("--dagger-episodes", type=int, default=BCConfig.dagger_episodes, help="policy-driven episodes per DAgger round")
     parser.add_argument("--bc-epochs", type=int, default=BCConfig.epochs, help="passes over the warm-start data after each round")
+    parser.add_argument("--bc-learning-rate", type=float, default=BCConfig.learning_rate,
+                        help="Adam learning rate of the warm start's actor fits (lower it to fine-tune an --init-from policy)")
     add_expert_arguments(parser)
     parser.add_argument("--history", type=int, default=0, metavar="H",
                         help="append the last H observations and actions to the observation (vector pipelines; default 0)")
@@ -451,8 +485,9 @@ def run(args) -> int:
                           env_variants=tuple(parse_env_variant(v) for v in args.env_variant or ()),
                           ppo=ppo_config_from_args(args),
                           bc=BCConfig(episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds,
-                                       dagger_episodes=args.dagger_episodes, epochs=args.bc_epochs, **expert_options_from_args(args)),
-                          history=args.history)
+                                       dagger_episodes=args.dagger_episodes, epochs=args.bc_epochs, learning_rate=args.bc_learning_rate,
+                                       **expert_options_from_args(args)),
+                          history=args.history, init_from=args.init_from)
     final = train(cfg, resume=args.resume)
     print(f"trained {cfg.pipeline} ({cfg.action_mode}) to {final}")
     return 0
