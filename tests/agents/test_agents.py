@@ -200,7 +200,6 @@ def test_bc_config_builds_the_labelling_controller_and_refuses_forces_past_its_l
 
 
 def test_resume_sees_the_same_sr_file_named_two_ways_as_the_same_run(tmp_path, monkeypatch):
-
     from sonobot.agents.train import TrainConfig, _resume_view
 
     monkeypatch.chdir(tmp_path)
