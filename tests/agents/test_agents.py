@@ -1,6 +1,7 @@
 """Training, checkpoints, resume, evaluation and the demo, end to end on tiny budgets."""
 
 import json
+import shutil
 import subprocess
 import sys
 from dataclasses import replace
@@ -97,8 +98,6 @@ def test_evaluation_is_deterministic_per_seed(trained_run):
 
 
 def test_corrupt_or_mismatched_checkpoint_is_refused(trained_run, tmp_path):
-    import shutil
-
     bad = tmp_path / "bad"
     shutil.copytree(trained_run / "checkpoints" / "step_128", bad)
     (bad / "model.zip").write_bytes(b"not a zip")
@@ -310,3 +309,38 @@ def test_init_from_starts_a_run_from_a_trained_policy_and_refuses_one_that_does_
         with pytest.raises(ValueError, match=message):
             train(replace(cfg, run_dir=str(tmp_path / "refused"), **changes), progress=False)
     assert not (tmp_path / "refused").exists()  # refused before anything was written
+
+
+def test_an_ensemble_acts_with_its_members_mean_action_and_refuses_members_that_do_not_fit(trained_run, tmp_path):
+    from sonobot.agents.policy import EnsemblePolicy, policy_or_shipped
+
+    members = [trained_run / "checkpoints" / n for n in ("step_64", "step_128")]
+    out = tmp_path / "ens"
+    made = sonobot("ensemble", *map(str, members), "--out", str(out))
+    assert made.returncode == 0, made.stderr[-2000:]
+    assert sorted(p.name for p in out.iterdir()) == ["ensemble.json", "member_0", "member_1", "sr.pt"]  # one SR model
+    ens = policy_or_shipped(str(out))
+    assert isinstance(ens, EnsemblePolicy)
+    singles = [TrainedPolicy(m) for m in members]
+    env = ens.make_env()
+    obs, info = env.reset(seed=7)
+    acts = [p.act(obs, info) for p in singles]
+    assert not np.allclose(acts[0], acts[1])  # two different policies: the mean is not either one
+    np.testing.assert_allclose(ens.act(obs, info), (acts[0] + acts[1]) / 2, rtol=1e-6)
+    env.close()
+    evaluated = sonobot("evaluate", "--policy", str(out), "--episodes", "1", *ENV)
+    assert evaluated.returncode == 0 and "success_rate" in evaluated.stdout, evaluated.stderr[-2000:]
+    again = sonobot("ensemble", *map(str, members), "--out", str(out))
+    assert again.returncode == 2 and "exists already" in again.stderr
+    alone = sonobot("ensemble", str(members[0]), "--out", str(tmp_path / "alone"))
+    assert alone.returncode == 2 and "at least two" in alone.stderr
+    other = tmp_path / "other"
+    shutil.copytree(members[0], other)
+    meta = json.loads((other / "run.json").read_text())
+    meta["config"]["history"] = 0
+    (other / "run.json").write_text(json.dumps(meta))
+    misfit = sonobot("ensemble", str(members[0]), str(other), "--out", str(tmp_path / "misfit"))
+    assert misfit.returncode == 2 and "history" in misfit.stderr and not (tmp_path / "misfit").exists()
+    (out / "ensemble.json").write_text('{"format": 1, "members": ["member_0"]}')
+    with pytest.raises(ValueError, match="at least two"):
+        policy_or_shipped(str(out))

@@ -2,8 +2,10 @@
 
 A checkpoint folder holds ``model.zip`` (SB3 PPO), ``vecnormalize.pkl`` (observation
 normalization), ``run.json`` (pipeline, env options, action scaling, format) and, for the
-SR pipelines, ``sr.pt``. Anything missing, corrupt or mismatched is refused with a
-ValueError that names the file.
+SR pipelines, ``sr.pt``. An ensemble folder (``sonobot ensemble``) holds ``ensemble.json``,
+one such folder per member and the members' shared ``sr.pt``; it acts with the mean of its
+members' actions. Anything missing, corrupt or mismatched is refused with a ValueError that
+names the file.
 """
 
 from __future__ import annotations
@@ -25,7 +27,8 @@ PRETRAINED_DIR = Path(__file__).resolve().parent.parent / "pretrained"
 class TrainedPolicy:
     """``act(obs, info) -> action`` of a checkpoint, on env stacks built by :meth:`make_env`."""
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | Path, sr_path: str | Path | None = None) -> None:
+        """`sr_path`: the SR model to use instead of the folder's own sr.pt (an ensemble's members share one)."""
         path = Path(path)
         if not path.is_dir():
             raise ValueError(f"policy checkpoint {path} is not a folder (expected model.zip, vecnormalize.pkl, run.json)")
@@ -40,9 +43,9 @@ class TrainedPolicy:
             raise ValueError(f"policy checkpoint {meta_path}: format {meta.get('format')!r} is not {RUN_FORMAT} (made by another sonobot version?)")
         self.path = path
         self.config = config_from_dict(meta["config"])
-        self.sr_path = str(path / "sr.pt") if needs_sr(self.config.pipeline) else None
+        self.sr_path = str(sr_path or path / "sr.pt") if needs_sr(self.config.pipeline) else None
         if self.sr_path and not Path(self.sr_path).exists():
-            raise ValueError(f"policy checkpoint {path}: sr.pt is missing (pipeline {self.config.pipeline} needs it)")
+            raise ValueError(f"policy checkpoint {path}: {self.sr_path} is missing (pipeline {self.config.pipeline} needs it)")
         self._load_model(path / "model.zip")
         self._load_normalization(path / "vecnormalize.pkl")
 
@@ -96,6 +99,101 @@ class TrainedPolicy:
         return action
 
 
+ENSEMBLE_FILE = "ensemble.json"
+ENSEMBLE_FORMAT = 1
+
+
+class EnsemblePolicy:
+    """Acts with the mean of its members' deterministic actions (each member normalizes the
+    observation its own way); its envs are those of its first member. The members are
+    checkpoints of one pipeline, action mode and history reading one SR model, so that they
+    see the same observation. Averaging policies fitted on different data lowers the variance
+    of where they send the probe (session 12, docs/results.md)."""
+
+    def __init__(self, path: str | Path) -> None:
+        path = Path(path)
+        spec_path = path / ENSEMBLE_FILE
+        try:
+            spec = json.loads(spec_path.read_text())
+        except FileNotFoundError:
+            raise ValueError(f"policy ensemble {path}: {ENSEMBLE_FILE} is missing") from None
+        except (OSError, json.JSONDecodeError) as exc:
+            raise ValueError(f"policy ensemble {spec_path} is corrupt: {exc}") from None
+        members = spec.get("members") if isinstance(spec, dict) else None
+        if not isinstance(spec, dict) or spec.get("format") != ENSEMBLE_FORMAT or not isinstance(members, list) or len(members) < 2 \
+                or not all(isinstance(m, str) and m and "/" not in m and m not in (".", "..") for m in members):
+            raise ValueError(f"policy ensemble {spec_path}: want format {ENSEMBLE_FORMAT} and 'members', a list of at least "
+                             f"two subfolder names, got {spec!r}")
+        sr = path / "sr.pt"
+        self.path = path
+        self.members = [TrainedPolicy(path / m, sr_path=sr if sr.exists() else None) for m in members]
+        check_members_fit(self.members)
+        self.config = self.members[0].config
+        self.sr_path = self.members[0].sr_path
+
+    def make_env(self, render_mode: str | None = None, **overrides):
+        """The first member's env stack (see TrainedPolicy.make_env)."""
+        return self.members[0].make_env(render_mode=render_mode, **overrides)
+
+    def act(self, obs, info=None) -> np.ndarray:
+        """The mean of the members' deterministic actions."""
+        return np.mean([m.act(obs, info) for m in self.members], axis=0).astype(np.float32)
+
+
+def check_members_fit(members: list[TrainedPolicy]) -> None:
+    """ValueError naming the member and what differs unless every member sees the observation
+    the first one sees (pipeline, action mode, history, observation shape, SR model)."""
+    first = members[0]
+
+    def view(m: TrainedPolicy) -> dict:
+        sr = Path(m.sr_path).read_bytes() if m.sr_path else None
+        return {"pipeline": m.config.pipeline, "action mode": m.config.action_mode, "history": m.config.history,
+                "observation shape": m.model.observation_space.shape, "SR model": sr}
+
+    ours = view(first)
+    for m in members[1:]:
+        theirs = view(m)
+        differ = [k for k in ours if ours[k] != theirs[k]]
+        if differ:
+            raise ValueError(f"ensemble member {m.path} does not fit {first.path}: its {', '.join(differ)} differ")
+
+
+def write_ensemble(out: str | Path, members: list[str | Path]) -> Path:
+    """Write the ensemble folder `out` of the checkpoints (or shipped policy names) `members`:
+    each member's model, normalization and run.json in member_K/, their one SR model beside.
+    Refuses a folder that exists, and members that do not fit, before writing anything."""
+    import shutil
+
+    out = Path(out)
+    if out.exists():
+        raise ValueError(f"ensemble folder {out} exists already: give a new one")
+    if len(members) < 2:
+        raise ValueError(f"an ensemble needs at least two members, got {len(members)}")
+    policies = [policy_or_shipped(m) for m in members]
+    if any(isinstance(p, EnsemblePolicy) for p in policies):
+        raise ValueError("an ensemble member must be a checkpoint, not an ensemble")
+    check_members_fit(policies)
+    names = [f"member_{k}" for k in range(len(policies))]
+    tmp = out.with_name(out.name + ".partial")
+    shutil.rmtree(tmp, ignore_errors=True)
+    for name, policy in zip(names, policies):
+        (tmp / name).mkdir(parents=True)
+        for f in ("model.zip", "vecnormalize.pkl", "run.json"):
+            shutil.copy2(policy.path / f, tmp / name / f)
+    if policies[0].sr_path:
+        shutil.copy2(policies[0].sr_path, tmp / "sr.pt")
+    (tmp / ENSEMBLE_FILE).write_text(json.dumps({"format": ENSEMBLE_FORMAT, "members": names,
+                                                 "made_from": [str(p.path) for p in policies]}, indent=2))
+    tmp.rename(out)
+    EnsemblePolicy(out)  # it loads
+    return out
+
+
+def load_policy(path: str | Path) -> TrainedPolicy | EnsemblePolicy:
+    """The checkpoint or ensemble folder `path`."""
+    return EnsemblePolicy(path) if (Path(path) / ENSEMBLE_FILE).exists() else TrainedPolicy(path)
+
+
 def _as_model_sees(space):
     """`space` as SB3 stores it in the model: an HWC image space channel first (its predict
     transposes the env's images), any other space unchanged."""
@@ -118,7 +216,7 @@ def names_shipped_policy(path) -> bool:
     return isinstance(path, str) and path in SHIPPED_POLICIES and not Path(path).exists()
 
 
-def policy_or_shipped(path: str | Path | None) -> TrainedPolicy:
+def policy_or_shipped(path: str | Path | None) -> TrainedPolicy | EnsemblePolicy:
     """The checkpoint folder `path`, the shipped policy a name of SHIPPED_POLICIES names, or
     the default shipped policy when `path` is None (ValueError if it does not ship)."""
     if isinstance(path, str) and path in SHIPPED_POLICIES:
@@ -127,21 +225,21 @@ def policy_or_shipped(path: str | Path | None) -> TrainedPolicy:
                              f"pass ./{path} for the folder")
         policy = load_shipped_policy(path)
         if policy is None:
-            raise ValueError(f"this installation does not ship the policy {path!r} ({SHIPPED_POLICIES[path]} has no run.json)")
+            raise ValueError(f"this installation does not ship the policy {path!r} ({SHIPPED_POLICIES[path]} has no run.json or {ENSEMBLE_FILE})")
         return policy
     if path:
-        return TrainedPolicy(path)
+        return load_policy(path)
     policy = load_shipped_policy()
     if policy is None:
         raise ValueError("no --policy given and this installation ships no trained policy")
     return policy
 
 
-def load_shipped_policy(name: str = "phantom1") -> TrainedPolicy | None:
+def load_shipped_policy(name: str = "phantom1") -> TrainedPolicy | EnsemblePolicy | None:
     """The shipped policy `name` (a key of SHIPPED_POLICIES), or None if this installation lacks it."""
     if name not in SHIPPED_POLICIES:
         raise ValueError(f"no shipped policy is called {name!r}; shipped: {', '.join(SHIPPED_POLICIES)}")
     folder = SHIPPED_POLICIES[name]
-    if not (folder / "run.json").exists():
+    if not ((folder / "run.json").exists() or (folder / ENSEMBLE_FILE).exists()):
         return None
-    return TrainedPolicy(folder)
+    return load_policy(folder)

@@ -78,13 +78,13 @@ def plot(panels: dict[str, list[np.ndarray]], template: np.ndarray, path: Path) 
 
 
 def run(args) -> int:
-    from sonobot.agents.policy import TrainedPolicy, policy_or_shipped
+    from sonobot.agents.policy import load_policy, policy_or_shipped
 
     if args.episodes < 1 or args.examples < 0:
         raise ValueError(f"--episodes must be >= 1 and --examples >= 0, got {args.episodes}, {args.examples}")
     policies = {"not retrained": policy_or_shipped(args.policy)}
     if args.retrained:
-        policies["retrained"] = TrainedPolicy(args.retrained)
+        policies["retrained"] = load_policy(args.retrained)
     summary, panels, template = {}, {}, None
     for name, policy in policies.items():
         s, images, template = evaluate_on_spine(policy, args.episodes, args.seed, args.examples)
