@@ -341,6 +341,10 @@ def test_an_ensemble_acts_with_its_members_mean_action_and_refuses_members_that_
     (other / "run.json").write_text(json.dumps(meta))
     misfit = sonobot("ensemble", str(members[0]), str(other), "--out", str(tmp_path / "misfit"))
     assert misfit.returncode == 2 and "history" in misfit.stderr and not (tmp_path / "misfit").exists()
+    from sonobot.agents.train import TrainConfig, train
+
+    with pytest.raises(ValueError, match="is an ensemble"):
+        train(TrainConfig(pipeline="ours", init_from=str(out), history=1, run_dir=str(tmp_path / "tune")), progress=False)
     (out / "ensemble.json").write_text('{"format": 1, "members": ["member_0"]}')
     with pytest.raises(ValueError, match="at least two"):
         policy_or_shipped(str(out))

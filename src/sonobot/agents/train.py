@@ -297,12 +297,14 @@ def latest_checkpoint(run_dir: Path) -> Path | None:
 def _init_policy(cfg: TrainConfig):
     """The policy `cfg.init_from` names (sonobot.agents.policy.TrainedPolicy), checked to fit the
     run: ValueError naming what differs."""
-    from sonobot.agents.policy import policy_or_shipped
+    from sonobot.agents.policy import EnsemblePolicy, policy_or_shipped
 
     try:
         init = policy_or_shipped(cfg.init_from)
     except ValueError as exc:
         raise ValueError(f"--init-from: {exc}") from None
+    if isinstance(init, EnsemblePolicy):
+        raise ValueError(f"--init-from {cfg.init_from} is an ensemble of policies: start from one of its members' checkpoints")
     theirs = init.config
     for name, ours, them in (("pipeline", cfg.pipeline, theirs.pipeline), ("action_mode", cfg.action_mode, theirs.action_mode),
                              ("history", cfg.history, theirs.history), ("net_arch", cfg.ppo.net_arch, theirs.ppo.net_arch)):
@@ -337,7 +339,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
         raise ValueError(f"--resume: no checkpoint in {run_dir / 'checkpoints'} and no warm start in progress in {run_dir / 'warm_start'}")
     if not resume and ((run_dir / "checkpoints").exists() or warm):
         raise ValueError(f"{run_dir} already holds a run; use --resume to continue it or another --run-dir")
-    init = _init_policy(cfg) if cfg.init_from else None
+    init = _init_policy(cfg) if cfg.init_from and ckpt is None else None  # a checkpoint holds what it brought
     sr_source = cfg.sr_checkpoint or (init.sr_path if init else None)
     run_dir.mkdir(parents=True, exist_ok=True)
     if resume:
