@@ -131,6 +131,8 @@ def test_policy_names_resolve_to_the_shipped_policies_and_refuse_ambiguity(train
     general = policy_or_shipped("general")  # shipped: one policy for all four phantoms
     assert general.path == SHIPPED_POLICIES["general"] and general.config.env_options["phantom"] == "any"
     assert general.config.history == 1 and general.make_env(phantom="spine").observation_space.shape == general.model.observation_space.shape
+    ensemble = policy_or_shipped("ensemble")  # shipped: the mean of general and its fine-tune
+    assert len(ensemble.members) == 2 and ensemble.members[0].config == general.config
     with pytest.raises(ValueError, match="no shipped policy is called 'tiny'"):
         load_shipped_policy("tiny")
     monkeypatch.chdir(tmp_path)

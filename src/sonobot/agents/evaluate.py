@@ -10,7 +10,7 @@ from sonobot.utils.timing import write_json
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--policy", default=None, help="checkpoint folder, or the name of a shipped policy: phantom1 (the default), general")
+    parser.add_argument("--policy", default=None, help="checkpoint or ensemble folder, or the name of a shipped policy: phantom1 (the default), general, ensemble")
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--seed", type=int, default=1000, help="seed of the first episode (training uses 0..)")
     parser.add_argument("--json", metavar="FILE", default=None)

@@ -183,7 +183,7 @@ def write_ensemble(out: str | Path, members: list[str | Path]) -> Path:
     if policies[0].sr_path:
         shutil.copy2(policies[0].sr_path, tmp / "sr.pt")
     (tmp / ENSEMBLE_FILE).write_text(json.dumps({"format": ENSEMBLE_FORMAT, "members": names,
-                                                 "made_from": [str(p.path) for p in policies]}, indent=2))
+                                                 "made_from": [str(m) for m in members]}, indent=2))
     tmp.rename(out)
     EnsemblePolicy(out)  # it loads
     return out
@@ -205,10 +205,12 @@ def _as_model_sees(space):
     return space
 
 
-SHIPPED_POLICIES: dict[str, Path] = {"phantom1": PRETRAINED_DIR, "general": PRETRAINED_DIR / "general"}
+SHIPPED_POLICIES: dict[str, Path] = {"phantom1": PRETRAINED_DIR, "general": PRETRAINED_DIR / "general",
+                                     "ensemble": PRETRAINED_DIR / "ensemble"}
 """The policies shipped in the package, by the name ``--policy`` takes: "phantom1" (the
-default; trained on phantom 1, static) and "general" (phantoms 1-3 and the spine, static and
-moving, with camera occlusions). Their READMEs say how each was made."""
+default; trained on phantom 1, static), "general" (phantoms 1-3 and the spine, static and
+moving, with camera occlusions) and "ensemble" (the mean action of "general" and a DAgger
+fine-tune of it: the best Table I). Their READMEs say how each was made."""
 
 
 def names_shipped_policy(path) -> bool:
