@@ -105,8 +105,12 @@ def test_corrupt_or_mismatched_checkpoint_is_refused(trained_run, tmp_path):
         TrainedPolicy(bad)
     shutil.copy2(trained_run / "checkpoints" / "step_128" / "model.zip", bad / "model.zip")
     meta = json.loads((bad / "run.json").read_text())
-    (bad / "run.json").write_text(json.dumps(dict(meta, format=99)))
-    with pytest.raises(ValueError, match="format"):
+    for text, message in ((json.dumps(dict(meta, format=99)), "format"), ("[1, 2]", "format"), ("{", "corrupt")):
+        (bad / "run.json").write_text(text)
+        with pytest.raises(ValueError, match=message):
+            TrainedPolicy(bad)
+    (bad / "run.json").unlink()
+    with pytest.raises(ValueError, match="run.json is missing"):
         TrainedPolicy(bad)
     (bad / "run.json").write_text(json.dumps(meta))
     with pytest.raises(ValueError, match="expects observations|image size|image_size"):

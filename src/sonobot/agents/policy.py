@@ -24,6 +24,16 @@ PRETRAINED_DIR = Path(__file__).resolve().parent.parent / "pretrained"
 """The shipped policy's checkpoint folder inside the package."""
 
 
+def _read_json(path: Path, what: str):
+    """The JSON in `path`; ValueError naming `what` (its folder) and the file if it is missing or corrupt."""
+    try:
+        return json.loads(path.read_text())
+    except FileNotFoundError:
+        raise ValueError(f"{what} {path.parent}: {path.name} is missing") from None
+    except (OSError, json.JSONDecodeError) as exc:
+        raise ValueError(f"{what} {path} is corrupt: {exc}") from None
+
+
 class TrainedPolicy:
     """``act(obs, info) -> action`` of a checkpoint, on env stacks built by :meth:`make_env`."""
 
@@ -33,14 +43,10 @@ class TrainedPolicy:
         if not path.is_dir():
             raise ValueError(f"policy checkpoint {path} is not a folder (expected model.zip, vecnormalize.pkl, run.json)")
         meta_path = path / "run.json"
-        try:
-            meta = json.loads(meta_path.read_text())
-        except FileNotFoundError:
-            raise ValueError(f"policy checkpoint {path}: {meta_path.name} is missing") from None
-        except (OSError, json.JSONDecodeError) as exc:
-            raise ValueError(f"policy checkpoint {meta_path} is corrupt: {exc}") from None
-        if meta.get("format") != RUN_FORMAT or "config" not in meta:
-            raise ValueError(f"policy checkpoint {meta_path}: format {meta.get('format')!r} is not {RUN_FORMAT} (made by another sonobot version?)")
+        meta = _read_json(meta_path, "policy checkpoint")
+        fmt = meta.get("format") if isinstance(meta, dict) else None
+        if fmt != RUN_FORMAT or "config" not in meta:
+            raise ValueError(f"policy checkpoint {meta_path}: format {fmt!r} is not {RUN_FORMAT} (made by another sonobot version?)")
         self.path = path
         self.config = config_from_dict(meta["config"])
         self.sr_path = str(sr_path or path / "sr.pt") if needs_sr(self.config.pipeline) else None
@@ -113,12 +119,7 @@ class EnsemblePolicy:
     def __init__(self, path: str | Path) -> None:
         path = Path(path)
         spec_path = path / ENSEMBLE_FILE
-        try:
-            spec = json.loads(spec_path.read_text())
-        except FileNotFoundError:
-            raise ValueError(f"policy ensemble {path}: {ENSEMBLE_FILE} is missing") from None
-        except (OSError, json.JSONDecodeError) as exc:
-            raise ValueError(f"policy ensemble {spec_path} is corrupt: {exc}") from None
+        spec = _read_json(spec_path, "policy ensemble")
         members = spec.get("members") if isinstance(spec, dict) else None
         if not isinstance(spec, dict) or spec.get("format") != ENSEMBLE_FORMAT or not isinstance(members, list) or len(members) < 2 \
                 or not all(isinstance(m, str) and m and "/" not in m and m not in (".", "..") for m in members):
@@ -210,7 +211,7 @@ SHIPPED_POLICIES: dict[str, Path] = {"phantom1": PRETRAINED_DIR, "general": PRET
 """The policies shipped in the package, by the name ``--policy`` takes: "phantom1" (the
 default; trained on phantom 1, static), "general" (phantoms 1-3 and the spine, static and
 moving, with camera occlusions) and "ensemble" (the mean action of "general" and a DAgger
-fine-tune of it: the best Table I). Their READMEs say how each was made."""
+fine-tune of it: about a point ahead of "general" in Table I). Their READMEs say how each was made."""
 
 
 def names_shipped_policy(path) -> bool:
