@@ -35,3 +35,9 @@ both = {"general": [table("results/robustness_general/robustness.json"), table("
         "ensemble": [table("results/robustness_ensemble/robustness.json"), probe("results/ensemble_s12/mean_seed6000.json")]}
 print("\nBoth seed sets (32 cell-runs, 960 episodes each): "
       + ", ".join(f"{k} {100 * sum(sum(t.values()) for t in v) / sum(len(t) for t in v):.1f}%" for k, v in both.items()))
+baseline = json.load(open("results/robustness_search20/robustness.json"))["cells"]  # session 9's baseline, same seeds
+ens = table("results/robustness_ensemble/robustness.json")
+for cond in ("interference-static", "interference-moved"):
+    gaps = [round(100 * (ens[f"{ph}/{cond}"] - baseline[f"{ph}/{cond}"]["baseline"]["success_rate"]))
+            for ph in ("phantom1", "phantom2", "phantom3", "spine")]
+    print(f"ensemble minus baseline, {cond} (phantoms 1-3, spine; points): {' / '.join(f'{g:+d}' for g in gaps)}")
