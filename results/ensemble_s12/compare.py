@@ -1,6 +1,7 @@
 """Session 12: Table I (ours, success per cell) of the shipped general policy, its 8-round DAgger
 fine-tune and the mean of the two, side by side, from the committed JSONs (seeds 5000-5029:
-Table I's; seeds 6000-6029: the check on fresh seeds). Run from the repository root."""
+Table I's; seeds 6000-6029: the check on fresh seeds), and the mean of three (a second
+fine-tune, seed 2, added). Run from the repository root."""
 
 import json
 
@@ -28,11 +29,15 @@ def show(title, rows):
 show("Seeds 5000-5029", {"general": table("results/robustness_general/robustness.json"),
                          "fine-tune": table("results/general_dagger/robustness.json"),
                          "mean of both (probe)": probe("results/ensemble_s12/weak_cells.json", "results/ensemble_s12/other_cells.json"),
-                         "shipped ensemble": table("results/robustness_ensemble/robustness.json")})
+                         "shipped ensemble": table("results/robustness_ensemble/robustness.json"),
+                         "mean of three": table("results/ensemble_s12/ensemble3_seed5000/robustness.json")})
 show("Seeds 6000-6029", {"general": table("results/ensemble_s12/general_seed6000/robustness.json"),
-                         "mean of both (probe)": probe("results/ensemble_s12/mean_seed6000.json")})
+                         "mean of both (probe)": probe("results/ensemble_s12/mean_seed6000.json"),
+                         "mean of three": table("results/ensemble_s12/ensemble3_seed6000/robustness.json")})
 both = {"general": [table("results/robustness_general/robustness.json"), table("results/ensemble_s12/general_seed6000/robustness.json")],
-        "ensemble": [table("results/robustness_ensemble/robustness.json"), probe("results/ensemble_s12/mean_seed6000.json")]}
+        "ensemble": [table("results/robustness_ensemble/robustness.json"), probe("results/ensemble_s12/mean_seed6000.json")],
+        "mean of three": [table("results/ensemble_s12/ensemble3_seed5000/robustness.json"),
+                          table("results/ensemble_s12/ensemble3_seed6000/robustness.json")]}
 print("\nBoth seed sets (32 cell-runs, 960 episodes each): "
       + ", ".join(f"{k} {100 * sum(sum(t.values()) for t in v) / sum(len(t) for t in v):.1f}%" for k, v in both.items()))
 baseline = json.load(open("results/robustness_search20/robustness.json"))["cells"]  # session 9's baseline, same seeds
