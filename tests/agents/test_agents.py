@@ -277,6 +277,12 @@ def test_a_warm_start_stopped_between_rounds_resumes_to_the_same_policy(tmp_path
     with pytest.raises(ValueError, match="--resume"):
         train(stopped, progress=False)  # never starts the stopped run over
     monkeypatch.setattr(bc, "rollout_labelled", real)
+    broken = tmp_path / "broken"  # the same stopped run with a round's data lost
+    shutil.copytree(run, broken)
+    (broken / "config.json").write_text(json.dumps(dict(json.loads((run / "config.json").read_text()), run_dir=str(broken))))
+    (broken / "warm_start" / "round_0.npz").unlink()
+    with pytest.raises(ValueError, match="incomplete or corrupt"):
+        train(config("broken"), resume=True, progress=False)
     resumed = train(stopped, resume=True, progress=False)
     assert not (run / "warm_start").exists()  # its rounds now live in step_0
     a, b = (TrainedPolicy(p).model.policy.state_dict() for p in (whole, resumed))

@@ -17,6 +17,7 @@ import json
 import os
 import pickle
 import shutil
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -238,22 +239,23 @@ class WarmStartState:
 
     def load(self, model, venv, rng: np.random.Generator) -> tuple[int, list[Rollout], list[dict]]:
         """Restore model, normalization and `rng` in place; returns (rounds done, their
-        rollouts, their figures)."""
-        import json
-        import pickle
-
-        progress = json.loads(self._progress.read_text())
-        done = int(progress["rounds_done"])
-        model.set_parameters(str(self.folder / f"model_{done - 1}.zip"), exact_match=True, device="cpu")
-        norm = pickle.loads((self.folder / f"norm_{done - 1}.pkl").read_bytes())
+        rollouts, their figures). ValueError naming the folder if it is incomplete or corrupt."""
+        try:
+            progress = json.loads(self._progress.read_text())
+            done = int(progress["rounds_done"])
+            model.set_parameters(str(self.folder / f"model_{done - 1}.zip"), exact_match=True, device="cpu")
+            norm = pickle.loads((self.folder / f"norm_{done - 1}.pkl").read_bytes())
+            rollouts = []
+            for k in range(done):
+                with np.load(self.folder / f"round_{k}.npz") as z:
+                    rollouts.append(Rollout(z["obs"], z["labels"], z["returns"], z["complete"], [float(v) for v in z["success"]]))
+            rng.bit_generator.state = progress["rng"]
+        except (OSError, KeyError, TypeError, ValueError, EOFError, pickle.UnpicklingError) as exc:
+            raise ValueError(f"the warm start saved in {self.folder} is incomplete or corrupt ({exc}); "
+                             f"delete the folder to start the warm start over") from None
         for key, value in norm.items():
             if value is not None:
                 setattr(venv, key, value)
-        rng.bit_generator.state = progress["rng"]
-        rollouts = []
-        for k in range(done):
-            with np.load(self.folder / f"round_{k}.npz") as z:
-                rollouts.append(Rollout(z["obs"], z["labels"], z["returns"], z["complete"], [float(v) for v in z["success"]]))
         return done, rollouts, progress["rounds"]
 
     def remove(self) -> None:
@@ -268,8 +270,6 @@ def warm_start(model, venv, cfg: BCConfig, bound: float, seed: int, progress: bo
 
     With `state`, every round is saved there and a warm start saved there before resumes
     after its last saved round."""
-    import time
-
     from stable_baselines3.common.preprocessing import maybe_transpose
 
     t0 = time.perf_counter()
