@@ -141,20 +141,27 @@ class EnsemblePolicy:
         return np.mean([m.act(obs, info) for m in self.members], axis=0).astype(np.float32)
 
 
+def same_file(a: str | Path | None, b: str | Path | None) -> bool:
+    """Whether `a` and `b` name one file or two with the same bytes (None only equals None);
+    an ensemble's members share one SR model, so its loads read no bytes."""
+    if a is None or b is None:
+        return a is b
+    return Path(a).resolve() == Path(b).resolve() or Path(a).read_bytes() == Path(b).read_bytes()
+
+
 def check_members_fit(members: list[TrainedPolicy]) -> None:
     """ValueError naming the member and what differs unless every member sees the observation
     the first one sees (pipeline, action mode, history, observation shape, SR model)."""
     first = members[0]
 
     def view(m: TrainedPolicy) -> dict:
-        sr = Path(m.sr_path).read_bytes() if m.sr_path else None
         return {"pipeline": m.config.pipeline, "action mode": m.config.action_mode, "history": m.config.history,
-                "observation shape": m.model.observation_space.shape, "SR model": sr}
+                "observation shape": m.model.observation_space.shape}
 
     ours = view(first)
     for m in members[1:]:
         theirs = view(m)
-        differ = [k for k in ours if ours[k] != theirs[k]]
+        differ = [k for k in ours if ours[k] != theirs[k]] + ([] if same_file(first.sr_path, m.sr_path) else ["SR model"])
         if differ:
             raise ValueError(f"ensemble member {m.path} does not fit {first.path}: its {', '.join(differ)} differ")
 
@@ -186,7 +193,6 @@ def write_ensemble(out: str | Path, members: list[str | Path]) -> Path:
     (tmp / ENSEMBLE_FILE).write_text(json.dumps({"format": ENSEMBLE_FORMAT, "members": names,
                                                  "made_from": [str(m) for m in members]}, indent=2))
     tmp.rename(out)
-    EnsemblePolicy(out)  # it loads
     return out
 
 

@@ -297,7 +297,7 @@ def latest_checkpoint(run_dir: Path) -> Path | None:
 def _init_policy(cfg: TrainConfig):
     """The policy `cfg.init_from` names (sonobot.agents.policy.TrainedPolicy), checked to fit the
     run: ValueError naming what differs."""
-    from sonobot.agents.policy import EnsemblePolicy, policy_or_shipped
+    from sonobot.agents.policy import EnsemblePolicy, policy_or_shipped, same_file
 
     try:
         init = policy_or_shipped(cfg.init_from)
@@ -310,7 +310,7 @@ def _init_policy(cfg: TrainConfig):
                              ("history", cfg.history, theirs.history), ("net_arch", cfg.ppo.net_arch, theirs.ppo.net_arch)):
         if ours != them:
             raise ValueError(f"--init-from {cfg.init_from}: its {name} is {them!r}, this run's {ours!r}")
-    if cfg.sr_checkpoint and init.sr_path and Path(cfg.sr_checkpoint).read_bytes() != Path(init.sr_path).read_bytes():
+    if cfg.sr_checkpoint and init.sr_path and not same_file(cfg.sr_checkpoint, init.sr_path):
         raise ValueError(f"--init-from {cfg.init_from}: its policy reads the states of its own SR model ({init.sr_path}), "
                          f"not of --sr {cfg.sr_checkpoint}; leave --sr out")
     return init
