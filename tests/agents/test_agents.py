@@ -323,6 +323,45 @@ def test_init_from_starts_a_run_from_a_trained_policy_and_refuses_one_that_does_
     assert not (tmp_path / "refused").exists()  # refused before anything was written
 
 
+def test_a_fine_tune_without_demonstrations_lets_the_policy_drive_from_the_first_round(trained_run, tmp_path, monkeypatch):
+    """--init-from with --bc-episodes 0: no labeller-only round 0 (whose fit would undo part of
+    the trained policy); the policy drives every round, and a stopped run resumes to the same
+    policy. Without a policy to start from, DAgger rounds without demonstrations are refused."""
+    import torch
+
+    from sonobot.agents import bc
+    from sonobot.agents.bc import BCConfig
+    from sonobot.agents.train import PPOConfig, TrainConfig, train
+
+    def config(name):
+        return TrainConfig(pipeline="ours", steps=0, envs=1, run_dir=str(tmp_path / name), init_from=str(trained_run / "checkpoints" / "step_128"),
+                           history=1, env_options={"image_size": 64, "max_episode_seconds": 1.0}, ppo=PPOConfig(n_steps=32, batch_size=32),
+                           bc=BCConfig(episodes=0, dagger_rounds=2, dagger_episodes=1, epochs=2))
+
+    whole = train(config("whole"), progress=False)
+    rounds = json.loads((tmp_path / "whole" / "bc.json").read_text())["rounds"]
+    assert [(r["round"], r["driver"]) for r in rounds] == [(1, "policy"), (2, "policy")]
+    real = bc.rollout_labelled
+    seen = []
+
+    def stop_in_round_2(*args, **kwargs):
+        seen.append(kwargs.get("desc"))
+        if kwargs.get("desc") == "DAgger round 2":
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(bc, "rollout_labelled", stop_in_round_2)
+    with pytest.raises(KeyboardInterrupt):
+        train(config("stopped"), progress=False)
+    assert seen == ["DAgger round 1", "DAgger round 2"]  # no demonstrations
+    monkeypatch.setattr(bc, "rollout_labelled", real)
+    resumed = train(config("stopped"), resume=True, progress=False)
+    a, b = (TrainedPolicy(p).model.policy.state_dict() for p in (whole, resumed))
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    with pytest.raises(ValueError, match="need --init-from"):
+        replace(config("fresh"), init_from=None, sr_checkpoint=str(trained_run / "checkpoints" / "step_128" / "sr.pt"))
+
+
 def test_an_ensemble_acts_with_its_members_mean_action_and_refuses_members_that_do_not_fit(trained_run, tmp_path):
     from sonobot.agents.policy import EnsemblePolicy, policy_or_shipped
 

@@ -32,7 +32,8 @@ class BCConfig:
     """Behaviour-cloning / DAgger warm start."""
 
     episodes: int = 0
-    """Demonstration episodes of round 0 (0: no warm start)."""
+    """Demonstration episodes of round 0 (0: no round 0; with no DAgger rounds either, no warm
+    start)."""
     noise_std: float = 2.0
     """Std (N per axis) of the noise added to the executed demonstration actions."""
     epochs: int = 30
@@ -42,7 +43,10 @@ class BCConfig:
     learning_rate: float = 1e-3
     """Adam learning rate of the actor."""
     dagger_rounds: int = 0
-    """DAgger rounds after the demonstrations (0: plain behaviour cloning)."""
+    """DAgger rounds after the demonstrations (0: plain behaviour cloning). Without
+    demonstrations (episodes 0) the policy the model starts with drives from round 1 on: a
+    fine-tune of a trained policy, which a first fit on the labeller's states alone would
+    partly undo."""
     dagger_episodes: int = 20
     """Episodes the policy drives per DAgger round."""
     dagger_noise_std: float = 0.5
@@ -74,8 +78,11 @@ class BCConfig:
         if self.expert_boost not in BOOST_MODES:
             raise ValueError(f"BCConfig.expert_boost must be one of {BOOST_MODES}, got {self.expert_boost!r}")
         self.expert_config()  # refuses a press force and boost beyond the controller's limit
-        if self.dagger_rounds and not self.episodes:
-            raise ValueError("BCConfig: DAgger rounds need demonstration episodes first (episodes >= 1)")
+
+    @property
+    def active(self) -> bool:
+        """Whether there is a warm start at all (demonstrations or DAgger rounds)."""
+        return bool(self.episodes or self.dagger_rounds)
 
     def expert_config(self) -> ScriptedConfig:
         """The ScriptedConfig of the labelling controller."""
@@ -246,7 +253,7 @@ class WarmStartState:
             model.set_parameters(str(self.folder / f"model_{done - 1}.zip"), exact_match=True, device="cpu")
             norm = pickle.loads((self.folder / f"norm_{done - 1}.pkl").read_bytes())
             rollouts = []
-            for k in range(done):
+            for k in (int(r["round"]) for r in progress["rounds"]):  # from round 1 on when there were no demonstrations
                 with np.load(self.folder / f"round_{k}.npz") as z:
                     rollouts.append(Rollout(z["obs"], z["labels"], z["returns"], z["complete"], [float(v) for v in z["success"]]))
             rng.bit_generator.state = progress["rng"]
@@ -276,7 +283,7 @@ def warm_start(model, venv, cfg: BCConfig, bound: float, seed: int, progress: bo
     rng = np.random.default_rng(seed)
     # a VecNormalize without norm_obs (p1's images) would only deep-copy the whole data set
     norm = venv.normalize_obs if getattr(venv, "norm_obs", False) else None
-    rollouts, rounds, start = [], [], 0
+    rollouts, rounds, start = [], [], 0 if cfg.episodes else 1  # no demonstrations: the policy drives from round 1
     if state is not None and state.exists():
         start, rollouts, rounds = state.load(model, venv, rng)
         if progress:

@@ -110,14 +110,17 @@ class TrainConfig:
             raise ValueError(f"pipeline must be one of {sorted(PIPELINES)}, got {self.pipeline!r}")
         if self.action_mode not in ("force", "position"):
             raise ValueError(f"action_mode must be 'force' or 'position', got {self.action_mode!r}")
-        for name, lo in (("steps", 0 if self.bc.episodes else 1), ("envs", 1), ("checkpoint_every", 1)):
+        for name, lo in (("steps", 0 if self.bc.active else 1), ("envs", 1), ("checkpoint_every", 1)):
             if int(getattr(self, name)) < lo:
                 raise ValueError(f"{name} must be >= {lo}, got {getattr(self, name)!r}")
         if needs_sr(self.pipeline) and not self.sr_checkpoint and not self.init_from:
             raise ValueError(f"pipeline {self.pipeline!r} needs --sr CKPT (a state-representation checkpoint)")
         check_env_variants(self.env_variants, self.env_options)
         check_history(self.pipeline, self.history)
-        if self.bc.episodes and self.action_mode != "force":
+        if self.bc.dagger_rounds and not self.bc.episodes and not self.init_from:
+            raise ValueError("DAgger rounds without demonstrations (--bc-episodes 0) need --init-from: "
+                             "a trained policy to drive the first round")
+        if self.bc.active and self.action_mode != "force":
             raise ValueError("the behaviour-cloning warm start imitates the F2D privileged controller: it needs action_mode 'force'")
 
     def env_kwargs(self, rank: int = 0) -> dict:
@@ -370,7 +373,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
                     policy_kwargs=kwargs, seed=cfg.seed, device="cpu", verbose=0)
         if init is not None:
             model.set_parameters(str(init.path / "model.zip"), exact_match=True, device="cpu")
-        if cfg.bc.episodes:
+        if cfg.bc.active:
             _warm_start(model, venv, cfg, progress)
             save_checkpoint(model, venv, cfg, run_dir)  # step_0: the warm-started policy before PPO
             warm_state(run_dir).remove()  # step_0 holds it now; the rounds' data can be large
@@ -400,7 +403,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--resume", action="store_true", help="continue the run in --run-dir from its last checkpoint")
     add_ppo_arguments(parser)
     parser.add_argument("--bc-episodes", type=int, default=0, help="privileged demonstrations for a behaviour-cloning warm start")
-    parser.add_argument("--dagger-rounds", type=int, default=0, help="DAgger rounds after the demonstrations (needs --bc-episodes)")
+    parser.add_argument("--dagger-rounds", type=int, default=0, help="DAgger rounds after the demonstrations (needs --bc-episodes, or --init-from: its policy drives from the first round)")
     parser.add_argument("--dagger-episodes", type=int, default=BCConfig.dagger_episodes, help="policy-driven episodes per DAgger round")
     parser.add_argument("--bc-epochs", type=int, default=BCConfig.epochs, help="passes over the warm-start data after each round")
     parser.add_argument("--bc-learning-rate", type=float, default=BCConfig.learning_rate,
