@@ -233,7 +233,7 @@ class WarmStartState:
     def save(self, k: int, ro: Rollout, model, venv, rng: np.random.Generator, rounds: list[dict]) -> None:
         """Save round `k` (its rollout `ro`) and the state after its fit."""
         self.folder.mkdir(parents=True, exist_ok=True)
-        np.savez(self.folder / f"round_{k}.npz", obs=ro.obs, labels=ro.labels, returns=ro.returns, complete=ro.complete,
+        np.savez_compressed(self.folder / f"round_{k}.npz", obs=ro.obs, labels=ro.labels, returns=ro.returns, complete=ro.complete,
                  success=np.asarray(ro.success))
         model.save(self.folder / f"model_{k}.zip")
         norm = {"obs_rms": getattr(venv, "obs_rms", None), "ret_rms": getattr(venv, "ret_rms", None)}
