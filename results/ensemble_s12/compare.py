@@ -26,23 +26,24 @@ def show(title, rows):
     print("| cells >= 90% | " + " | ".join(str(sum(r[c] >= 0.9 - 1e-9 for c in cells)) for r in rows.values()) + " |")
 
 
-show("Seeds 5000-5029", {"general": table("results/robustness_general/robustness.json"),
-                         "fine-tune": table("results/general_dagger/robustness.json"),
-                         "mean of both (probe)": probe("results/ensemble_s12/weak_cells.json", "results/ensemble_s12/other_cells.json"),
-                         "shipped ensemble": table("results/robustness_ensemble/robustness.json"),
-                         "mean of three": table("results/ensemble_s12/ensemble3_seed5000/robustness.json")})
-show("Seeds 6000-6029", {"general": table("results/ensemble_s12/general_seed6000/robustness.json"),
-                         "mean of both (probe)": probe("results/ensemble_s12/mean_seed6000.json"),
-                         "mean of three": table("results/ensemble_s12/ensemble3_seed6000/robustness.json")})
-both = {"general": [table("results/robustness_general/robustness.json"), table("results/ensemble_s12/general_seed6000/robustness.json")],
-        "ensemble": [table("results/robustness_ensemble/robustness.json"), probe("results/ensemble_s12/mean_seed6000.json")],
-        "mean of three": [table("results/ensemble_s12/ensemble3_seed5000/robustness.json"),
-                          table("results/ensemble_s12/ensemble3_seed6000/robustness.json")]}
-print("\nBoth seed sets (32 cell-runs, 960 episodes each): "
-      + ", ".join(f"{k} {100 * sum(sum(t.values()) for t in v) / sum(len(t) for t in v):.1f}%" for k, v in both.items()))
-baseline = json.load(open("results/robustness_search20/robustness.json"))["cells"]  # session 9's baseline, same seeds
-ens = table("results/robustness_ensemble/robustness.json")
-for cond in ("interference-static", "interference-moved"):
-    gaps = [round(100 * (ens[f"{ph}/{cond}"] - baseline[f"{ph}/{cond}"]["baseline"]["success_rate"]))
-            for ph in ("phantom1", "phantom2", "phantom3", "spine")]
-    print(f"ensemble minus baseline, {cond} (phantoms 1-3, spine; points): {' / '.join(f'{g:+d}' for g in gaps)}")
+if __name__ == "__main__":
+    show("Seeds 5000-5029", {"general": table("results/robustness_general/robustness.json"),
+                             "fine-tune": table("results/general_dagger/robustness.json"),
+                             "mean of both (probe)": probe("results/ensemble_s12/weak_cells.json", "results/ensemble_s12/other_cells.json"),
+                             "shipped ensemble": table("results/robustness_ensemble/robustness.json"),
+                             "mean of three": table("results/ensemble_s12/ensemble3_seed5000/robustness.json")})
+    show("Seeds 6000-6029", {"general": table("results/ensemble_s12/general_seed6000/robustness.json"),
+                             "mean of both (probe)": probe("results/ensemble_s12/mean_seed6000.json"),
+                             "mean of three": table("results/ensemble_s12/ensemble3_seed6000/robustness.json")})
+    both = {"general": [table("results/robustness_general/robustness.json"), table("results/ensemble_s12/general_seed6000/robustness.json")],
+            "ensemble": [table("results/robustness_ensemble/robustness.json"), probe("results/ensemble_s12/mean_seed6000.json")],
+            "mean of three": [table("results/ensemble_s12/ensemble3_seed5000/robustness.json"),
+                              table("results/ensemble_s12/ensemble3_seed6000/robustness.json")]}
+    print("\nBoth seed sets (32 cell-runs, 960 episodes each): "
+          + ", ".join(f"{k} {100 * sum(sum(t.values()) for t in v) / sum(len(t) for t in v):.1f}%" for k, v in both.items()))
+    baseline = json.load(open("results/robustness_search20/robustness.json"))["cells"]  # session 9's baseline, same seeds
+    ens = table("results/robustness_ensemble/robustness.json")
+    for cond in ("interference-static", "interference-moved"):
+        gaps = [round(100 * (ens[f"{ph}/{cond}"] - baseline[f"{ph}/{cond}"]["baseline"]["success_rate"]))
+                for ph in ("phantom1", "phantom2", "phantom3", "spine")]
+        print(f"ensemble minus baseline, {cond} (phantoms 1-3, spine; points): {' / '.join(f'{g:+d}' for g in gaps)}")

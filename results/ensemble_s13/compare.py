@@ -1,0 +1,39 @@
+"""Session 13: Table I (ours, success per cell) of the fine-tune without demonstrations
+(runs/general_nodemo_seed3) alone and as an ensemble member, beside the general policy and the
+shipped ensemble, on seeds 5000-5029 and 6000-6029, from the committed JSONs; then the pooled
+figures (both seed sets) and the gaps to session 9's baseline under interference.
+Run from the repository root: python results/ensemble_s13/compare.py > results/ensemble_s13/compare.md"""
+
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "ensemble_s12"))
+from compare import probe, show, table  # noqa: E402
+
+S13 = "results/ensemble_s13"
+seeds = {
+    5000: {"general": table("results/robustness_general/robustness.json"),
+           "shipped ensemble": table("results/robustness_ensemble/robustness.json"),
+           "no-demo fine-tune": table("results/general_dagger_nodemo/seed3/robustness.json"),
+           "general + no-demo": table(f"{S13}/nd2_seed5000/robustness.json"),
+           "shipped members + no-demo": table(f"{S13}/nd3_seed5000/robustness.json")},
+    6000: {"general": table("results/ensemble_s12/general_seed6000/robustness.json"),
+           "shipped ensemble": probe("results/ensemble_s12/mean_seed6000.json"),
+           "no-demo fine-tune": table(f"{S13}/nodemo_seed6000/robustness.json"),
+           "general + no-demo": table(f"{S13}/nd2_seed6000/robustness.json"),
+           "shipped members + no-demo": table(f"{S13}/nd3_seed6000/robustness.json")},
+}
+for seed, rows in seeds.items():
+    show(f"Seeds {seed}-{seed + 29}", rows)
+print("\nBoth seed sets (32 cell-runs, 960 episodes each): "
+      + ", ".join(f"{k} {100 * sum(sum(s[k].values()) for s in seeds.values()) / sum(len(s[k]) for s in seeds.values()):.1f}%"
+                  for k in seeds[5000]))
+print("Cells >= 90% on both seed sets: "
+      + ", ".join(f"{k} {sum(all(s[k][c] >= 0.9 - 1e-9 for s in seeds.values()) for c in seeds[5000][k])}" for k in seeds[5000]))
+baseline = json.load(open("results/robustness_search20/robustness.json"))["cells"]  # session 9's baseline, seeds 5000-5029
+for name in seeds[5000]:
+    for cond in ("interference-static", "interference-moved"):
+        gaps = [round(100 * (seeds[5000][name][f"{ph}/{cond}"] - baseline[f"{ph}/{cond}"]["baseline"]["success_rate"]))
+                for ph in ("phantom1", "phantom2", "phantom3", "spine")]
+        print(f"{name} minus baseline, {cond} (phantoms 1-3, spine; points): {' / '.join(f'{g:+d}' for g in gaps)}")
