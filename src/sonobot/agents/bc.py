@@ -271,8 +271,9 @@ class WarmStartState:
 
 
 def warm_start(model, venv, cfg: BCConfig, bound: float, seed: int, progress: bool = True, state: WarmStartState | None = None) -> dict:
-    """Round 0 (noisy demonstrations) and `cfg.dagger_rounds` DAgger rounds on `venv`;
-    fits the actor of `model` after each. Returns a summary with per-round figures and the
+    """Round 0 (noisy demonstrations; none when `cfg.episodes` is 0, for a `model` that
+    already drives) and `cfg.dagger_rounds` DAgger rounds on `venv`; fits the actor of
+    `model` after each. Returns a summary with per-round figures and the
     wall time (of all rounds, those before a stop included).
 
     With `state`, every round is saved there and a warm start saved there before resumes
