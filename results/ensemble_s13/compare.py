@@ -1,8 +1,10 @@
 """Session 13: Table I (ours, success per cell) of the fine-tune without demonstrations
-(runs/general_nodemo_seed3) alone and as an ensemble member, beside the general policy and the
-shipped ensemble, on seeds 5000-5029 and 6000-6029, from the committed JSONs; then the pooled
-figures (both seed sets) and the gaps to session 9's baseline under interference.
-Run from the repository root: python results/ensemble_s13/compare.py > results/ensemble_s13/compare.md"""
+(runs/general_nodemo_seed3) alone and as an ensemble member, and of the mean of the general
+policy and a fine-tune on the weakest cells' conditions (runs/general_weak_seed4), beside the
+general policy and the shipped ensemble, on seeds 5000-5029 and 6000-6029, from the committed
+JSONs; then the pooled figures (both seed sets) and the gaps to session 9's baseline under
+interference. Run from the repository root:
+python results/ensemble_s13/compare.py > results/ensemble_s13/compare.md"""
 
 import json
 import sys
@@ -17,12 +19,14 @@ seeds = {
            "shipped ensemble": table("results/robustness_ensemble/robustness.json"),
            "no-demo fine-tune": table("results/general_dagger_nodemo/seed3/robustness.json"),
            "general + no-demo": table(f"{S13}/nd2_seed5000/robustness.json"),
-           "shipped members + no-demo": table(f"{S13}/nd3_seed5000/robustness.json")},
+           "shipped members + no-demo": table(f"{S13}/nd3_seed5000/robustness.json"),
+           "general + weak-cell fine-tune": table(f"{S13}/weak2_seed5000/robustness.json")},
     6000: {"general": table("results/ensemble_s12/general_seed6000/robustness.json"),
            "shipped ensemble": probe("results/ensemble_s12/mean_seed6000.json"),
            "no-demo fine-tune": table(f"{S13}/nodemo_seed6000/robustness.json"),
            "general + no-demo": table(f"{S13}/nd2_seed6000/robustness.json"),
-           "shipped members + no-demo": table(f"{S13}/nd3_seed6000/robustness.json")},
+           "shipped members + no-demo": table(f"{S13}/nd3_seed6000/robustness.json"),
+           "general + weak-cell fine-tune": table(f"{S13}/weak2_seed6000/robustness.json")},
 }
 for seed, rows in seeds.items():
     show(f"Seeds {seed}-{seed + 29}", rows)
@@ -37,3 +41,23 @@ for name in seeds[5000]:
         gaps = [round(100 * (seeds[5000][name][f"{ph}/{cond}"] - baseline[f"{ph}/{cond}"]["baseline"]["success_rate"]))
                 for ph in ("phantom1", "phantom2", "phantom3", "spine")]
         print(f"{name} minus baseline, {cond} (phantoms 1-3, spine; points): {' / '.join(f'{g:+d}' for g in gaps)}")
+
+
+def failure_kinds(path):
+    """The failed episodes of a robustness_episodes.csv by condition: a safety stop, or where the
+    time-out ended (lateral offset from the target: near < 8 mm, 8-15 mm, lost > 15 mm)."""
+    import collections
+    import csv
+
+    kinds = collections.defaultdict(collections.Counter)
+    for r in csv.DictReader(open(path)):
+        if r["success"] == "True":
+            continue
+        off = float(r["final_offset_mm"])
+        kinds[r["condition"]]["safety stop" if r["safety_violation"] else "near < 8 mm" if off < 8 else "8-15 mm" if off < 15 else "lost > 15 mm"] += 1
+    return kinds
+
+
+print("\nFailures of the shipped ensemble, seeds 5000-5029 (all phantoms), by condition:")
+for cond, kinds in failure_kinds("results/robustness_ensemble/robustness_episodes.csv").items():
+    print(f"- {cond}: " + ", ".join(f"{k} {v}" for k, v in sorted(kinds.items())))

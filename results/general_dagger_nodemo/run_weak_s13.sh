@@ -1,0 +1,29 @@
+#!/bin/bash
+# Session 13: a fine-tune without demonstrations (as run_s13.sh) whose envs weight Table I's
+# weakest cells: phantom 2 moving (with and without occlusions) and the occluded moving dome,
+# beside static, occluded static and occluded moving episodes on any phantom. Seed 4. Then
+# Table I of the mean of it and the general policy on seeds 5000-5029 and 6000-6029 (in
+# parallel). Re-run to resume (the warm start resumes by round; cells are cached).
+set -e
+cd "$(dirname "$0")/../.."
+source .venv/bin/activate
+export OPENBLAS_NUM_THREADS=1
+RUN=runs/general_weak_seed4
+RESUME=""
+[ -e "$RUN/config.json" ] && RESUME="--resume"
+[ -e "$RUN/checkpoints/latest" ] || sonobot train --pipeline ours --init-from general --run-dir $RUN --steps 0 --envs 6 --seed 4 \
+    --bc-episodes 0 --dagger-rounds 8 --dagger-episodes 40 --bc-learning-rate 3e-4 --log-std-init -1.6 --learning-rate 1e-4 \
+    --target-kl 0.015 --phantom any --history 1 --expert-boost proportional --expert-press-force 15 \
+    --expert-max-boost 0 --expert-recover-force 4 --expert-yaw-blind unseen --expert-sweep-mm 5 \
+    --env-variant phantom=phantom2,motion=moving --env-variant phantom=phantom2,motion=moving,interference=occlusion \
+    --env-variant phantom=phantom3,motion=moving,interference=occlusion --env-variant motion=static \
+    --env-variant motion=static,interference=occlusion --env-variant motion=moving,interference=occlusion $RESUME
+OUT=results/general_dagger_nodemo/weak_seed4
+mkdir -p $OUT
+cp $RUN/bc.json $RUN/config.json $OUT/
+[ -e runs/ensemble_weak2/ensemble.json ] || sonobot ensemble general $RUN/checkpoints/step_0 --out runs/ensemble_weak2
+T=(experiment robustness --trials 30 --methods ours --cache-dir runs/robustness --policy runs/ensemble_weak2)
+sonobot "${T[@]}" --seed 5000 --out-dir results/ensemble_s13/weak2_seed5000 > runs/s13_weak2_5000.log 2>&1 &
+sonobot "${T[@]}" --seed 6000 --out-dir results/ensemble_s13/weak2_seed6000 > runs/s13_weak2_6000.log 2>&1 &
+wait
+echo "weak2 done $(date)"
