@@ -392,6 +392,10 @@ def test_an_ensemble_acts_with_its_members_mean_action_and_refuses_members_that_
     (other / "run.json").write_text(json.dumps(meta))
     misfit = sonobot("ensemble", str(members[0]), str(other), "--out", str(tmp_path / "misfit"))
     assert misfit.returncode == 2 and "history" in misfit.stderr and not (tmp_path / "misfit").exists()
+    grown = sonobot("ensemble", str(out), str(members[0]), "--out", str(tmp_path / "grown"))  # an ensemble adds its members
+    assert grown.returncode == 0 and "of 3 policies" in grown.stdout, grown.stderr[-2000:]
+    three = policy_or_shipped(str(tmp_path / "grown"))
+    np.testing.assert_allclose(three.act(obs, info), (2 * acts[0] + acts[1]) / 3, rtol=1e-6)
     from sonobot.agents.train import TrainConfig, train
 
     with pytest.raises(ValueError, match="is an ensemble"):

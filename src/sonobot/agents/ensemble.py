@@ -1,17 +1,20 @@
 """``sonobot ensemble``: one policy folder that acts with the mean action of several trained
-checkpoints (or shipped policies) of one pipeline and SR model; every ``--policy`` takes it."""
+checkpoints (or shipped policies) of one pipeline and SR model; every ``--policy`` takes it.
+An ensemble given as a member adds its members: ``sonobot ensemble ensemble NEW --out DIR``
+extends the shipped ensemble by NEW."""
 
 from __future__ import annotations
 
-from sonobot.agents.policy import write_ensemble
+from sonobot.agents.policy import load_policy, write_ensemble
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("members", nargs="+", metavar="MEMBER", help="checkpoint folders or shipped policy names (two or more)")
+    parser.add_argument("members", nargs="+", metavar="MEMBER",
+                        help="checkpoint folders or shipped policy names (two or more); an ensemble adds its members")
     parser.add_argument("--out", required=True, help="the ensemble folder to write (must not exist)")
 
 
 def run(args) -> int:
     out = write_ensemble(args.out, args.members)
-    print(f"wrote the ensemble of {len(args.members)} policies to {out}")
+    print(f"wrote the ensemble of {len(load_policy(out).members)} policies to {out}")
     return 0

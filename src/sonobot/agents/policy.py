@@ -169,17 +169,16 @@ def check_members_fit(members: list[TrainedPolicy]) -> None:
 def write_ensemble(out: str | Path, members: list[str | Path]) -> Path:
     """Write the ensemble folder `out` of the checkpoints (or shipped policy names) `members`:
     each member's model, normalization and run.json in member_K/, their one SR model beside.
+    An ensemble among `members` adds its own members (so a shipped ensemble can be extended).
     Refuses a folder that exists, and members that do not fit, before writing anything."""
     import shutil
 
     out = Path(out)
     if out.exists():
         raise ValueError(f"ensemble folder {out} exists already: give a new one")
-    if len(members) < 2:
-        raise ValueError(f"an ensemble needs at least two members, got {len(members)}")
-    policies = [policy_or_shipped(m) for m in members]
-    if any(isinstance(p, EnsemblePolicy) for p in policies):
-        raise ValueError("an ensemble member must be a checkpoint, not an ensemble")
+    policies = [q for p in map(policy_or_shipped, members) for q in (p.members if isinstance(p, EnsemblePolicy) else [p])]
+    if len(policies) < 2:
+        raise ValueError(f"an ensemble needs at least two members, got {len(policies)}")
     check_members_fit(policies)
     names = [f"member_{k}" for k in range(len(policies))]
     tmp = out.with_name(out.name + ".partial")
