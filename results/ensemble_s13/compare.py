@@ -1,9 +1,9 @@
 """Session 13: Table I (ours, success per cell) of the fine-tune without demonstrations
-(runs/general_nodemo_seed3) alone and as an ensemble member, and of the mean of the general
-policy and a fine-tune on the weakest cells' conditions (runs/general_weak_seed4), beside the
-general policy and the shipped ensemble, on seeds 5000-5029 and 6000-6029, from the committed
-JSONs; then the pooled figures (both seed sets) and the gaps to session 9's baseline under
-interference. Run from the repository root:
+(runs/general_nodemo_seed3) alone and as an ensemble member, of the mean of the general policy
+and a fine-tune on the weakest cells' conditions (runs/general_weak_seed4), and of the shipped
+ensemble extended by it (ensemble_w3.sh), beside the general policy and the shipped ensemble,
+on seeds 5000-5029 and 6000-6029, from the committed JSONs; then the pooled figures (both seed
+sets) and the gaps to session 9's baseline under interference. Run from the repository root:
 python results/ensemble_s13/compare.py > results/ensemble_s13/compare.md"""
 
 import json
@@ -20,13 +20,15 @@ seeds = {
            "no-demo fine-tune": table("results/general_dagger_nodemo/seed3/robustness.json"),
            "general + no-demo": table(f"{S13}/nd2_seed5000/robustness.json"),
            "shipped members + no-demo": table(f"{S13}/nd3_seed5000/robustness.json"),
-           "general + weak-cell fine-tune": table(f"{S13}/weak2_seed5000/robustness.json")},
+           "general + weak-cell fine-tune": table(f"{S13}/weak2_seed5000/robustness.json"),
+           "shipped ensemble + weak-cell fine-tune": table(f"{S13}/w3_seed5000/robustness.json")},
     6000: {"general": table("results/ensemble_s12/general_seed6000/robustness.json"),
            "shipped ensemble": probe("results/ensemble_s12/mean_seed6000.json"),
            "no-demo fine-tune": table(f"{S13}/nodemo_seed6000/robustness.json"),
            "general + no-demo": table(f"{S13}/nd2_seed6000/robustness.json"),
            "shipped members + no-demo": table(f"{S13}/nd3_seed6000/robustness.json"),
-           "general + weak-cell fine-tune": table(f"{S13}/weak2_seed6000/robustness.json")},
+           "general + weak-cell fine-tune": table(f"{S13}/weak2_seed6000/robustness.json"),
+           "shipped ensemble + weak-cell fine-tune": table(f"{S13}/w3_seed6000/robustness.json")},
 }
 for seed, rows in seeds.items():
     show(f"Seeds {seed}-{seed + 29}", rows)
