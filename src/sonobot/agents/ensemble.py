@@ -5,7 +5,9 @@ extends the shipped ensemble by NEW."""
 
 from __future__ import annotations
 
-from sonobot.agents.policy import load_policy, write_ensemble
+import json
+
+from sonobot.agents.policy import ENSEMBLE_FILE, write_ensemble
 
 
 def add_arguments(parser) -> None:
@@ -16,5 +18,6 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     out = write_ensemble(args.out, args.members)
-    print(f"wrote the ensemble of {len(load_policy(out).members)} policies to {out}")
+    members = json.loads((out / ENSEMBLE_FILE).read_text())["members"]  # what it wrote, without loading the models again
+    print(f"wrote the ensemble of {len(members)} policies to {out}")
     return 0

@@ -3,14 +3,14 @@ image, force while imaging, safety violations (JSON). Without --policy: the ship
 
 from __future__ import annotations
 
-from sonobot.agents.policy import policy_or_shipped
+from sonobot.agents.policy import POLICY_HELP, policy_or_shipped
 from sonobot.agents.train import add_env_arguments, env_options_from_args
 from sonobot.evaluation import evaluate
 from sonobot.utils.timing import write_json
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--policy", default=None, help="checkpoint or ensemble folder, or the name of a shipped policy: phantom1 (the default), general, ensemble")
+    parser.add_argument("--policy", default=None, help=POLICY_HELP)
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--seed", type=int, default=1000, help="seed of the first episode (training uses 0..)")
     parser.add_argument("--json", metavar="FILE", default=None)

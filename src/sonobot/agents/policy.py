@@ -218,6 +218,10 @@ default; trained on phantom 1, static), "general" (phantoms 1-3 and the spine, s
 moving, with camera occlusions) and "ensemble" (the mean action of "general" and a DAgger
 fine-tune of it: about a point ahead of "general" in Table I). Their READMEs say how each was made."""
 
+POLICY_HELP = "checkpoint or ensemble folder, or the name of a shipped policy: " + ", ".join(
+    f"{name} (the default)" if name == "phantom1" else name for name in SHIPPED_POLICIES)
+"""The help of the commands' ``--policy`` (None: the default shipped policy, see policy_or_shipped)."""
+
 
 def names_shipped_policy(path) -> bool:
     """Whether `path` (as given on the command line) is the name of a shipped policy rather than a folder."""

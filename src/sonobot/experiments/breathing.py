@@ -23,7 +23,9 @@ PAPER = {"breathing": "11.3 ± 4.8 N", "lifting": "12.1 N (mean)"}
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--policy", default=None, help="checkpoint or ensemble folder, or the name of a shipped policy: phantom1 (the default), general, ensemble")
+    from sonobot.agents.policy import POLICY_HELP
+
+    parser.add_argument("--policy", default=None, help=POLICY_HELP)
     parser.add_argument("--episodes", type=int, default=5, help="episodes per case")
     parser.add_argument("--seconds", type=float, default=40.0, help="simulated seconds per episode")
     parser.add_argument("--seed", type=int, default=2000)

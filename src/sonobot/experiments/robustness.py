@@ -35,9 +35,11 @@ PAPER_TABLE_I = "ours 60-100%, baseline (Ensenso N35) 50-80% per cell (paper Tab
 
 
 def add_arguments(parser) -> None:
+    from sonobot.agents.policy import POLICY_HELP
+
     parser.add_argument("--trials", type=int, default=30, help="trials per cell and method (paper: >= 30 asked)")
     parser.add_argument("--seed", type=int, default=5000, help="seed of the first trial of every cell")
-    parser.add_argument("--policy", default=None, help="checkpoint or ensemble folder, or the name of a shipped policy: phantom1 (the default), general, ensemble")
+    parser.add_argument("--policy", default=None, help=POLICY_HELP)
     parser.add_argument("--phantoms", nargs="+", default=list(PHANTOMS), choices=PHANTOMS)
     parser.add_argument("--conditions", nargs="+", default=list(CONDITIONS), choices=list(CONDITIONS))
     parser.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)

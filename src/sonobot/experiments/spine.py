@@ -20,7 +20,9 @@ PHANTOM = "spine"
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--policy", default=None, help="policy not retrained on the spine: a checkpoint or ensemble folder or a shipped name (phantom1, the default; general; ensemble)")
+    from sonobot.agents.policy import POLICY_HELP
+
+    parser.add_argument("--policy", default=None, help=f"the policy not retrained on the spine: a {POLICY_HELP}")
     parser.add_argument("--retrained", default=None, help="a policy trained on the spine phantom (optional)")
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--seed", type=int, default=3000)
