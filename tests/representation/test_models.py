@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 import torch
 import torch.nn.functional as F
 
+from sonobot.representation.checkpoint import load_sr_checkpoint, save_sr_checkpoint
 from sonobot.representation.config import SRModelConfig, config_from_dict, config_to_dict
-from sonobot.representation.models import ConvBlock, SRModel, model_input
+from sonobot.representation.models import ConvBlock, SRModel, model_input, spatial_softmax
 from sonobot.representation.train import batch_losses
 
 from .conftest import TINY_MODEL, TINY_TRAIN
@@ -72,7 +75,45 @@ def test_a_few_steps_lower_both_losses():
     assert recon.item() < first[0] and rl.item() < 0.8 * first[1]
 
 
+def test_spatial_softmax_gives_the_expected_pixel_coordinates_below_one_pixel():
+    maps = torch.full((2, 2, 5, 9), -1e4)
+    maps[0, 0, 1, 6] = 0.0  # one sharp peak: row 1 of 5, column 6 of 9
+    maps[0, 1, 4, 0] = 0.0
+    maps[1, 0, 2, 3] = maps[1, 0, 2, 4] = 0.0  # two equal peaks: half-way between columns 3 and 4
+    maps[1, 1] = 0.0  # flat: the centre
+    xy = spatial_softmax(maps, torch.tensor(1.0))
+    expected = torch.tensor([[0.5, -0.5, -1.0, 1.0], [-0.125, 0.0, 0.0, 0.0]])
+    torch.testing.assert_close(xy, expected, atol=1e-6, rtol=0)
+
+
+def test_keypoint_encoder_feeds_the_latent_and_learns(tmp_path):
+    cfg = SRModelConfig(image_size=32, model_size=16, channels=(8, 8, 8), latent_dim=16, reward_hidden=(16, 16), keypoints=4)
+    model = SRModel(cfg)
+    enc = model.autoencoder.encoder
+    assert enc.keypoints is not None and enc.fc.in_features == 8 * 2 * 2 + 2 * 4
+    x = torch.rand(3, 3, 16, 16)
+    first = enc.blocks[0](x)
+    assert enc.keypoints(first).shape == (3, 8)
+    # the latent depends on the keypoint branch: perturbing its last filters moves it
+    z = enc(x)
+    with torch.no_grad():
+        enc.keypoints.convs[2].weight.add_(torch.randn_like(enc.keypoints.convs[2].weight))
+    assert not torch.allclose(enc(x), z)
+    state = model.state_encoder()
+    images = torch.randint(0, 256, (2, 3, 32, 32), dtype=torch.uint8)
+    assert state(images).shape == (2, 32)
+    # a checkpoint keeps the branch
+    loaded = load_sr_checkpoint(save_sr_checkpoint(tmp_path / "sr.pt", model), image_size=32).model
+    assert loaded.config.keypoints == 4
+    torch.testing.assert_close(loaded.state_encoder()(images), state(images))
+    # a gradient step reaches the branch
+    F.binary_cross_entropy_with_logits(model.autoencoder(x)[1], x).backward()
+    assert enc.keypoints.convs[0].weight.grad.abs().sum() > 0 and enc.keypoints.log_temperature.grad is not None
+
+
 def test_config_validation_names_the_field():
+    with pytest.raises(ValueError, match=r"SRModelConfig.keypoints must be an integer in \[0, 256\]"):
+        SRModelConfig(keypoints=-1)
     with pytest.raises(ValueError, match="SRModelConfig.model_size must be a divisor of image_size=128"):
         SRModelConfig(model_size=48)
     with pytest.raises(ValueError, match="SRModelConfig.activation"):
@@ -93,7 +134,7 @@ def _trained_like_encoder(cfg: SRModelConfig):
     return model.state_encoder()
 
 
-@pytest.mark.parametrize("cfg", [SRModelConfig(), TINY_MODEL], ids=["default", "tiny"])
+@pytest.mark.parametrize("cfg", [SRModelConfig(), TINY_MODEL, replace(TINY_MODEL, keypoints=3)], ids=["default", "tiny", "keypoints"])
 def test_fused_fast_path_equals_the_layer_by_layer_state(cfg):
     enc = _trained_like_encoder(cfg)
     s = cfg.image_size

@@ -88,6 +88,15 @@ class SRModelConfig:
     third outputs the normalized reward)."""
     activation: str = "relu"
     """Activation after every layer but the outputs; one of :data:`ACTIVATIONS`."""
+    keypoints: int = 0
+    """Spatial-softmax keypoints per encoder (Levine et al., deep spatial autoencoders). 0
+    (default) is the paper's encoder: three conv blocks, flatten, linear. K > 0 adds a
+    branch on the first block's feature map (``model_size`` / 2 per side, before the later
+    poolings): two convolutions to K maps, each reduced by a softmax over its pixels to the
+    expected (x, y) image coordinates, in [-1, 1]; the 2K coordinates join the flattened
+    features in front of the latent layer. The coordinates are sub-pixel by construction,
+    where the flattened map after three max-poolings holds positions only to its 8-pixel
+    cells; the state stays ``2 * latent_dim``."""
 
     def __post_init__(self) -> None:
         o = "SRModelConfig"
@@ -100,6 +109,7 @@ class SRModelConfig:
         _check_int(o, "latent_dim", self.latent_dim, 1, 4096)
         _check(len(self.reward_hidden) == 2 and all(_is_int(c) and 1 <= c <= 4096 for c in self.reward_hidden), o, "reward_hidden", "two integers in [1, 4096]", self.reward_hidden)
         _check_choice(o, "activation", self.activation, ACTIVATIONS)
+        _check_int(o, "keypoints", self.keypoints, 0, 256)
 
     @property
     def downsample(self) -> int:

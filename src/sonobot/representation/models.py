@@ -55,18 +55,58 @@ class ConvBlock(nn.Module):
         return self.act(F.max_pool2d(x, 2))
 
 
+def spatial_softmax(maps: torch.Tensor, temperature: torch.Tensor) -> torch.Tensor:
+    """Expected image coordinates of (N, K, H, W) score maps: a softmax over each map's
+    pixels (scores divided by `temperature`) weighs the pixel centres, x and y in [-1, 1]
+    (left/top to right/bottom). Returns (N, 2K): x_1, y_1, x_2, y_2, ..."""
+    n, k, h, w = maps.shape
+    weights = torch.softmax(maps.float().reshape(n, k, h * w) / temperature, dim=2).reshape(n, k, h, w)
+    xs = torch.linspace(-1.0, 1.0, w, device=maps.device)
+    ys = torch.linspace(-1.0, 1.0, h, device=maps.device)
+    ex = (weights.sum(dim=2) * xs).sum(dim=2)
+    ey = (weights.sum(dim=3) * ys).sum(dim=2)
+    return torch.stack([ex, ey], dim=2).reshape(n, 2 * k)
+
+
+class KeypointBranch(nn.Module):
+    """Feature map (N, C, H, W) -> two convolutions -> K score maps -> :func:`spatial_softmax`
+    -> (N, 2K) coordinates (``SRModelConfig.keypoints``)."""
+
+    def __init__(self, in_channels: int, keypoints: int, kernel_size: int, activation: str) -> None:
+        super().__init__()
+        pad = kernel_size // 2
+        self.convs = nn.Sequential(
+            nn.Conv2d(in_channels, in_channels, kernel_size, padding=pad),
+            ACTIVATION_LAYERS[activation](),
+            nn.Conv2d(in_channels, keypoints, kernel_size, padding=pad),
+        )
+        self.log_temperature = nn.Parameter(torch.zeros(()))
+        """Learned: sharper or softer maps."""
+
+    def forward(self, features: torch.Tensor) -> torch.Tensor:
+        return spatial_softmax(self.convs(features), self.log_temperature.exp())
+
+
 class ConvEncoder(nn.Module):
-    """Three :class:`ConvBlock` -> flatten -> Linear: (N, 3, s, s) in [0, 1] -> (N, latent_dim)."""
+    """Three :class:`ConvBlock` -> flatten -> Linear: (N, 3, s, s) in [0, 1] -> (N, latent_dim).
+
+    With ``cfg.keypoints`` > 0 a :class:`KeypointBranch` reads the first block's output and
+    its coordinates join the flattened features in front of the Linear layer."""
 
     def __init__(self, cfg: SRModelConfig) -> None:
         super().__init__()
         c1, c2, c3 = cfg.channels
         k, a = cfg.kernel_size, cfg.activation
         self.blocks = nn.Sequential(ConvBlock(3, c1, k, a), ConvBlock(c1, c2, k, a), ConvBlock(c2, c3, k, a))
-        self.fc = nn.Linear(c3 * cfg.grid * cfg.grid, cfg.latent_dim)
+        self.keypoints = KeypointBranch(c1, cfg.keypoints, k, a) if cfg.keypoints else None
+        self.fc = nn.Linear(c3 * cfg.grid * cfg.grid + 2 * cfg.keypoints, cfg.latent_dim)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return self.fc(self.blocks(x).flatten(1))
+        if self.keypoints is None:
+            return self.fc(self.blocks(x).flatten(1))
+        first = self.blocks[0](x)
+        features = self.blocks[2](self.blocks[1](first)).flatten(1)
+        return self.fc(torch.cat([features, self.keypoints(first)], dim=1))
 
 
 class ConvDecoder(nn.Module):
@@ -219,19 +259,19 @@ class FusedStateEncoder(nn.Module):
         cfg = encoder.config
         a_blocks, b_blocks = encoder.image_encoder.blocks, encoder.reward_encoder.blocks
         self.factor = cfg.downsample
-        convs = []
-        for i, (a, b) in enumerate(zip((blk.conv for blk in a_blocks), (blk.conv for blk in b_blocks))):
-            groups = 1 if i == 0 else 2
-            conv = nn.Conv2d(a.in_channels * groups, 2 * a.out_channels, a.kernel_size, padding=a.padding, groups=groups)
-            weight = torch.cat([a.weight, b.weight])
-            if i == 0:
-                weight = weight / (255.0 * self.factor**2)  # inputs arrive as 0..255 block sums
-            conv.weight.data = weight.detach().clone().contiguous()
-            conv.bias.data = torch.cat([a.bias, b.bias]).detach().clone()
-            convs.append(conv)
+        a, b = a_blocks[0].conv, b_blocks[0].conv
+        first = nn.Conv2d(a.in_channels, 2 * a.out_channels, a.kernel_size, padding=a.padding)
+        first.weight.data = (torch.cat([a.weight, b.weight]) / (255.0 * self.factor**2)).detach().clone().contiguous()  # inputs arrive as 0..255 block sums
+        first.bias.data = torch.cat([a.bias, b.bias]).detach().clone()
+        convs = [first] + [_grouped(a.conv, b.conv) for a, b in zip(a_blocks[1:], b_blocks[1:])]
         self.convs = nn.ModuleList(convs)
         self.acts = nn.ModuleList(blk.act for blk in a_blocks)
         self.split = a_blocks[-1].conv.out_channels
+        self.keypoints = cfg.keypoints
+        if cfg.keypoints:  # both branches as grouped convolutions; each 1/temperature folded into its last filters
+            branches = (encoder.image_encoder.keypoints, encoder.reward_encoder.keypoints)
+            self.keypoint_convs = nn.Sequential(
+                _grouped(*(b.convs[0] for b in branches)), branches[0].convs[1], _grouped(*(b.convs[2] for b in branches), scales=[torch.exp(-b.log_temperature) for b in branches]))
         latent = cfg.latent_dim
         self.heads = nn.ModuleList()
         for fc, mean, std in ((encoder.image_encoder.fc, encoder.state_mean[:latent], encoder.state_std[:latent]), (encoder.reward_encoder.fc, encoder.state_mean[latent:], encoder.state_std[latent:])):
@@ -250,10 +290,16 @@ class FusedStateEncoder(nn.Module):
             x = blocks[0]
             for block in blocks[1:]:
                 x = x + block
-        for conv, act in zip(self.convs, self.acts):
+        points = None
+        for i, (conv, act) in enumerate(zip(self.convs, self.acts)):
             x = act(F.max_pool2d(conv(x), 2))
-        parts = (x[:, : self.split], x[:, self.split :])
-        return torch.cat([head(part.flatten(1)) for head, part in zip(self.heads, parts)], dim=1)
+            if i == 0 and self.keypoints:
+                points = spatial_softmax(self.keypoint_convs(x), torch.ones(()))
+        parts = [x[:, : self.split].flatten(1), x[:, self.split :].flatten(1)]
+        if points is not None:
+            k2 = 2 * self.keypoints
+            parts = [torch.cat([parts[0], points[:, :k2]], dim=1), torch.cat([parts[1], points[:, k2:]], dim=1)]
+        return torch.cat([head(part) for head, part in zip(self.heads, parts)], dim=1)
 
     def compiled(self, example: torch.Tensor):
         """This network traced on `example` and optimized for CPU inference (any batch size
@@ -268,6 +314,15 @@ class FusedStateEncoder(nn.Module):
                 return torch.jit.optimize_for_inference(traced.eval())
         except (RuntimeError, AttributeError, torch.jit.Error):
             return self
+
+
+def _grouped(a: nn.Conv2d, b: nn.Conv2d, scales=(1.0, 1.0)) -> nn.Conv2d:
+    """Two same-shaped convolutions as one with groups=2 (each half sees its own input
+    channels), the outputs of each multiplied by its scale."""
+    conv = nn.Conv2d(2 * a.in_channels, 2 * a.out_channels, a.kernel_size, padding=a.padding, groups=2)
+    conv.weight.data = torch.cat([a.weight * scales[0], b.weight * scales[1]]).detach().clone().contiguous()
+    conv.bias.data = torch.cat([a.bias * scales[0], b.bias * scales[1]]).detach().clone()
+    return conv
 
 
 def check_images(images: torch.Tensor, cfg: SRModelConfig) -> None:

@@ -397,6 +397,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--model-size", type=int, default=m.model_size, help=f"side (pixels) the networks run at (default {m.model_size})")
     parser.add_argument("--channels", type=int, nargs=3, default=m.channels, metavar=("C1", "C2", "C3"), help=f"conv channels (default {' '.join(map(str, m.channels))})")
     parser.add_argument("--latent-dim", type=int, default=m.latent_dim, help=f"size of S^I and of S^R each (default {m.latent_dim})")
+    parser.add_argument("--keypoints", type=int, default=m.keypoints,
+                        help=f"spatial-softmax keypoints per encoder (default {m.keypoints}: the paper's encoder; see SRModelConfig.keypoints)")
     parser.add_argument("--precision", choices=("auto", "fp32", "bf16"), default=d.precision, help="training arithmetic (default auto: bf16 where the CPU has it natively)")
     parser.add_argument("--threads", type=int, default=d.threads, help=f"torch threads, 0 for torch's choice (default {d.threads}; see SRTrainConfig.threads)")
     parser.add_argument("--offset-weight", type=float, default=d.offset_weight,
@@ -411,7 +413,7 @@ def run(args: argparse.Namespace) -> int:
     cfg = SRTrainConfig(epochs=args.epochs, batch_size=args.batch_size, seed=args.seed, val_fraction=args.val_fraction, learning_rate=args.lr,
                         reward_target=args.reward_target, reward_loss=args.reward_loss, precision=args.precision, threads=args.threads, max_minutes=args.max_minutes,
                         offset_weight=args.offset_weight, yaw_weight=args.yaw_weight)
-    model_cfg = default_model_config(args.data, model_size=args.model_size, channels=tuple(args.channels), latent_dim=args.latent_dim)
+    model_cfg = default_model_config(args.data, model_size=args.model_size, channels=tuple(args.channels), latent_dim=args.latent_dim, keypoints=args.keypoints)
     report = train_sr(args.data, args.out, cfg, model_cfg, progress=not args.no_progress)
     rp, probe, t = report["reward_prediction"], report["linear_probe"], report["timing"]
     print(f"{args.out}: reward R² (held-out episodes) {rp['r2_val']}; probe mean R² state {probe['state_256']['mean_r2']} vs S^I {probe['image_latent']['mean_r2']}; "
