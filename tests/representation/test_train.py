@@ -64,8 +64,10 @@ def test_train_sr_writes_checkpoint_and_report(stub_dataset, tmp_path):
 def test_cli_train_sr(stub_dataset, tmp_path, capsys):
     out = tmp_path / "cli" / "sr.pt"
     code = main(["train-sr", "--data", stub_dataset, "--out", str(out), "--epochs", "1", "--batch-size", "16", "--model-size", "16",
-                 "--channels", "4", "4", "4", "--latent-dim", "8", "--precision", "fp32", "--threads", "1", "--val-fraction", "0.25", "--no-progress"])
+                 "--channels", "4", "4", "4", "--latent-dim", "8", "--precision", "fp32", "--threads", "1", "--val-fraction", "0.25", "--no-progress",
+                 "--keypoints", "2"])
     assert code == 0 and out.is_file() and "reward R²" in capsys.readouterr().out
+    assert load_sr_checkpoint(out).config.keypoints == 2
     assert main(["train-sr", "--data", str(tmp_path / "nothing"), "--out", str(out)]) == 2  # clear error, no traceback
 
 

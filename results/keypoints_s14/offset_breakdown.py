@@ -1,0 +1,55 @@
+"""Session 14: where the state's error of the probe-target offset comes from. The held-out
+linear probe of `sonobot experiment sr-offset` (same split, same frames within 50 mm of the
+target), its error broken down by dataset folder, by phantom shape (the dome, whose yaw no
+camera sees, against the others), and by contact; and the same probe fit on the training
+frames scored on them (what a linear read-out can fit at all).
+
+    python results/keypoints_s14/offset_breakdown.py SR.pt [SR.pt ...] > results/keypoints_s14/offset_breakdown.txt
+"""
+
+import sys
+
+import numpy as np
+
+from sonobot.representation.checkpoint import load_sr_checkpoint
+from sonobot.representation.config import SRTrainConfig
+from sonobot.representation.probe import fit_probe
+from sonobot.representation.report import feature_sets, latents
+from sonobot.representation.train import prepare
+
+FOLDERS = ["data9/sr_phantom1", "data9/sr_moving", "data9/sr_interf", "data9/sr_random_static", "data9/sr_spine"]
+EPISODES = [300, 90, 90, 120, 40]  # per folder, in order: episode ids are numbered across folders
+
+
+def rms(err: np.ndarray) -> float:
+    return float(np.sqrt((err**2).sum(axis=1).mean())) if len(err) else float("nan")
+
+
+def main(paths: list[str]) -> None:
+    for path in paths:
+        ckpt = load_sr_checkpoint(path)
+        data = prepare(FOLDERS, ckpt.config, ckpt.train_config or SRTrainConfig(), progress=False)
+        ds = data.ds
+        z_i, z_r = latents(ckpt.model, ds.frames)
+        lateral = ds.probe_offset[:, :2].astype(np.float64) * 1000.0
+        rows = np.isfinite(lateral).all(axis=1) & (np.linalg.norm(np.nan_to_num(lateral), axis=1) <= 50.0)
+        train_frames = np.isin(ds.frame_episode, data.train_episodes)
+        train, test = rows & train_frames, rows & ~train_frames
+        X = feature_sets(z_i, z_r)["state_256"]
+        pred, lam = fit_probe(X[train], lateral[train], X[test], ds.frame_episode[train])
+        fit_train, _ = fit_probe(X[train], lateral[train], X[train], ds.frame_episode[train])
+        err = np.full_like(lateral, np.nan)
+        err[test] = pred - lateral[test]
+        folder = np.searchsorted(np.cumsum(EPISODES), ds.frame_episode, side="right")
+        dome = np.nan_to_num(ds.yaw_feature[:, 2]) == 0
+        print(f"{path}: held-out {test.sum()} frames, offset RMS {rms(lateral[test]):.2f} mm, probe error {rms(err[test]):.2f} mm (ridge lambda {lam}); "
+              f"on its own training frames {rms(fit_train - lateral[train]):.2f} mm")
+        for name, mask in [*((f, folder == i) for i, f in enumerate(FOLDERS)), ("dome frames", dome), ("not dome", ~dome),
+                           ("in contact", ds.in_contact), ("in the air", ~ds.in_contact),
+                           ("within 10 mm", np.linalg.norm(np.nan_to_num(lateral), axis=1) <= 10.0)]:
+            m = test & mask
+            print(f"  {name:24s} {m.sum():6d} frames  offset RMS {rms(lateral[m]):6.2f} mm  probe error {rms(err[m]):6.2f} mm")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
