@@ -54,6 +54,7 @@ def main() -> None:
     p.add_argument("--minutes", type=float, default=20.0)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--train-fraction", type=float, default=1.0, help="train on this seeded fraction of the training episodes (a learning curve)")
     p.add_argument("--out", required=True)
     a = p.parse_args()
     torch.manual_seed(a.seed)
@@ -67,6 +68,9 @@ def main() -> None:
     ds = load_dataset(FOLDERS, frame_transform=transform)
     cfg = SRTrainConfig()
     train_eps, _ = split_episodes(ds.episode_id, cfg.val_fraction, cfg.seed)
+    if a.train_fraction < 1.0:
+        keep = np.random.default_rng(a.seed).permutation(train_eps)[: max(1, round(a.train_fraction * len(train_eps)))]
+        train_eps = np.sort(keep)
     lateral = ds.probe_offset[:, :2].astype(np.float64) * 1000.0
     near = np.isfinite(lateral).all(axis=1) & (np.linalg.norm(np.nan_to_num(lateral), axis=1) <= 50.0)
     in_train = np.isin(ds.frame_episode, train_eps)
@@ -109,7 +113,7 @@ def main() -> None:
             losses.append(loss.item())
         history.append({"epoch": epoch, "train_loss": round(float(np.mean(losses)), 5), "held_out": score(test_idx), "seconds": round(time.perf_counter() - t0, 1)})
         print(json.dumps(history[-1]), flush=True)
-    result = {"size": a.size, "seed": a.seed, "minutes": a.minutes, "train_frames": int(len(train_idx)), "held_out": history[-1]["held_out"],
+    result = {"size": a.size, "seed": a.seed, "minutes": a.minutes, "train_fraction": a.train_fraction, "train_episodes": int(len(train_eps)), "train_frames": int(len(train_idx)), "held_out": history[-1]["held_out"],
               "train_subset": score(order[:5000]), "history": history}
     json.dump(result, open(a.out, "w"), indent=1)
     print(json.dumps(result["held_out"]), json.dumps(result["train_subset"]))

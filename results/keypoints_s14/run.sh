@@ -19,3 +19,5 @@ cp runs/sr_kp16/sr_report.json results/sr/sr_kp16_report.json
 [ -f $H/offset_breakdown.txt ] || python $H/offset_breakdown.py src/sonobot/pretrained/general/sr.pt runs/sr_kp16/sr.pt > $H/offset_breakdown.txt
 [ -f $H/offset_ceiling_128.json ] || python $H/offset_ceiling.py --size 128 --minutes 22 --seed 0 --out $H/offset_ceiling_128.json
 [ -f $H/offset_ceiling_64.json ] || python $H/offset_ceiling.py --size 64 --minutes 30 --seed 0 --out $H/offset_ceiling_64.json
+[ -f $H/state_mlp_probe.txt ] || python $H/state_mlp_probe.py src/sonobot/pretrained/general/sr.pt runs/sr_kp16/sr.pt > $H/state_mlp_probe.txt
+[ -f $H/offset_ceiling_64_half.json ] || python $H/offset_ceiling.py --size 64 --minutes 30 --seed 0 --train-fraction 0.5 --out $H/offset_ceiling_64_half.json
