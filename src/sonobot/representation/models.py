@@ -248,7 +248,9 @@ class FusedStateEncoder(nn.Module):
     convolution with both filter sets; the second and third become grouped convolutions
     (groups=2: each half sees only its own encoder's channels); the 1/255 scaling and the
     mean of the area downsampling are folded into the first filters, the state
-    standardization into the final linear layers. :meth:`compiled` traces it and lets torch
+    standardization into the final linear layers; the two keypoint branches, where the model
+    has them, become grouped convolutions too, each 1/temperature folded into its last
+    filters. :meth:`compiled` traces it and lets torch
     fold it into oneDNN kernels with pre-packed weights: at batch 1 the plain layers fall
     back to a slow im2col convolution and repack their weights on every call, which made up
     most of the time per frame.
@@ -268,7 +270,7 @@ class FusedStateEncoder(nn.Module):
         self.acts = nn.ModuleList(blk.act for blk in a_blocks)
         self.split = a_blocks[-1].conv.out_channels
         self.keypoints = cfg.keypoints
-        if cfg.keypoints:  # both branches as grouped convolutions; each 1/temperature folded into its last filters
+        if cfg.keypoints:
             branches = (encoder.image_encoder.keypoints, encoder.reward_encoder.keypoints)
             self.keypoint_convs = nn.Sequential(
                 _grouped(*(b.convs[0] for b in branches)), branches[0].convs[1], _grouped(*(b.convs[2] for b in branches), scales=[torch.exp(-b.log_temperature) for b in branches]))
