@@ -67,14 +67,14 @@ def main() -> None:
 
     ds = load_dataset(FOLDERS, frame_transform=transform)
     cfg = SRTrainConfig()
-    train_eps, _ = split_episodes(ds.episode_id, cfg.val_fraction, cfg.seed)
-    if a.train_fraction < 1.0:
+    train_eps, val_eps = split_episodes(ds.episode_id, cfg.val_fraction, cfg.seed)
+    if a.train_fraction < 1.0:  # fewer training episodes; the held-out ones stay the same
         keep = np.random.default_rng(a.seed).permutation(train_eps)[: max(1, round(a.train_fraction * len(train_eps)))]
         train_eps = np.sort(keep)
     lateral = ds.probe_offset[:, :2].astype(np.float64) * 1000.0
     near = np.isfinite(lateral).all(axis=1) & (np.linalg.norm(np.nan_to_num(lateral), axis=1) <= 50.0)
-    in_train = np.isin(ds.frame_episode, train_eps)
-    train_idx, test_idx = np.flatnonzero(near & in_train), np.flatnonzero(near & ~in_train)
+    train_idx = np.flatnonzero(near & np.isin(ds.frame_episode, train_eps))
+    test_idx = np.flatnonzero(near & np.isin(ds.frame_episode, val_eps))
     y = torch.from_numpy((np.nan_to_num(lateral) / SCALE_MM).astype(np.float32))
     net = OffsetNet(a.size).to(memory_format=torch.channels_last)
     opt = torch.optim.Adam(net.parameters(), lr=1e-3)
