@@ -13,34 +13,45 @@ import numpy as np
 
 from sonobot.representation.checkpoint import load_sr_checkpoint
 from sonobot.representation.config import SRTrainConfig
+from sonobot.representation.dataset import read_manifest
 from sonobot.representation.probe import fit_probe
-from sonobot.representation.report import feature_sets, latents
+from sonobot.representation.report import latents
 from sonobot.representation.train import prepare
 
 FOLDERS = ["data9/sr_phantom1", "data9/sr_moving", "data9/sr_interf", "data9/sr_random_static", "data9/sr_spine"]
-EPISODES = [300, 90, 90, 120, 40]  # per folder, in order: episode ids are numbered across folders
 
 
 def rms(err: np.ndarray) -> float:
     return float(np.sqrt((err**2).sum(axis=1).mean())) if len(err) else float("nan")
 
 
+def lateral_mm(ds) -> tuple[np.ndarray, np.ndarray]:
+    """(lateral offset (F, 2) in mm, mask of the frames with one within 50 mm of the target)."""
+    lateral = ds.probe_offset[:, :2].astype(np.float64) * 1000.0
+    return lateral, np.isfinite(lateral).all(axis=1) & (np.linalg.norm(np.nan_to_num(lateral), axis=1) <= 50.0)
+
+
+def held_out_state(path: str):
+    """(dataset, 256-D state per frame, lateral offset in mm, training-frame mask, held-out mask)
+    of SR checkpoint `path` on FOLDERS, split as its training split them."""
+    ckpt = load_sr_checkpoint(path)
+    data = prepare(FOLDERS, ckpt.config, ckpt.train_config or SRTrainConfig(), progress=False)
+    z_i, z_r = latents(ckpt.model, data.ds.frames)
+    lateral, near = lateral_mm(data.ds)
+    in_train = np.isin(data.ds.frame_episode, data.train_episodes)
+    return data.ds, np.concatenate([z_i, z_r], axis=1), lateral, near & in_train, near & ~in_train
+
+
 def main(paths: list[str]) -> None:
     for path in paths:
-        ckpt = load_sr_checkpoint(path)
-        data = prepare(FOLDERS, ckpt.config, ckpt.train_config or SRTrainConfig(), progress=False)
-        ds = data.ds
-        z_i, z_r = latents(ckpt.model, ds.frames)
-        lateral = ds.probe_offset[:, :2].astype(np.float64) * 1000.0
-        rows = np.isfinite(lateral).all(axis=1) & (np.linalg.norm(np.nan_to_num(lateral), axis=1) <= 50.0)
-        train_frames = np.isin(ds.frame_episode, data.train_episodes)
-        train, test = rows & train_frames, rows & ~train_frames
-        X = feature_sets(z_i, z_r)["state_256"]
-        pred, lam = fit_probe(X[train], lateral[train], X[test], ds.frame_episode[train])
-        fit_train, _ = fit_probe(X[train], lateral[train], X[train], ds.frame_episode[train])
+        ds, X, lateral, train, test = held_out_state(path)
+        # one fit; its predictions on the held-out frames, then on its own training frames
+        both, lam = fit_probe(X[train], lateral[train], np.concatenate([X[test], X[train]]), ds.frame_episode[train])
+        pred, fit_train = both[: test.sum()], both[test.sum():]
         err = np.full_like(lateral, np.nan)
         err[test] = pred - lateral[test]
-        folder = np.searchsorted(np.cumsum(EPISODES), ds.frame_episode, side="right")
+        episodes = np.cumsum([read_manifest(f)["collect_config"]["episodes"] for f in FOLDERS])  # ids are numbered across folders
+        folder = np.searchsorted(episodes, ds.frame_episode, side="right")
         dome = np.nan_to_num(ds.yaw_feature[:, 2]) == 0
         print(f"{path}: held-out {test.sum()} frames, offset RMS {rms(lateral[test]):.2f} mm, probe error {rms(err[test]):.2f} mm (ridge lambda {lam}); "
               f"on its own training frames {rms(fit_train - lateral[train]):.2f} mm")

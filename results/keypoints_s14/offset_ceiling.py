@@ -24,7 +24,8 @@ from sonobot.representation.dataset import load_dataset
 from sonobot.representation.models import spatial_softmax
 from sonobot.representation.train import split_episodes
 
-FOLDERS = ["data9/sr_phantom1", "data9/sr_moving", "data9/sr_interf", "data9/sr_random_static", "data9/sr_spine"]
+from offset_breakdown import FOLDERS, lateral_mm, rms
+
 SCALE_MM = 20.0
 
 
@@ -41,11 +42,7 @@ class OffsetNet(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         f = self.convs(x)
-        return self.mlp(torch.cat([self.reduce(f).flatten(1), spatial_softmax(self.points(f), torch.ones(()))], dim=1))
-
-
-def rms(err: np.ndarray) -> float:
-    return round(float(np.sqrt((err**2).sum(axis=1).mean())), 2) if len(err) else float("nan")
+        return self.mlp(torch.cat([self.reduce(f).flatten(1), spatial_softmax(self.points(f))], dim=1))
 
 
 def main() -> None:
@@ -71,8 +68,7 @@ def main() -> None:
     if a.train_fraction < 1.0:  # fewer training episodes; the held-out ones stay the same
         keep = np.random.default_rng(a.seed).permutation(train_eps)[: max(1, round(a.train_fraction * len(train_eps)))]
         train_eps = np.sort(keep)
-    lateral = ds.probe_offset[:, :2].astype(np.float64) * 1000.0
-    near = np.isfinite(lateral).all(axis=1) & (np.linalg.norm(np.nan_to_num(lateral), axis=1) <= 50.0)
+    lateral, near = lateral_mm(ds)
     train_idx = np.flatnonzero(near & np.isin(ds.frame_episode, train_eps))
     test_idx = np.flatnonzero(near & np.isin(ds.frame_episode, val_eps))
     y = torch.from_numpy((np.nan_to_num(lateral) / SCALE_MM).astype(np.float32))
@@ -92,8 +88,9 @@ def main() -> None:
         err = predict(idx) - lateral[idx]
         contact = ds.in_contact[idx]
         close = np.linalg.norm(lateral[idx], axis=1) <= 10.0
-        return {"frames": int(len(idx)), "rmse_mm": rms(err), "in_contact_rmse_mm": rms(err[contact]), "in_contact_offset_rms_mm": rms(lateral[idx][contact]),
-                "within_10mm_rmse_mm": rms(err[close]), "within_10mm_offset_rms_mm": rms(lateral[idx][close])}
+        figures = {"rmse_mm": err, "in_contact_rmse_mm": err[contact], "in_contact_offset_rms_mm": lateral[idx][contact],
+                   "within_10mm_rmse_mm": err[close], "within_10mm_offset_rms_mm": lateral[idx][close]}
+        return {"frames": int(len(idx)), **{k: round(rms(v), 2) for k, v in figures.items()}}
 
     t0, history, epoch = time.perf_counter(), [], 0
     while time.perf_counter() - t0 < 60 * a.minutes:

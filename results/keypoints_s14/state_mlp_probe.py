@@ -12,12 +12,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from sonobot.representation.checkpoint import load_sr_checkpoint
-from sonobot.representation.config import SRTrainConfig
-from sonobot.representation.report import latents
-from sonobot.representation.train import prepare
-
-from offset_breakdown import FOLDERS, rms
+from offset_breakdown import held_out_state, rms
 
 EPOCHS = 60
 
@@ -25,16 +20,9 @@ EPOCHS = 60
 def main(paths: list[str]) -> None:
     torch.manual_seed(0)
     for path in paths:
-        ckpt = load_sr_checkpoint(path)
-        data = prepare(FOLDERS, ckpt.config, ckpt.train_config or SRTrainConfig(), progress=False)
-        ds = data.ds
-        z_i, z_r = latents(ckpt.model, ds.frames)
-        X = np.concatenate([z_i, z_r], axis=1)
+        ds, X, lateral, train, test = held_out_state(path)
         X = (X - X.mean(axis=0)) / (X.std(axis=0) + 1e-6)
-        lateral = ds.probe_offset[:, :2].astype(np.float64) * 1000.0
-        rows = np.isfinite(lateral).all(axis=1) & (np.linalg.norm(np.nan_to_num(lateral), axis=1) <= 50.0)
-        in_train = np.isin(ds.frame_episode, data.train_episodes)
-        train, test = np.flatnonzero(rows & in_train), np.flatnonzero(rows & ~in_train)
+        train, test = np.flatnonzero(train), np.flatnonzero(test)
         x, y = torch.from_numpy(X.astype(np.float32)), torch.from_numpy((np.nan_to_num(lateral) / 20.0).astype(np.float32))
         net = nn.Sequential(nn.Linear(X.shape[1], 256), nn.ReLU(), nn.Linear(256, 256), nn.ReLU(), nn.Linear(256, 2))
         opt = torch.optim.Adam(net.parameters(), lr=1e-3, weight_decay=1e-5)

@@ -55,12 +55,13 @@ class ConvBlock(nn.Module):
         return self.act(F.max_pool2d(x, 2))
 
 
-def spatial_softmax(maps: torch.Tensor, temperature: torch.Tensor) -> torch.Tensor:
+def spatial_softmax(maps: torch.Tensor, temperature: torch.Tensor | None = None) -> torch.Tensor:
     """Expected image coordinates of (N, K, H, W) score maps: a softmax over each map's
-    pixels (scores divided by `temperature`) weighs the pixel centres, x and y in [-1, 1]
-    (left/top to right/bottom). Returns (N, 2K): x_1, y_1, x_2, y_2, ..."""
+    pixels (scores divided by `temperature`, if given) weighs the pixel centres, x and y in
+    [-1, 1] (left/top to right/bottom). Returns (N, 2K): x_1, y_1, x_2, y_2, ..."""
     n, k, h, w = maps.shape
-    weights = torch.softmax(maps.float().reshape(n, k, h * w) / temperature, dim=2).reshape(n, k, h, w)
+    scores = maps.float().reshape(n, k, h * w)
+    weights = torch.softmax(scores if temperature is None else scores / temperature, dim=2).reshape(n, k, h, w)
     xs = torch.linspace(-1.0, 1.0, w, device=maps.device)
     ys = torch.linspace(-1.0, 1.0, h, device=maps.device)
     ex = (weights.sum(dim=2) * xs).sum(dim=2)
@@ -296,7 +297,7 @@ class FusedStateEncoder(nn.Module):
         for i, (conv, act) in enumerate(zip(self.convs, self.acts)):
             x = act(F.max_pool2d(conv(x), 2))
             if i == 0 and self.keypoints:
-                points = spatial_softmax(self.keypoint_convs(x), torch.ones(()))
+                points = spatial_softmax(self.keypoint_convs(x))  # temperatures folded into the filters
         parts = [x[:, : self.split].flatten(1), x[:, self.split :].flatten(1)]
         if points is not None:
             k2 = 2 * self.keypoints
