@@ -9,37 +9,19 @@ import sys
 
 import numpy as np
 import torch
-import torch.nn.functional as F
-from torch import nn
 
 from offset_breakdown import held_out_state, rms
 
-EPOCHS = 60
+from sonobot.representation.probe import MLP_EPOCHS, mlp_probe
+
+EPOCHS = MLP_EPOCHS
 
 
 def mlp_offset_reader(X: np.ndarray, lateral: np.ndarray, train: np.ndarray, stats: np.ndarray | None = None):
-    """An MLP (2 x 256) fit on rows `train` of the state `X`, standardized by the mean and std
-    of `stats` (default: those rows), to the lateral offset (mm); returns the function that
-    reads the offset (mm) from other states. Seed torch first."""
-    stats = X[train] if stats is None else stats
-    mean, std = stats.mean(axis=0), stats.std(axis=0) + 1e-6
-    x = torch.from_numpy(((X[train] - mean) / std).astype(np.float32))
-    y = torch.from_numpy((np.nan_to_num(lateral[train]) / 20.0).astype(np.float32))
-    net = nn.Sequential(nn.Linear(X.shape[1], 256), nn.ReLU(), nn.Linear(256, 256), nn.ReLU(), nn.Linear(256, 2))
-    opt = torch.optim.Adam(net.parameters(), lr=1e-3, weight_decay=1e-5)
-    rng = np.random.default_rng(0)
-    for epoch in range(EPOCHS):
-        for b in np.array_split(rng.permutation(len(x)), max(1, len(x) // 256)):
-            loss = F.mse_loss(net(x[b]), y[b])
-            opt.zero_grad()
-            loss.backward()
-            opt.step()
-
-    @torch.no_grad()
-    def read(states: np.ndarray) -> np.ndarray:
-        return net(torch.from_numpy(((states - mean) / std).astype(np.float32))).numpy().astype(np.float64) * 20.0
-
-    return read
+    """`sonobot.representation.probe.mlp_probe` fit on rows `train` of the state `X` to the
+    lateral offset (mm), standardized by `stats` (default: those rows); returns the function
+    that reads the offset (mm) from other states. Seed torch first."""
+    return mlp_probe(X[train], np.nan_to_num(lateral[train]), stats=stats, scale=20.0, epochs=EPOCHS, seed=None)
 
 
 def main(paths: list[str]) -> None:

@@ -15,6 +15,7 @@ from sonobot.cli import main
 from sonobot.representation.config import SRTrainConfig
 from sonobot.representation.dataset import CHUNK_KEYS, EpisodeRecorder, load_dataset, read_chunk, yaw_feature
 from sonobot.representation.models import SRModel
+from sonobot.representation.probe import mlp_probe
 from sonobot.representation.report import offset_report, yaw_report
 from sonobot.representation.train import REPORT_NAME, offset_head, prepare, train_sr
 
@@ -91,13 +92,30 @@ def test_the_offset_probe_measures_lateral_precision_in_mm():
     assert offset_report(data, good, noise, train) is None
 
 
+def test_the_mlp_probe_reads_an_offset_that_a_linear_probe_cannot():
+    rng = np.random.default_rng(1)
+    n = 1500
+    offset = rng.uniform(-0.04, 0.04, (n, 3))
+    # the state holds the offset through a fold the linear probe cannot undo (|x|, not x) and a cube
+    X = np.concatenate([np.abs(offset[:, :2]) * 50, np.sign(offset[:, :2]), (offset[:, :2] * 50) ** 3, rng.normal(size=(n, 4))], axis=1)
+    X[:, 2:4] *= np.abs(offset[:, :2]) > 0.03  # the sign only shows far out
+    data = type("D", (), {"probe_offset": offset.astype(np.float32), "frame_episode": np.repeat(np.arange(75), 20)})()
+    train = data.frame_episode < 60
+    r = offset_report(data, X, X, train, mlp=True)["state_256"]
+    assert r["mlp_rmse_mm"] < 0.6 * r["rmse_mm"] and min(r["mlp_r2"]) > max(r["r2"])
+    assert "mlp_rmse_mm" not in offset_report(data, X, X, train)["state_256"]  # off by default
+    with pytest.raises(ValueError, match="finite"):
+        mlp_probe(X[:10], np.full((10, 2), np.nan))
+
+
 def test_cli_sr_offset_scores_checkpoints(stub_dataset, tmp_path, capsys):
     ckpt = tmp_path / "sr.pt"
     train_sr(stub_dataset, ckpt, replace(TINY_TRAIN, epochs=1), TINY_MODEL, progress=False, timing=False)
     out = tmp_path / "offset.json"
-    assert main(["experiment", "sr-offset", "--sr", str(ckpt), "--data", stub_dataset, "--out", str(out), "--near-mm", "2000"]) == 0
+    assert main(["experiment", "sr-offset", "--sr", str(ckpt), "--data", stub_dataset, "--out", str(out), "--near-mm", "2000", "--mlp"]) == 0
     result = json.loads(out.read_text())["results"][0]
-    assert result["state_256"]["rmse_mm"] > 0 and result["val_frames"] > 0 and "lateral offset RMSE" in capsys.readouterr().out
+    assert result["state_256"]["rmse_mm"] > 0 and result["state_256"]["mlp_rmse_mm"] > 0 and result["val_frames"] > 0
+    assert "MLP probe" in capsys.readouterr().out
     assert main(["experiment", "sr-offset", "--sr", str(tmp_path / "none.pt"), "--data", stub_dataset, "--out", str(out)]) == 2
     assert main(["experiment", "sr-offset", "--sr", str(ckpt), "--data", stub_dataset, "--near-mm", "0"]) == 2
 

@@ -3,7 +3,9 @@
 For each checkpoint, the held-out linear probe of the lateral probe-target offset
 (:func:`sonobot.representation.report.offset_report`) on dataset folders that record the
 offset (``sonobot collect`` since session 8), and where they record the phantom's yaw
-(since session 9) the yaw probe (:func:`sonobot.representation.report.yaw_report`). The episodes are split as ``train-sr`` splits
+(since session 9) the yaw probe (:func:`sonobot.representation.report.yaw_report`); with
+``--mlp`` also an MLP probe of the offset (what a policy's network reads; a linear probe
+undersells it). The episodes are split as ``train-sr`` splits
 them (the checkpoint's seed and validation fraction), so with the folders a checkpoint was
 trained on, in the same order, the scored episodes are ones it never saw. Writes
 ``--out`` (JSON).
@@ -29,10 +31,12 @@ def add_arguments(parser) -> None:
     parser.add_argument("--data", nargs="+", required=True, metavar="DIR", help="dataset folder(s) with the probe offset recorded")
     parser.add_argument("--near-mm", type=float, default=1000 * OFFSET_NEAR_M,
                         help=f"score frames with the probe within this lateral distance (mm) of the target (default {1000 * OFFSET_NEAR_M:g})")
+    parser.add_argument("--mlp", action="store_true",
+                        help="also score an MLP probe of the offset from the full state (what a policy's network can read; slower)")
     parser.add_argument("--out", default="results/sr_offset.json", help="JSON file to write (default results/sr_offset.json)")
 
 
-def score(checkpoint: str | Path, folders: list[str], near_mm: float = 1000 * OFFSET_NEAR_M) -> dict:
+def score(checkpoint: str | Path, folders: list[str], near_mm: float = 1000 * OFFSET_NEAR_M, mlp: bool = False) -> dict:
     """The offset probe of one checkpoint on `folders` (held-out episodes)."""
     from sonobot.representation.checkpoint import load_sr_checkpoint
     from sonobot.representation.config import SRTrainConfig
@@ -46,7 +50,7 @@ def score(checkpoint: str | Path, folders: list[str], near_mm: float = 1000 * OF
         raise ValueError(f"data: {folders} record no probe offset (collected before it was recorded); recollect with `sonobot collect`")
     z_i, z_r = latents(ckpt.model, data.ds.frames)
     train_frames = np.isin(data.ds.frame_episode, data.train_episodes)
-    report = offset_report(data.ds, z_i, z_r, train_frames, near=near_mm / 1000.0)
+    report = offset_report(data.ds, z_i, z_r, train_frames, near=near_mm / 1000.0, mlp=mlp)
     if report is None:
         raise ValueError(f"data: too few frames near the target in {folders} to fit and score the probe")
     return {"checkpoint": str(checkpoint), "offset_weight": cfg.offset_weight, "yaw_weight": cfg.yaw_weight, "model_size": ckpt.config.model_size,
@@ -59,10 +63,11 @@ def run(args) -> int:
     t0 = time.perf_counter()
     results = []
     for path in args.sr:
-        r = score(path, list(args.data), args.near_mm)
+        r = score(path, list(args.data), args.near_mm, args.mlp)
         results.append(r)
+        mlp = f"; MLP probe {r['state_256']['mlp_rmse_mm']} mm" if args.mlp else ""
         print(f"{path}: lateral offset RMSE {r['state_256']['rmse_mm']} mm from the state (S^I {r['image_latent']['rmse_mm']}, "
-              f"S^R {r['reward_latent']['rmse_mm']}; offsets {r['val_offset_rms_mm']} mm RMS, {r['val_frames']} held-out frames)")
+              f"S^R {r['reward_latent']['rmse_mm']}; offsets {r['val_offset_rms_mm']} mm RMS, {r['val_frames']} held-out frames){mlp}")
         if r["yaw_probe"] is not None:
             y = r["yaw_probe"]
             print(f"{path}: phantom yaw RMSE {y['state_256']['rmse_deg']}° from the state (S^I {y['image_latent']['rmse_deg']}°, "

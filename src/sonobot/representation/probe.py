@@ -89,3 +89,48 @@ def ridge_probe(X_train: np.ndarray, Y_train: np.ndarray, X_test: np.ndarray, Y_
     on the test rows: ``{"r2": [...], "lambda": λ}`` (NaN R² -> None for JSON)."""
     prediction, best = fit_probe(X_train, Y_train, X_test, groups_train, lambdas)
     return {"r2": r2_list(Y_test, prediction), "lambda": best}
+
+
+MLP_EPOCHS = 60
+"""Passes over the training rows of :func:`mlp_probe` (Adam, lr 1e-3, minibatches of 256)."""
+
+
+def mlp_probe(X_train: np.ndarray, Y_train: np.ndarray, stats: np.ndarray | None = None, scale: float = 1.0, epochs: int = MLP_EPOCHS,
+              seed: int | None = 0):
+    """A nonlinear probe: an MLP (two hidden layers of 256, ReLU) fit by mean squared error from
+    X to Y / `scale` on the training rows, features standardized by the mean and std of `stats`
+    (default: the training rows). Returns the function that predicts Y from other rows. A
+    policy reads its state through such a network, so this bounds what it can read better
+    than a linear probe does. `seed` seeds torch (None: the caller has).
+    """
+    import torch
+    import torch.nn.functional as F
+    from torch import nn
+
+    X_train = np.asarray(X_train)
+    Y_train = np.asarray(Y_train, dtype=np.float64).reshape(len(X_train), -1)
+    if not np.isfinite(Y_train).all():
+        raise ValueError("Y_train must be finite (drop the rows without a label)")
+    if len(X_train) < 2:
+        raise ValueError(f"mlp_probe needs at least 2 training rows, got {len(X_train)}")
+    if seed is not None:
+        torch.manual_seed(seed)
+    stats = X_train if stats is None else np.asarray(stats)
+    mean, std = stats.mean(axis=0), stats.std(axis=0) + 1e-6
+    x = torch.from_numpy(((X_train - mean) / std).astype(np.float32))
+    y = torch.from_numpy((Y_train / scale).astype(np.float32))
+    net = nn.Sequential(nn.Linear(x.shape[1], 256), nn.ReLU(), nn.Linear(256, 256), nn.ReLU(), nn.Linear(256, y.shape[1]))
+    opt = torch.optim.Adam(net.parameters(), lr=1e-3, weight_decay=1e-5)
+    rng = np.random.default_rng(0 if seed is None else seed)
+    for _ in range(epochs):
+        for b in np.array_split(rng.permutation(len(x)), max(1, len(x) // 256)):
+            loss = F.mse_loss(net(x[b]), y[b])
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+
+    @torch.no_grad()
+    def predict(X: np.ndarray) -> np.ndarray:
+        return net(torch.from_numpy(((np.asarray(X) - mean) / std).astype(np.float32))).numpy().astype(np.float64) * scale
+
+    return predict

@@ -15,7 +15,7 @@ import torch
 
 from sonobot.representation.dataset import US_STATE_NAMES, SRDataset
 from sonobot.representation.models import SRModel, StateEncoder, measure_state_encoder_ms
-from sonobot.representation.probe import fit_probe, r2_list, r2_score, ridge_probe
+from sonobot.representation.probe import fit_probe, mlp_probe, r2_list, r2_score, ridge_probe
 
 PROBE_TARGETS: tuple[str, ...] = ("force_x", "force_y", "force_z") + US_STATE_NAMES
 """Columns the linear probes recover: contact force (N, world frame) and the US state."""
@@ -98,12 +98,14 @@ OFFSET_NEAR_M = 0.05
 offset probe scores: the precision that decides an image is the one near the target."""
 
 
-def offset_report(data: SRDataset, z_i: np.ndarray, z_r: np.ndarray, train_frames: np.ndarray, near: float = OFFSET_NEAR_M) -> dict[str, Any] | None:
+def offset_report(data: SRDataset, z_i: np.ndarray, z_r: np.ndarray, train_frames: np.ndarray, near: float = OFFSET_NEAR_M,
+                  mlp: bool = False) -> dict[str, Any] | None:
     """Held-out linear probe of the lateral (x, y) probe-target offset (mm) from the full
     state, from S^I and from S^R, fit and scored on frames within `near` of the target:
-    R² per axis and the RMS error (mm) of the offset vector. None where fewer than 10
-    training or held-out frames qualify (as where the data has no offsets, collected before
-    they were recorded)."""
+    R² per axis and the RMS error (mm) of the offset vector. With `mlp`, the full state's
+    entry also gets those of the MLP probe (:func:`sonobot.representation.probe.mlp_probe`,
+    seed 0): ``mlp_r2``, ``mlp_rmse_mm``. None where fewer than 10 training or held-out
+    frames qualify (as where the data has no offsets, collected before they were recorded)."""
     lateral = data.probe_offset[:, :2].astype(np.float64) * 1000.0
     known = np.isfinite(lateral).all(axis=1)
     rows = known & (np.linalg.norm(np.nan_to_num(lateral), axis=1) <= near * 1000.0)
@@ -112,12 +114,21 @@ def offset_report(data: SRDataset, z_i: np.ndarray, z_r: np.ndarray, train_frame
         return None
     features = feature_sets(z_i, z_r)
     out: dict[str, Any] = {"near_mm": near * 1000.0, "train_frames": int(train.sum()), "val_frames": int(test.sum()),
-                           "val_offset_rms_mm": round(float(np.sqrt((lateral[test] ** 2).sum(axis=1).mean())), 2)}
+                           "val_offset_rms_mm": _rms_mm(lateral[test])}
     for name, X in features.items():
         prediction, lam = fit_probe(X[train], lateral[train], X[test], data.frame_episode[train])
         err = prediction - lateral[test]
-        out[name] = {"r2": r2_list(lateral[test], prediction), "lambda": lam, "rmse_mm": round(float(np.sqrt((err ** 2).sum(axis=1).mean())), 2)}
+        out[name] = {"r2": r2_list(lateral[test], prediction), "lambda": lam, "rmse_mm": _rms_mm(err)}
+    if mlp:
+        X = features["state_256"]
+        prediction = mlp_probe(X[train], lateral[train], scale=20.0)(X[test])
+        out["state_256"].update(mlp_r2=r2_list(lateral[test], prediction), mlp_rmse_mm=_rms_mm(prediction - lateral[test]))
     return out
+
+
+def _rms_mm(err: np.ndarray) -> float:
+    """RMS length (mm) of the rows of an (n, 2) error in mm, rounded for JSON."""
+    return round(float(np.sqrt((err**2).sum(axis=1).mean())), 2)
 
 
 def yaw_report(data: SRDataset, z_i: np.ndarray, z_r: np.ndarray, train_frames: np.ndarray) -> dict[str, Any] | None:
