@@ -1,0 +1,34 @@
+"""Session 15: Table I (ours, success per cell) of the general policy's warm start on the SR model
+trained on twice the episodes (policy.sh: runs/general_2x), beside the shipped general policy and
+the shipped ensemble, on the seed sets measured so far, from the committed JSONs; then the pooled
+figures and the gaps to session 9's baseline under interference (seeds 5000-5029). Run from the
+repository root: python results/data2x_s15/compare.py > results/data2x_s15/compare.md"""
+
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "ensemble_s12"))
+from compare import probe, show, table  # noqa: E402
+
+H = Path("results/data2x_s15")
+seeds = {
+    5000: {"general": table("results/robustness_general/robustness.json"),
+           "shipped ensemble": table("results/robustness_ensemble/robustness.json")},
+    6000: {"general": table("results/ensemble_s12/general_seed6000/robustness.json"),
+           "shipped ensemble": probe("results/ensemble_s12/mean_seed6000.json")},
+}
+for seed, rows in seeds.items():
+    path = H / f"seed{seed}" / "robustness.json"
+    if path.exists():
+        rows["general on 2x SR data"] = table(path)
+    show(f"Seeds {seed}-{seed + 29}", rows)
+names = [k for k in seeds[5000] if all(k in s for s in seeds.values())]
+print("\nSeed sets measured by every policy (960 episodes each where both): "
+      + ", ".join(f"{k} {100 * sum(sum(s[k].values()) for s in seeds.values()) / sum(len(s[k]) for s in seeds.values()):.1f}%" for k in names))
+baseline = json.load(open("results/robustness_search20/robustness.json"))["cells"]  # session 9's baseline, seeds 5000-5029
+for name in seeds[5000]:
+    for cond in ("interference-static", "interference-moved"):
+        gaps = [round(100 * (seeds[5000][name][f"{ph}/{cond}"] - baseline[f"{ph}/{cond}"]["baseline"]["success_rate"]))
+                for ph in ("phantom1", "phantom2", "phantom3", "spine")]
+        print(f"{name} minus baseline, {cond} (phantoms 1-3, spine; points): {' / '.join(f'{g:+d}' for g in gaps)}")
