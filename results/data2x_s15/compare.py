@@ -4,12 +4,11 @@ the shipped ensemble, on the seed sets measured so far, from the committed JSONs
 figures and the gaps to session 9's baseline under interference (seeds 5000-5029). Run from the
 repository root: python results/data2x_s15/compare.py > results/data2x_s15/compare.md"""
 
-import json
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "ensemble_s12"))
-from compare import probe, show, table  # noqa: E402
+from compare import print_baseline_gaps, probe, show, table  # noqa: E402
 
 H = Path("results/data2x_s15")
 seeds = {
@@ -26,9 +25,5 @@ for seed, rows in seeds.items():
 names = [k for k in seeds[5000] if all(k in s for s in seeds.values())]
 print("\nSeed sets measured by every policy (960 episodes each where both): "
       + ", ".join(f"{k} {100 * sum(sum(s[k].values()) for s in seeds.values()) / sum(len(s[k]) for s in seeds.values()):.1f}%" for k in names))
-baseline = json.load(open("results/robustness_search20/robustness.json"))["cells"]  # session 9's baseline, seeds 5000-5029
 for name in seeds[5000]:
-    for cond in ("interference-static", "interference-moved"):
-        gaps = [round(100 * (seeds[5000][name][f"{ph}/{cond}"] - baseline[f"{ph}/{cond}"]["baseline"]["success_rate"]))
-                for ph in ("phantom1", "phantom2", "phantom3", "spine")]
-        print(f"{name} minus baseline, {cond} (phantoms 1-3, spine; points): {' / '.join(f'{g:+d}' for g in gaps)}")
+    print_baseline_gaps(name, seeds[5000][name])

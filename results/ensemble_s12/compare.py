@@ -17,6 +17,16 @@ def probe(*paths):
     return {k: v for p in paths for k, v in json.load(open(p))["cells"].items()}
 
 
+def print_baseline_gaps(name, cells):
+    """Points by which `cells` (seeds 5000-5029) lead session 9's baseline on the same seeds under
+    interference, per phantom."""
+    baseline = json.load(open("results/robustness_search20/robustness.json"))["cells"]
+    for cond in ("interference-static", "interference-moved"):
+        gaps = [round(100 * (cells[f"{ph}/{cond}"] - baseline[f"{ph}/{cond}"]["baseline"]["success_rate"]))
+                for ph in ("phantom1", "phantom2", "phantom3", "spine")]
+        print(f"{name} minus baseline, {cond} (phantoms 1-3, spine; points): {' / '.join(f'{g:+d}' for g in gaps)}")
+
+
 def show(title, rows):
     cells = list(next(iter(rows.values())))
     print(f"\n{title}\n\n| cell | " + " | ".join(rows) + " |\n|---|" + "---|" * len(rows))
@@ -41,9 +51,4 @@ if __name__ == "__main__":
                               table("results/ensemble_s12/ensemble3_seed6000/robustness.json")]}
     print("\nBoth seed sets (32 cell-runs, 960 episodes each): "
           + ", ".join(f"{k} {100 * sum(sum(t.values()) for t in v) / sum(len(t) for t in v):.1f}%" for k, v in both.items()))
-    baseline = json.load(open("results/robustness_search20/robustness.json"))["cells"]  # session 9's baseline, same seeds
-    ens = table("results/robustness_ensemble/robustness.json")
-    for cond in ("interference-static", "interference-moved"):
-        gaps = [round(100 * (ens[f"{ph}/{cond}"] - baseline[f"{ph}/{cond}"]["baseline"]["success_rate"]))
-                for ph in ("phantom1", "phantom2", "phantom3", "spine")]
-        print(f"ensemble minus baseline, {cond} (phantoms 1-3, spine; points): {' / '.join(f'{g:+d}' for g in gaps)}")
+    print_baseline_gaps("ensemble", table("results/robustness_ensemble/robustness.json"))

@@ -6,12 +6,11 @@ on seeds 5000-5029 and 6000-6029, from the committed JSONs; then the pooled figu
 sets) and the gaps to session 9's baseline under interference. Run from the repository root:
 python results/ensemble_s13/compare.py > results/ensemble_s13/compare.md"""
 
-import json
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "ensemble_s12"))
-from compare import probe, show, table  # noqa: E402
+from compare import print_baseline_gaps, probe, show, table  # noqa: E402
 
 S13 = "results/ensemble_s13"
 seeds = {
@@ -37,12 +36,8 @@ print("\nBoth seed sets (32 cell-runs, 960 episodes each): "
                   for k in seeds[5000]))
 print("Cells >= 90% on both seed sets: "
       + ", ".join(f"{k} {sum(all(s[k][c] >= 0.9 - 1e-9 for s in seeds.values()) for c in seeds[5000][k])}" for k in seeds[5000]))
-baseline = json.load(open("results/robustness_search20/robustness.json"))["cells"]  # session 9's baseline, seeds 5000-5029
 for name in seeds[5000]:
-    for cond in ("interference-static", "interference-moved"):
-        gaps = [round(100 * (seeds[5000][name][f"{ph}/{cond}"] - baseline[f"{ph}/{cond}"]["baseline"]["success_rate"]))
-                for ph in ("phantom1", "phantom2", "phantom3", "spine")]
-        print(f"{name} minus baseline, {cond} (phantoms 1-3, spine; points): {' / '.join(f'{g:+d}' for g in gaps)}")
+    print_baseline_gaps(name, seeds[5000][name])
 
 
 def failure_kinds(path):
