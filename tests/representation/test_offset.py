@@ -106,6 +106,8 @@ def test_the_mlp_probe_reads_an_offset_that_a_linear_probe_cannot():
     assert "mlp_rmse_mm" not in offset_report(data, X, X, train)["state_256"]  # off by default
     with pytest.raises(ValueError, match="finite"):
         mlp_probe(X[:10], np.full((10, 2), np.nan))
+    with pytest.raises(ValueError, match="epochs"):
+        mlp_probe(X[:10], X[:10, :2], epochs=0)
 
 
 def test_cli_sr_offset_scores_checkpoints(stub_dataset, tmp_path, capsys):

@@ -101,7 +101,8 @@ def mlp_probe(X_train: np.ndarray, Y_train: np.ndarray, stats: np.ndarray | None
     X to Y / `scale` on the training rows, features standardized by the mean and std of `stats`
     (default: the training rows). Returns the function that predicts Y from other rows. A
     policy reads its state through such a network, so this bounds what it can read better
-    than a linear probe does. `seed` seeds torch (None: the caller has).
+    than a linear probe does. `seed` seeds torch's initialization and the minibatch order
+    (None: the caller has seeded torch, and the order uses seed 0).
     """
     import torch
     import torch.nn.functional as F
@@ -113,6 +114,10 @@ def mlp_probe(X_train: np.ndarray, Y_train: np.ndarray, stats: np.ndarray | None
         raise ValueError("Y_train must be finite (drop the rows without a label)")
     if len(X_train) < 2:
         raise ValueError(f"mlp_probe needs at least 2 training rows, got {len(X_train)}")
+    if not (isinstance(epochs, int) and epochs >= 1):
+        raise ValueError(f"epochs must be a whole number >= 1, got {epochs!r}")
+    if not (np.isfinite(scale) and scale > 0):
+        raise ValueError(f"scale must be a positive number, got {scale!r}")
     if seed is not None:
         torch.manual_seed(seed)
     stats = X_train if stats is None else np.asarray(stats)

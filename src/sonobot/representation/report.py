@@ -121,7 +121,7 @@ def offset_report(data: SRDataset, z_i: np.ndarray, z_r: np.ndarray, train_frame
         out[name] = {"r2": r2_list(lateral[test], prediction), "lambda": lam, "rmse_mm": _rms_mm(err)}
     if mlp:
         X = features["state_256"]
-        prediction = mlp_probe(X[train], lateral[train], scale=20.0)(X[test])
+        prediction = mlp_probe(X[train], lateral[train], scale=20.0)(X[test])  # offsets of tens of mm, regressed near unit scale
         out["state_256"].update(mlp_r2=r2_list(lateral[test], prediction), mlp_rmse_mm=_rms_mm(prediction - lateral[test]))
     return out
 
