@@ -14,12 +14,12 @@ import numpy as np
 import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "keypoints_s14"))
-from offset_breakdown import FOLDERS, lateral_mm, rms  # noqa: E402
+from offset_breakdown import FOLDERS, rms  # noqa: E402
 from state_mlp_probe import mlp_offset_reader  # noqa: E402
 
 from sonobot.representation.checkpoint import load_sr_checkpoint  # noqa: E402
 from sonobot.representation.dataset import load_dataset  # noqa: E402
-from sonobot.representation.report import latents  # noqa: E402
+from sonobot.representation.report import latents, lateral_offset_mm  # noqa: E402
 from sonobot.representation.train import input_cache  # noqa: E402
 
 NEW = [f.replace("data9/", "data15/") for f in FOLDERS]
@@ -33,7 +33,7 @@ def states(model, cfg, folders: list[str]) -> tuple[np.ndarray, np.ndarray, np.n
     for folder in folders:
         ds = load_dataset([folder], frame_transform=input_cache(cfg), progress=False)
         z_i, z_r = latents(model, ds.frames)
-        lateral, near = lateral_mm(ds)
+        lateral, near = lateral_offset_mm(ds)
         out.append((np.concatenate([z_i, z_r], axis=1)[near], lateral[near], ds.in_contact[near]))
     return tuple(np.concatenate(parts) for parts in zip(*out))
 

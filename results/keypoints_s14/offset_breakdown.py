@@ -15,7 +15,7 @@ from sonobot.representation.checkpoint import load_sr_checkpoint
 from sonobot.representation.config import SRTrainConfig
 from sonobot.representation.dataset import read_manifest
 from sonobot.representation.probe import fit_probe
-from sonobot.representation.report import latents
+from sonobot.representation.report import latents, lateral_offset_mm
 from sonobot.representation.train import prepare
 
 FOLDERS = ["data9/sr_phantom1", "data9/sr_moving", "data9/sr_interf", "data9/sr_random_static", "data9/sr_spine"]
@@ -25,19 +25,13 @@ def rms(err: np.ndarray) -> float:
     return float(np.sqrt((err**2).sum(axis=1).mean())) if len(err) else float("nan")
 
 
-def lateral_mm(ds) -> tuple[np.ndarray, np.ndarray]:
-    """(lateral offset (F, 2) in mm, mask of the frames with one within 50 mm of the target)."""
-    lateral = ds.probe_offset[:, :2].astype(np.float64) * 1000.0
-    return lateral, np.isfinite(lateral).all(axis=1) & (np.linalg.norm(np.nan_to_num(lateral), axis=1) <= 50.0)
-
-
 def held_out_state(path: str):
     """(dataset, 256-D state per frame, lateral offset in mm, training-frame mask, held-out mask)
     of SR checkpoint `path` on FOLDERS, split as its training split them."""
     ckpt = load_sr_checkpoint(path)
     data = prepare(FOLDERS, ckpt.config, ckpt.train_config or SRTrainConfig(), progress=False)
     z_i, z_r = latents(ckpt.model, data.ds.frames)
-    lateral, near = lateral_mm(data.ds)
+    lateral, near = lateral_offset_mm(data.ds)  # within 50 mm
     in_train = np.isin(data.ds.frame_episode, data.train_episodes)
     return data.ds, np.concatenate([z_i, z_r], axis=1), lateral, near & in_train, near & ~in_train
 

@@ -22,9 +22,10 @@ from torch import nn
 from sonobot.representation.config import SRTrainConfig
 from sonobot.representation.dataset import load_dataset
 from sonobot.representation.models import spatial_softmax
+from sonobot.representation.report import lateral_offset_mm
 from sonobot.representation.train import split_episodes
 
-from offset_breakdown import FOLDERS, lateral_mm, rms
+from offset_breakdown import FOLDERS, rms
 
 SCALE_MM = 20.0
 
@@ -68,7 +69,7 @@ def main() -> None:
     if a.train_fraction < 1.0:  # fewer training episodes; the held-out ones stay the same
         keep = np.random.default_rng(a.seed).permutation(train_eps)[: max(1, round(a.train_fraction * len(train_eps)))]
         train_eps = np.sort(keep)
-    lateral, near = lateral_mm(ds)
+    lateral, near = lateral_offset_mm(ds)
     train_idx = np.flatnonzero(near & np.isin(ds.frame_episode, train_eps))
     test_idx = np.flatnonzero(near & np.isin(ds.frame_episode, val_eps))
     y = torch.from_numpy((np.nan_to_num(lateral) / SCALE_MM).astype(np.float32))

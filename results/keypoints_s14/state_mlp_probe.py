@@ -14,14 +14,12 @@ from offset_breakdown import held_out_state, rms
 
 from sonobot.representation.probe import MLP_EPOCHS, mlp_probe
 
-EPOCHS = MLP_EPOCHS
-
 
 def mlp_offset_reader(X: np.ndarray, lateral: np.ndarray, train: np.ndarray, stats: np.ndarray | None = None):
     """`sonobot.representation.probe.mlp_probe` fit on rows `train` of the state `X` to the
     lateral offset (mm), standardized by `stats` (default: those rows); returns the function
     that reads the offset (mm) from other states. Seed torch first."""
-    return mlp_probe(X[train], np.nan_to_num(lateral[train]), stats=stats, scale=20.0, epochs=EPOCHS, seed=None)
+    return mlp_probe(X[train], np.nan_to_num(lateral[train]), stats=stats, scale=20.0, epochs=MLP_EPOCHS, seed=None)
 
 
 def main(paths: list[str]) -> None:
@@ -32,7 +30,7 @@ def main(paths: list[str]) -> None:
         err, err_train = read(X[test]) - lateral[test], read(X[train]) - lateral[train]
         contact = ds.in_contact[test]
         close = np.linalg.norm(lateral[test], axis=1) <= 10.0
-        print(f"{path}: MLP probe ({EPOCHS} epochs) held-out {test.sum()} frames: {rms(err):.2f} mm; in contact {rms(err[contact]):.2f} mm; "
+        print(f"{path}: MLP probe ({MLP_EPOCHS} epochs) held-out {test.sum()} frames: {rms(err):.2f} mm; in contact {rms(err[contact]):.2f} mm; "
               f"within 10 mm {rms(err[close]):.2f} mm; on its training frames {rms(err_train):.2f} mm")
 
 

@@ -98,6 +98,13 @@ OFFSET_NEAR_M = 0.05
 offset probe scores: the precision that decides an image is the one near the target."""
 
 
+def lateral_offset_mm(data: SRDataset, near: float = OFFSET_NEAR_M) -> tuple[np.ndarray, np.ndarray]:
+    """(lateral (x, y) probe-target offset per frame in mm, (F, 2), NaN where not recorded;
+    mask of the frames with one recorded within `near` (m) of the target)."""
+    lateral = data.probe_offset[:, :2].astype(np.float64) * 1000.0
+    return lateral, np.isfinite(lateral).all(axis=1) & (np.linalg.norm(np.nan_to_num(lateral), axis=1) <= near * 1000.0)
+
+
 def offset_report(data: SRDataset, z_i: np.ndarray, z_r: np.ndarray, train_frames: np.ndarray, near: float = OFFSET_NEAR_M,
                   mlp: bool = False) -> dict[str, Any] | None:
     """Held-out linear probe of the lateral (x, y) probe-target offset (mm) from the full
@@ -106,9 +113,7 @@ def offset_report(data: SRDataset, z_i: np.ndarray, z_r: np.ndarray, train_frame
     entry also gets those of the MLP probe (:func:`sonobot.representation.probe.mlp_probe`,
     seed 0): ``mlp_r2``, ``mlp_rmse_mm``. None where fewer than 10 training or held-out
     frames qualify (as where the data has no offsets, collected before they were recorded)."""
-    lateral = data.probe_offset[:, :2].astype(np.float64) * 1000.0
-    known = np.isfinite(lateral).all(axis=1)
-    rows = known & (np.linalg.norm(np.nan_to_num(lateral), axis=1) <= near * 1000.0)
+    lateral, rows = lateral_offset_mm(data, near)
     train, test = rows & train_frames, rows & ~train_frames
     if train.sum() < 10 or test.sum() < 10:
         return None
