@@ -13,24 +13,15 @@
 # Re-run to go on: a stopped warm start resumes at its next round.
 set -e
 cd "$(dirname "$0")/../.."  # the repository root
-source .venv/bin/activate
-export OPENBLAS_NUM_THREADS=1
+source results/data2x_s15/common.sh
 H=results/dagger30_s16
 R=runs/general_2x_r30
-TRAIN=(train --pipeline ours --sr runs/sr_2x/sr.pt --run-dir $R --steps 0 --envs 6 --seed 0
-       --bc-episodes 80 --dagger-rounds 30 --dagger-episodes 40 --log-std-init -1.6 --learning-rate 1e-4
-       --target-kl 0.015 --phantom any --history 1 --expert-boost proportional --expert-press-force 15
-       --expert-max-boost 0 --expert-recover-force 4 --expert-yaw-blind unseen --expert-sweep-mm 5
-       --env-variant motion=static --env-variant motion=static,interference=occlusion
-       --env-variant motion=moving --env-variant motion=moving,interference=occlusion
-       --env-variant phantom=phantom3,motion=static,interference=occlusion
-       --env-variant phantom=phantom3,motion=moving,interference=occlusion)
 if [ ! -d $R/checkpoints/step_0 ]; then
     WS=runs/general_2x_ws21
     [ -f $WS/progress.json ] || WS=runs/general_2x_ws20
     if [ ! -d $R ] && [ -f $WS/progress.json ]; then
-        # the config.json that the command above writes: the 20-round run's (written by the same
-        # command with 20 rounds) with 30 rounds and this run's folder
+        # the config.json that general_2x writes: the 20-round run's (written by it with 20
+        # rounds) with 30 rounds and this run's folder
         mkdir -p $R
         python - <<PY
 import json
@@ -41,16 +32,8 @@ PY
         cp runs/general_2x/sr.pt $R/sr.pt
         cp -a $WS $R/warm_start
     fi
-    [ -d $R ] && RESUME=--resume || RESUME=
-    sonobot "${TRAIN[@]}" $RESUME
 fi
+general_2x $R 0 30
 cp $R/bc.json $H/bc.json
-T=(experiment robustness --trials 30 --cache-dir runs/robustness --policy $R/checkpoints/step_0 --methods ours)
-for seed in ${SEEDS:-5000 6000}; do
-    [ -f $H/seed$seed/robustness.json ] && continue
-    sonobot "${T[@]}" --seed $seed --phantoms phantom1 phantom2 --out-dir runs/t1_r30_${seed}_a > runs/t1_r30_${seed}_a.log 2>&1 &
-    sonobot "${T[@]}" --seed $seed --phantoms phantom3 spine --out-dir runs/t1_r30_${seed}_b > runs/t1_r30_${seed}_b.log 2>&1 &
-    wait
-    sonobot "${T[@]}" --seed $seed --out-dir $H/seed$seed  # every cell now comes from the cache
-done
+table1 $R/checkpoints/step_0 $H r30
 echo "dagger30 run.sh done $(date)"

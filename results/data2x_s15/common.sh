@@ -1,0 +1,38 @@
+# Sourced by the session 15-16 scripts (results/data2x_s15/policy.sh, results/dagger30_s16/run.sh,
+# results/ensemble_2x_s16/run.sh) from the repository root: the venv, one BLAS thread per process,
+# and the two commands below.
+source .venv/bin/activate
+export OPENBLAS_NUM_THREADS=1
+
+# general_2x RUN_DIR SEED ROUNDS: the shipped general policy's warm start
+# (src/sonobot/pretrained/general/README.md, the same options) on the SR model trained on twice
+# the episodes (results/data2x_s15/run.sh: runs/sr_2x), with SEED and ROUNDS DAgger rounds. It
+# resumes a stopped warm start at its next round and skips a finished one.
+general_2x() {
+    local R=$1 RESUME=
+    [ -d "$R/checkpoints/step_0" ] && return 0
+    [ -d "$R" ] && RESUME=--resume
+    sonobot train --pipeline ours --sr runs/sr_2x/sr.pt --run-dir "$R" --steps 0 --envs 6 --seed "$2" \
+        --bc-episodes 80 --dagger-rounds "$3" --dagger-episodes 40 --log-std-init -1.6 --learning-rate 1e-4 \
+        --target-kl 0.015 --phantom any --history 1 --expert-boost proportional --expert-press-force 15 \
+        --expert-max-boost 0 --expert-recover-force 4 --expert-yaw-blind unseen --expert-sweep-mm 5 \
+        --env-variant motion=static --env-variant motion=static,interference=occlusion \
+        --env-variant motion=moving --env-variant motion=moving,interference=occlusion \
+        --env-variant phantom=phantom3,motion=static,interference=occlusion \
+        --env-variant phantom=phantom3,motion=moving,interference=occlusion $RESUME
+}
+
+# table1 POLICY OUT TAG: Table I (ours, 30 trials per cell) of POLICY on seeds 5000-5029 and
+# 6000-6029 (or the first seeds of the sets in $SEEDS) into OUT/seed<seed>/, each seed set in two
+# halves run side by side (runs/t1_TAG_<seed>_{a,b}/ and their logs), then put together from the
+# cache. A seed set whose robustness.json exists is skipped.
+table1() {
+    local T=(experiment robustness --trials 30 --cache-dir runs/robustness --policy "$1" --methods ours) seed
+    for seed in ${SEEDS:-5000 6000}; do
+        [ -f "$2/seed$seed/robustness.json" ] && continue
+        sonobot "${T[@]}" --seed $seed --phantoms phantom1 phantom2 --out-dir runs/t1_$3_${seed}_a > runs/t1_$3_${seed}_a.log 2>&1 &
+        sonobot "${T[@]}" --seed $seed --phantoms phantom3 spine --out-dir runs/t1_$3_${seed}_b > runs/t1_$3_${seed}_b.log 2>&1 &
+        wait
+        sonobot "${T[@]}" --seed $seed --out-dir "$2/seed$seed"  # every cell now comes from the cache
+    done
+}
