@@ -1,5 +1,7 @@
-"""Session 16: session 15's comparison (results/data2x_s15/compare.py) with the 30-round warm start
-(run.sh: runs/general_2x_r30) beside the 20-round one. Run from the repository root:
+"""Session 16: session 15's comparison (results/data2x_s15/compare.py) with the two session-16
+policies on the 2x SR model beside the 20-round warm start: its 30-round warm start (run.sh:
+runs/general_2x_r30) and the ensemble of it with a seed-1 warm start (results/ensemble_2x_s16/run.sh:
+runs/ensemble_2x). Run from the repository root:
 python results/dagger30_s16/compare.py > results/dagger30_s16/compare.md"""
 
 import importlib.util
@@ -11,4 +13,5 @@ s15 = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(s15)
 
 if __name__ == "__main__":
-    s15.compare({"2x SR data, 20 rounds": "results/data2x_s15", "2x SR data, 30 rounds": "results/dagger30_s16"})
+    s15.compare({"2x SR, 20 rounds": "results/data2x_s15", "2x SR, 30 rounds": "results/dagger30_s16",
+                 "2x SR, ensemble of seeds 0 and 1": "results/ensemble_2x_s16"})
