@@ -14,4 +14,4 @@ spec.loader.exec_module(s15)
 
 if __name__ == "__main__":
     s15.compare({"2x SR, 20 rounds": "results/data2x_s15", "2x SR, 30 rounds": "results/dagger30_s16",
-                 "2x SR, ensemble of seeds 0 and 1": "results/ensemble_2x_s16"})
+                 "2x SR, ensemble of 30 rounds and seed 1": "results/ensemble_2x_s16"})
