@@ -6,10 +6,11 @@
 #
 # Rounds 0-20 of a 30-round warm start (the demonstrations, then DAgger rounds 1-20) are those of
 # the 20-round one: round k's episodes are seeded by seed + 10000 k and its fit by seed + k, whatever
-# the number of rounds. So where a copy of the 20-round run's warm start was taken while it ran
-# (runs/general_2x_ws21 after its round 20, else runs/general_2x_ws20 after its round 19), this run
-# starts from that copy and runs the rounds after it only; a resumed warm start gives the same policy
-# as one that never stopped. Without a copy it runs all 30 rounds.
+# the number of rounds. So where a copy of the 20-round run's warm start was taken after its round
+# 20 (runs/general_2x_ws21: its runs/general_2x/warm_start, copied once progress.json said 21 rounds
+# done, before the run removed it), this run starts from that copy and runs rounds 21-30 only; a
+# resumed warm start gives the same policy as one that never stopped. Without the copy it runs all
+# 30 rounds.
 # Re-run to go on: a stopped warm start resumes at its next round.
 set -e
 cd "$(dirname "$0")/../.."  # the repository root
@@ -18,7 +19,6 @@ H=results/dagger30_s16
 R=runs/general_2x_r30
 if [ ! -d $R/checkpoints/step_0 ]; then
     WS=runs/general_2x_ws21
-    [ -f $WS/progress.json ] || WS=runs/general_2x_ws20
     if [ ! -d $R ] && [ -f $WS/progress.json ]; then
         # the config.json that general_2x writes: the 20-round run's (written by it with 20
         # rounds) with 30 rounds and this run's folder

@@ -4,6 +4,7 @@ Table I's; seeds 6000-6029: the check on fresh seeds), and the mean of three (a 
 fine-tune, seed 2, added). Run from the repository root."""
 
 import json
+from pathlib import Path
 
 
 def table(path):
@@ -15,6 +16,11 @@ def table(path):
 def probe(*paths):
     """Success per cell of ensemble_cells.py JSONs."""
     return {k: v for p in paths for k, v in json.load(open(p))["cells"].items()}
+
+
+def pooled(*tables):
+    """Success in % over every cell of `tables` (each cell of 30 trials)."""
+    return 100 * sum(sum(t.values()) for t in tables) / sum(len(t) for t in tables)
 
 
 def print_baseline_gaps(name, cells):
@@ -36,6 +42,30 @@ def show(title, rows):
     print("| cells >= 90% | " + " | ".join(str(sum(r[c] >= 0.9 - 1e-9 for c in cells)) for r in rows.values()) + " |")
 
 
+def compare_with_shipped(policies: dict[str, str]) -> None:
+    """Table I (ours) of `policies` beside the shipped general policy and the shipped ensemble on
+    both seed sets, the pooled figures and the gaps to session 9's baseline: one column per entry
+    of `policies` (its name: the folder that holds its seed5000/ and seed6000/ Table I outputs,
+    where measured). Sessions 15 and 16 print theirs with it."""
+    seeds = {
+        5000: {"general": table("results/robustness_general/robustness.json"),
+               "shipped ensemble": table("results/robustness_ensemble/robustness.json")},
+        6000: {"general": table("results/ensemble_s12/general_seed6000/robustness.json"),
+               "shipped ensemble": probe("results/ensemble_s12/mean_seed6000.json")},
+    }
+    for seed, rows in seeds.items():
+        for name, folder in policies.items():
+            path = Path(folder) / f"seed{seed}" / "robustness.json"
+            if path.exists():
+                rows[name] = table(path)
+        show(f"Seeds {seed}-{seed + 29}", rows)
+    names = [k for k in seeds[5000] if all(k in s for s in seeds.values())]
+    print("\nSeed sets measured by every policy (960 episodes each where both): "
+          + ", ".join(f"{k} {pooled(*(s[k] for s in seeds.values())):.1f}%" for k in names))
+    for name in seeds[5000]:
+        print_baseline_gaps(name, seeds[5000][name])
+
+
 if __name__ == "__main__":
     show("Seeds 5000-5029", {"general": table("results/robustness_general/robustness.json"),
                              "fine-tune": table("results/general_dagger/robustness.json"),
@@ -50,5 +80,5 @@ if __name__ == "__main__":
             "mean of three": [table("results/ensemble_s12/ensemble3_seed5000/robustness.json"),
                               table("results/ensemble_s12/ensemble3_seed6000/robustness.json")]}
     print("\nBoth seed sets (32 cell-runs, 960 episodes each): "
-          + ", ".join(f"{k} {100 * sum(sum(t.values()) for t in v) / sum(len(t) for t in v):.1f}%" for k, v in both.items()))
+          + ", ".join(f"{k} {pooled(*v):.1f}%" for k, v in both.items()))
     print_baseline_gaps("ensemble", table("results/robustness_ensemble/robustness.json"))

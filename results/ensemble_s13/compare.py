@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "ensemble_s12"))
-from compare import print_baseline_gaps, probe, show, table  # noqa: E402
+from compare import pooled, print_baseline_gaps, probe, show, table  # noqa: E402
 
 S13 = "results/ensemble_s13"
 seeds = {
@@ -32,8 +32,7 @@ seeds = {
 for seed, rows in seeds.items():
     show(f"Seeds {seed}-{seed + 29}", rows)
 print("\nBoth seed sets (32 cell-runs, 960 episodes each): "
-      + ", ".join(f"{k} {100 * sum(sum(s[k].values()) for s in seeds.values()) / sum(len(s[k]) for s in seeds.values()):.1f}%"
-                  for k in seeds[5000]))
+      + ", ".join(f"{k} {pooled(*(s[k] for s in seeds.values())):.1f}%" for k in seeds[5000]))
 print("Cells >= 90% on both seed sets: "
       + ", ".join(f"{k} {sum(all(s[k][c] >= 0.9 - 1e-9 for s in seeds.values()) for c in seeds[5000][k])}" for k in seeds[5000]))
 for name in seeds[5000]:

@@ -13,13 +13,14 @@ import torch
 from offset_breakdown import held_out_state, rms
 
 from sonobot.representation.probe import MLP_EPOCHS, mlp_probe
+from sonobot.representation.report import OFFSET_MLP_SCALE_MM
 
 
 def mlp_offset_reader(X: np.ndarray, lateral: np.ndarray, train: np.ndarray, stats: np.ndarray | None = None):
     """`sonobot.representation.probe.mlp_probe` fit on rows `train` of the state `X` to the
     lateral offset (mm), standardized by `stats` (default: those rows); returns the function
     that reads the offset (mm) from other states. Seed torch first."""
-    return mlp_probe(X[train], np.nan_to_num(lateral[train]), stats=stats, scale=20.0, epochs=MLP_EPOCHS, seed=None)
+    return mlp_probe(X[train], np.nan_to_num(lateral[train]), stats=stats, scale=OFFSET_MLP_SCALE_MM, seed=None)
 
 
 def main(paths: list[str]) -> None:

@@ -98,6 +98,10 @@ OFFSET_NEAR_M = 0.05
 offset probe scores: the precision that decides an image is the one near the target."""
 
 
+OFFSET_MLP_SCALE_MM = 20.0
+"""The MLP offset probe regresses offset / this (mm): offsets of tens of mm, near unit scale."""
+
+
 def lateral_offset_mm(data: SRDataset, near: float = OFFSET_NEAR_M) -> tuple[np.ndarray, np.ndarray]:
     """(lateral (x, y) probe-target offset per frame in mm, (F, 2), NaN where not recorded;
     mask of the frames with one recorded within `near` (m) of the target)."""
@@ -126,7 +130,7 @@ def offset_report(data: SRDataset, z_i: np.ndarray, z_r: np.ndarray, train_frame
         out[name] = {"r2": r2_list(lateral[test], prediction), "lambda": lam, "rmse_mm": _rms_mm(err)}
     if mlp:
         X = features["state_256"]
-        prediction = mlp_probe(X[train], lateral[train], scale=20.0)(X[test])  # offsets of tens of mm, regressed near unit scale
+        prediction = mlp_probe(X[train], lateral[train], scale=OFFSET_MLP_SCALE_MM)(X[test])
         out["state_256"].update(mlp_r2=r2_list(lateral[test], prediction), mlp_rmse_mm=_rms_mm(prediction - lateral[test]))
     return out
 
