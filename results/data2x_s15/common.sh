@@ -11,7 +11,9 @@ export OPENBLAS_NUM_THREADS=1
 general_2x() {
     local R=$1 RESUME=
     [ -d "$R/checkpoints/step_0" ] && return 0
-    [ -d "$R" ] && RESUME=--resume
+    # resume only where a warm start or a checkpoint was saved: a run stopped before its first
+    # round leaves only config.json and sr.pt, and starts again
+    [ -d "$R/warm_start" ] || [ -d "$R/checkpoints" ] && RESUME=--resume
     sonobot train --pipeline ours --sr runs/sr_2x/sr.pt --run-dir "$R" --steps 0 --envs 6 --seed "$2" \
         --bc-episodes 80 --dagger-rounds "$3" --dagger-episodes 40 --log-std-init -1.6 --learning-rate 1e-4 \
         --target-kl 0.015 --phantom any --history 1 --expert-boost proportional --expert-press-force 15 \
