@@ -1,5 +1,5 @@
-# Sourced by the session 15-16 scripts (results/data2x_s15/policy.sh, results/dagger30_s16/run.sh,
-# results/ensemble_2x_s16/run.sh) from the repository root: the venv, one BLAS thread per process,
+# Sourced by the session 15-17 scripts (results/data2x_s15/policy.sh, results/dagger30_s16/run.sh,
+# results/ensemble_2x_s16/run.sh and pair30.sh, results/ensemble4_s17/run.sh) from the repository root: the venv, one BLAS thread per process,
 # and the two commands below.
 source .venv/bin/activate
 export OPENBLAS_NUM_THREADS=1
@@ -12,7 +12,7 @@ general_2x() {
     local R=$1 RESUME=
     [ -d "$R/checkpoints/step_0" ] && return 0
     # resume only where a warm start or a checkpoint was saved: a run stopped before its first
-    # round leaves only config.json and sr.pt, and starts again
+    # round (the demonstrations) was saved leaves only config.json and sr.pt, and starts again
     [ -d "$R/warm_start" ] || [ -d "$R/checkpoints" ] && RESUME=--resume
     sonobot train --pipeline ours --sr runs/sr_2x/sr.pt --run-dir "$R" --steps 0 --envs 6 --seed "$2" \
         --bc-episodes 80 --dagger-rounds "$3" --dagger-episodes 40 --log-std-init -1.6 --learning-rate 1e-4 \
