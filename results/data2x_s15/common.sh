@@ -1,6 +1,6 @@
 # Sourced by the session 15-17 scripts (results/data2x_s15/policy.sh, results/dagger30_s16/run.sh,
-# results/ensemble_2x_s16/run.sh and pair30.sh, results/ensemble4_s17/run.sh) from the repository root: the venv, one BLAS thread per process,
-# and the two commands below.
+# results/ensemble_2x_s16/run.sh and pair30.sh, results/ensemble4_s17/run.sh) from the repository
+# root: the venv, one BLAS thread per process, and the two commands below.
 source .venv/bin/activate
 export OPENBLAS_NUM_THREADS=1
 
