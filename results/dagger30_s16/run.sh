@@ -33,7 +33,6 @@ PY
         cp -a $WS $R/warm_start
     fi
 fi
-general_2x $R 0 30
-cp $R/bc.json $H/bc.json
+general_2x $R 0 30 $H/bc.json
 table1 $R/checkpoints/step_0 $H r30
 echo "dagger30 run.sh done $(date)"

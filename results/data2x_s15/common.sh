@@ -4,13 +4,15 @@
 source .venv/bin/activate
 export OPENBLAS_NUM_THREADS=1
 
-# general_2x RUN_DIR SEED ROUNDS: the shipped general policy's warm start
+# general_2x RUN_DIR SEED ROUNDS BC_COPY: the shipped general policy's warm start
 # (src/sonobot/pretrained/general/README.md, the same options) on the SR model trained on twice
 # the episodes (results/data2x_s15/run.sh: runs/sr_2x), with SEED and ROUNDS DAgger rounds. It
-# resumes a stopped warm start at its next round and skips a finished one.
+# resumes a stopped warm start at its next round and skips a finished one; then it copies the
+# run's bc.json (the warm start's figures) to BC_COPY.
 general_2x() {
     local R=$1 RESUME=
-    [ -d "$R/checkpoints/step_0" ] && return 0
+    mkdir -p "$(dirname "$4")"
+    [ -d "$R/checkpoints/step_0" ] && { cp "$R/bc.json" "$4"; return 0; }
     # resume only where a warm start or a checkpoint was saved: a run stopped before its first
     # round (the demonstrations) was saved leaves only config.json and sr.pt, and starts again
     [ -d "$R/warm_start" ] || [ -d "$R/checkpoints" ] && RESUME=--resume
@@ -22,6 +24,7 @@ general_2x() {
         --env-variant motion=moving --env-variant motion=moving,interference=occlusion \
         --env-variant phantom=phantom3,motion=static,interference=occlusion \
         --env-variant phantom=phantom3,motion=moving,interference=occlusion $RESUME
+    cp "$R/bc.json" "$4"
 }
 
 # table1 POLICY OUT TAG: Table I (ours, 30 trials per cell) of POLICY on seeds 5000-5029 and
@@ -37,4 +40,15 @@ table1() {
         wait
         sonobot "${T[@]}" --seed $seed --out-dir "$2/seed$seed"  # every cell now comes from the cache
     done
+}
+
+# ensemble_2x OUT RUN_DIR...: the ensemble of the finished warm starts RUN_DIR... (sonobot
+# ensemble: the mean of their actions) into OUT, unless OUT holds one already.
+ensemble_2x() {
+    local E=$1 m
+    shift
+    for m in "$@"; do
+        [ -d "$m/checkpoints/step_0" ] || { echo "no $m/checkpoints/step_0: run the script that makes it first" >&2; return 1; }
+    done
+    [ -e "$E/ensemble.json" ] || sonobot ensemble "${@/%//checkpoints/step_0}" --out "$E"
 }

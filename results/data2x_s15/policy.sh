@@ -6,7 +6,6 @@
 set -e
 cd "$(dirname "$0")/../.."  # the repository root
 source results/data2x_s15/common.sh
-general_2x runs/general_2x 0 20
-cp runs/general_2x/bc.json results/data2x_s15/bc.json
+general_2x runs/general_2x 0 20 results/data2x_s15/bc.json
 table1 runs/general_2x/checkpoints/step_0 results/data2x_s15 2x
 echo "policy.sh done $(date)"

@@ -10,13 +10,8 @@
 set -e
 cd "$(dirname "$0")/../.."  # the repository root
 source results/data2x_s15/common.sh
-general_2x runs/general_2x_s2_r30 2 30
-cp runs/general_2x_s2_r30/bc.json results/ensemble3_s17/bc_seed2_r30.json
-M=(runs/general_2x_r30 runs/general_2x_s1_r30 runs/general_2x_s2_r30)
-for m in "${M[@]}"; do
-    [ -d $m/checkpoints/step_0 ] || { echo "no $m/checkpoints/step_0: run the script named above that makes it first" >&2; exit 1; }
-done
+general_2x runs/general_2x_s2_r30 2 30 results/ensemble3_s17/bc_seed2_r30.json
 E=runs/ensemble3_2x_r30
-[ -e $E/ensemble.json ] || sonobot ensemble "${M[@]/%//checkpoints/step_0}" --out $E
+ensemble_2x $E runs/general_2x_r30 runs/general_2x_s1_r30 runs/general_2x_s2_r30
 table1 $E results/ensemble3_s17 e3x30
 echo "ensemble3_s17 run.sh done $(date)"

@@ -8,11 +8,7 @@
 set -e
 cd "$(dirname "$0")/../.."  # the repository root
 source results/data2x_s15/common.sh
-M=(runs/general_2x runs/general_2x_s1 runs/general_2x_r30 runs/general_2x_s1_r30)
-for m in "${M[@]}"; do
-    [ -d $m/checkpoints/step_0 ] || { echo "no $m/checkpoints/step_0: run the script named above that makes it first" >&2; exit 1; }
-done
 E=runs/ensemble4_2x
-[ -e $E/ensemble.json ] || sonobot ensemble "${M[@]/%//checkpoints/step_0}" --out $E
+ensemble_2x $E runs/general_2x runs/general_2x_s1 runs/general_2x_r30 runs/general_2x_s1_r30
 table1 $E results/ensemble4_s17 e4
 echo "ensemble4 run.sh done $(date)"

@@ -8,10 +8,8 @@
 set -e
 cd "$(dirname "$0")/../.."  # the repository root
 source results/data2x_s15/common.sh
-general_2x runs/general_2x_s1 1 20
-cp runs/general_2x_s1/bc.json results/ensemble_2x_s16/bc_seed1.json
+general_2x runs/general_2x_s1 1 20 results/ensemble_2x_s16/bc_seed1.json
 E=runs/ensemble_2x
-[ -d runs/general_2x_r30/checkpoints/step_0 ] || { echo "run results/dagger30_s16/run.sh first: no runs/general_2x_r30" >&2; exit 1; }
-[ -e $E/ensemble.json ] || sonobot ensemble runs/general_2x_r30/checkpoints/step_0 runs/general_2x_s1/checkpoints/step_0 --out $E
+ensemble_2x $E runs/general_2x_r30 runs/general_2x_s1  # the first from results/dagger30_s16/run.sh
 table1 $E results/ensemble_2x_s16 e2x
 echo "ensemble_2x run.sh done $(date)"
