@@ -1,6 +1,5 @@
-# Sourced by the session 15-17 scripts (results/data2x_s15/policy.sh, results/dagger30_s16/run.sh,
-# results/ensemble_2x_s16/run.sh and pair30.sh, results/ensemble4_s17/run.sh) from the repository
-# root: the venv, one BLAS thread per process, and the two commands below.
+# Sourced from the repository root by the session 15-17 scripts on the 2x SR model: the venv,
+# one BLAS thread per process, and the commands below.
 source .venv/bin/activate
 export OPENBLAS_NUM_THREADS=1
 
@@ -11,19 +10,21 @@ export OPENBLAS_NUM_THREADS=1
 # run's bc.json (the warm start's figures) to BC_COPY.
 general_2x() {
     local R=$1 RESUME=
+    if [ ! -d "$R/checkpoints/step_0" ]; then
+        # resume only where a warm start or a checkpoint was saved: a run stopped before its
+        # first round (the demonstrations) was saved leaves only config.json and sr.pt, and
+        # starts again
+        [ -d "$R/warm_start" ] || [ -d "$R/checkpoints" ] && RESUME=--resume
+        sonobot train --pipeline ours --sr runs/sr_2x/sr.pt --run-dir "$R" --steps 0 --envs 6 --seed "$2" \
+            --bc-episodes 80 --dagger-rounds "$3" --dagger-episodes 40 --log-std-init -1.6 --learning-rate 1e-4 \
+            --target-kl 0.015 --phantom any --history 1 --expert-boost proportional --expert-press-force 15 \
+            --expert-max-boost 0 --expert-recover-force 4 --expert-yaw-blind unseen --expert-sweep-mm 5 \
+            --env-variant motion=static --env-variant motion=static,interference=occlusion \
+            --env-variant motion=moving --env-variant motion=moving,interference=occlusion \
+            --env-variant phantom=phantom3,motion=static,interference=occlusion \
+            --env-variant phantom=phantom3,motion=moving,interference=occlusion $RESUME
+    fi
     mkdir -p "$(dirname "$4")"
-    [ -d "$R/checkpoints/step_0" ] && { cp "$R/bc.json" "$4"; return 0; }
-    # resume only where a warm start or a checkpoint was saved: a run stopped before its first
-    # round (the demonstrations) was saved leaves only config.json and sr.pt, and starts again
-    [ -d "$R/warm_start" ] || [ -d "$R/checkpoints" ] && RESUME=--resume
-    sonobot train --pipeline ours --sr runs/sr_2x/sr.pt --run-dir "$R" --steps 0 --envs 6 --seed "$2" \
-        --bc-episodes 80 --dagger-rounds "$3" --dagger-episodes 40 --log-std-init -1.6 --learning-rate 1e-4 \
-        --target-kl 0.015 --phantom any --history 1 --expert-boost proportional --expert-press-force 15 \
-        --expert-max-boost 0 --expert-recover-force 4 --expert-yaw-blind unseen --expert-sweep-mm 5 \
-        --env-variant motion=static --env-variant motion=static,interference=occlusion \
-        --env-variant motion=moving --env-variant motion=moving,interference=occlusion \
-        --env-variant phantom=phantom3,motion=static,interference=occlusion \
-        --env-variant phantom=phantom3,motion=moving,interference=occlusion $RESUME
     cp "$R/bc.json" "$4"
 }
 

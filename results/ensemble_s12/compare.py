@@ -23,6 +23,24 @@ def pooled(*tables):
     return 100 * sum(sum(t.values()) for t in tables) / sum(len(t) for t in tables)
 
 
+def pooled_se(*tables):
+    """Binomial standard error (points) of `pooled(*tables)`, each cell of 30 trials."""
+    p, n = pooled(*tables) / 100, 30 * sum(len(t) for t in tables)
+    return 100 * (p * (1 - p) / n) ** 0.5
+
+
+def failures(path):
+    """The failed episodes (method ours) of a robustness_episodes.csv: (failed, time-outs that
+    ended within 10 mm of the target, time-outs farther off, safety stops by reason)."""
+    import collections
+    import csv
+
+    failed = [r for r in csv.DictReader(open(path)) if r["method"] == "ours" and r["success"] == "False"]
+    timeouts = [float(r["final_offset_mm"]) for r in failed if not r["safety_violation"]]
+    near = sum(off <= 10.0 for off in timeouts)
+    return len(failed), near, len(timeouts) - near, collections.Counter(r["safety_violation"] for r in failed if r["safety_violation"])
+
+
 def print_baseline_gaps(name, cells):
     """Points by which `cells` (seeds 5000-5029) lead session 9's baseline on the same seeds under
     interference, per phantom."""
@@ -46,7 +64,9 @@ def compare_with_shipped(policies: dict[str, str]) -> None:
     """Table I (ours) of `policies` beside the shipped general policy and the shipped ensemble on
     both seed sets, the pooled figures and the gaps to session 9's baseline: one column per entry
     of `policies` (its name: the folder that holds its seed5000/ and seed6000/ Table I outputs,
-    where measured). Sessions 15 and 16 print theirs with it."""
+    where measured). Then, for each of `policies` measured on both seed sets: its pooled lead over
+    the shipped ensemble with the standard error of that difference, the cells below 90% on both
+    seed sets, and its failures per seed set. The later sessions' comparisons print theirs with it."""
     seeds = {
         5000: {"general": table("results/robustness_general/robustness.json"),
                "shipped ensemble": table("results/robustness_ensemble/robustness.json")},
@@ -64,6 +84,20 @@ def compare_with_shipped(policies: dict[str, str]) -> None:
           + ", ".join(f"{k} {pooled(*(s[k] for s in seeds.values())):.1f}%" for k in names))
     for name in seeds[5000]:
         print_baseline_gaps(name, seeds[5000][name])
+    shipped = [s["shipped ensemble"] for s in seeds.values()]
+    for name, folder in policies.items():
+        if name not in names:
+            continue
+        mine = [s[name] for s in seeds.values()]
+        se = (pooled_se(*mine) ** 2 + pooled_se(*shipped) ** 2) ** 0.5
+        print(f"\n{name}: pooled {pooled(*mine) - pooled(*shipped):+.1f} points against the shipped ensemble "
+              f"(standard error of the difference {se:.1f})")
+        weak = [c for c in mine[0] if all(t[c] < 0.9 - 1e-9 for t in mine)]
+        print("- below 90% on both seed sets: " + (", ".join(f"{c} " + " / ".join(f"{100 * t[c]:.0f}" for t in mine) + "%" for c in weak) or "none"))
+        for seed in seeds:
+            n, near, far, stops = failures(Path(folder) / f"seed{seed}" / "robustness_episodes.csv")
+            print(f"- failures, seeds {seed}-{seed + 29}: {n} ({near} time-outs within 10 mm of the target, {far} farther off, "
+                  f"safety stops: " + (", ".join(f"{k} {v}" for k, v in sorted(stops.items())) or "none") + ")")
 
 
 if __name__ == "__main__":
