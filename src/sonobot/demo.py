@@ -25,7 +25,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--controller", choices=("auto", "policy", "scripted"), default="auto",
                         help="auto: the policy if present, else the scripted scan")
     parser.add_argument("--policy", default="phantom1",
-                        help="a shipped policy (phantom1, the default; general: phantoms 1-3 and the spine, moving and occluded too; ensemble: the mean of general and its fine-tune) "
+                        help="a shipped policy (phantom1, the default; general: phantoms 1-3 and the spine, moving and occluded too; ensemble: the mean of three policies trained like general) "
                              "or a checkpoint or ensemble folder")
 
 

@@ -135,8 +135,9 @@ def test_policy_names_resolve_to_the_shipped_policies_and_refuse_ambiguity(train
     general = policy_or_shipped("general")  # shipped: one policy for all four phantoms
     assert general.path == SHIPPED_POLICIES["general"] and general.config.env_options["phantom"] == "any"
     assert general.config.history == 1 and general.make_env(phantom="spine").observation_space.shape == general.model.observation_space.shape
-    ensemble = policy_or_shipped("ensemble")  # shipped: the mean of general and its fine-tune
-    assert len(ensemble.members) == 2 and ensemble.members[0].config == general.config
+    ensemble = policy_or_shipped("ensemble")  # shipped: the mean of three policies trained like general
+    assert len(ensemble.members) == 3 and {m.sr_path for m in ensemble.members} == {str(SHIPPED_POLICIES["ensemble"] / "sr.pt")}
+    assert all(m.config.env_options == general.config.env_options and m.config.history == 1 for m in ensemble.members)
     with pytest.raises(ValueError, match="no shipped policy is called 'tiny'"):
         load_shipped_policy("tiny")
     monkeypatch.chdir(tmp_path)

@@ -215,8 +215,8 @@ SHIPPED_POLICIES: dict[str, Path] = {"phantom1": PRETRAINED_DIR, "general": PRET
                                      "ensemble": PRETRAINED_DIR / "ensemble"}
 """The policies shipped in the package, by the name ``--policy`` takes: "phantom1" (the
 default; trained on phantom 1, static), "general" (phantoms 1-3 and the spine, static and
-moving, with camera occlusions) and "ensemble" (the mean action of "general" and a DAgger
-fine-tune of it: about a point ahead of "general" in Table I). Their READMEs say how each was made."""
+moving, with camera occlusions) and "ensemble" (the mean action of three policies trained
+like "general" on an SR model of twice the data: about three points ahead of "general" in Table I). Their READMEs say how each was made."""
 
 POLICY_HELP = "checkpoint or ensemble folder, or the name of a shipped policy: " + ", ".join(
     f"{name} (the default)" if name == "phantom1" else name for name in SHIPPED_POLICIES)
