@@ -10,8 +10,11 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "ensemble_s12"))
 from compare import compare_with_shipped  # noqa: E402
 
+COLUMNS = {"2x SR, 30 rounds": "results/dagger30_s16",
+           "2x SR, ensemble of 30 rounds and seed 1": "results/ensemble_2x_s16",
+           "2x SR, ensemble of two 30-round": "results/ensemble_2x_s16/pair30",
+           "2x SR, ensemble of all four": "results/ensemble4_s17"}
+"""The policy columns, by name: the folder of their Table I outputs (session 18's comparison adds one)."""
+
 if __name__ == "__main__":
-    compare_with_shipped({"2x SR, 30 rounds": "results/dagger30_s16",
-                          "2x SR, ensemble of 30 rounds and seed 1": "results/ensemble_2x_s16",
-                          "2x SR, ensemble of two 30-round": "results/ensemble_2x_s16/pair30",
-                          "2x SR, ensemble of all four": "results/ensemble4_s17"})
+    compare_with_shipped(COLUMNS)

@@ -66,7 +66,8 @@ def compare_with_shipped(policies: dict[str, str]) -> None:
     of `policies` (its name: the folder that holds its seed5000/ and seed6000/ Table I outputs,
     where measured). Then, for each of `policies` measured on both seed sets: its pooled lead over
     the shipped ensemble with the standard error of that difference, the cells below 90% on both
-    seed sets, and its failures per seed set. The later sessions' comparisons print theirs with it."""
+    seed sets, and its failures per seed set. The later sessions' comparisons print theirs with it.
+    "shipped ensemble" is session 12's, shipped until session 18."""
     seeds = {
         5000: {"general": table("results/robustness_general/robustness.json"),
                "shipped ensemble": table("results/robustness_ensemble/robustness.json")},
