@@ -363,6 +363,27 @@ def test_a_fine_tune_without_demonstrations_lets_the_policy_drive_from_the_first
         replace(config("fresh"), init_from=None, sr_checkpoint=str(trained_run / "checkpoints" / "step_128" / "sr.pt"))
 
 
+def test_a_policys_digest_follows_its_files_so_a_policy_replaced_at_one_path_is_not_taken_for_the_old(trained_run, tmp_path):
+    from sonobot.agents.policy import EnsemblePolicy, policy_digest
+
+    for step in ("step_64", "step_128"):
+        shutil.copytree(trained_run / "checkpoints" / step, tmp_path / step)
+    single = TrainedPolicy(tmp_path / "step_64")
+    before = policy_digest(single)
+    assert before == policy_digest(TrainedPolicy(trained_run / "checkpoints" / "step_64"))  # the same files
+    assert before != policy_digest(TrainedPolicy(tmp_path / "step_128"))
+    (tmp_path / "step_64" / "README.md").write_text("notes")  # a README is not the policy
+    assert policy_digest(single) == before
+    (tmp_path / "step_64" / "model.zip").write_bytes((tmp_path / "step_128" / "model.zip").read_bytes())
+    assert policy_digest(single) != before  # retrained or replaced in place
+    made = sonobot("ensemble", str(tmp_path / "step_64"), str(tmp_path / "step_128"), "--out", str(tmp_path / "ens"))
+    assert made.returncode == 0, made.stderr[-2000:]
+    ens = EnsemblePolicy(tmp_path / "ens")
+    digest = policy_digest(ens)
+    (tmp_path / "ens" / "member_1" / "vecnormalize.pkl").write_bytes(b"other")  # a member's file counts too
+    assert policy_digest(ens) != digest
+
+
 def test_an_ensemble_acts_with_its_members_mean_action_and_refuses_members_that_do_not_fit(trained_run, tmp_path):
     from sonobot.agents.policy import EnsemblePolicy, policy_or_shipped
 

@@ -109,6 +109,20 @@ ENSEMBLE_FILE = "ensemble.json"
 ENSEMBLE_FORMAT = 1
 
 
+def policy_digest(policy) -> str:
+    """SHA-1 of the files a loaded policy was read from: the files in its folder and, for an
+    ensemble, in each member's (READMEs left out). A policy retrained or replaced at the same
+    path, such as a shipped one, gets another digest, so results cached by policy stay apart."""
+    import hashlib
+
+    digest = hashlib.sha1()
+    for folder in (policy.path, *(m.path for m in getattr(policy, "members", ()))):
+        for file in sorted(Path(folder).iterdir()):
+            if file.is_file() and file.suffix != ".md":
+                digest.update(file.name.encode() + b"\0" + file.read_bytes())
+    return digest.hexdigest()
+
+
 class EnsemblePolicy:
     """Acts with the mean of its members' deterministic actions (each member normalizes the
     observation its own way); its envs are those of its first member. The members are

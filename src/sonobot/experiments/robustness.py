@@ -9,7 +9,8 @@ shipped one) on F2D; the baseline is :class:`sonobot.baselines.depth_camera.Dept
 seeded trials (seeds seed .. seed+N-1) for both methods, success ending the trial.
 Writes ``results/robustness.csv`` (one row per cell and method), ``results/robustness.json``
 and ``results/robustness_episodes.csv``. Per-cell results are cached in ``--cache-dir`` so an
-interrupted run resumes.
+interrupted run resumes; the cache is keyed by the policy's path and the digest of its files, so a
+policy retrained or replaced at the same path runs again.
 """
 
 from __future__ import annotations
@@ -99,9 +100,10 @@ def run(args) -> int:
     ScanConfig(yaw_range_deg=args.yaw_range_deg)  # refuses a bad range before any policy loads
     policy = None
     if "ours" in args.methods:
-        from sonobot.agents.policy import policy_or_shipped
+        from sonobot.agents.policy import policy_digest, policy_or_shipped
 
         policy = policy_or_shipped(args.policy)
+        digest = policy_digest(policy)
     cache = Path(args.cache_dir)
     cache.mkdir(parents=True, exist_ok=True)
     rows, episodes, by_yaw, t0 = [], [], {}, time.perf_counter()
@@ -115,7 +117,8 @@ def run(args) -> int:
                 options["yaw_range_deg"] = args.yaw_range_deg
             for method in args.methods:
                 who = str(policy.path) if method == "ours" else "depth-camera"
-                tag = hashlib.sha1(who.encode()).hexdigest()[:8]  # one cache entry per policy
+                # one cache entry per policy: its path and the digest of its files
+                tag = hashlib.sha1((f"{who}:{digest}" if method == "ours" else who).encode()).hexdigest()[:8]
                 key = cache / f"{method}__{phantom}__{cond}__{options['interference']}__{args.seed}_{args.trials}__{tag}{yaw_tag}.json"
                 cached = json.loads(key.read_text()) if key.exists() else None
                 if cached is None:
