@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "ensemble_s12"))
-from compare import failures, pooled, pooled_se, probe, show, table  # noqa: E402
+from compare import failure_line, lead, pooled, probe, show, table  # noqa: E402
 
 HERE = Path("results/ensemble3_s17")
 
@@ -22,15 +22,12 @@ if __name__ == "__main__":
     for seed in shipped:
         print(f"- seeds {seed}-{seed + 29}: shipped ensemble {pooled(shipped[seed]):.1f}%, the three {pooled(three[seed]):.1f}%, "
               f"lead {pooled(three[seed]) - pooled(shipped[seed]):+.1f} points")
-    lead = pooled(*three.values()) - pooled(*shipped.values())
-    se = (pooled_se(*three.values()) ** 2 + pooled_se(*shipped.values()) ** 2) ** 0.5
+    ahead, se = lead(three.values(), shipped.values())
     print(f"- all three seed sets (1440 episodes each): shipped ensemble {pooled(*shipped.values()):.1f}%, "
-          f"the three {pooled(*three.values()):.1f}%, lead {lead:+.1f} points, standard error of the difference "
-          f"{se:.1f} ({lead / se:.1f} standard errors)")
+          f"the three {pooled(*three.values()):.1f}%, lead {ahead:+.1f} points, standard error of the difference "
+          f"{se:.1f} ({ahead / se:.1f} standard errors)")
     behind = [seed for seed in shipped if pooled(three[seed]) < pooled(shipped[seed])]
     print(f"- seed sets where the three are behind: {', '.join(map(str, behind)) or 'none'}")
-    print(f"- shipping rule (lead >= 2 standard errors, behind on none): {'met' if lead >= 2 * se and not behind else 'not met'}")
+    print(f"- shipping rule (lead >= 2 standard errors, behind on none): {'met' if ahead >= 2 * se and not behind else 'not met'}")
     for name, folder in (("shipped ensemble", HERE / "shipped"), ("the three", HERE)):
-        n, near, far, stops = failures(folder / "seed7000" / "robustness_episodes.csv")
-        print(f"- {name}, failures on seeds 7000-7029: {n} ({near} time-outs within 10 mm of the target, {far} farther off, "
-              f"safety stops: " + (", ".join(f"{k} {v}" for k, v in sorted(stops.items())) or "none") + ")")
+        print(f"- {name}, failures on seeds 7000-7029: " + failure_line(folder / "seed7000" / "robustness_episodes.csv"))

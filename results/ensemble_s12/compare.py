@@ -41,6 +41,19 @@ def failures(path):
     return len(failed), near, len(timeouts) - near, collections.Counter(r["safety_violation"] for r in failed if r["safety_violation"])
 
 
+def lead(mine, shipped):
+    """(points by which the pooled tables `mine` lead the pooled tables `shipped`, the standard
+    error of that difference)."""
+    return pooled(*mine) - pooled(*shipped), (pooled_se(*mine) ** 2 + pooled_se(*shipped) ** 2) ** 0.5
+
+
+def failure_line(path):
+    """`failures(path)` in words."""
+    n, near, far, stops = failures(path)
+    return (f"{n} ({near} time-outs within 10 mm of the target, {far} farther off, safety stops: "
+            + (", ".join(f"{k} {v}" for k, v in sorted(stops.items())) or "none") + ")")
+
+
 def print_baseline_gaps(name, cells):
     """Points by which `cells` (seeds 5000-5029) lead session 9's baseline on the same seeds under
     interference, per phantom."""
@@ -90,15 +103,12 @@ def compare_with_shipped(policies: dict[str, str]) -> None:
         if name not in names:
             continue
         mine = [s[name] for s in seeds.values()]
-        se = (pooled_se(*mine) ** 2 + pooled_se(*shipped) ** 2) ** 0.5
-        print(f"\n{name}: pooled {pooled(*mine) - pooled(*shipped):+.1f} points against the shipped ensemble "
-              f"(standard error of the difference {se:.1f})")
+        ahead, se = lead(mine, shipped)
+        print(f"\n{name}: pooled {ahead:+.1f} points against the shipped ensemble (standard error of the difference {se:.1f})")
         weak = [c for c in mine[0] if all(t[c] < 0.9 - 1e-9 for t in mine)]
         print("- below 90% on both seed sets: " + (", ".join(f"{c} " + " / ".join(f"{100 * t[c]:.0f}" for t in mine) + "%" for c in weak) or "none"))
         for seed in seeds:
-            n, near, far, stops = failures(Path(folder) / f"seed{seed}" / "robustness_episodes.csv")
-            print(f"- failures, seeds {seed}-{seed + 29}: {n} ({near} time-outs within 10 mm of the target, {far} farther off, "
-                  f"safety stops: " + (", ".join(f"{k} {v}" for k, v in sorted(stops.items())) or "none") + ")")
+            print(f"- failures, seeds {seed}-{seed + 29}: " + failure_line(Path(folder) / f"seed{seed}" / "robustness_episodes.csv"))
 
 
 if __name__ == "__main__":

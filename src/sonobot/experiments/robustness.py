@@ -98,12 +98,14 @@ def run(args) -> int:
         raise ValueError(f"--trials must be >= 1, got {args.trials}")
     default_yaw = args.yaw_range_deg == ScanConfig().yaw_range_deg
     ScanConfig(yaw_range_deg=args.yaw_range_deg)  # refuses a bad range before any policy loads
-    policy = None
+    policy, who, identity = None, {"baseline": "depth-camera"}, {"baseline": "depth-camera"}
     if "ours" in args.methods:
         from sonobot.agents.policy import policy_digest, policy_or_shipped
 
         policy = policy_or_shipped(args.policy)
-        digest = policy_digest(policy)
+        who["ours"] = str(policy.path)
+        identity["ours"] = f"{policy.path}:{policy_digest(policy)}"  # a policy replaced at its path runs again
+    tags = {m: hashlib.sha1(i.encode()).hexdigest()[:8] for m, i in identity.items()}  # one cache entry per policy
     cache = Path(args.cache_dir)
     cache.mkdir(parents=True, exist_ok=True)
     rows, episodes, by_yaw, t0 = [], [], {}, time.perf_counter()
@@ -116,14 +118,11 @@ def run(args) -> int:
             if not default_yaw:
                 options["yaw_range_deg"] = args.yaw_range_deg
             for method in args.methods:
-                who = str(policy.path) if method == "ours" else "depth-camera"
-                # one cache entry per policy: its path and the digest of its files
-                tag = hashlib.sha1((f"{who}:{digest}" if method == "ours" else who).encode()).hexdigest()[:8]
-                key = cache / f"{method}__{phantom}__{cond}__{options['interference']}__{args.seed}_{args.trials}__{tag}{yaw_tag}.json"
+                key = cache / f"{method}__{phantom}__{cond}__{options['interference']}__{args.seed}_{args.trials}__{tags[method]}{yaw_tag}.json"
                 cached = json.loads(key.read_text()) if key.exists() else None
                 if cached is None:
                     summary, results = run_cell(method, phantom, options, args.trials, args.seed, policy)
-                    cached = {"summary": summary, "episodes": [asdict(r) for r in results], "policy": who}
+                    cached = {"summary": summary, "episodes": [asdict(r) for r in results], "policy": who[method]}
                     write_json(key, cached)
                 s = cached["summary"]
                 rows.append({"phantom": phantom, "condition": cond, "method": method, **{k: s[k] for k in (
