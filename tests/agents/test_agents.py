@@ -425,3 +425,40 @@ def test_an_ensemble_acts_with_its_members_mean_action_and_refuses_members_that_
     (out / "ensemble.json").write_text('{"format": 1, "members": ["member_0"]}')
     with pytest.raises(ValueError, match="at least two"):
         policy_or_shipped(str(out))
+
+
+def test_an_ensemble_made_to_sweep_adds_the_sweep_in_contact_only_and_a_sweep_needs_a_force_action(trained_run, tmp_path):
+    from sonobot.agents.policy import EnsemblePolicy, policy_digest
+    from sonobot.agents.sweep import SWEEP_FILE, SweepConfig, write_sweep
+
+    members = [str(trained_run / "checkpoints" / n) for n in ("step_64", "step_128")]
+    made = sonobot("ensemble", *members, "--out", str(tmp_path / "plain"))
+    swept = sonobot("ensemble", *members, "--out", str(tmp_path / "swept"), "--sweep-force", "3", "--sweep-period", "8")
+    assert made.returncode == 0 and swept.returncode == 0 and "sweeping 3 N every 8 s" in swept.stdout, swept.stderr[-2000:]
+    plain, sweeping = EnsemblePolicy(tmp_path / "plain"), EnsemblePolicy(tmp_path / "swept")
+    assert plain.sweep is None and sweeping.sweep == SweepConfig(force_n=3.0, period_s=8.0)
+    assert policy_digest(plain) != policy_digest(sweeping)  # the robustness cache keeps them apart
+    env = plain.make_env()
+    obs, info = env.reset(seed=7)
+    np.testing.assert_array_equal(sweeping.act(obs, info), plain.act(obs, info))  # after a reset: free air
+    touching = dict(info, in_contact=True, time_s=2.0)  # a quarter turn: +3 N along x
+    expected = np.clip(plain.act(obs, touching) + np.array([3.0, 0.0, 0.0]) / 15.0, -1, 1)
+    np.testing.assert_allclose(sweeping.act(obs, touching), expected, rtol=1e-6)
+    env.close()
+    alone = sonobot("ensemble", *members, "--out", str(tmp_path / "no"), "--sweep-period", "8")
+    assert alone.returncode == 2 and "--sweep-force" in alone.stderr and not (tmp_path / "no").exists()
+    bad = sonobot("ensemble", *members, "--out", str(tmp_path / "bad"), "--sweep-force", "40")
+    assert bad.returncode == 2 and "force_n" in bad.stderr and not (tmp_path / "bad").exists()
+    single = tmp_path / "single"  # a checkpoint folder sweeps too, with a sweep.json of its own
+    shutil.copytree(members[0], single)
+    write_sweep(single, SweepConfig(force_n=2.0))
+    one = TrainedPolicy(single)
+    np.testing.assert_allclose(one.act(obs, touching), np.clip(TrainedPolicy(members[0]).act(obs, touching) + [2 / 15, 0, 0], -1, 1), rtol=1e-6)
+    meta = json.loads((single / "run.json").read_text())
+    meta["config"]["action_mode"] = "position"
+    meta["config"]["bc"].update(episodes=0, dagger_rounds=0)  # D2F runs have no warm start
+    (single / "run.json").write_text(json.dumps(meta))
+    with pytest.raises(ValueError, match="a sweep adds a force, but the policy's action mode is 'position'"):
+        TrainedPolicy(single)
+    (single / SWEEP_FILE).unlink()
+    TrainedPolicy(single)  # without the sweep it loads

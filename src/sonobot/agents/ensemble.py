@@ -1,23 +1,36 @@
 """``sonobot ensemble``: one policy folder that acts with the mean action of several trained
 checkpoints (or shipped policies) of one pipeline and SR model; every ``--policy`` takes it.
 An ensemble given as a member adds its members: ``sonobot ensemble ensemble NEW --out DIR``
-extends the shipped ensemble by NEW."""
+extends the shipped ensemble by NEW. ``--sweep-force N`` makes the ensemble sweep
+(:mod:`sonobot.agents.sweep`): N newtons of lateral force turning once per ``--sweep-period``
+seconds, added to its command while the probe touches."""
 
 from __future__ import annotations
 
 import json
 
 from sonobot.agents.policy import ENSEMBLE_FILE, write_ensemble
+from sonobot.agents.sweep import SweepConfig
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("members", nargs="+", metavar="MEMBER",
                         help="checkpoint folders or shipped policy names (two or more); an ensemble adds its members")
     parser.add_argument("--out", required=True, help="the ensemble folder to write (must not exist)")
+    parser.add_argument("--sweep-force", type=float, default=None, metavar="N",
+                        help="sweep: N newtons of lateral force turning in a circle, added while the probe touches "
+                             "(default: no sweep; a member's sweep is not carried over)")
+    parser.add_argument("--sweep-period", type=float, default=None, metavar="S",
+                        help=f"seconds per turn of the sweep (default {SweepConfig.period_s:g}; needs --sweep-force)")
 
 
 def run(args) -> int:
-    out = write_ensemble(args.out, args.members)
+    if args.sweep_force is None and args.sweep_period is not None:
+        raise ValueError("--sweep-period sets the period of a sweep: give --sweep-force too")
+    sweep = None if args.sweep_force is None else SweepConfig(
+        force_n=args.sweep_force, period_s=SweepConfig.period_s if args.sweep_period is None else args.sweep_period)
+    out = write_ensemble(args.out, args.members, sweep=sweep)
     members = json.loads((out / ENSEMBLE_FILE).read_text())["members"]  # what it wrote, without loading the models again
-    print(f"wrote the ensemble of {len(members)} policies to {out}")
+    how = f", sweeping {sweep.force_n:g} N every {sweep.period_s:g} s in contact" if sweep else ""
+    print(f"wrote the ensemble of {len(members)} policies to {out}{how}")
     return 0

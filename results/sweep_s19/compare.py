@@ -1,0 +1,72 @@
+"""Session 19: the shipped ensemble with the sweep (run.sh: runs/ensemble3_sweep) against the same
+ensemble without it (results/ensemble3_s17) on seeds 5000, 6000 and 7000: Table I per seed set,
+the pooled lead with the standard error of the difference and the lead per seed set (run.sh's
+shipping rule), the same split by the phantom's motion with the episodes the sweep gained and
+lost, the cells below 90%, the failures and, on seeds 5000, the gaps to session 9's baseline. Run from the repository root:
+python results/sweep_s19/compare.py > results/sweep_s19/compare.md"""
+
+import collections
+import csv
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "ensemble_s12"))
+from compare import failure_line, lead, pooled, print_baseline_gaps, show, table  # noqa: E402
+
+HERE, PLAIN = Path("results/sweep_s19"), Path("results/ensemble3_s17")
+SEEDS = (5000, 6000, 7000)
+MOTIONS = {"static phantom (static, interference-static)": ("static", "interference-static"),
+           "moving phantom (moved, interference-moved)": ("moved", "interference-moved")}
+
+
+def episodes(folder, seed):
+    """Success and failure kind of each episode (method ours) of a seed set, by (phantom, condition, seed)."""
+    rows = csv.DictReader(open(Path(folder) / f"seed{seed}" / "robustness_episodes.csv"))
+    return {(r["phantom"], r["condition"], r["seed"]): "imaged" if r["success"] == "True" else r["safety_violation"]
+            or ("time-out within 10 mm" if float(r["final_offset_mm"]) <= 10.0 else "time-out farther off")
+            for r in rows if r["method"] == "ours"}
+
+
+def print_motion_split(plain, swept):
+    """Pooled success by the phantom's motion, and the episodes that the sweep turned either way."""
+    for name, conds in MOTIONS.items():
+        mine = [{c: v for c, v in t.items() if c.split("/")[1] in conds} for t in swept.values()]
+        theirs = [{c: v for c, v in t.items() if c.split("/")[1] in conds} for t in plain.values()]
+        ahead, se = lead(mine, theirs)
+        changed = collections.Counter()
+        for seed in SEEDS:
+            a, b = episodes(PLAIN, seed), episodes(HERE, seed)
+            for key in a:
+                if key[1] in conds and (a[key] == "imaged") != (b[key] == "imaged"):
+                    changed["gained" if b[key] == "imaged" else f"lost ({b[key]})"] += 1
+        print(f"- {name}, 720 episodes each: ensemble {pooled(*theirs):.1f}%, with the sweep {pooled(*mine):.1f}%, "
+              f"lead {ahead:+.1f} points (standard error {se:.1f}); episodes the sweep "
+              + ", ".join(f"{k} {v}" for k, v in sorted(changed.items())))
+
+if __name__ == "__main__":
+    plain = {seed: table(PLAIN / f"seed{seed}/robustness.json") for seed in SEEDS}
+    swept = {seed: table(HERE / f"seed{seed}/robustness.json") for seed in SEEDS}
+    for seed in SEEDS:
+        show(f"Seeds {seed}-{seed + 29}", {"ensemble": plain[seed], "ensemble with the sweep": swept[seed]})
+    print()
+    for seed in SEEDS:
+        print(f"- seeds {seed}-{seed + 29}: ensemble {pooled(plain[seed]):.1f}%, with the sweep {pooled(swept[seed]):.1f}%, "
+              f"lead {pooled(swept[seed]) - pooled(plain[seed]):+.1f} points")
+    ahead, se = lead(swept.values(), plain.values())
+    print(f"- all three seed sets (1440 episodes each): ensemble {pooled(*plain.values()):.1f}%, with the sweep "
+          f"{pooled(*swept.values()):.1f}%, lead {ahead:+.1f} points, standard error of the difference {se:.1f} "
+          f"({ahead / se:.1f} standard errors)")
+    behind = [seed for seed in SEEDS if pooled(swept[seed]) < pooled(plain[seed])]
+    print(f"- seed sets where the sweep is behind: {', '.join(map(str, behind)) or 'none'}")
+    print(f"- shipping rule (lead >= 2 standard errors, behind on none): {'met' if ahead >= 2 * se and not behind else 'not met'}")
+    print_motion_split(plain, swept)
+    for name, runs in (("ensemble", plain), ("with the sweep", swept)):
+        weak = [c for c in runs[SEEDS[0]] if any(runs[s][c] < 0.9 - 1e-9 for s in SEEDS)]
+        print(f"- {name}, cells below 90% on any seed set (5000 / 6000 / 7000): "
+              + (", ".join(f"{c} " + " / ".join(f"{100 * runs[s][c]:.0f}" for s in SEEDS) + "%" for c in weak) or "none"))
+    for name, folder in (("ensemble", PLAIN), ("with the sweep", HERE)):
+        for seed in SEEDS:
+            print(f"- {name}, failures on seeds {seed}-{seed + 29}: " + failure_line(folder / f"seed{seed}" / "robustness_episodes.csv"))
+    print()
+    for name, runs in (("ensemble", plain), ("with the sweep", swept)):
+        print_baseline_gaps(name, runs[5000])

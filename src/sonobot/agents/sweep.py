@@ -1,0 +1,101 @@
+"""A fixed scanning motion added to a policy's force command while the probe touches.
+
+A policy that sees only the camera cannot know where on some phantoms the target lies to
+the millimetre: the dome looks the same at every yaw, so its target is known only to within
+an arc of ±5 mm, and the state's precision is of that order on the others (docs/results.md,
+"The phantom's yaw"). The privileged controller blind to the yaw images the static dome in
+90% of the Table I trials and in 100% when it sweeps along that arc, but a sweep taught by
+DAgger did not carry over into the learnt policy. This is the sweep added from outside: while
+the probe touches, a lateral force of constant magnitude turning once per period,
+``force_n * (sin 2πt/T, cos 2πt/T, 0)`` N (t: the episode's simulated time), is added to the
+policy's command. Through the admittance law it moves the probe round a small circle about
+where the policy holds it, so the image plane passes over the points nearby. It reads
+neither the target nor the US image (the policy does not know when to stop; the env's
+success criterion, a stable image held for 1 s, is met on the way), and it is off in free
+air, so the approach is the policy's own.
+
+A policy folder (a checkpoint or an ensemble) sweeps when it holds ``sweep.json``:
+``{"format": 1, "force_n": 3.0, "period_s": 8.0}`` (``sonobot ensemble --sweep-force``
+writes it).
+
+>>> import numpy as np
+>>> s = SweepConfig(force_n=3.0, period_s=8.0)
+>>> s.apply(np.zeros(3, np.float32), {"in_contact": True, "time_s": 2.0}, force_scale=15.0).round(3).tolist()
+[0.2, 0.0, 0.0]
+>>> s.apply(np.zeros(3, np.float32), {"in_contact": False, "time_s": 2.0}, force_scale=15.0).tolist()
+[0.0, 0.0, 0.0]
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+SWEEP_FILE = "sweep.json"
+SWEEP_FORMAT = 1
+
+
+@dataclass(frozen=True)
+class SweepConfig:
+    """The lateral force turning in a circle that a sweeping policy adds to its command."""
+
+    force_n: float = 3.0
+    """Magnitude (N) of the lateral force added while the probe touches (0 < force_n <= 15,
+    the action bound). 3 N at the admittance's 500 N·s/m is 6 mm/s of lateral drive before
+    the policy's own correction and the friction take their share."""
+    period_s: float = 8.0
+    """Simulated seconds (> 0, <= 600) for the force to turn once round the circle."""
+
+    def __post_init__(self) -> None:
+        for name, value, hi in (("force_n", self.force_n, 15.0), ("period_s", self.period_s, 600.0)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or not 0 < value <= hi:
+                raise ValueError(f"SweepConfig.{name} must be a number in (0, {hi:g}], got {value!r}")
+
+    def offset(self, time_s: float) -> np.ndarray:
+        """The force (N, world x and y) added at simulated time `time_s` (s)."""
+        phase = 2.0 * math.pi * float(time_s) / self.period_s
+        return self.force_n * np.array([math.sin(phase), math.cos(phase)])
+
+    def apply(self, action: np.ndarray, info: dict | None, force_scale: float, bound: float = 1.0) -> np.ndarray:
+        """`action` (F2D, `force_scale` N per unit: 15 in the env stack's [-1, 1] scaling, 1 in
+        the raw env's newtons) with the sweep added to its x and y while ``info["in_contact"]``,
+        clipped to ±`bound` (the action space's bound in the same units); unchanged (the same
+        array) in free air. `info`: the env's info of the last step; None or one without the
+        keys is refused with a ValueError (the sweep needs the time and the contact)."""
+        if not isinstance(info, dict) or "in_contact" not in info or "time_s" not in info:
+            raise ValueError("a sweeping policy acts on the env's info: act(obs, info) with 'in_contact' and 'time_s' in info")
+        if not info["in_contact"]:
+            return action
+        out = np.array(action, dtype=np.float32)
+        out[:2] += (self.offset(info["time_s"]) / force_scale).astype(np.float32)
+        return np.clip(out, -bound, bound, out=out)
+
+
+def read_sweep(folder: str | Path) -> SweepConfig | None:
+    """The sweep of the policy folder `folder` (its sweep.json), or None if it has none;
+    ValueError naming the file if it is corrupt or its settings are out of range."""
+    path = Path(folder) / SWEEP_FILE
+    if not path.exists():
+        return None
+    try:
+        spec = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise ValueError(f"policy sweep {path} is corrupt: {exc}") from None
+    fields = set(asdict(SweepConfig()))
+    if not isinstance(spec, dict) or spec.get("format") != SWEEP_FORMAT or set(spec) - {"format"} - fields:
+        raise ValueError(f"policy sweep {path}: want format {SWEEP_FORMAT} and only {sorted(fields)}, got {spec!r}")
+    try:
+        return SweepConfig(**{k: v for k, v in spec.items() if k != "format"})
+    except ValueError as exc:
+        raise ValueError(f"policy sweep {path}: {exc}") from None
+
+
+def write_sweep(folder: str | Path, sweep: SweepConfig) -> Path:
+    """Write `sweep` as `folder`/sweep.json (the folder must exist); returns the file."""
+    path = Path(folder) / SWEEP_FILE
+    path.write_text(json.dumps({"format": SWEEP_FORMAT, **asdict(sweep)}, indent=2))
+    return path

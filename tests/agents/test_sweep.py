@@ -1,0 +1,87 @@
+"""The sweep: a lateral force turning in a circle, added to a policy's command in contact."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from sonobot.agents.sweep import SWEEP_FILE, SweepConfig, read_sweep, write_sweep
+
+
+def test_the_sweep_force_has_a_constant_magnitude_and_turns_once_per_period():
+    s = SweepConfig(force_n=3.0, period_s=8.0)
+    times = np.linspace(0.0, 8.0, 33)
+    forces = np.array([s.offset(t) for t in times])
+    np.testing.assert_allclose(np.linalg.norm(forces, axis=1), 3.0)
+    np.testing.assert_allclose(forces[0], forces[-1], atol=1e-12)  # one turn per period
+    np.testing.assert_allclose(forces[8], [3.0, 0.0], atol=1e-12)  # a quarter turn at 2 s
+    angles = np.unwrap(np.arctan2(forces[:, 0], forces[:, 1]))
+    assert np.all(np.diff(angles) > 0) and math.isclose(angles[-1] - angles[0], 2 * math.pi)
+
+
+def test_the_sweep_is_added_only_in_contact_in_the_actions_units_and_clipped_to_its_bound():
+    s = SweepConfig(force_n=3.0, period_s=8.0)
+    a = np.array([0.1, 0.95, -0.5], np.float32)
+    assert s.apply(a, {"in_contact": False, "time_s": 2.0}, 15.0) is a  # free air: the policy's own command
+    touched = s.apply(a, {"in_contact": True, "time_s": 0.0}, 15.0)  # +3 N along y: past the bound
+    np.testing.assert_allclose(touched, [0.1, 1.0, -0.5], rtol=1e-6)
+    np.testing.assert_allclose(a, [0.1, 0.95, -0.5])  # the input is not changed
+    raw = s.apply(np.array([0.0, 0.0, -12.0]), {"in_contact": True, "time_s": 2.0}, 1.0, bound=15.0)  # the raw env's N
+    np.testing.assert_allclose(raw, [3.0, 0.0, -12.0], atol=1e-6)
+    for info in (None, {"in_contact": True}, {"time_s": 1.0}):
+        with pytest.raises(ValueError, match="info"):
+            s.apply(a, info, 15.0)
+
+
+@pytest.mark.parametrize("kwargs", [{"force_n": 0.0}, {"force_n": -1.0}, {"force_n": 15.5}, {"force_n": float("nan")},
+                                    {"force_n": True}, {"period_s": 0.0}, {"period_s": float("inf")}, {"period_s": "8"}])
+def test_a_sweep_out_of_range_is_refused_naming_the_setting(kwargs):
+    with pytest.raises(ValueError, match=f"SweepConfig.{next(iter(kwargs))}"):
+        SweepConfig(**kwargs)
+
+
+def test_sweep_json_round_trips_and_a_bad_one_is_refused_naming_the_file(tmp_path):
+    assert read_sweep(tmp_path) is None
+    written = write_sweep(tmp_path, SweepConfig(force_n=2.5, period_s=6.0))
+    assert written == tmp_path / SWEEP_FILE and read_sweep(tmp_path) == SweepConfig(force_n=2.5, period_s=6.0)
+    for text, what in (("{", "corrupt"), ('{"format": 2, "force_n": 3}', "format"),
+                       ('{"format": 1, "force": 3}', "only"), ('{"format": 1, "force_n": 40}', "force_n")):
+        written.write_text(text)
+        with pytest.raises(ValueError, match=what) as err:
+            read_sweep(tmp_path)
+        assert str(written) in str(err.value)
+    written.write_text(json.dumps({"format": 1}))  # the defaults
+    assert read_sweep(tmp_path) == SweepConfig()
+
+
+def test_the_sweep_moves_the_probe_round_a_circle_on_the_phantom_and_keeps_it_coupled():
+    import gymnasium as gym
+
+    import sonobot.env  # noqa: F401
+    from sonobot.baselines.scripted import PrivilegedController
+
+    def lateral_path(sweep):
+        env = gym.make("sonobot/UltrasoundScan-v0", phantom="phantom1", max_episode_seconds=20.0)
+        obs, info = env.reset(seed=3)
+        ctrl = PrivilegedController(env.unwrapped)
+        points, coupled = [], []
+        for _ in range(190):
+            action = ctrl.act(info)
+            if sweep is not None and info["time_s"] >= 8.0:  # the controller has settled on the target
+                action = sweep.apply(action, info, 1.0, bound=15.0)
+            obs, _, terminated, truncated, info = env.step(action)
+            if info["time_s"] > 10.0:  # the last 10 s: after the sweep's first 2 s
+                points.append(info["probe_position"][:2] - info["target_position"][:2])
+                coupled.append(info["in_contact"])
+            assert not (terminated or truncated)
+        env.close()
+        return np.array(points), np.array(coupled)
+
+    still, _ = lateral_path(None)
+    swept, coupled = lateral_path(SweepConfig(force_n=3.0, period_s=8.0))
+    assert np.linalg.norm(still - still.mean(0), axis=1).max() < 1e-3  # the controller holds the probe (0.6 mm)
+    radius = np.linalg.norm(swept - swept.mean(0), axis=1)
+    assert 1.5e-3 < np.median(radius) < 10e-3  # a circle of millimetres about where it holds it (2.5 mm)
+    assert radius.max() < 2 * np.median(radius)  # round, not a drift away
+    assert coupled.all()
