@@ -5,44 +5,16 @@ shipping rule), the same split by the phantom's motion with the episodes the swe
 lost, the cells below 90%, the failures and, on seeds 5000, the gaps to session 9's baseline. Run from the repository root:
 python results/sweep_s19/compare.py > results/sweep_s19/compare.md"""
 
-import collections
-import csv
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "ensemble_s12"))
+sys.path.insert(1, str(Path(__file__).resolve().parent))
 from compare import failure_line, lead, pooled, print_baseline_gaps, show, table  # noqa: E402
+from motion_split import print_motion_split  # noqa: E402
 
 HERE, PLAIN = Path("results/sweep_s19"), Path("results/ensemble3_s17")
 SEEDS = (5000, 6000, 7000)
-MOTIONS = {"static phantom (static, interference-static)": ("static", "interference-static"),
-           "moving phantom (moved, interference-moved)": ("moved", "interference-moved")}
-
-
-def episodes(folder, seed):
-    """Success and failure kind of each episode (method ours) of a seed set, by (phantom, condition, seed)."""
-    rows = csv.DictReader(open(Path(folder) / f"seed{seed}" / "robustness_episodes.csv"))
-    return {(r["phantom"], r["condition"], r["seed"]): "imaged" if r["success"] == "True" else r["safety_violation"]
-            or ("time-out within 10 mm" if float(r["final_offset_mm"]) <= 10.0 else "time-out farther off")
-            for r in rows if r["method"] == "ours"}
-
-
-def print_motion_split(plain, swept):
-    """Pooled success by the phantom's motion, and the episodes that the sweep turned either way."""
-    for name, conds in MOTIONS.items():
-        mine = [{c: v for c, v in t.items() if c.split("/")[1] in conds} for t in swept.values()]
-        theirs = [{c: v for c, v in t.items() if c.split("/")[1] in conds} for t in plain.values()]
-        ahead, se = lead(mine, theirs)
-        changed = collections.Counter()
-        for seed in SEEDS:
-            a, b = episodes(PLAIN, seed), episodes(HERE, seed)
-            for key in a:
-                if key[1] in conds and (a[key] == "imaged") != (b[key] == "imaged"):
-                    changed["gained" if b[key] == "imaged" else f"lost ({b[key]})"] += 1
-        print(f"- {name}, 720 episodes each: ensemble {pooled(*theirs):.1f}%, with the sweep {pooled(*mine):.1f}%, "
-              f"lead {ahead:+.1f} points (standard error {se:.1f}); episodes the sweep "
-              + ", ".join(f"{k} {v}" for k, v in sorted(changed.items())))
-
 if __name__ == "__main__":
     plain = {seed: table(PLAIN / f"seed{seed}/robustness.json") for seed in SEEDS}
     swept = {seed: table(HERE / f"seed{seed}/robustness.json") for seed in SEEDS}
@@ -59,7 +31,7 @@ if __name__ == "__main__":
     behind = [seed for seed in SEEDS if pooled(swept[seed]) < pooled(plain[seed])]
     print(f"- seed sets where the sweep is behind: {', '.join(map(str, behind)) or 'none'}")
     print(f"- shipping rule (lead >= 2 standard errors, behind on none): {'met' if ahead >= 2 * se and not behind else 'not met'}")
-    print_motion_split(plain, swept)
+    print_motion_split(plain, swept, dict.fromkeys(SEEDS, PLAIN), dict.fromkeys(SEEDS, HERE), SEEDS)
     for name, runs in (("ensemble", plain), ("with the sweep", swept)):
         weak = [c for c in runs[SEEDS[0]] if any(runs[s][c] < 0.9 - 1e-9 for s in SEEDS)]
         print(f"- {name}, cells below 90% on any seed set (5000 / 6000 / 7000): "

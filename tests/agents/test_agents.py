@@ -446,7 +446,7 @@ def test_an_ensemble_made_to_sweep_adds_the_sweep_in_contact_only_and_a_sweep_ne
     np.testing.assert_allclose(sweeping.act(obs, touching), expected, rtol=1e-6)
     env.close()
     alone = sonobot("ensemble", *members, "--out", str(tmp_path / "no"), "--sweep-period", "8")
-    assert alone.returncode == 2 and "--sweep-force" in alone.stderr and not (tmp_path / "no").exists()
+    assert alone.returncode == 2 and "give --sweep-force too" in alone.stderr and not (tmp_path / "no").exists()
     bad = sonobot("ensemble", *members, "--out", str(tmp_path / "bad"), "--sweep-force", "40")
     assert bad.returncode == 2 and "force_n" in bad.stderr and not (tmp_path / "bad").exists()
     single = tmp_path / "single"  # a checkpoint folder sweeps too, with a sweep.json of its own

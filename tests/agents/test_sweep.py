@@ -85,3 +85,31 @@ def test_the_sweep_moves_the_probe_round_a_circle_on_the_phantom_and_keeps_it_co
     assert 1.5e-3 < np.median(radius) < 10e-3  # a circle of millimetres about where it holds it (2.5 mm)
     assert radius.max() < 2 * np.median(radius)  # round, not a drift away
     assert coupled.all()
+
+
+def test_the_stillness_gate_sweeps_only_once_the_probe_has_stayed_within_its_speed_for_the_window():
+    from sonobot.agents.sweep import Sweeper
+
+    gated = Sweeper(SweepConfig(force_n=3.0, period_s=8.0, still_speed_mm_s=5.0, still_window_s=2.0), 15.0)
+    a = np.zeros(3, np.float32)
+
+    def step(t, x_mm, contact=True):
+        return gated(a, {"in_contact": contact, "time_s": t, "probe_position": np.array([x_mm * 1e-3, 0.0, 0.1])})
+
+    assert step(0.0, 0.0) is a  # a reset: no history yet
+    assert all(step(0.1 * k, 0.0) is a for k in range(1, 20))  # still, but not yet for 2 s
+    assert step(2.0, 0.0) is not a  # 2 s still: it sweeps
+    assert step(2.1, 12.0) is a  # 12 mm in 2 s (6 mm/s): the probe follows a moving phantom
+    assert step(2.2, 12.0) is a
+    gated(a, {"in_contact": True, "time_s": 0.0, "probe_position": np.zeros(3)})  # a new episode forgets the last
+    assert all(step(0.1 * k, 0.4 * k) is a for k in range(1, 20))  # 4 mm/s, but not 2 s of it before t = 2 s
+    assert step(2.0, 8.0) is not a  # 4 mm/s over the window: below the gate
+    assert step(2.2, 9.0, contact=False) is a  # still, but in free air
+    always = Sweeper(SweepConfig(force_n=3.0), 15.0)  # no gate: no memory, no probe position needed
+    assert always(a, {"in_contact": True, "time_s": 0.0}) is not a
+    with pytest.raises(ValueError, match="probe_position"):
+        gated(a, {"in_contact": True, "time_s": 3.0})
+    with pytest.raises(ValueError, match="still_speed_mm_s"):
+        SweepConfig(still_speed_mm_s=0.0)
+    with pytest.raises(ValueError, match="still_window_s"):
+        SweepConfig(still_speed_mm_s=5.0, still_window_s=-1.0)

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from sonobot.agents.pipelines import FORCE_SCALE, make_env, needs_sr
-from sonobot.agents.sweep import SweepConfig, read_sweep, write_sweep
+from sonobot.agents.sweep import SweepConfig, Sweeper, read_sweep, write_sweep
 from sonobot.agents.train import RUN_FORMAT, config_from_dict
 
 PRETRAINED_DIR = Path(__file__).resolve().parent.parent / "pretrained"
@@ -58,6 +58,7 @@ class TrainedPolicy:
         self._load_normalization(path / "vecnormalize.pkl")
         self.sweep = read_sweep(path)
         check_sweep_fits(self.sweep, self.config.action_mode, f"policy {path}")
+        self._sweeper = Sweeper(self.sweep, FORCE_SCALE) if self.sweep else None
 
     def _load_model(self, model_path: Path) -> None:
         from stable_baselines3 import PPO
@@ -114,9 +115,9 @@ class TrainedPolicy:
 
 
 def swept(policy, action: np.ndarray, info) -> np.ndarray:
-    """`action` of `policy` with the policy's sweep (``policy.sweep``, None: none) added; a
-    sweep needs F2D, which :func:`check_sweep_fits` made sure of when the policy loaded."""
-    return action if policy.sweep is None else policy.sweep.apply(action, info, FORCE_SCALE)
+    """`action` of `policy` with the policy's sweep (``policy.sweep``, None: none) added by its
+    Sweeper; a sweep needs F2D, which :func:`check_sweep_fits` made sure of when the policy loaded."""
+    return action if policy._sweeper is None else policy._sweeper(action, info)
 
 
 def check_sweep_fits(sweep: SweepConfig | None, action_mode: str, what: str) -> None:
@@ -168,6 +169,7 @@ class EnsemblePolicy:
         self.sr_path = self.members[0].sr_path
         self.sweep = read_sweep(path)
         check_sweep_fits(self.sweep, self.config.action_mode, f"policy {path}")
+        self._sweeper = Sweeper(self.sweep, FORCE_SCALE) if self.sweep else None
 
     def make_env(self, render_mode: str | None = None, **overrides):
         """The first member's env stack (see TrainedPolicy.make_env)."""

@@ -14,9 +14,17 @@ neither the target nor the US image (the policy does not know when to stop; the 
 success criterion, a stable image held for 1 s, is met on the way), and it is off in free
 air, so the approach is the policy's own.
 
+On a moving phantom the sweep costs more than it finds (docs/results.md, session 19), so it
+may be gated on stillness: with ``still_speed_mm_s`` set it acts only while the probe has
+moved less than that speed over the last ``still_window_s`` seconds (its own net lateral
+displacement, from the arm's forward kinematics, ``info["probe_position"]``): a probe held on
+a still phantom circles slowly (2-3 mm/s over 2 s), one that follows a drifting phantom
+moves faster. That needs memory, which :class:`Sweeper` keeps, one per policy, for the one env
+it drives.
+
 A policy folder (a checkpoint or an ensemble) sweeps when it holds ``sweep.json``:
-``{"format": 1, "force_n": 3.0, "period_s": 8.0}`` (``sonobot ensemble --sweep-force``
-writes it).
+``{"format": 1, "force_n": 3.0, "period_s": 8.0}``, with ``"still_speed_mm_s"`` (and
+``"still_window_s"``) for the gate (``sonobot ensemble --sweep-force`` writes it).
 
 >>> import numpy as np
 >>> s = SweepConfig(force_n=3.0, period_s=8.0)
@@ -30,6 +38,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections import deque
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -49,9 +58,17 @@ class SweepConfig:
     the policy's own correction and the friction take their share."""
     period_s: float = 8.0
     """Simulated seconds (> 0, <= 600) for the force to turn once round the circle."""
+    still_speed_mm_s: float | None = None
+    """The stillness gate: sweep only while the probe's net lateral displacement over the last
+    `still_window_s` is below this speed (mm/s, > 0, <= 100); None: sweep whenever in contact."""
+    still_window_s: float = 2.0
+    """Window (s, > 0, <= 20) of the stillness gate; none is still before the episode is this old."""
 
     def __post_init__(self) -> None:
-        for name, value, hi in (("force_n", self.force_n, 15.0), ("period_s", self.period_s, 600.0)):
+        for name, value, hi in (("force_n", self.force_n, 15.0), ("period_s", self.period_s, 600.0),
+                                ("still_speed_mm_s", self.still_speed_mm_s, 100.0), ("still_window_s", self.still_window_s, 20.0)):
+            if value is None and name == "still_speed_mm_s":
+                continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or not 0 < value <= hi:
                 raise ValueError(f"SweepConfig.{name} must be a number in (0, {hi:g}], got {value!r}")
 
@@ -73,6 +90,40 @@ class SweepConfig:
         out = np.array(action, dtype=np.float32)
         out[:2] += (self.offset(info["time_s"]) / force_scale).astype(np.float32)
         return np.clip(out, -bound, bound, out=out)
+
+
+class Sweeper:
+    """A sweep with the memory its stillness gate needs: ``sweeper(action, info)`` is
+    `action` with the sweep added where the config's contact and stillness conditions hold.
+    One per policy; it drives one env at a time (a step whose ``info["time_s"]`` is not later
+    than the last one's starts a new episode's memory)."""
+
+    def __init__(self, config: SweepConfig, force_scale: float, bound: float = 1.0) -> None:
+        """`force_scale`, `bound`: as in :meth:`SweepConfig.apply`."""
+        self.config, self.force_scale, self.bound = config, float(force_scale), float(bound)
+        self._track: deque[tuple[float, np.ndarray]] = deque()
+
+    def still(self, info: dict) -> bool:
+        """Record the probe's place at this step; whether it has moved less than the gate's
+        speed over the gate's window (True without a gate)."""
+        c = self.config
+        if c.still_speed_mm_s is None:
+            return True
+        if not isinstance(info, dict) or "probe_position" not in info or "time_s" not in info:
+            raise ValueError("a sweep gated on stillness needs info['probe_position'] and info['time_s']")
+        t, xy = float(info["time_s"]), np.asarray(info["probe_position"], dtype=float)[:2]
+        track = self._track
+        if track and t <= track[-1][0]:
+            track.clear()  # a new episode
+        track.append((t, xy))
+        while len(track) > 1 and track[1][0] <= t - c.still_window_s + 1e-9:
+            track.popleft()
+        t0, xy0 = track[0]
+        return t - t0 >= c.still_window_s - 1e-9 and 1e3 * float(np.linalg.norm(xy - xy0)) < c.still_speed_mm_s * (t - t0)
+
+    def __call__(self, action: np.ndarray, info: dict | None) -> np.ndarray:
+        still = self.still(info) if isinstance(info, dict) else True  # apply() refuses a missing info
+        return self.config.apply(action, info, self.force_scale, self.bound) if still else action
 
 
 def read_sweep(folder: str | Path) -> SweepConfig | None:
@@ -97,5 +148,6 @@ def read_sweep(folder: str | Path) -> SweepConfig | None:
 def write_sweep(folder: str | Path, sweep: SweepConfig) -> Path:
     """Write `sweep` as `folder`/sweep.json (the folder must exist); returns the file."""
     path = Path(folder) / SWEEP_FILE
-    path.write_text(json.dumps({"format": SWEEP_FORMAT, **asdict(sweep)}, indent=2))
+    settings = {k: v for k, v in asdict(sweep).items() if not (k.startswith("still_") and sweep.still_speed_mm_s is None)}
+    path.write_text(json.dumps({"format": SWEEP_FORMAT, **settings}, indent=2))
     return path

@@ -1,0 +1,51 @@
+"""Session 19: the ensemble with the sweep gated on stillness (run_still.sh) against the plain
+ensemble on seeds 5000, 6000, 7000 and 8000, with run.sh's ungated sweep beside them on the first
+three: Table I per seed set, the pooled lead with the standard error of the difference and the
+lead per seed set (run_still.sh's shipping rule), the split by the phantom's motion, the cells
+below 90%, the failures and, on seeds 5000, the gaps to session 9's baseline. Run from the
+repository root: python results/sweep_s19/compare_still.py > results/sweep_s19/compare_still.md"""
+
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "ensemble_s12"))
+sys.path.insert(1, str(Path(__file__).resolve().parent))
+from compare import failure_line, lead, pooled, print_baseline_gaps, show, table  # noqa: E402
+from motion_split import MOTIONS, print_motion_split  # noqa: E402
+
+HERE = Path("results/sweep_s19")
+SEEDS = (5000, 6000, 7000, 8000)
+FOLDERS = {"ensemble": {**{s: Path("results/ensemble3_s17") for s in SEEDS[:3]}, 8000: HERE / "plain"},
+           "with the sweep": {s: HERE for s in SEEDS[:3]},
+           "with the gated sweep": {s: HERE / "still" for s in SEEDS}}
+
+if __name__ == "__main__":
+    runs = {name: {s: table(f / f"seed{s}/robustness.json") for s, f in folders.items()} for name, folders in FOLDERS.items()}
+    plain, gated = runs["ensemble"], runs["with the gated sweep"]
+    for seed in SEEDS:
+        show(f"Seeds {seed}-{seed + 29}", {name: r[seed] for name, r in runs.items() if seed in r})
+    print()
+    for seed in SEEDS:
+        print(f"- seeds {seed}-{seed + 29}: ensemble {pooled(plain[seed]):.1f}%, with the gated sweep {pooled(gated[seed]):.1f}%, "
+              f"lead {pooled(gated[seed]) - pooled(plain[seed]):+.1f} points")
+    ahead, se = lead(gated.values(), plain.values())
+    print(f"- all four seed sets (1920 episodes each): ensemble {pooled(*plain.values()):.1f}%, with the gated sweep "
+          f"{pooled(*gated.values()):.1f}%, lead {ahead:+.1f} points, standard error of the difference {se:.1f} "
+          f"({ahead / se:.1f} standard errors)")
+    behind = [seed for seed in SEEDS if pooled(gated[seed]) < pooled(plain[seed])]
+    print(f"- seed sets where the gated sweep is behind: {', '.join(map(str, behind)) or 'none'}")
+    print(f"- shipping rule (lead >= 2 standard errors, behind on none): {'met' if ahead >= 2 * se and not behind else 'not met'}")
+    print_motion_split(plain, gated, FOLDERS["ensemble"], FOLDERS["with the gated sweep"], SEEDS)
+    for name, r in runs.items():
+        seeds = [s for s in SEEDS if s in r]
+        weak = [c for c in r[seeds[0]] if any(r[s][c] < 0.9 - 1e-9 for s in seeds)]
+        print(f"- {name}, cells below 90% on any seed set ({' / '.join(map(str, seeds))}): "
+              + (", ".join(f"{c} " + " / ".join(f"{100 * r[s][c]:.0f}" for s in seeds) + "%" for c in weak) or "none"))
+    for name in ("ensemble", "with the gated sweep"):
+        for seed in SEEDS:
+            print(f"- {name}, failures on seeds {seed}-{seed + 29}: "
+                  + failure_line(FOLDERS[name][seed] / f"seed{seed}" / "robustness_episodes.csv"))
+    print()
+    for name, r in runs.items():
+        print_baseline_gaps(name, r[5000])
+    print(f"\n(motion split: {'; '.join(MOTIONS)})")
