@@ -47,6 +47,26 @@ def lead(mine, shipped):
     return pooled(*mine) - pooled(*shipped), (pooled_se(*mine) ** 2 + pooled_se(*shipped) ** 2) ** 0.5
 
 
+def print_shipping_rule(theirs, mine, theirs_name, mine_name, subject):
+    """The figures of a shipping rule, from Table I cells by seed set (dicts seed -> cells) of the
+    policy in place (`theirs`) and of the one that may replace it (`mine`): per seed set the
+    pooled success of both and the lead; over all sets the lead with the standard error of the
+    difference; the sets where `subject` ("the three are") is behind; and whether the rule (a lead
+    of at least two standard errors, behind on none) is met."""
+    seeds = list(theirs)
+    for seed in seeds:
+        print(f"- seeds {seed}-{seed + 29}: {theirs_name} {pooled(theirs[seed]):.1f}%, {mine_name} {pooled(mine[seed]):.1f}%, "
+              f"lead {pooled(mine[seed]) - pooled(theirs[seed]):+.1f} points")
+    ahead, se = lead(mine.values(), theirs.values())
+    sets = {3: "three", 4: "four"}.get(len(seeds), str(len(seeds)))
+    print(f"- all {sets} seed sets ({30 * sum(map(len, mine.values()))} episodes each): {theirs_name} {pooled(*theirs.values()):.1f}%, "
+          f"{mine_name} {pooled(*mine.values()):.1f}%, lead {ahead:+.1f} points, standard error of the difference "
+          f"{se:.1f} ({ahead / se:.1f} standard errors)")
+    behind = [seed for seed in seeds if pooled(mine[seed]) < pooled(theirs[seed])]
+    print(f"- seed sets where {subject} behind: {', '.join(map(str, behind)) or 'none'}")
+    print(f"- shipping rule (lead >= 2 standard errors, behind on none): {'met' if ahead >= 2 * se and not behind else 'not met'}")
+
+
 def failure_line(path):
     """`failures(path)` in words."""
     n, near, far, stops = failures(path)

@@ -10,7 +10,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "ensemble_s12"))
 sys.path.insert(1, str(Path(__file__).resolve().parent))
-from compare import failure_line, lead, pooled, print_baseline_gaps, show, table  # noqa: E402
+from compare import failure_line, print_baseline_gaps, print_shipping_rule, show, table  # noqa: E402
 from motion_split import print_motion_split  # noqa: E402
 
 HERE, PLAIN = Path("results/sweep_s19"), Path("results/ensemble3_s17")
@@ -21,16 +21,7 @@ if __name__ == "__main__":
     for seed in SEEDS:
         show(f"Seeds {seed}-{seed + 29}", {"ensemble": plain[seed], "ensemble with the sweep": swept[seed]})
     print()
-    for seed in SEEDS:
-        print(f"- seeds {seed}-{seed + 29}: ensemble {pooled(plain[seed]):.1f}%, with the sweep {pooled(swept[seed]):.1f}%, "
-              f"lead {pooled(swept[seed]) - pooled(plain[seed]):+.1f} points")
-    ahead, se = lead(swept.values(), plain.values())
-    print(f"- all three seed sets (1440 episodes each): ensemble {pooled(*plain.values()):.1f}%, with the sweep "
-          f"{pooled(*swept.values()):.1f}%, lead {ahead:+.1f} points, standard error of the difference {se:.1f} "
-          f"({ahead / se:.1f} standard errors)")
-    behind = [seed for seed in SEEDS if pooled(swept[seed]) < pooled(plain[seed])]
-    print(f"- seed sets where the sweep is behind: {', '.join(map(str, behind)) or 'none'}")
-    print(f"- shipping rule (lead >= 2 standard errors, behind on none): {'met' if ahead >= 2 * se and not behind else 'not met'}")
+    print_shipping_rule(plain, swept, "ensemble", "with the sweep", "the sweep is")
     print_motion_split(plain, swept, dict.fromkeys(SEEDS, PLAIN), dict.fromkeys(SEEDS, HERE), SEEDS)
     for name, runs in (("ensemble", plain), ("with the sweep", swept)):
         weak = [c for c in runs[SEEDS[0]] if any(runs[s][c] < 0.9 - 1e-9 for s in SEEDS)]

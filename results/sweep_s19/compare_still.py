@@ -10,7 +10,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "ensemble_s12"))
 sys.path.insert(1, str(Path(__file__).resolve().parent))
-from compare import failure_line, lead, pooled, print_baseline_gaps, show, table  # noqa: E402
+from compare import failure_line, print_baseline_gaps, print_shipping_rule, show, table  # noqa: E402
 from motion_split import MOTIONS, print_motion_split  # noqa: E402
 
 HERE = Path("results/sweep_s19")
@@ -25,16 +25,7 @@ if __name__ == "__main__":
     for seed in SEEDS:
         show(f"Seeds {seed}-{seed + 29}", {name: r[seed] for name, r in runs.items() if seed in r})
     print()
-    for seed in SEEDS:
-        print(f"- seeds {seed}-{seed + 29}: ensemble {pooled(plain[seed]):.1f}%, with the gated sweep {pooled(gated[seed]):.1f}%, "
-              f"lead {pooled(gated[seed]) - pooled(plain[seed]):+.1f} points")
-    ahead, se = lead(gated.values(), plain.values())
-    print(f"- all four seed sets (1920 episodes each): ensemble {pooled(*plain.values()):.1f}%, with the gated sweep "
-          f"{pooled(*gated.values()):.1f}%, lead {ahead:+.1f} points, standard error of the difference {se:.1f} "
-          f"({ahead / se:.1f} standard errors)")
-    behind = [seed for seed in SEEDS if pooled(gated[seed]) < pooled(plain[seed])]
-    print(f"- seed sets where the gated sweep is behind: {', '.join(map(str, behind)) or 'none'}")
-    print(f"- shipping rule (lead >= 2 standard errors, behind on none): {'met' if ahead >= 2 * se and not behind else 'not met'}")
+    print_shipping_rule(plain, gated, "ensemble", "with the gated sweep", "the gated sweep is")
     print_motion_split(plain, gated, FOLDERS["ensemble"], FOLDERS["with the gated sweep"], SEEDS)
     for name, r in runs.items():
         seeds = [s for s in SEEDS if s in r]
