@@ -243,3 +243,27 @@ def test_the_labeller_comes_back_from_the_dome_rim_only_with_a_light_touch():
     stuck, past = outcome(None)
     assert past > 0.04 and not stuck  # slid past the 44-degree line of the rim and never came back
     assert outcome(4.0)[0]
+
+
+def test_a_camera_blind_controller_holds_the_target_where_it_was_last_seen_while_the_camera_is_occluded():
+    from types import SimpleNamespace
+
+    env = SimpleNamespace(world=SimpleNamespace(occluded=False))
+    blind = PrivilegedController(env, ScriptedConfig(camera_blind=True))
+    sighted = PrivilegedController(env, ScriptedConfig())
+    moved = TARGET + np.array([0.01, 0.0, 0.0])
+
+    def lateral(ctrl, target, t):
+        return ctrl.act(dict(pressing(t, None, target=target), probe_position=TARGET.copy()))[:2]
+
+    for ctrl in (blind, sighted):
+        np.testing.assert_allclose(lateral(ctrl, TARGET, 0.0), 0.0, atol=1e-6)  # seen, on target
+    env.world.occluded = True  # the target moves behind the occluder
+    np.testing.assert_allclose(lateral(blind, moved, 0.1), 0.0, atol=1e-6)  # it holds where it last saw it
+    assert lateral(sighted, moved, 0.1)[0] > 1.0  # the sighted one steers after it
+    env.world.occluded = False  # seen again
+    assert lateral(blind, moved, 0.2)[0] > 1.0
+    with pytest.raises(ValueError, match="needs the env"):
+        PrivilegedController(None, ScriptedConfig(camera_blind=True))
+    with pytest.raises(ValueError, match="camera_blind"):
+        ScriptedConfig(camera_blind=1)

@@ -135,6 +135,11 @@ class ScriptedConfig:
     sweep_lead: float = 0.001
     """How far ahead (m) along the arc the search steers: its speed is lateral_gain ×
     sweep_lead / the admittance damping (1500 × 0.001 / 500 = 3 mm/s)."""
+    camera_blind: bool = False
+    """Hold the target where it was last seen while the scene camera is occluded (the world's
+    occluder is up; needs the env): what a policy that sees only the camera can know of a
+    target that moves behind the occluder, short of predicting its drift. False (default):
+    the true target throughout."""
     still_target_step: float = 2e-4
     """Largest target displacement (m) between two steps for which the target counts as
     still (2 mm/s at 10 Hz; the "moving" phantom drifts at up to 20 mm/s)."""
@@ -163,6 +168,8 @@ class ScriptedConfig:
             raise ValueError(f"ScriptedConfig.sweep_amplitude must be in [0, 0.03] m, got {self.sweep_amplitude!r}")
         if not (isinstance(self.sweep_lead, (int, float)) and math.isfinite(self.sweep_lead) and 0 < self.sweep_lead <= 0.01):
             raise ValueError(f"ScriptedConfig.sweep_lead must be in (0, 0.01] m, got {self.sweep_lead!r}")
+        if not isinstance(self.camera_blind, bool):
+            raise ValueError(f"ScriptedConfig.camera_blind must be True or False, got {self.camera_blind!r}")
         if self.yaw_blind not in YAW_BLIND_MODES:
             raise ValueError(f"ScriptedConfig.yaw_blind must be one of {YAW_BLIND_MODES}, got {self.yaw_blind!r}")
         if not (isinstance(self.boost_delay_steps, int) and self.boost_delay_steps >= 0):
@@ -203,6 +210,10 @@ class PrivilegedController:
         self.rng = rng if rng is not None else np.random.default_rng(0)
         if env is not None and getattr(getattr(env, "cfg", None), "action_mode", "force") != "force":
             raise ValueError("PrivilegedController drives the F2D interface: the env's action_mode must be 'force'")
+        if self.config.camera_blind and env is None:
+            raise ValueError("ScriptedConfig.camera_blind needs the env (its world's occluder): PrivilegedController(env, config)")
+        self._env = env
+        self._seen: np.ndarray | None = None  # the target where the camera last saw it (camera_blind)
         self._aim = np.array([self.config.aim_offset[0], self.config.aim_offset[1], 0.0])
         self.press_boost = 0.0
         """Extra normal force (N) the similarity feedback currently adds to press_force."""
@@ -224,8 +235,12 @@ class PrivilegedController:
         if t is not None:
             if self._last_time is not None and t <= self._last_time:  # a new episode
                 self._restart_boost()
-                self._last_target = None
+                self._last_target = self._seen = None
             self._last_time = t
+        if c.camera_blind:
+            if self._env.world.occluded and self._seen is not None:
+                target = self._seen
+            self._seen = target
         still = self._last_target is not None and float(np.linalg.norm(target - self._last_target)) <= c.still_target_step
         self._last_target = target
         e = target - probe

@@ -48,6 +48,10 @@ def add_arguments(parser) -> None:
     parser.add_argument("--sweep-lead-mm", type=float, default=1000 * ScriptedConfig().sweep_lead,
                         help=f"how far ahead (mm) the search steers (default {1000 * ScriptedConfig().sweep_lead:g}: 3 mm/s)")
     add_yaw_range_argument(parser)
+    parser.add_argument("--interference", default="none", choices=("none", "occlusion"),
+                        help="camera occlusion in every episode (the env's interference; default none)")
+    parser.add_argument("--camera-blind", action="store_true",
+                        help="hold the target where it was last seen while the camera is occluded (ScriptedConfig.camera_blind)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
     parser.add_argument("--out-dir", default="results", help="output folder")
 
@@ -65,7 +69,7 @@ def run(args) -> int:
     cfg = ScriptedConfig(press_force=args.press_force, max_press_boost=args.max_press_boost, boost_mode=args.boost_mode,
                          recover_force=args.recover_force, aim_offset=tuple(v / 1000.0 for v in args.aim_offset_mm),
                          yaw_blind=args.yaw_blind, sweep_amplitude=args.sweep_mm / 1000.0,
-                         sweep_lead=args.sweep_lead_mm / 1000.0)  # refuses bad values first
+                         sweep_lead=args.sweep_lead_mm / 1000.0, camera_blind=args.camera_blind)  # refuses bad values first
     ScanConfig(yaw_range_deg=args.yaw_range_deg)
     out = Path(args.out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -74,7 +78,7 @@ def run(args) -> int:
     for phantom in args.phantoms:
         for motion in args.motions:
             env = gym.make("sonobot/UltrasoundScan-v0", phantom=phantom, motion=motion, terminate_on_success=True,
-                           yaw_range_deg=args.yaw_range_deg)
+                           yaw_range_deg=args.yaw_range_deg, interference=args.interference)
             ctrl = PrivilegedController(env.unwrapped, cfg)
             s, res = evaluate(env, lambda obs, info: ctrl.act(info), args.episodes, args.seed, desc=f"{phantom}/{motion}")
             env.close()
@@ -85,7 +89,8 @@ def run(args) -> int:
     summary["seed"] = args.seed
     summary.update(max_press_boost=cfg.max_press_boost, boost_mode=cfg.boost_mode, press_force=cfg.press_force, recover_force=cfg.recover_force,
                    aim_offset_mm=list(args.aim_offset_mm), yaw_blind=cfg.yaw_blind, yaw_range_deg=args.yaw_range_deg,
-                   sweep_mm=args.sweep_mm, sweep_lead_mm=args.sweep_lead_mm)
+                   sweep_mm=args.sweep_mm, sweep_lead_mm=args.sweep_lead_mm, interference=args.interference,
+                   camera_blind=cfg.camera_blind)
     summary["wall_s"] = round(time.perf_counter() - t0, 1)
     write_json(out / "scripted.json", summary)
     write_csv(out / "scripted.csv", rows)
