@@ -208,6 +208,7 @@ def test_scripted_experiment_runs_one_case(tmp_path):
     assert summary["phantom1/static"]["success_rate"] == 1.0 and summary["press_force"] == 12.0
     assert main(["experiment", "scripted", "--episodes", "1", "--aim-offset-mm", "200", "0", "--out-dir", str(tmp_path / "bad")]) == 2
     assert main(["experiment", "scripted", "--episodes", "1", "--yaw-range-deg", "-1", "--out-dir", str(tmp_path / "bad")]) == 2
+    assert main(["experiment", "scripted", "--episodes", "1", "--camera-blind", "--out-dir", str(tmp_path / "bad")]) == 2
     assert not (tmp_path / "bad").exists()  # refused before anything ran
 
 

@@ -71,6 +71,8 @@ def run(args) -> int:
                          yaw_blind=args.yaw_blind, sweep_amplitude=args.sweep_mm / 1000.0,
                          sweep_lead=args.sweep_lead_mm / 1000.0, camera_blind=args.camera_blind)  # refuses bad values first
     ScanConfig(yaw_range_deg=args.yaw_range_deg)
+    if args.camera_blind and args.interference == "none":
+        raise ValueError("--camera-blind acts while the camera is occluded: give --interference occlusion too")
     out = Path(args.out_dir)
     out.mkdir(parents=True, exist_ok=True)
     summary, rows = {}, []
