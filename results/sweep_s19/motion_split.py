@@ -24,13 +24,13 @@ def print_motion_split(plain, swept, plain_folders, swept_folders, seeds):
     """Pooled success by the phantom's motion of the Table I cells `plain` and `swept` (by seed
     set), and the episodes that the sweep turned either way (the episode CSVs in the folders,
     by seed set, of each)."""
+    pairs = [(episodes(plain_folders[seed], seed), episodes(swept_folders[seed], seed)) for seed in seeds]
     for name, conds in MOTIONS.items():
         mine = [{c: v for c, v in t.items() if c.split("/")[1] in conds} for t in swept.values()]
         theirs = [{c: v for c, v in t.items() if c.split("/")[1] in conds} for t in plain.values()]
         ahead, se = lead(mine, theirs)
         changed = collections.Counter()
-        for seed in seeds:
-            a, b = episodes(plain_folders[seed], seed), episodes(swept_folders[seed], seed)
+        for a, b in pairs:
             for key in a:
                 if key[1] in conds and (a[key] == "imaged") != (b[key] == "imaged"):
                     changed["gained" if b[key] == "imaged" else f"lost ({b[key]})"] += 1

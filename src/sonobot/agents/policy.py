@@ -56,9 +56,7 @@ class TrainedPolicy:
             raise ValueError(f"policy checkpoint {path}: {self.sr_path} is missing (pipeline {self.config.pipeline} needs it)")
         self._load_model(path / "model.zip")
         self._load_normalization(path / "vecnormalize.pkl")
-        self.sweep = read_sweep(path)
-        check_sweep_fits(self.sweep, self.config.action_mode, f"policy {path}")
-        self._sweeper = Sweeper(self.sweep, FORCE_SCALE) if self.sweep else None
+        self.sweep, self._sweeper = load_sweep(path, self.config.action_mode)
 
     def _load_model(self, model_path: Path) -> None:
         from stable_baselines3 import PPO
@@ -127,6 +125,14 @@ def check_sweep_fits(sweep: SweepConfig | None, action_mode: str, what: str) -> 
         raise ValueError(f"{what}: a sweep adds a force, but the policy's action mode is {action_mode!r}, not 'force'")
 
 
+def load_sweep(path: Path, action_mode: str) -> tuple[SweepConfig | None, Sweeper | None]:
+    """The sweep of the policy folder `path` (None: none) and the Sweeper that applies it,
+    checked to fit a policy acting by `action_mode`."""
+    sweep = read_sweep(path)
+    check_sweep_fits(sweep, action_mode, f"policy {path}")
+    return sweep, (Sweeper(sweep, FORCE_SCALE) if sweep else None)
+
+
 ENSEMBLE_FILE = "ensemble.json"
 ENSEMBLE_FORMAT = 1
 
@@ -167,9 +173,7 @@ class EnsemblePolicy:
         check_members_fit(self.members)
         self.config = self.members[0].config
         self.sr_path = self.members[0].sr_path
-        self.sweep = read_sweep(path)
-        check_sweep_fits(self.sweep, self.config.action_mode, f"policy {path}")
-        self._sweeper = Sweeper(self.sweep, FORCE_SCALE) if self.sweep else None
+        self.sweep, self._sweeper = load_sweep(path, self.config.action_mode)
 
     def make_env(self, render_mode: str | None = None, **overrides):
         """The first member's env stack (see TrainedPolicy.make_env)."""

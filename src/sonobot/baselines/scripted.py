@@ -213,7 +213,6 @@ class PrivilegedController:
         if self.config.camera_blind and env is None:
             raise ValueError("ScriptedConfig.camera_blind needs the env (its world's occluder): PrivilegedController(env, config)")
         self._env = env
-        self._seen: np.ndarray | None = None  # the target where the camera last saw it (camera_blind)
         self._aim = np.array([self.config.aim_offset[0], self.config.aim_offset[1], 0.0])
         self.press_boost = 0.0
         """Extra normal force (N) the similarity feedback currently adds to press_force."""
@@ -235,12 +234,10 @@ class PrivilegedController:
         if t is not None:
             if self._last_time is not None and t <= self._last_time:  # a new episode
                 self._restart_boost()
-                self._last_target = self._seen = None
+                self._last_target = None
             self._last_time = t
-        if c.camera_blind:
-            if self._env.world.occluded and self._seen is not None:
-                target = self._seen
-            self._seen = target
+        if c.camera_blind and self._env.world.occluded and self._last_target is not None:
+            target = self._last_target  # where the camera last saw it
         still = self._last_target is not None and float(np.linalg.norm(target - self._last_target)) <= c.still_target_step
         self._last_target = target
         e = target - probe
