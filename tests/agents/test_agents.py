@@ -85,7 +85,11 @@ def test_evaluate_command_writes_the_figures(trained_run, tmp_path):
     res = json.loads(out.read_text())
     for key in ("success_rate", "efficiency_mean", "efficiency_std", "time_to_image_s", "force_mean", "force_std", "safety_violations", "episodes"):
         assert key in res
-    assert res["episodes"] == 2
+    assert res["episodes"] == 2 and res["us_search"] is None
+    searched = tmp_path / "searched.json"
+    proc = sonobot("evaluate", "--policy", str(latest), "--episodes", "1", "--seed", "5", "--us-search", "--json", str(searched))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert json.loads(searched.read_text())["us_search"]["amplitude_mm"] == [10.0, 8.0]  # the search's settings are recorded
 
 
 def test_evaluation_is_deterministic_per_seed(trained_run):

@@ -2,8 +2,11 @@
 
 import csv
 import json
+import shutil
 import subprocess
 import sys
+
+from sonobot.agents.policy import PRETRAINED_DIR
 
 
 def sonobot(*args):
@@ -23,11 +26,15 @@ def test_breathing_experiment_writes_traces_and_statistics(tmp_path):
 
 
 def test_spine_experiment_evaluates_the_policy_on_the_spine(tmp_path):
-    proc = sonobot("experiment", "spine", "--episodes", "2", "--out-dir", str(tmp_path))
+    proc = sonobot("experiment", "spine", "--episodes", "2", "--us-search", "--out-dir", str(tmp_path))
     assert proc.returncode == 0, proc.stderr[-3000:]
     summary = json.loads((tmp_path / "spine.json").read_text())
     assert summary["not retrained"]["episodes"] == 2 and summary["not retrained"]["trained_on"] == "phantom1"
     assert summary["not retrained"]["target_mm"] == [0.0, 0.0]  # the middle vertebra, under the midline
+    assert summary["not retrained"]["on_target_radius_mm"] == 25.0  # half the 50 mm between vertebrae
+    searched = summary["not retrained + US search"]
+    assert searched["episodes"] == 2 and searched["us_search"]["period_s"] == 3.0
+    assert 0 <= searched["on_target_rate"] <= searched["success_rate"] <= 1
     ended = summary["not retrained"]["failed_final_probe_mm"]
     assert ended is None or (len(ended) == 2 and summary["not retrained"]["miss_offset_mm"] >= 0)
     assert (tmp_path / "spine.png").exists()
@@ -38,6 +45,15 @@ def test_policy_experiments_refuse_bad_input(tmp_path):
     assert proc.returncode == 2 and "--episodes" in proc.stderr
     proc = sonobot("experiment", "spine", "--policy", str(tmp_path / "nope"), "--out-dir", str(tmp_path))
     assert proc.returncode == 2 and "nope" in proc.stderr
+    d2f = tmp_path / "d2f"  # the shipped checkpoint, made a D2F one: the search sets a force
+    shutil.copytree(PRETRAINED_DIR, d2f, ignore=shutil.ignore_patterns("ensemble", "general", "*.md"))
+    meta = json.loads((d2f / "run.json").read_text())
+    meta["config"]["action_mode"] = "position"
+    meta["config"]["bc"].update(episodes=0, dagger_rounds=0)
+    (d2f / "run.json").write_text(json.dumps(meta))
+    proc = sonobot("experiment", "spine", "--policy", str(d2f), "--us-search", "--episodes", "1", "--out-dir", str(tmp_path / "out"))
+    assert proc.returncode == 2 and "--us-search" in proc.stderr and "'position'" in proc.stderr
+    assert not (tmp_path / "out").exists()
 
 
 def test_robustness_experiment_writes_table_one_and_resumes(tmp_path):

@@ -92,6 +92,33 @@ class SweepConfig:
         return np.clip(out, -bound, bound, out=out)
 
 
+class StillGate:
+    """Whether the probe has been still: its net lateral displacement over the last `window_s`
+    seconds below `speed_mm_s` times the time (from ``info["probe_position"]`` and
+    ``info["time_s"]``). It keeps the track of one env's episode: a step whose time is not later
+    than the last one's starts a new episode's track. Used by the sweep's gate and by the
+    US search (:mod:`sonobot.agents.search`)."""
+
+    def __init__(self, speed_mm_s: float, window_s: float) -> None:
+        self.speed_mm_s, self.window_s = float(speed_mm_s), float(window_s)
+        self._track: deque[tuple[float, np.ndarray]] = deque()
+
+    def __call__(self, info: dict, what: str = "a gate on stillness") -> bool:
+        """Record the probe's place at this step; whether it has been still over the window
+        (never before the episode is `window_s` old). `what` names the caller in the error."""
+        if not isinstance(info, dict) or "probe_position" not in info or "time_s" not in info:
+            raise ValueError(f"{what} needs info['probe_position'] and info['time_s']")
+        t, xy = float(info["time_s"]), np.asarray(info["probe_position"], dtype=float)[:2]
+        track = self._track
+        if track and t <= track[-1][0]:
+            track.clear()  # a new episode
+        track.append((t, xy))
+        while len(track) > 1 and track[1][0] <= t - self.window_s + 1e-9:
+            track.popleft()
+        t0, xy0 = track[0]
+        return t - t0 >= self.window_s - 1e-9 and 1e3 * float(np.linalg.norm(xy - xy0)) < self.speed_mm_s * (t - t0)
+
+
 class Sweeper:
     """A sweep with the memory its stillness gate needs: ``sweeper(action, info)`` is
     `action` with the sweep added where the config's contact and stillness conditions hold.
@@ -101,25 +128,13 @@ class Sweeper:
     def __init__(self, config: SweepConfig, force_scale: float, bound: float = 1.0) -> None:
         """`force_scale`, `bound`: as in :meth:`SweepConfig.apply`."""
         self.config, self.force_scale, self.bound = config, float(force_scale), float(bound)
-        self._track: deque[tuple[float, np.ndarray]] = deque()
+        c = config
+        self._gate = None if c.still_speed_mm_s is None else StillGate(c.still_speed_mm_s, c.still_window_s)
 
     def still(self, info: dict) -> bool:
         """Record the probe's place at this step; whether it has moved less than the gate's
         speed over the gate's window (True without a gate)."""
-        c = self.config
-        if c.still_speed_mm_s is None:
-            return True
-        if not isinstance(info, dict) or "probe_position" not in info or "time_s" not in info:
-            raise ValueError("a sweep gated on stillness needs info['probe_position'] and info['time_s']")
-        t, xy = float(info["time_s"]), np.asarray(info["probe_position"], dtype=float)[:2]
-        track = self._track
-        if track and t <= track[-1][0]:
-            track.clear()  # a new episode
-        track.append((t, xy))
-        while len(track) > 1 and track[1][0] <= t - c.still_window_s + 1e-9:
-            track.popleft()
-        t0, xy0 = track[0]
-        return t - t0 >= c.still_window_s - 1e-9 and 1e3 * float(np.linalg.norm(xy - xy0)) < c.still_speed_mm_s * (t - t0)
+        return True if self._gate is None else self._gate(info, "a sweep gated on stillness")
 
     def __call__(self, action: np.ndarray, info: dict | None) -> np.ndarray:
         still = self.still(info) if isinstance(info, dict) else True  # apply() refuses a missing info

@@ -4,12 +4,19 @@ The target of R_lesion is the vertebra template of the spine phantom (the enviro
 builds it from the phantom, as for the lesions). The trained policy is evaluated without
 retraining (default: the shipped one, trained on phantom 1), and optionally a policy
 retrained on the spine (``--retrained CKPT`` from ``sonobot train --phantom spine``).
-Writes ``results/spine.json`` (success rate etc. per policy) and ``results/spine.png``
-(the US image at the first success of a few episodes, beside the template).
+``--us-search`` adds the policy not retrained with the search on the US similarity of
+:mod:`sonobot.agents.search` finishing its command. Writes ``results/spine.json`` (success
+rate etc. per policy) and ``results/spine.png`` (the US image at the first success of a
+few episodes, beside the template).
+
+The phantom holds three identical vertebrae 50 mm apart along its x; the env's success (a
+stable image like the template) is met over any of them. ``on_target_rate`` counts the
+successes with the probe nearer the middle vertebra, the target, than either neighbour.
 """
 
 from __future__ import annotations
 
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -19,27 +26,43 @@ from sonobot.utils.timing import write_json
 PHANTOM = "spine"
 
 
+def on_target_radius_mm() -> float:
+    """Half the distance (mm, lateral) from the target region of the spine phantom to the
+    nearest other region of its size and kind (the neighbouring vertebra's spinous process)."""
+    from sonobot.sim.phantoms import PHANTOMS
+
+    spec = PHANTOMS[PHANTOM]
+    target = spec.regions[spec.target_region]
+    twins = [r for r in spec.regions if r is not target and r.kind == target.kind and r.half_extents == target.half_extents]
+    return 0.5 * 1e3 * min(float(np.hypot(r.center[0] - target.center[0], r.center[1] - target.center[1])) for r in twins)
+
+
 def add_arguments(parser) -> None:
     from sonobot.agents.policy import POLICY_HELP
+    from sonobot.agents.search import SEARCH_HELP
 
     parser.add_argument("--policy", default=None, help=f"the policy not retrained on the spine: a {POLICY_HELP}")
     parser.add_argument("--retrained", default=None, help="a policy trained on the spine phantom (optional)")
+    parser.add_argument("--us-search", action="store_true", help=f"also evaluate the policy not retrained with --us-search: {SEARCH_HELP}")
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--seed", type=int, default=3000)
     parser.add_argument("--examples", type=int, default=4, help="episodes whose US image goes into the PNG")
     parser.add_argument("--out-dir", default="results")
 
 
-def evaluate_on_spine(policy, episodes: int, seed: int, examples: int) -> tuple[dict, list[np.ndarray], np.ndarray]:
+def evaluate_on_spine(policy, episodes: int, seed: int, examples: int, search=None) -> tuple[dict, list[np.ndarray], np.ndarray]:
     """Summary over seeded episodes, the US image at the first success of the first
-    `examples` successful episodes, and the template."""
+    `examples` successful episodes, and the template. `search`: a
+    :class:`sonobot.agents.search.USSearch` applied to the policy's actions (None: none)."""
+    from sonobot.agents.search import searching_act
     from sonobot.evaluation import EpisodeResult, run_episode, summarize
 
     env = policy.make_env(phantom=PHANTOM, terminate_on_success=True)
+    act = policy.act if search is None else searching_act(policy.act, search)
     images: list[np.ndarray] = []
     results: list[EpisodeResult] = []
     for k in range(episodes):
-        res = run_episode(env, policy.act, seed + k)
+        res = run_episode(env, act, seed + k)
         results.append(res)
         if res.success and len(images) < examples:
             images.append(env.unwrapped.us_image.copy())
@@ -51,6 +74,9 @@ def evaluate_on_spine(policy, episodes: int, seed: int, examples: int) -> tuple[
     # where the failed episodes ended, in the phantom frame: beside the target, or where
     # the target of a training phantom would be
     summary["target_mm"] = [round(float(v), 1) for v in target]
+    radius = on_target_radius_mm()
+    summary["on_target_radius_mm"] = round(radius, 1)
+    summary["on_target_rate"] = round(sum(r.success and r.final_offset_mm < radius for r in results) / len(results), 4)
     ends = np.median([[r.final_probe_x_mm, r.final_probe_y_mm] for r in failed], axis=0) if failed else None
     summary["failed_final_probe_mm"] = None if ends is None else [round(float(v), 1) for v in ends]
     return summary, images, template
@@ -81,18 +107,25 @@ def plot(panels: dict[str, list[np.ndarray]], template: np.ndarray, path: Path) 
 
 def run(args) -> int:
     from sonobot.agents.policy import load_policy, policy_or_shipped
+    from sonobot.agents.search import search_for
 
     if args.episodes < 1 or args.examples < 0:
         raise ValueError(f"--episodes must be >= 1 and --examples >= 0, got {args.episodes}, {args.examples}")
-    policies = {"not retrained": policy_or_shipped(args.policy)}
+    base = policy_or_shipped(args.policy)
+    runs = {"not retrained": (base, None)}
+    if args.us_search:
+        runs["not retrained + US search"] = (base, search_for(base))
     if args.retrained:
-        policies["retrained"] = load_policy(args.retrained)
+        runs["retrained"] = (load_policy(args.retrained), None)
     summary, panels, template = {}, {}, None
-    for name, policy in policies.items():
-        s, images, template = evaluate_on_spine(policy, args.episodes, args.seed, args.examples)
+    for name, (policy, search) in runs.items():
+        s, images, template = evaluate_on_spine(policy, args.episodes, args.seed, args.examples, search)
         summary[name] = {**s, "policy": str(policy.path), "trained_on": policy.config.env_options.get("phantom", "phantom1")}
+        if search is not None:
+            summary[name]["us_search"] = asdict(search.config)
         panels[name] = images
-        print(f"{name:<14} success {100 * s['success_rate']:5.1f}%  efficiency {s['efficiency_mean']}  violations {s['safety_violations']}  "
+        print(f"{name:<26} success {100 * s['success_rate']:5.1f}% (on the target vertebra {100 * s['on_target_rate']:5.1f}%)  "
+              f"efficiency {s['efficiency_mean']}  violations {s['safety_violations']}  "
               f"failed episodes end at {s['failed_final_probe_mm']} mm (target {s['target_mm']} mm, phantom frame)")
     summary["seed"] = args.seed
     out = Path(args.out_dir)

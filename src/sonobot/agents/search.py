@@ -1,0 +1,223 @@
+"""A search on the US image's similarity that finishes what a camera-only policy began.
+
+A policy that sees only the camera learns where the target lies *on the phantoms it was
+trained on*; on an unseen one, such as the lumbar spine without retraining, it presses where
+a familiar phantom would keep its target (docs/results.md, "Spine": a median 24 mm beside
+the vertebra). Nothing in the camera image says where the target is; the US image does.
+This search reads the one number of it that the env reports, the similarity to the template
+(``info["us_similarity"]``, relative MI), and climbs it:
+
+* It starts once the probe touches and the policy has settled (the probe moved less than
+  `still_speed_mm_s` over `still_window_s`, :class:`sonobot.agents.sweep.StillGate`): the
+  approach, and wherever the policy chose to press, are the policy's own. It stops, handing
+  the command back to the policy, when the contact is lost.
+* Searching, it takes over the lateral command (the normal force stays the policy's): a
+  proportional servo, `gain_n_per_m` N per metre, onto a centre plus a Lissajous scan of
+  `amplitude_mm` (x at one turn per `period_s`, y at two). The US image is a plane along
+  the array (probe x, world x) and thin across it, so the similarity falls off within a few
+  millimetres in y and over centimetres in x: the scan crosses the plane's thin direction
+  quickly and walks along the array.
+* Every step the centre moves `step_fraction` of the way to the similarity-weighted mean of
+  the probe positions of the last scan period (weights exp((s - s_max) / `temperature`),
+  s smoothed over three steps), at most `max_speed_mm_s` and never farther than
+  `max_radius_mm` from where the search began. The scan shrinks as the similarity of the
+  last second rises from `similarity_floor` to `similarity_goal` (to `min_amplitude` of its
+  size), so that it holds still on a view good enough for the env's success (its mean over
+  the 1 s hold at least 0.65).
+
+It reads neither the target nor the phantom's pose: only the contact, the probe's position
+(the arm's forward kinematics), the time and the similarity, all in ``info``. Every setting
+was chosen on tuning seeds 9000-9019 of the spine (``results/us_search_s20/``), not on the
+seeds it is reported on. On a moving phantom it would hold the centre still while the
+phantom moves: it is meant for still ones.
+
+>>> import numpy as np
+>>> search = USSearch(SearchConfig(), force_scale=15.0)
+>>> info = {"in_contact": False, "time_s": 0.1, "probe_position": np.zeros(3), "us_similarity": 0.0}
+>>> search(np.array([0.1, 0.2, -0.8], np.float32), info).tolist() == np.float32([0.1, 0.2, -0.8]).tolist()
+True
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from sonobot.agents.sweep import StillGate
+
+INFO_KEYS = ("in_contact", "time_s", "probe_position", "us_similarity")
+"""What the search reads from the env's info each step."""
+
+
+@dataclass(frozen=True)
+class SearchConfig:
+    """Settings of :class:`USSearch` (defaults: the ones chosen on the spine's tuning seeds)."""
+
+    gain_n_per_m: float = 1500.0
+    """Lateral force (N) per metre between the probe and the scan's set-point (> 0, <= 1e5): the
+    privileged controller's lateral gain, 1 mm → 1.5 N, clipped to the action bound."""
+    amplitude_mm: tuple[float, float] = (10.0, 8.0)
+    """Half widths (mm, world x and y, each in (0, 50]) of the Lissajous scan about the centre."""
+    period_s: float = 3.0
+    """Seconds (in (0, 60]) per scan turn in x (y turns twice); also the window of positions
+    and similarities the centre is moved by."""
+    step_fraction: float = 0.2
+    """Fraction (in (0, 1]) of the way to the similarity-weighted mean position that the centre
+    moves per step."""
+    temperature: float = 0.05
+    """Similarity scale (> 0, <= 10) of the weights exp((s - s_max) / temperature): 0.05 gives a
+    view 0.1 below the best of the window an e^-2 ≈ 0.14 weight."""
+    max_speed_mm_s: float = 15.0
+    """Fastest the centre moves (mm/s, in (0, 200])."""
+    max_radius_mm: float = 30.0
+    """Farthest the centre goes (mm, in (0, 200]) from where the search began."""
+    similarity_goal: float = 0.75
+    """Mean similarity of the last second (relative MI, in (0, 1]) at which the scan is smallest:
+    the success threshold (0.65) plus a margin for the speckle of single frames."""
+    similarity_floor: float = 0.4
+    """Mean similarity (in [0, similarity_goal)) at or below which the scan is at full size: the
+    plane beside any target reads 0.3-0.4 (docs/results.md, the spine's similarity map)."""
+    min_amplitude: float = 0.15
+    """Fraction (in [0, 1]) of `amplitude_mm` the scan keeps at the goal, so the centre still
+    sees a slope."""
+    still_speed_mm_s: float = 5.0
+    """The policy has settled when the probe moved less than this (mm/s, in (0, 100]) over
+    `still_window_s`; the search starts then."""
+    still_window_s: float = 1.0
+    """Window (s, in (0, 20]) of the settling test."""
+
+    def __post_init__(self) -> None:
+        bounds = (("gain_n_per_m", 0, 1e5), ("period_s", 0, 60), ("step_fraction", 0, 1), ("temperature", 0, 10),
+                  ("max_speed_mm_s", 0, 200), ("max_radius_mm", 0, 200), ("similarity_goal", 0, 1),
+                  ("still_speed_mm_s", 0, 100), ("still_window_s", 0, 20))
+        for name, lo, hi in bounds:
+            _check(name, getattr(self, name), lo, hi, open_low=True)
+        _check("similarity_floor", self.similarity_floor, 0, self.similarity_goal, open_high=True)
+        _check("min_amplitude", self.min_amplitude, 0, 1)
+        a = self.amplitude_mm
+        if not (isinstance(a, (tuple, list)) and len(a) == 2):
+            raise ValueError(f"SearchConfig.amplitude_mm must be two half widths (mm, x and y), got {a!r}")
+        for value in a:
+            _check("amplitude_mm", value, 0, 50, open_low=True)
+
+
+def _check(name: str, value, lo: float, hi: float, open_low: bool = False, open_high: bool = False) -> None:
+    """ValueError naming SearchConfig.`name` unless `value` is a number in the range."""
+    ok = not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
+    ok = ok and (value > lo if open_low else value >= lo) and (value < hi if open_high else value <= hi)
+    if not ok:
+        left, right = "(" if open_low else "[", ")" if open_high else "]"
+        raise ValueError(f"SearchConfig.{name} must be a number in {left}{lo:g}, {hi:g}{right}, got {value!r}")
+
+
+class USSearch:
+    """``search(action, info)``: the policy's F2D `action` with its lateral command replaced by
+    the search's while it searches (see the module). One per policy; it drives one env at a
+    time (a step whose ``info["time_s"]`` is not later than the last one's starts a new
+    episode). Deterministic: no randomness."""
+
+    def __init__(self, config: SearchConfig | None = None, force_scale: float = 15.0, bound: float = 1.0, agent_hz: float = 10.0) -> None:
+        """`force_scale`: N per action unit (15 in the env stack's [-1, 1] scaling, 1 in the raw
+        env's newtons); `bound`: the action space's bound in those units; `agent_hz`: the env's
+        agent rate (the window is `period_s` of its steps)."""
+        self.config = config or SearchConfig()
+        if not (math.isfinite(force_scale) and force_scale > 0 and math.isfinite(bound) and bound > 0 and math.isfinite(agent_hz) and agent_hz > 0):
+            raise ValueError(f"USSearch needs force_scale, bound and agent_hz > 0, got {force_scale!r}, {bound!r}, {agent_hz!r}")
+        self.force_scale, self.bound, self.dt = float(force_scale), float(bound), 1.0 / float(agent_hz)
+        self._window_len = max(3, int(round(self.config.period_s * agent_hz)))
+        self._t_last = -math.inf
+        self._restart()
+
+    def _restart(self) -> None:
+        c = self.config
+        self._gate = StillGate(c.still_speed_mm_s, c.still_window_s)
+        self.centre: np.ndarray | None = None
+        """Where the scan is centred (m, world x and y); None while not searching."""
+        self._origin = np.zeros(2)
+        self._t0 = 0.0
+        self._window: deque[tuple[np.ndarray, float]] = deque(maxlen=self._window_len)
+        self._recent: deque[float] = deque(maxlen=max(1, int(round(1.0 / self.dt))))
+
+    @property
+    def searching(self) -> bool:
+        """Whether the search holds the lateral command now."""
+        return self.centre is not None
+
+    def __call__(self, action: np.ndarray, info: dict | None) -> np.ndarray:
+        if not isinstance(info, dict) or any(k not in info for k in INFO_KEYS):
+            raise ValueError(f"the US search acts on the env's info: act(obs, info) with {list(INFO_KEYS)} in info")
+        t = float(info["time_s"])
+        if t <= self._t_last:
+            self._restart()  # a new episode
+        self._t_last = t
+        if not info["in_contact"]:
+            if self.searching:
+                self._restart()
+            return action
+        xy = np.asarray(info["probe_position"], dtype=float)[:2]
+        if not self.searching:
+            if not self._gate(info, "the US search"):
+                return action
+            self.centre, self._origin, self._t0 = xy.copy(), xy.copy(), t
+        similarity = float(info["us_similarity"])
+        self._window.append((xy, similarity))
+        self._recent.append(similarity)
+        if len(self._window) == self._window_len:
+            self._move_centre()
+        out = np.array(action, dtype=np.float32)
+        out[:2] = self.config.gain_n_per_m * (self.set_point(t) - xy) / self.force_scale
+        return np.clip(out, -self.bound, self.bound, out=out)
+
+    def _move_centre(self) -> None:
+        """Move the centre towards the similarity-weighted mean position of the window."""
+        c = self.config
+        positions = np.array([p for p, _ in self._window])
+        s = np.convolve([v for _, v in self._window], np.ones(3) / 3.0, mode="same")
+        w = np.exp((s - s.max()) / c.temperature)
+        step = c.step_fraction * (w @ positions / w.sum() - self.centre)
+        top = 1e-3 * c.max_speed_mm_s * self.dt
+        n = float(np.linalg.norm(step))
+        if n > top:
+            step *= top / n
+        away = self.centre + step - self._origin
+        r, rmax = float(np.linalg.norm(away)), 1e-3 * c.max_radius_mm
+        self.centre = self._origin + (away * rmax / r if r > rmax else away)
+
+    def amplitude(self) -> float:
+        """Fraction of the full scan at this step, from the mean similarity of the last second."""
+        c = self.config
+        recent = float(np.mean(self._recent)) if self._recent else 0.0
+        return float(np.clip((c.similarity_goal - recent) / (c.similarity_goal - c.similarity_floor), c.min_amplitude, 1.0))
+
+    def set_point(self, t: float) -> np.ndarray:
+        """The scan's lateral set-point (m, world x and y) at time `t` while searching."""
+        c = self.config
+        phase = 2.0 * math.pi * (t - self._t0) / c.period_s
+        scan = np.array([c.amplitude_mm[0] * math.sin(phase), c.amplitude_mm[1] * math.sin(2.0 * phase)])
+        return self.centre + 1e-3 * self.amplitude() * scan
+
+
+def searching_act(act, search: USSearch):
+    """``act(obs, info)`` of a policy with `search` applied to its actions."""
+
+    def searched(obs, info=None):
+        return search(act(obs, info), info)
+
+    return searched
+
+
+SEARCH_HELP = "finish the policy's command with the search on the US similarity (sonobot.agents.search; for still phantoms)"
+
+
+def search_for(policy, config: SearchConfig | None = None) -> USSearch:
+    """A :class:`USSearch` for a loaded policy (its action scaling and agent rate); ValueError
+    naming the policy unless it acts by force (F2D): the search sets a lateral force."""
+    from sonobot.agents.pipelines import FORCE_SCALE
+    from sonobot.env.scan_env import ScanConfig
+
+    if policy.config.action_mode != "force":
+        raise ValueError(f"--us-search sets a force: policy {policy.path} acts by {policy.config.action_mode!r}, not 'force'")
+    return USSearch(config, FORCE_SCALE, agent_hz=policy.config.env_options.get("agent_hz", ScanConfig.agent_hz))

@@ -1,0 +1,109 @@
+"""The US-similarity search (sonobot.agents.search): pure numpy, no simulator."""
+
+import numpy as np
+import pytest
+
+from sonobot.agents.search import SearchConfig, USSearch, searching_act
+
+DT = 0.1
+DAMPING = 500.0  # N·s/m: the F2D admittance's lateral damping (force = B · velocity in free sliding)
+
+
+def info(t, xy, contact=True, similarity=0.3):
+    return {"in_contact": contact, "time_s": t, "probe_position": np.array([xy[0], xy[1], 0.05]), "us_similarity": similarity}
+
+
+def ridge(xy, peak=(0.0, 0.0)):
+    """A similarity map like the spine's: a ridge along x (the array), narrow across it, 0.3 beside it."""
+    dx, dy = (xy[0] - peak[0]) * 1e3, (xy[1] - peak[1]) * 1e3
+    return 0.3 + 0.55 * np.exp(-0.5 * (dx / 10.0) ** 2 - 0.5 * (dy / 2.5) ** 2)
+
+
+def run(search, start, seconds, noise=0.03, seed=0, peak=(0.0, 0.0)):
+    """Slide a probe by the admittance's first-order law under the search (the policy holds still:
+    lateral command 0, normal -0.8); return the positions and similarities."""
+    rng = np.random.default_rng(seed)
+    xy, t, s = np.array(start, float), DT, 0.3
+    track = []
+    for _ in range(int(round(seconds / DT))):
+        action = search(np.array([0.0, 0.0, -0.8], np.float32), info(t, xy, similarity=s))
+        xy = xy + DT * 15.0 * action[:2] / DAMPING
+        s = float(ridge(xy, peak) + noise * rng.standard_normal())
+        track.append((xy.copy(), s))
+        t += DT
+    return track
+
+
+@pytest.mark.parametrize("field,value", [("gain_n_per_m", 0.0), ("period_s", -1.0), ("step_fraction", 1.5), ("temperature", float("nan")),
+                                         ("similarity_floor", 0.8), ("min_amplitude", 2.0), ("amplitude_mm", (1.0,)),
+                                         ("amplitude_mm", (10.0, 0.0)), ("still_window_s", True)])
+def test_config_refuses_bad_settings_naming_the_field(field, value):
+    with pytest.raises(ValueError, match=field):
+        SearchConfig(**{field: value})
+
+
+def test_search_leaves_the_policy_alone_in_free_air_and_before_it_settles():
+    search = USSearch()
+    a = np.array([0.3, -0.2, -0.5], np.float32)
+    assert np.array_equal(search(a, info(0.1, (0.0, 0.0), contact=False)), a)
+    # touching but still sliding at 10 mm/s: the policy's own approach
+    for k in range(20):
+        assert np.array_equal(search(a, info(0.2 + DT * k, (0.001 * k, 0.0))), a)
+    assert not search.searching
+
+
+def test_search_takes_the_lateral_command_once_settled_and_keeps_the_normal_force():
+    search = USSearch()
+    a = np.array([0.3, -0.2, -0.5], np.float32)
+    outs = [search(a, info(0.1 * k, (0.01, 0.0))) for k in range(1, 13)]
+    assert search.searching
+    assert outs[-1][2] == pytest.approx(-0.5)  # the policy's normal command
+    assert not np.allclose(outs[-1][:2], a[:2])
+    # the command drives the probe towards the scan's set-point
+    sp = search.set_point(1.2)
+    assert np.sign(outs[-1][0]) == np.sign(sp[0] - 0.01) or abs(sp[0] - 0.01) < 1e-6
+
+
+def test_search_climbs_the_similarity_to_the_target_from_20_mm_beside_it():
+    track = run(USSearch(), start=(0.020, 0.006), seconds=15.0)
+    end = np.array([p for p, _ in track[-10:]]).mean(axis=0) * 1e3
+    # on the ridge (across the plane, within 2 mm) and along it where the view is good enough:
+    # the scan shrinks as the similarity reaches its goal, so the centre slows before the peak
+    assert abs(end[1]) < 2.0 and abs(end[0]) < 8.0
+    assert np.mean([s for _, s in track[-10:]]) >= 0.65  # a stable image: the env's success threshold
+    # without the search the probe stays where the policy put it, beside the ridge
+    idle = run(lambda a, i: a, start=(0.020, 0.006), seconds=15.0)
+    assert np.mean([s for _, s in idle[-10:]]) < 0.5
+
+
+def test_search_never_goes_farther_than_its_radius():
+    cfg = SearchConfig(max_radius_mm=5.0)
+    track = run(USSearch(cfg), start=(0.020, 0.006), seconds=15.0)
+    search_far = max(np.linalg.norm(p - np.array([0.020, 0.006])) for p, _ in track) * 1e3
+    assert search_far < 5.0 + 1.01 * max(cfg.amplitude_mm) + 3.0  # centre within 5 mm, plus the scan and the servo's lag
+
+
+def test_search_restarts_on_a_new_episode_and_hands_back_when_the_contact_is_lost():
+    search = USSearch()
+    a = np.zeros(3, np.float32)
+    for k in range(1, 13):
+        search(a, info(0.1 * k, (0.0, 0.0)))
+    assert search.searching
+    assert np.array_equal(search(a, info(0.1, (0.0, 0.0))), a)  # the time went back: a new episode
+    assert not search.searching
+    for k in range(1, 13):
+        search(a, info(0.1 * k, (0.0, 0.0)))
+    assert search.searching
+    assert np.array_equal(search(a, info(1.3, (0.0, 0.0), contact=False)), a)
+    assert not search.searching
+
+
+def test_search_is_deterministic_and_refuses_a_missing_info():
+    first, again = run(USSearch(), (0.02, 0.006), 5.0), run(USSearch(), (0.02, 0.006), 5.0)
+    assert all(np.array_equal(p, q) and s == r for (p, s), (q, r) in zip(first, again))
+    with pytest.raises(ValueError, match="us_similarity"):
+        USSearch()(np.zeros(3, np.float32), {"in_contact": True, "time_s": 0.1, "probe_position": np.zeros(3)})
+    with pytest.raises(ValueError, match="info"):
+        searching_act(lambda obs, i: np.zeros(3, np.float32), USSearch())(None, None)
+    with pytest.raises(ValueError, match="force_scale"):
+        USSearch(force_scale=0.0)
