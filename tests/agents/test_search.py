@@ -36,7 +36,7 @@ def run(search, start, seconds, noise=0.03, seed=0, peak=(0.0, 0.0)):
 
 @pytest.mark.parametrize("field,value", [("gain_n_per_m", 0.0), ("period_s", -1.0), ("step_fraction", 1.5), ("temperature", float("nan")),
                                          ("similarity_floor", 0.8), ("min_amplitude", 2.0), ("amplitude_mm", (1.0,)),
-                                         ("amplitude_mm", (10.0, 0.0)), ("still_window_s", True)])
+                                         ("amplitude_mm", (10.0, 0.0)), ("still_window_s", True), ("max_growth", 0.5), ("grow_s", 0.0)])
 def test_config_refuses_bad_settings_naming_the_field(field, value):
     with pytest.raises(ValueError, match=field):
         SearchConfig(**{field: value})
@@ -76,11 +76,28 @@ def test_search_climbs_the_similarity_to_the_target_from_20_mm_beside_it():
     assert np.mean([s for _, s in idle[-10:]]) < 0.5
 
 
+def test_scan_across_the_array_grows_on_the_plateau_until_it_finds_the_ridge():
+    start = (0.010, 0.013)  # 13 mm across the array: beyond what the ±8 mm scan reaches through its servo's lag
+    found = run(USSearch(), start=start, seconds=15.0)
+    assert np.mean([s for _, s in found[-10:]]) >= 0.65
+    stuck = run(USSearch(SearchConfig(max_growth=1.0)), start=start, seconds=15.0)
+    assert np.mean([s for _, s in stuck[-10:]]) < 0.5
+    search = USSearch()
+    for k in range(1, 80):  # 8 s on the plateau: the scan grows to its limit
+        search(np.zeros(3, np.float32), info(0.1 * k, start, similarity=0.3))
+    assert search.growth(7.9) == pytest.approx(2.5)
+    search(np.zeros(3, np.float32), info(8.0, start, similarity=0.6))  # one frame: the mean of three steps 0.4, below 0.45
+    assert search.growth(8.0) == pytest.approx(2.5)
+    search(np.zeros(3, np.float32), info(8.1, start, similarity=0.9))  # the mean of three 0.6: a view above the plateau
+    assert search.growth(8.1) == pytest.approx(1.0)
+
+
 def test_search_never_goes_farther_than_its_radius():
     cfg = SearchConfig(max_radius_mm=5.0)
     track = run(USSearch(cfg), start=(0.020, 0.006), seconds=15.0)
     search_far = max(np.linalg.norm(p - np.array([0.020, 0.006])) for p, _ in track) * 1e3
-    assert search_far < 5.0 + 1.01 * max(cfg.amplitude_mm) + 3.0  # centre within 5 mm, plus the scan and the servo's lag
+    reach = np.hypot(cfg.amplitude_mm[0], cfg.max_growth * cfg.amplitude_mm[1])  # the scan at its largest
+    assert search_far < 5.0 + reach + 3.0  # centre within 5 mm, plus the scan and the servo's lag
 
 
 def test_search_restarts_on_a_new_episode_and_hands_back_when_the_contact_is_lost():

@@ -24,6 +24,10 @@ This search reads the one number of it that the env reports, the similarity to t
   last second rises from `similarity_floor` to `similarity_goal` (to `min_amplitude` of its
   size), so that it holds still on a view good enough for the env's success (its mean over
   the 1 s hold at least 0.65).
+* While no view rises above the plateau beside the target (the mean of the last three
+  similarities below `seen_similarity`), the scan across the array grows by its own size
+  every `grow_s` seconds, up to `max_growth` times: a search begun farther across the array
+  than the scan reaches would otherwise wander on the plateau.
 
 It reads neither the target nor the phantom's pose: only the contact, the probe's position
 (the arm's forward kinematics), the time and the similarity, all in ``info``. Every setting
@@ -88,15 +92,23 @@ class SearchConfig:
     `still_window_s`; the search starts then."""
     still_window_s: float = 1.0
     """Window (s, in (0, 20]) of the settling test."""
+    seen_similarity: float = 0.45
+    """A view above the plateau (relative MI, in (0, 1]): the mean of the last three steps at
+    least this stops the scan across the array from growing, and sets it back to its size."""
+    grow_s: float = 3.0
+    """Seconds (in (0, 60]) without such a view for the scan across the array to grow by its size."""
+    max_growth: float = 2.5
+    """The most (in [1, 10]) the scan across the array grows: 2.5 × 8 mm = ±20 mm."""
 
     def __post_init__(self) -> None:
         bounds = (("gain_n_per_m", 0, 1e5), ("period_s", 0, 60), ("step_fraction", 0, 1), ("temperature", 0, 10),
                   ("max_speed_mm_s", 0, 200), ("max_radius_mm", 0, 200), ("similarity_goal", 0, 1),
-                  ("still_speed_mm_s", 0, 100), ("still_window_s", 0, 20))
+                  ("still_speed_mm_s", 0, 100), ("still_window_s", 0, 20), ("seen_similarity", 0, 1), ("grow_s", 0, 60))
         for name, lo, hi in bounds:
             _check(name, getattr(self, name), lo, hi, open_low=True)
         _check("similarity_floor", self.similarity_floor, 0, self.similarity_goal, open_high=True)
         _check("min_amplitude", self.min_amplitude, 0, 1)
+        _check("max_growth", self.max_growth, 1, 10)
         a = self.amplitude_mm
         if not (isinstance(a, (tuple, list)) and len(a) == 2):
             raise ValueError(f"SearchConfig.amplitude_mm must be two half widths (mm, x and y), got {a!r}")
@@ -138,6 +150,7 @@ class USSearch:
         """Where the scan is centred (m, world x and y); None while not searching."""
         self._origin = np.zeros(2)
         self._t0 = 0.0
+        self._seen_t = 0.0  # when a view last rose above the plateau (or the search began)
         self._window: deque[tuple[np.ndarray, float]] = deque(maxlen=self._window_len)
         self._recent: deque[float] = deque(maxlen=max(1, int(round(1.0 / self.dt))))
 
@@ -161,10 +174,12 @@ class USSearch:
         if not self.searching:
             if not self._gate(info, "the US search"):
                 return action
-            self.centre, self._origin, self._t0 = xy.copy(), xy.copy(), t
+            self.centre, self._origin, self._t0, self._seen_t = xy.copy(), xy.copy(), t, t
         similarity = float(info["us_similarity"])
         self._window.append((xy, similarity))
         self._recent.append(similarity)
+        if np.mean(list(self._recent)[-3:]) >= self.config.seen_similarity:
+            self._seen_t = t
         if len(self._window) == self._window_len:
             self._move_centre()
         out = np.array(action, dtype=np.float32)
@@ -192,11 +207,16 @@ class USSearch:
         recent = float(np.mean(self._recent)) if self._recent else 0.0
         return float(np.clip((c.similarity_goal - recent) / (c.similarity_goal - c.similarity_floor), c.min_amplitude, 1.0))
 
+    def growth(self, t: float) -> float:
+        """How many times its size the scan across the array is at time `t` (1 after a view above the plateau)."""
+        c = self.config
+        return min(c.max_growth, 1.0 + (t - self._seen_t) / c.grow_s)
+
     def set_point(self, t: float) -> np.ndarray:
         """The scan's lateral set-point (m, world x and y) at time `t` while searching."""
         c = self.config
         phase = 2.0 * math.pi * (t - self._t0) / c.period_s
-        scan = np.array([c.amplitude_mm[0] * math.sin(phase), c.amplitude_mm[1] * math.sin(2.0 * phase)])
+        scan = np.array([c.amplitude_mm[0] * math.sin(phase), self.growth(t) * c.amplitude_mm[1] * math.sin(2.0 * phase)])
         return self.centre + 1e-3 * self.amplitude() * scan
 
 
