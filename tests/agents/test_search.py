@@ -64,6 +64,16 @@ def test_search_takes_the_lateral_command_once_settled_and_keeps_the_normal_forc
     assert np.sign(outs[-1][0]) == np.sign(sp[0] - 0.01) or abs(sp[0] - 0.01) < 1e-6
 
 
+@pytest.mark.parametrize("hold", [True, False])
+def test_search_holds_the_press_the_policy_settled_with(hold):
+    search = USSearch(SearchConfig(hold_press=hold))
+    for k in range(1, 12):
+        search(np.array([0.0, 0.0, -0.8], np.float32), info(0.1 * k, (0.0, 0.0)))
+    assert search.searching
+    eased = search(np.array([0.0, 0.0, -0.1], np.float32), info(1.2, (0.0, 0.0)))  # the policy eases its press
+    assert eased[2] == pytest.approx(-0.8 if hold else -0.1)
+
+
 def test_search_climbs_the_similarity_to_the_target_from_20_mm_beside_it():
     track = run(USSearch(), start=(0.020, 0.006), seconds=15.0)
     end = np.array([p for p, _ in track[-10:]]).mean(axis=0) * 1e3

@@ -11,12 +11,14 @@ This search reads the one number of it that the env reports, the similarity to t
   `still_speed_mm_s` over `still_window_s`, :class:`sonobot.agents.sweep.StillGate`): the
   approach, and wherever the policy chose to press, are the policy's own. It stops, handing
   the command back to the policy, when the contact is lost.
-* Searching, it takes over the lateral command (the normal force stays the policy's): a
-  proportional servo, `gain_n_per_m` N per metre, onto a centre plus a Lissajous scan of
+* Searching, it takes over the lateral command: a proportional servo, `gain_n_per_m` N per metre, onto a centre plus a Lissajous scan of
   `amplitude_mm` (x at one turn per `period_s`, y at two). The US image is a plane along
   the array (probe x, world x) and thin across it, so the similarity falls off within a few
   millimetres in y and over centimetres in x: the scan crosses the plane's thin direction
-  quickly and walks along the array.
+  quickly and walks along the array. The normal command stays the one the policy settled
+  with (`hold_press`): a policy's press depends on how far it believes the target is, and
+  the search takes the probe away from where the policy believes it (the shipped phantom-1
+  policy, moved 15 mm off its place on the spine, eased to 1-3 N, below the safe band).
 * Every step the centre moves `step_fraction` of the way to the similarity-weighted mean of
   the probe positions of the last scan period (weights exp((s - s_max) / `temperature`),
   s smoothed over three steps), at most `max_speed_mm_s` and never farther than
@@ -99,6 +101,8 @@ class SearchConfig:
     """Seconds (in (0, 60]) without such a view for the scan across the array to grow by its size."""
     max_growth: float = 2.5
     """The most (in [1, 10]) the scan across the array grows: 2.5 × 8 mm = ±20 mm."""
+    hold_press: bool = True
+    """Keep the normal command the policy gave when the search began (False: follow the policy's)."""
 
     def __post_init__(self) -> None:
         bounds = (("gain_n_per_m", 0, 1e5), ("period_s", 0, 60), ("step_fraction", 0, 1), ("temperature", 0, 10),
@@ -109,6 +113,8 @@ class SearchConfig:
         _check("similarity_floor", self.similarity_floor, 0, self.similarity_goal, open_high=True)
         _check("min_amplitude", self.min_amplitude, 0, 1)
         _check("max_growth", self.max_growth, 1, 10)
+        if not isinstance(self.hold_press, bool):
+            raise ValueError(f"SearchConfig.hold_press must be True or False, got {self.hold_press!r}")
         a = self.amplitude_mm
         if not (isinstance(a, (tuple, list)) and len(a) == 2):
             raise ValueError(f"SearchConfig.amplitude_mm must be two half widths (mm, x and y), got {a!r}")
@@ -151,6 +157,7 @@ class USSearch:
         self._origin = np.zeros(2)
         self._t0 = 0.0
         self._seen_t = 0.0  # when a view last rose above the plateau (or the search began)
+        self._press: float | None = None  # the policy's normal command when the search began
         self._window: deque[tuple[np.ndarray, float]] = deque(maxlen=self._window_len)
         self._recent: deque[float] = deque(maxlen=max(1, int(round(1.0 / self.dt))))
 
@@ -175,6 +182,7 @@ class USSearch:
             if not self._gate(info, "the US search"):
                 return action
             self.centre, self._origin, self._t0, self._seen_t = xy.copy(), xy.copy(), t, t
+            self._press = float(np.asarray(action, dtype=float)[2])
         similarity = float(info["us_similarity"])
         self._window.append((xy, similarity))
         self._recent.append(similarity)
@@ -183,6 +191,8 @@ class USSearch:
         if len(self._window) == self._window_len:
             self._move_centre()
         out = np.array(action, dtype=np.float32)
+        if self.config.hold_press:
+            out[2] = self._press
         out[:2] = self.config.gain_n_per_m * (self.set_point(t) - xy) / self.force_scale
         return np.clip(out, -self.bound, self.bound, out=out)
 
