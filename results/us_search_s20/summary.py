@@ -1,0 +1,40 @@
+"""The table of docs/results.md ("A search on the US similarity"): every spine.json of the
+session-20 runs (run.sh, run2.sh, run3.sh), by version and seed set, with the pooled rates.
+Run from the repository root: python results/us_search_s20/summary.py"""
+
+import json
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+VERSIONS = {"1": "seed", "2": "v2_seed", "3": "v3_seed"}
+SEEDS = (3000, 4000, 5000, 6000, 7000, 8000)
+SEARCHED = "not retrained + US search"
+
+
+def main() -> None:
+    print("| version | " + " | ".join(f"{s}-{s + 49}" for s in SEEDS) + " | pooled |")
+    print("|---|" + "---|" * (len(SEEDS) + 1))
+    alone = {}
+    for version, prefix in VERSIONS.items():
+        cells, ok, on, n = [], 0, 0, 0
+        for seed in SEEDS:
+            path = HERE / f"{prefix}{seed}" / "spine.json"
+            if not path.exists():
+                cells.append("—")
+                continue
+            summary = json.loads(path.read_text())
+            alone.setdefault(seed, summary["not retrained"])
+            s = summary[SEARCHED]
+            k = s["episodes"]
+            ok, on, n = ok + round(s["success_rate"] * k), on + round(s["on_target_rate"] * k), n + k
+            cells.append(f"{100 * s['success_rate']:.0f}% ({100 * s['on_target_rate']:.0f}%)")
+        pooled = f"{100 * ok / n:.1f}% ({100 * on / n:.1f}%) of {n}" if n else "—"
+        print(f"| {version} | " + " | ".join(cells) + f" | {pooled} |")
+    cells = [f"{100 * alone[s]['success_rate']:.0f}%" if s in alone else "—" for s in SEEDS]
+    k = sum(alone[s]["episodes"] for s in alone)
+    ok = sum(round(alone[s]["success_rate"] * alone[s]["episodes"]) for s in alone)
+    print("| the policy alone | " + " | ".join(cells) + f" | {100 * ok / k:.1f}% of {k} |")
+
+
+if __name__ == "__main__":
+    main()
