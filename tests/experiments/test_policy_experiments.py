@@ -35,6 +35,9 @@ def test_spine_experiment_evaluates_the_policy_on_the_spine(tmp_path):
     searched = summary["not retrained + US search"]
     assert searched["episodes"] == 2 and searched["us_search"]["period_s"] == 3.0
     assert 0 <= searched["on_target_rate"] <= searched["success_rate"] <= 1
+    rows = list(csv.DictReader((tmp_path / "spine_episodes.csv").open()))
+    assert [r["policy"] for r in rows] == ["not retrained"] * 2 + ["not retrained + US search"] * 2
+    assert sum(r["success"] == "True" for r in rows[2:]) == round(2 * searched["success_rate"])
     ended = summary["not retrained"]["failed_final_probe_mm"]
     assert ended is None or (len(ended) == 2 and summary["not retrained"]["miss_offset_mm"] >= 0)
     assert (tmp_path / "spine.png").exists()

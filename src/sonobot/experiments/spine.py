@@ -6,8 +6,9 @@ retraining (default: the shipped one, trained on phantom 1), and optionally a po
 retrained on the spine (``--retrained CKPT`` from ``sonobot train --phantom spine``).
 ``--us-search`` adds the policy not retrained with the search on the US similarity of
 :mod:`sonobot.agents.search` finishing its command. Writes ``results/spine.json`` (success
-rate etc. per policy) and ``results/spine.png`` (the US image at the first success of a
-few episodes, beside the template).
+rate etc. per policy), ``results/spine_episodes.csv`` (one row per policy and episode) and
+``results/spine.png`` (the US image at the first success of a few episodes, beside the
+template).
 
 The phantom holds three identical vertebrae 50 mm apart along its x; the env's success (a
 stable image like the template) is met over any of them. ``on_target_rate`` counts the
@@ -21,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sonobot.utils.timing import write_json
+from sonobot.utils.timing import write_csv, write_json
 
 PHANTOM = "spine"
 
@@ -50,9 +51,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--out-dir", default="results")
 
 
-def evaluate_on_spine(policy, episodes: int, seed: int, examples: int, search=None) -> tuple[dict, list[np.ndarray], np.ndarray]:
-    """Summary over seeded episodes, the US image at the first success of the first
-    `examples` successful episodes, and the template. `search`: a
+def evaluate_on_spine(policy, episodes: int, seed: int, examples: int, search=None) -> tuple[dict, list, list[np.ndarray], np.ndarray]:
+    """Summary over seeded episodes, their results (``EpisodeResult``), the US image at the
+    first success of the first `examples` successful episodes, and the template. `search`: a
     :class:`sonobot.agents.search.USSearch` applied to the policy's actions (None: none)."""
     from sonobot.agents.search import searching_act
     from sonobot.evaluation import EpisodeResult, run_episode, summarize
@@ -79,7 +80,7 @@ def evaluate_on_spine(policy, episodes: int, seed: int, examples: int, search=No
     summary["on_target_rate"] = round(sum(r.success and r.final_offset_mm < radius for r in results) / len(results), 4)
     ends = np.median([[r.final_probe_x_mm, r.final_probe_y_mm] for r in failed], axis=0) if failed else None
     summary["failed_final_probe_mm"] = None if ends is None else [round(float(v), 1) for v in ends]
-    return summary, images, template
+    return summary, results, images, template
 
 
 def plot(panels: dict[str, list[np.ndarray]], template: np.ndarray, path: Path) -> None:
@@ -108,6 +109,7 @@ def plot(panels: dict[str, list[np.ndarray]], template: np.ndarray, path: Path) 
 def run(args) -> int:
     from sonobot.agents.policy import load_policy, policy_or_shipped
     from sonobot.agents.search import search_for
+    from sonobot.evaluation import results_rows
 
     if args.episodes < 1 or args.examples < 0:
         raise ValueError(f"--episodes must be >= 1 and --examples >= 0, got {args.episodes}, {args.examples}")
@@ -117,9 +119,10 @@ def run(args) -> int:
         runs["not retrained + US search"] = (base, search_for(base))
     if args.retrained:
         runs["retrained"] = (load_policy(args.retrained), None)
-    summary, panels, template = {}, {}, None
+    summary, panels, template, episodes = {}, {}, None, []
     for name, (policy, search) in runs.items():
-        s, images, template = evaluate_on_spine(policy, args.episodes, args.seed, args.examples, search)
+        s, results, images, template = evaluate_on_spine(policy, args.episodes, args.seed, args.examples, search)
+        episodes += [{"policy": name, **row} for row in results_rows(results)]
         summary[name] = {**s, "policy": str(policy.path), "trained_on": policy.config.env_options.get("phantom", "phantom1")}
         if search is not None:
             summary[name]["us_search"] = asdict(search.config)
@@ -130,6 +133,7 @@ def run(args) -> int:
     summary["seed"] = args.seed
     out = Path(args.out_dir)
     write_json(out / "spine.json", summary)
+    write_csv(out / "spine_episodes.csv", episodes)
     plot(panels, template, out / "spine.png")
-    print(f"wrote {out / 'spine.json'} and {out / 'spine.png'}")
+    print(f"wrote {out / 'spine.json'}, {out / 'spine_episodes.csv'} and {out / 'spine.png'}")
     return 0
