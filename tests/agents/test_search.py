@@ -103,11 +103,20 @@ def test_scan_across_the_array_grows_on_the_plateau_until_it_finds_the_ridge():
 
 
 def test_search_never_goes_farther_than_its_radius():
-    cfg = SearchConfig(max_radius_mm=5.0)
-    track = run(USSearch(cfg), start=(0.020, 0.006), seconds=15.0)
-    search_far = max(np.linalg.norm(p - np.array([0.020, 0.006])) for p, _ in track) * 1e3
-    reach = np.hypot(cfg.amplitude_mm[0], cfg.max_growth * cfg.amplitude_mm[1])  # the scan at its largest
-    assert search_far < 5.0 + reach + 3.0  # centre within 5 mm, plus the scan and the servo's lag
+    start = np.array([0.020, 0.006])
+    for radius, reaches_the_ridge in ((5.0, False), (30.0, True)):
+        search, centres = USSearch(SearchConfig(max_radius_mm=radius)), []
+
+        def recorded(action, i):
+            out = search(action, i)
+            if search.searching:
+                centres.append(search.centre.copy())
+            return out
+
+        track = run(recorded, start=start, seconds=15.0)
+        far = max(np.linalg.norm(c - centres[0]) for c in centres) * 1e3
+        assert far <= radius + 1e-6
+        assert (np.mean([s for _, s in track[-10:]]) >= 0.65) == reaches_the_ridge  # 20 mm away: out of a 5 mm radius's reach
 
 
 def test_search_restarts_on_a_new_episode_and_hands_back_when_the_contact_is_lost():

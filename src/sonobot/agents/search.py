@@ -11,8 +11,9 @@ This search reads the one number of it that the env reports, the similarity to t
   `still_speed_mm_s` over `still_window_s`, :class:`sonobot.agents.sweep.StillGate`): the
   approach, and wherever the policy chose to press, are the policy's own. It stops, handing
   the command back to the policy, when the contact is lost.
-* Searching, it takes over the lateral command: a proportional servo, `gain_n_per_m` N per metre, onto a centre plus a Lissajous scan of
-  `amplitude_mm` (x at one turn per `period_s`, y at two). The US image is a plane along
+* Searching, it takes over the lateral command: a proportional servo, `gain_n_per_m` N per
+  metre, onto a centre plus a Lissajous scan of `amplitude_mm` (x at one turn per
+  `period_s`, y at two). The US image is a plane along
   the array (probe x, world x) and thin across it, so the similarity falls off within a few
   millimetres in y and over centimetres in x: the scan crosses the plane's thin direction
   quickly and walks along the array. The normal command stays the one the policy settled
@@ -33,9 +34,10 @@ This search reads the one number of it that the env reports, the similarity to t
 
 It reads neither the target nor the phantom's pose: only the contact, the probe's position
 (the arm's forward kinematics), the time and the similarity, all in ``info``. Every setting
-was chosen on tuning seeds 9000-9019 of the spine (``results/us_search_s20/``), not on the
-seeds it is reported on. On a moving phantom it would hold the centre still while the
-phantom moves: it is meant for still ones.
+was chosen on tuning seeds 9000-9099 of the spine (``results/us_search_s20/tuning/``), not on
+the seeds it is reported on (docs/results.md, "A search on the US similarity": 72.7% of 300
+episodes by the env's success, from 1% for the shipped phantom-1 policy alone). On a moving
+phantom it would hold the centre still while the phantom moves: it is meant for still ones.
 
 >>> import numpy as np
 >>> search = USSearch(SearchConfig(), force_scale=15.0)
