@@ -143,3 +143,19 @@ def test_search_is_deterministic_and_refuses_a_missing_info():
         searching_act(lambda obs, i: np.zeros(3, np.float32), USSearch())(None, None)
     with pytest.raises(ValueError, match="force_scale"):
         USSearch(force_scale=0.0)
+
+
+def test_search_settings_from_the_command_line():
+    from argparse import Namespace
+
+    from sonobot.agents.search import search_config_from_args
+
+    assert search_config_from_args(Namespace(us_search=False, us_search_settings=None)) is None
+    assert search_config_from_args(Namespace(us_search=True, us_search_settings=None)) == SearchConfig()
+    first = search_config_from_args(Namespace(us_search=True, us_search_settings='{"max_growth": 1, "hold_press": false, "amplitude_mm": [10, 8]}'))
+    assert first == SearchConfig(max_growth=1.0, hold_press=False)  # the first version of docs/results.md
+    for text, message in (('{"max_growth": 1}', None), ("{nope", "not JSON"), ('{"nope": 1}', "SearchConfig fields"), ("[1]", "SearchConfig fields"),
+                          ('{"max_growth": 0.5}', "max_growth")):
+        us_search = message is not None
+        with pytest.raises(ValueError, match=message or "give that too"):
+            search_config_from_args(Namespace(us_search=us_search, us_search_settings=text))

@@ -57,6 +57,8 @@ def test_policy_experiments_refuse_bad_input(tmp_path):
     proc = sonobot("experiment", "spine", "--policy", str(d2f), "--us-search", "--episodes", "1", "--out-dir", str(tmp_path / "out"))
     assert proc.returncode == 2 and "--us-search" in proc.stderr and "'position'" in proc.stderr
     assert not (tmp_path / "out").exists()
+    proc = sonobot("experiment", "spine", "--us-search", "--us-search-settings", '{"nope": 1}', "--out-dir", str(tmp_path / "out"))
+    assert proc.returncode == 2 and "SearchConfig fields" in proc.stderr and not (tmp_path / "out").exists()
 
 
 def test_robustness_experiment_writes_table_one_and_resumes(tmp_path):

@@ -7,7 +7,7 @@ from __future__ import annotations
 from dataclasses import asdict
 
 from sonobot.agents.policy import POLICY_HELP, policy_or_shipped
-from sonobot.agents.search import SEARCH_HELP, search_for, searching_act
+from sonobot.agents.search import add_search_arguments, search_config_from_args, search_for, searching_act
 from sonobot.agents.train import add_env_arguments, env_options_from_args
 from sonobot.evaluation import evaluate
 from sonobot.utils.timing import write_json
@@ -18,13 +18,14 @@ def add_arguments(parser) -> None:
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--seed", type=int, default=1000, help="seed of the first episode (training uses 0..)")
     parser.add_argument("--json", metavar="FILE", default=None)
-    parser.add_argument("--us-search", action="store_true", help=SEARCH_HELP)
+    add_search_arguments(parser)
     add_env_arguments(parser)
 
 
 def run(args) -> int:
+    config = search_config_from_args(args)
     policy = policy_or_shipped(args.policy)
-    search = search_for(policy) if args.us_search else None
+    search = search_for(policy, config) if args.us_search else None
     env = policy.make_env(**env_options_from_args(args), terminate_on_success=True)
     summary, _ = evaluate(env, policy.act if search is None else searching_act(policy.act, search), args.episodes, args.seed)
     env.close()

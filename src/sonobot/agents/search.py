@@ -48,9 +48,11 @@ True
 
 from __future__ import annotations
 
+import json
 import math
 from collections import deque
 from dataclasses import dataclass
+from dataclasses import fields as dataclass_fields
 
 import numpy as np
 
@@ -242,6 +244,33 @@ def searching_act(act, search: USSearch):
 
 
 SEARCH_HELP = "finish the policy's command with the search on the US similarity (sonobot.agents.search; for still phantoms)"
+SETTINGS_HELP = "SearchConfig fields of --us-search as a JSON object, e.g. '{\"max_growth\": 1, \"hold_press\": false}' (default: none)"
+
+
+def add_search_arguments(parser, help_: str = SEARCH_HELP) -> None:
+    """``--us-search`` and ``--us-search-settings JSON`` (read them with :func:`search_config_from_args`)."""
+    parser.add_argument("--us-search", action="store_true", help=help_)
+    parser.add_argument("--us-search-settings", default=None, metavar="JSON", help=SETTINGS_HELP)
+
+
+def search_config_from_args(args) -> SearchConfig | None:
+    """The SearchConfig that ``--us-search`` and ``--us-search-settings`` ask for (None: no
+    search); ValueError for settings without ``--us-search``, bad JSON or unknown fields."""
+    text = getattr(args, "us_search_settings", None)
+    if text is not None and not args.us_search:
+        raise ValueError("--us-search-settings sets up --us-search: give that too")
+    if not args.us_search:
+        return None
+    try:
+        settings = json.loads(text) if text is not None else {}
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"--us-search-settings is not JSON: {exc}") from None
+    fields = {f.name for f in dataclass_fields(SearchConfig)}
+    if not isinstance(settings, dict) or set(settings) - fields:
+        raise ValueError(f"--us-search-settings must be a JSON object of SearchConfig fields {sorted(fields)}, got {text!r}")
+    if isinstance(settings.get("amplitude_mm"), list):
+        settings["amplitude_mm"] = tuple(settings["amplitude_mm"])
+    return SearchConfig(**settings)
 
 
 def search_for(policy, config: SearchConfig | None = None) -> USSearch:
