@@ -244,7 +244,7 @@ def searching_act(act, search: USSearch):
 
 
 SEARCH_HELP = "finish the policy's command with the search on the US similarity (sonobot.agents.search; for still phantoms)"
-SETTINGS_HELP = "SearchConfig fields of --us-search as a JSON object, e.g. '{\"max_growth\": 1, \"hold_press\": false}' (default: none)"
+SETTINGS_HELP = "SearchConfig fields of --us-search as a JSON object, e.g. '{\"max_growth\": 1, \"hold_press\": false}' (default: SearchConfig's defaults)"
 
 
 def add_search_arguments(parser, help_: str = SEARCH_HELP) -> None:
