@@ -27,7 +27,7 @@ def run(args) -> int:
     policy = policy_or_shipped(args.policy)
     search = search_for(policy, config) if args.us_search else None
     env = policy.make_env(**env_options_from_args(args), terminate_on_success=True)
-    summary, _ = evaluate(env, policy.act if search is None else searching_act(policy.act, search), args.episodes, args.seed)
+    summary, _ = evaluate(env, searching_act(policy.act, search), args.episodes, args.seed)
     env.close()
     summary.update(policy=str(policy.path), seed=args.seed, us_search=None if search is None else asdict(search.config))
     for k, v in summary.items():

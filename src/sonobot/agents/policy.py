@@ -118,11 +118,18 @@ def swept(policy, action: np.ndarray, info) -> np.ndarray:
     return action if policy._sweeper is None else policy._sweeper(action, info)
 
 
+def check_acts_by_force(action_mode: str, what: str) -> None:
+    """ValueError starting with `what` (what needs it) unless a policy's `action_mode` is force
+    (F2D): the sweep and the US search (:mod:`sonobot.agents.search`) set forces."""
+    if action_mode != "force":
+        raise ValueError(f"{what}, but the policy's action mode is {action_mode!r}, not 'force'")
+
+
 def check_sweep_fits(sweep: SweepConfig | None, action_mode: str, what: str) -> None:
     """ValueError naming `what` unless a sweep (None: none) goes with a policy that acts by
     force (F2D), `action_mode`: the sweep is a force."""
-    if sweep is not None and action_mode != "force":
-        raise ValueError(f"{what}: a sweep adds a force, but the policy's action mode is {action_mode!r}, not 'force'")
+    if sweep is not None:
+        check_acts_by_force(action_mode, f"{what}: a sweep adds a force")
 
 
 def load_sweep(path: Path, action_mode: str) -> tuple[SweepConfig | None, Sweeper | None]:

@@ -56,7 +56,7 @@ from dataclasses import fields as dataclass_fields
 
 import numpy as np
 
-from sonobot.agents.sweep import StillGate
+from sonobot.agents.sweep import StillGate, check_number
 
 INFO_KEYS = ("in_contact", "time_s", "probe_position", "us_similarity")
 """What the search reads from the env's info each step."""
@@ -113,26 +113,17 @@ class SearchConfig:
                   ("max_speed_mm_s", 0, 200), ("max_radius_mm", 0, 200), ("similarity_goal", 0, 1),
                   ("still_speed_mm_s", 0, 100), ("still_window_s", 0, 20), ("seen_similarity", 0, 1), ("grow_s", 0, 60))
         for name, lo, hi in bounds:
-            _check(name, getattr(self, name), lo, hi, open_low=True)
-        _check("similarity_floor", self.similarity_floor, 0, self.similarity_goal, open_high=True)
-        _check("min_amplitude", self.min_amplitude, 0, 1)
-        _check("max_growth", self.max_growth, 1, 10)
+            check_number("SearchConfig", name, getattr(self, name), lo, hi, open_low=True)
+        check_number("SearchConfig", "similarity_floor", self.similarity_floor, 0, self.similarity_goal, open_high=True)
+        check_number("SearchConfig", "min_amplitude", self.min_amplitude, 0, 1)
+        check_number("SearchConfig", "max_growth", self.max_growth, 1, 10)
         if not isinstance(self.hold_press, bool):
             raise ValueError(f"SearchConfig.hold_press must be True or False, got {self.hold_press!r}")
         a = self.amplitude_mm
         if not (isinstance(a, (tuple, list)) and len(a) == 2):
             raise ValueError(f"SearchConfig.amplitude_mm must be two half widths (mm, x and y), got {a!r}")
         for value in a:
-            _check("amplitude_mm", value, 0, 50, open_low=True)
-
-
-def _check(name: str, value, lo: float, hi: float, open_low: bool = False, open_high: bool = False) -> None:
-    """ValueError naming SearchConfig.`name` unless `value` is a number in the range."""
-    ok = not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
-    ok = ok and (value > lo if open_low else value >= lo) and (value < hi if open_high else value <= hi)
-    if not ok:
-        left, right = "(" if open_low else "[", ")" if open_high else "]"
-        raise ValueError(f"SearchConfig.{name} must be a number in {left}{lo:g}, {hi:g}{right}, got {value!r}")
+            check_number("SearchConfig", "amplitude_mm", value, 0, 50, open_low=True)
 
 
 class USSearch:
@@ -234,8 +225,10 @@ class USSearch:
         return self.centre + 1e-3 * self.amplitude() * scan
 
 
-def searching_act(act, search: USSearch):
-    """``act(obs, info)`` of a policy with `search` applied to its actions."""
+def searching_act(act, search: USSearch | None):
+    """``act(obs, info)`` of a policy with `search` applied to its actions (`act` itself for None)."""
+    if search is None:
+        return act
 
     def searched(obs, info=None):
         return search(act(obs, info), info)
@@ -277,8 +270,8 @@ def search_for(policy, config: SearchConfig | None = None) -> USSearch:
     """A :class:`USSearch` for a loaded policy (its action scaling and agent rate); ValueError
     naming the policy unless it acts by force (F2D): the search sets a lateral force."""
     from sonobot.agents.pipelines import FORCE_SCALE
+    from sonobot.agents.policy import check_acts_by_force
     from sonobot.env.scan_env import ScanConfig
 
-    if policy.config.action_mode != "force":
-        raise ValueError(f"--us-search sets a force: policy {policy.path} acts by {policy.config.action_mode!r}, not 'force'")
+    check_acts_by_force(policy.config.action_mode, f"--us-search sets a force (policy {policy.path})")
     return USSearch(config, FORCE_SCALE, agent_hz=policy.config.env_options.get("agent_hz", ScanConfig.agent_hz))

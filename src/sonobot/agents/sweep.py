@@ -28,7 +28,7 @@ A policy folder (a checkpoint or an ensemble) sweeps when it holds ``sweep.json`
 
 >>> import numpy as np
 >>> s = SweepConfig(force_n=3.0, period_s=8.0)
->>> s.apply(np.zeros(3, np.float32), {"in_contact": True, "time_s": 2.0}, force_scale=15.0).round(3).tolist()
+>>> [round(float(v), 3) for v in s.apply(np.zeros(3, np.float32), {"in_contact": True, "time_s": 2.0}, force_scale=15.0)]
 [0.2, 0.0, 0.0]
 >>> s.apply(np.zeros(3, np.float32), {"in_contact": False, "time_s": 2.0}, force_scale=15.0).tolist()
 [0.0, 0.0, 0.0]
@@ -65,12 +65,9 @@ class SweepConfig:
     """Window (s, > 0, <= 20) of the stillness gate; none is still before the episode is this old."""
 
     def __post_init__(self) -> None:
-        for name, value, hi in (("force_n", self.force_n, 15.0), ("period_s", self.period_s, 600.0),
-                                ("still_speed_mm_s", self.still_speed_mm_s, 100.0), ("still_window_s", self.still_window_s, 20.0)):
-            if value is None and name == "still_speed_mm_s":
-                continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or not 0 < value <= hi:
-                raise ValueError(f"SweepConfig.{name} must be a number in (0, {hi:g}], got {value!r}")
+        for name, hi in (("force_n", 15.0), ("period_s", 600.0), ("still_speed_mm_s", 100.0), ("still_window_s", 20.0)):
+            if not (name == "still_speed_mm_s" and self.still_speed_mm_s is None):
+                check_number("SweepConfig", name, getattr(self, name), 0.0, hi, open_low=True)
 
     def offset(self, time_s: float) -> np.ndarray:
         """The force (N, world x and y) added at simulated time `time_s` (s)."""
@@ -90,6 +87,17 @@ class SweepConfig:
         out = np.array(action, dtype=np.float32)
         out[:2] += (self.offset(info["time_s"]) / force_scale).astype(np.float32)
         return np.clip(out, -bound, bound, out=out)
+
+
+def check_number(owner: str, name: str, value, lo: float, hi: float, open_low: bool = False, open_high: bool = False) -> None:
+    """ValueError naming ``owner.name`` unless `value` is a finite number (not a bool) in the
+    range from `lo` to `hi` (each end open if asked): the settings checks of the sweep's and the
+    US search's configs."""
+    ok = not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
+    ok = ok and (value > lo if open_low else value >= lo) and (value < hi if open_high else value <= hi)
+    if not ok:
+        left, right = "(" if open_low else "[", ")" if open_high else "]"
+        raise ValueError(f"{owner}.{name} must be a number in {left}{lo:g}, {hi:g}{right}, got {value!r}")
 
 
 class StillGate:

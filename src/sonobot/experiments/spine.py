@@ -59,7 +59,7 @@ def evaluate_on_spine(policy, episodes: int, seed: int, examples: int, search=No
     from sonobot.evaluation import EpisodeResult, run_episode, summarize
 
     env = policy.make_env(phantom=PHANTOM, terminate_on_success=True)
-    act = policy.act if search is None else searching_act(policy.act, search)
+    act = searching_act(policy.act, search)
     images: list[np.ndarray] = []
     results: list[EpisodeResult] = []
     for k in range(episodes):
