@@ -6,19 +6,21 @@ import json
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-VERSIONS = {"1": "seed", "2": "v2_seed", "3": "v3_seed"}
+VERSIONS = {"1": HERE / "seed", "2": HERE / "v2_seed", "3": HERE / "v3_seed"}
+"""Each version's run folders, as a path prefix completed by the seed."""
 SEEDS = (3000, 4000, 5000, 6000, 7000, 8000)
 SEARCHED = "not retrained + US search"
 
 
-def main() -> None:
-    print("| version | " + " | ".join(f"{s}-{s + 49}" for s in SEEDS) + " | pooled |")
-    print("|---|" + "---|" * (len(SEEDS) + 1))
+def main(versions: dict = VERSIONS, seeds: tuple = SEEDS) -> None:
+    """Print the table of `versions` (name: folder prefix) over the seed sets `seeds`."""
+    print("| version | " + " | ".join(f"{s}-{s + 49}" for s in seeds) + " | pooled |")
+    print("|---|" + "---|" * (len(seeds) + 1))
     alone = {}
-    for version, prefix in VERSIONS.items():
+    for version, prefix in versions.items():
         cells, ok, on, n = [], 0, 0, 0
-        for seed in SEEDS:
-            path = HERE / f"{prefix}{seed}" / "spine.json"
+        for seed in seeds:
+            path = prefix.with_name(f"{prefix.name}{seed}") / "spine.json"
             if not path.exists():
                 cells.append("—")
                 continue
@@ -30,7 +32,7 @@ def main() -> None:
             cells.append(f"{100 * s['success_rate']:.0f}% ({100 * s['on_target_rate']:.0f}%)")
         pooled = f"{100 * ok / n:.1f}% ({100 * on / n:.1f}%) of {n}" if n else "—"
         print(f"| {version} | " + " | ".join(cells) + f" | {pooled} |")
-    cells = [f"{100 * alone[s]['success_rate']:.0f}%" if s in alone else "—" for s in SEEDS]
+    cells = [f"{100 * alone[s]['success_rate']:.0f}%" if s in alone else "—" for s in seeds]
     k = sum(alone[s]["episodes"] for s in alone)
     ok = sum(round(alone[s]["success_rate"] * alone[s]["episodes"]) for s in alone)
     print("| the policy alone | " + " | ".join(cells) + f" | {100 * ok / k:.1f}% of {k} |")

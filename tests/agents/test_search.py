@@ -36,7 +36,8 @@ def run(search, start, seconds, noise=0.03, seed=0, peak=(0.0, 0.0)):
 
 @pytest.mark.parametrize("field,value", [("gain_n_per_m", 0.0), ("period_s", -1.0), ("step_fraction", 1.5), ("temperature", float("nan")),
                                          ("similarity_floor", 0.8), ("min_amplitude", 2.0), ("amplitude_mm", (1.0,)),
-                                         ("amplitude_mm", (10.0, 0.0)), ("still_window_s", True), ("max_growth", 0.5), ("grow_s", 0.0)])
+                                         ("amplitude_mm", (10.0, 0.0)), ("still_window_s", True), ("max_growth", 0.5), ("grow_s", 0.0),
+                                         ("hold_press", 1), ("grow_slower", "yes")])
 def test_config_refuses_bad_settings_naming_the_field(field, value):
     with pytest.raises(ValueError, match=field):
         SearchConfig(**{field: value})
@@ -100,6 +101,25 @@ def test_scan_across_the_array_grows_on_the_plateau_until_it_finds_the_ridge():
     assert search.growth(8.0) == pytest.approx(2.5)
     search(np.zeros(3, np.float32), info(8.1, start, similarity=0.9))  # the mean of three 0.6: a view above the plateau
     assert search.growth(8.1) == pytest.approx(1.0)
+
+
+def test_grown_scan_turns_slower_so_the_probe_follows_it_across_the_array():
+    # on a flat plateau the scan grows to 2.5 × ±8 mm; at its ungrown rate the set-point would
+    # move ~80 mm/s, and the probe (30 mm/s at the lateral bound here) swings only ±8-10 mm
+    def swing(grow_slower):
+        search, xy, ys = USSearch(SearchConfig(grow_slower=grow_slower)), np.zeros(2), []
+        for k in range(1, 151):
+            action = search(np.array([0.0, 0.0, -0.8], np.float32), info(DT * k, xy, similarity=0.3))
+            xy = xy + DT * 15.0 * action[:2] / DAMPING
+            ys.append(xy[1] * 1e3)
+        return np.abs(ys[60:]).max()  # after 6 s, grown to its limit
+
+    assert swing(True) > 14.0
+    assert swing(False) < 10.5
+    start = (0.010, 0.019)  # 19 mm across the array: the grown scan finds the ridge only when the probe can follow it
+    for seed in (0, 1):
+        assert np.mean([s for _, s in run(USSearch(), start=start, seconds=15.0, seed=seed)[-10:]]) >= 0.65
+        assert np.mean([s for _, s in run(USSearch(SearchConfig(grow_slower=False)), start=start, seconds=15.0, seed=seed)[-10:]]) < 0.5
 
 
 def test_search_never_goes_farther_than_its_radius():

@@ -30,13 +30,16 @@ This search reads the one number of it that the env reports, the similarity to t
 * While no view rises above the plateau beside the target (the mean of the last three
   similarities below `seen_similarity`), the scan across the array grows by its own size
   every `grow_s` seconds, up to `max_growth` times: a search begun farther across the array
-  than the scan reaches would otherwise wander on the plateau.
+  than the scan reaches would otherwise wander on the plateau. The grown scan turns slower by
+  its growth (`grow_slower`), so that its set-point moves no faster than the ungrown scan's:
+  the probe slides at most ~25 mm/s under the lateral bound, and at the ungrown rate it
+  swung ±8-9 mm however far the set-point swung (a tuning trace, session 21).
 
 It reads neither the target nor the phantom's pose: only the contact, the probe's position
 (the arm's forward kinematics), the time and the similarity, all in ``info``. Every setting
-was chosen on tuning seeds 9000-9099 of the spine (``results/us_search_s20/tuning/``), not on
-the seeds it is reported on (docs/results.md, "A search on the US similarity": 72.7% of 300
-episodes by the env's success, from 1% for the shipped phantom-1 policy alone). On a moving
+was chosen on tuning seeds 9000-9099 of the spine (``results/us_search_s20/tuning/``,
+``results/us_search_s21/tuning/``), not on the seeds it is reported on (docs/results.md, "A
+search on the US similarity"). On a moving
 phantom it would hold the centre still while the phantom moves: it is meant for still ones.
 
 >>> import numpy as np
@@ -107,6 +110,11 @@ class SearchConfig:
     """The most (in [1, 10]) the scan across the array grows: 2.5 × 8 mm = ±20 mm."""
     hold_press: bool = True
     """Keep the normal command the policy gave when the search began (False: follow the policy's)."""
+    grow_slower: bool = True
+    """The grown scan across the array turns slower by its growth, so that its set-point moves
+    no faster than the ungrown scan's (False: at the same rate, as in session 20's versions: the
+    probe, sliding at most ~25 mm/s under the 15 N lateral bound, then swings ±8-9 mm however
+    far the set-point swings)."""
 
     def __post_init__(self) -> None:
         bounds = (("gain_n_per_m", 0, 1e5), ("period_s", 0, 60), ("step_fraction", 0, 1), ("temperature", 0, 10),
@@ -117,8 +125,9 @@ class SearchConfig:
         check_number("SearchConfig", "similarity_floor", self.similarity_floor, 0, self.similarity_goal, open_high=True)
         check_number("SearchConfig", "min_amplitude", self.min_amplitude, 0, 1)
         check_number("SearchConfig", "max_growth", self.max_growth, 1, 10)
-        if not isinstance(self.hold_press, bool):
-            raise ValueError(f"SearchConfig.hold_press must be True or False, got {self.hold_press!r}")
+        for name in ("hold_press", "grow_slower"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"SearchConfig.{name} must be True or False, got {getattr(self, name)!r}")
         a = self.amplitude_mm
         if not (isinstance(a, (tuple, list)) and len(a) == 2):
             raise ValueError(f"SearchConfig.amplitude_mm must be two half widths (mm, x and y), got {a!r}")
@@ -152,6 +161,7 @@ class USSearch:
         self._origin = np.zeros(2)
         self._t0 = 0.0
         self._seen_t = 0.0  # when a view last rose above the plateau (or the search began)
+        self._phase_y, self._t_phase = 0.0, 0.0  # the scan's phase across the array, and when it was last advanced
         self._press: float | None = None  # the policy's normal command when the search began
         self._window: deque[tuple[np.ndarray, float]] = deque(maxlen=self._window_len)
         self._recent: deque[float] = deque(maxlen=max(1, int(round(1.0 / self.dt))))
@@ -176,7 +186,7 @@ class USSearch:
         if not self.searching:
             if not self._gate(info, "the US search"):
                 return action
-            self.centre, self._origin, self._t0, self._seen_t = xy.copy(), xy.copy(), t, t
+            self.centre, self._origin, self._t0, self._seen_t, self._t_phase = xy.copy(), xy.copy(), t, t, t
             self._press = float(np.asarray(action, dtype=float)[2])
         similarity = float(info["us_similarity"])
         self._window.append((xy, similarity))
@@ -185,6 +195,7 @@ class USSearch:
             self._seen_t = t
         if len(self._window) == self._window_len:
             self._move_centre()
+        self._advance_phase(t)
         out = np.array(action, dtype=np.float32)
         if self.config.hold_press:
             out[2] = self._press
@@ -217,11 +228,22 @@ class USSearch:
         c = self.config
         return min(c.max_growth, 1.0 + (t - self._seen_t) / c.grow_s)
 
+    def _advance_phase(self, t: float) -> None:
+        """Advance the scan's phase across the array to time `t`: two turns per `period_s`,
+        divided by the growth with `grow_slower`."""
+        rate = 4.0 * math.pi / self.config.period_s
+        if self.config.grow_slower:
+            self._phase_y += rate * (t - self._t_phase) / self.growth(t)
+        else:  # twice the phase along the array, as computed before grow_slower
+            self._phase_y = 2.0 * (2.0 * math.pi * (t - self._t0) / self.config.period_s)
+        self._t_phase = t
+
     def set_point(self, t: float) -> np.ndarray:
-        """The scan's lateral set-point (m, world x and y) at time `t` while searching."""
+        """The scan's lateral set-point (m, world x and y) at time `t` while searching (across the
+        array at the phase of the last step)."""
         c = self.config
         phase = 2.0 * math.pi * (t - self._t0) / c.period_s
-        scan = np.array([c.amplitude_mm[0] * math.sin(phase), self.growth(t) * c.amplitude_mm[1] * math.sin(2.0 * phase)])
+        scan = np.array([c.amplitude_mm[0] * math.sin(phase), self.growth(t) * c.amplitude_mm[1] * math.sin(self._phase_y)])
         return self.centre + 1e-3 * self.amplitude() * scan
 
 
