@@ -2,7 +2,9 @@
 
 Runs the shipped trained policy when the package carries one (``sonobot/pretrained``),
 otherwise the privileged scripted scan (the probe driven to the phantom with knowledge
-of the true target). Writes ``episode_<k>.gif`` (camera view | US image | force trace)
+of the true target). ``--us-search`` finishes the policy's command with the search on the
+US similarity (:mod:`sonobot.agents.search`; e.g. ``--phantom spine``, a phantom the shipped
+phantom-1 policy was not trained on). Writes ``episode_<k>.gif`` (camera view | US image | force trace)
 and ``force_<k>.png`` into the output folder, and prints a success summary.
 """
 
@@ -27,6 +29,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--policy", default="phantom1",
                         help="a shipped policy (phantom1, the default; general: phantoms 1-3 and the spine, moving and occluded too; ensemble: the mean of three policies trained like general) "
                              "or a checkpoint or ensemble folder")
+    from sonobot.agents.search import add_search_arguments
+
+    add_search_arguments(parser)
 
 
 def _setup(args):
@@ -35,7 +40,11 @@ def _setup(args):
 
     import sonobot.env  # noqa: F401  (registers the ids)
     from sonobot.agents.policy import load_shipped_policy, names_shipped_policy, policy_or_shipped
+    from sonobot.agents.search import search_config_from_args, search_for, searching_act
 
+    config = search_config_from_args(args)
+    if args.us_search and args.controller == "scripted":
+        raise ValueError("--us-search finishes a policy's command: it has no use with --controller scripted")
     options = {"max_episode_seconds": args.seconds}
     if args.phantom is not None:
         options["phantom"] = args.phantom
@@ -46,7 +55,11 @@ def _setup(args):
         policy = load_shipped_policy(args.policy) if shipped else policy_or_shipped(args.policy)
     if policy is not None:
         what = f"shipped PPO policy {args.policy!r}" if shipped else f"PPO policy {args.policy}"
-        return policy.make_env(render_mode="rgb_array", **options), policy.act, what
+        search = search_for(policy, config) if args.us_search else None
+        what += " and the US search" if search is not None else ""
+        return policy.make_env(render_mode="rgb_array", **options), searching_act(policy.act, search), what
+    if args.us_search:
+        raise ValueError(f"--us-search finishes a policy's command, and this installation does not ship the policy {args.policy!r}")
     if args.controller == "policy":
         raise ValueError(f"this installation does not ship the policy {args.policy!r}; use --controller scripted")
     from sonobot.baselines.scripted import PrivilegedController
@@ -82,8 +95,8 @@ def run(args) -> int:
     if args.episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
     out = Path(args.out)
+    env, act, name = _setup(args)  # bad input is refused before anything is written
     out.mkdir(parents=True, exist_ok=True)
-    env, act, name = _setup(args)
     band = env.unwrapped.cfg.success
     print(f"sonobot demo: {args.episodes} episode(s) with the {name}")
     successes = 0

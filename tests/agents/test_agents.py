@@ -131,6 +131,17 @@ def test_demo_runs_end_to_end_and_writes_its_files(tmp_path):
     assert "success" in proc.stdout and str((tmp_path / "demo").resolve()) in proc.stdout
 
 
+def test_demo_with_the_us_search_and_its_bad_input(tmp_path):
+    proc = sonobot("demo", "--episodes", "1", "--seconds", "2", "--phantom", "spine", "--us-search", "--out", str(tmp_path / "demo"))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "shipped PPO policy 'phantom1' and the US search" in proc.stdout and "spine" in proc.stdout
+    assert (tmp_path / "demo" / "episode_0.gif").exists()
+    proc = sonobot("demo", "--controller", "scripted", "--us-search", "--out", str(tmp_path / "bad"))
+    assert proc.returncode == 2 and "--controller scripted" in proc.stderr and not (tmp_path / "bad").exists()
+    proc = sonobot("demo", "--us-search-settings", '{"max_growth": 1}', "--out", str(tmp_path / "bad"))
+    assert proc.returncode == 2 and "give that too" in proc.stderr and not (tmp_path / "bad").exists()
+
+
 def test_policy_names_resolve_to_the_shipped_policies_and_refuse_ambiguity(trained_run, tmp_path, monkeypatch):
     from sonobot.agents import policy as policy_module
     from sonobot.agents.policy import SHIPPED_POLICIES, load_shipped_policy, policy_or_shipped
