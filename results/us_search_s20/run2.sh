@@ -10,7 +10,7 @@ source .venv/bin/activate
 export OPENBLAS_NUM_THREADS=1
 for pair in "5000 6000" "3000 4000"; do
     for seed in $pair; do
-        sonobot experiment spine --episodes 50 --seed $seed --us-search --us-search-settings '{"hold_press": false, "grow_slower": false}' --out-dir results/us_search_s20/v2_seed$seed > runs/us_search_v2_$seed.log 2>&1 &
+        sonobot experiment spine --episodes 50 --seed $seed --us-search --us-search-settings '{"hold_press": false, "grow_slower": false, "keep_along": 0}' --out-dir results/us_search_s20/v2_seed$seed > runs/us_search_v2_$seed.log 2>&1 &
     done
     wait
 done

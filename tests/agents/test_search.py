@@ -19,16 +19,25 @@ def ridge(xy, peak=(0.0, 0.0)):
     return 0.3 + 0.55 * np.exp(-0.5 * (dx / 10.0) ** 2 - 0.5 * (dy / 2.5) ** 2)
 
 
-def run(search, start, seconds, noise=0.03, seed=0, peak=(0.0, 0.0)):
+def flat_ridge(xy, peak=(0.0, 0.0)):
+    """The spine's ridge beside a vertebra: flat along the array (0.65 within ±16 mm) with a sharp
+    peak (0.87 within ±3 mm), narrow across it, 0.3 beside it."""
+    dx, dy = (xy[0] - peak[0]) * 1e3, (xy[1] - peak[1]) * 1e3
+    along = 0.35 / (1.0 + np.exp((abs(dx) - 16.0) / 1.5)) + 0.22 * np.exp(-0.5 * (dx / 1.5) ** 2)
+    return 0.3 + np.exp(-0.5 * (dy / 2.5) ** 2) * along
+
+
+def run(search, start, seconds, noise=0.03, seed=0, peak=(0.0, 0.0), landscape=ridge):
     """Slide a probe by the admittance's first-order law under the search (the policy holds still:
-    lateral command 0, normal -0.8); return the positions and similarities."""
+    lateral command 0, normal -0.8) on the similarity map `landscape`; return the positions and
+    similarities."""
     rng = np.random.default_rng(seed)
     xy, t, s = np.array(start, float), DT, 0.3
     track = []
     for _ in range(int(round(seconds / DT))):
         action = search(np.array([0.0, 0.0, -0.8], np.float32), info(t, xy, similarity=s))
         xy = xy + DT * 15.0 * action[:2] / DAMPING
-        s = float(ridge(xy, peak) + noise * rng.standard_normal())
+        s = float(landscape(xy, peak) + noise * rng.standard_normal())
         track.append((xy.copy(), s))
         t += DT
     return track
@@ -37,7 +46,7 @@ def run(search, start, seconds, noise=0.03, seed=0, peak=(0.0, 0.0)):
 @pytest.mark.parametrize("field,value", [("gain_n_per_m", 0.0), ("period_s", -1.0), ("step_fraction", 1.5), ("temperature", float("nan")),
                                          ("similarity_floor", 0.8), ("min_amplitude", 2.0), ("amplitude_mm", (1.0,)),
                                          ("amplitude_mm", (10.0, 0.0)), ("still_window_s", True), ("max_growth", 0.5), ("grow_s", 0.0),
-                                         ("hold_press", 1), ("grow_slower", "yes")])
+                                         ("hold_press", 1), ("grow_slower", "yes"), ("keep_along", 1.5)])
 def test_config_refuses_bad_settings_naming_the_field(field, value):
     with pytest.raises(ValueError, match=field):
         SearchConfig(**{field: value})
@@ -120,6 +129,19 @@ def test_grown_scan_turns_slower_so_the_probe_follows_it_across_the_array():
     for seed in (0, 1):
         assert np.mean([s for _, s in run(USSearch(), start=start, seconds=15.0, seed=seed)[-10:]]) >= 0.65
         assert np.mean([s for _, s in run(USSearch(SearchConfig(grow_slower=False)), start=start, seconds=15.0, seed=seed)[-10:]]) < 0.5
+
+
+def test_scan_along_the_array_keeps_its_size_until_it_finds_the_sharp_peak():
+    start = (0.012, 0.001)  # on the flat part of the ridge, 12 mm from the peak: similarity ~0.63
+    for seed in (0, 1, 2):
+        track = run(USSearch(), start=start, seconds=15.0, seed=seed, landscape=flat_ridge)
+        end = np.array([p for p, _ in track[-10:]]).mean(axis=0) * 1e3
+        assert np.hypot(*end) < 2.0 and np.mean([s for _, s in track[-10:]]) >= 0.75
+    # shrunk with the scan across the array (versions 1-4), the scan stays on the flat part
+    for seed in (0, 2):
+        track = run(USSearch(SearchConfig(keep_along=0.0)), start=start, seconds=15.0, seed=seed, landscape=flat_ridge)
+        end = np.array([p for p, _ in track[-10:]]).mean(axis=0) * 1e3
+        assert abs(end[0]) > 4.0 and np.mean([s for _, s in track[-10:]]) < 0.65
 
 
 def test_search_never_goes_farther_than_its_radius():

@@ -26,7 +26,9 @@ This search reads the one number of it that the env reports, the similarity to t
   `max_radius_mm` from where the search began. The scan shrinks as the similarity of the
   last second rises from `similarity_floor` to `similarity_goal` (to `min_amplitude` of its
   size), so that it holds still on a view good enough for the env's success (its mean over
-  the 1 s hold at least 0.65).
+  the 1 s hold at least 0.65). Along the array it keeps its size (`keep_along`) until a view
+  of the last period reached `similarity_goal`: beside a vertebra the ridge is flat and its
+  peak sharp, and a scan shrunk on the flat part never reached the peak (session 21).
 * While no view rises above the plateau beside the target (the mean of the last three
   similarities below `seen_similarity`), the scan across the array grows by its own size
   every `grow_s` seconds, up to `max_growth` times: a search begun farther across the array
@@ -110,6 +112,12 @@ class SearchConfig:
     """The most (in [1, 10]) the scan across the array grows: 2.5 × 8 mm = ±20 mm."""
     hold_press: bool = True
     """Keep the normal command the policy gave when the search began (False: follow the policy's)."""
+    keep_along: float = 1.0
+    """Fraction (in [0, 1]) of its size that the scan along the array keeps until a view (the
+    mean of three steps) of the last `period_s` reaches `similarity_goal`: beside a vertebra
+    the ridge is flat along the array (0.62-0.72 from 4 to 16 mm) and its peak sharp (within
+    ±3 mm), so a scan shrunk on the flat part never reaches the peak (0: it shrinks with the
+    scan across the array, as in versions 1-4 of docs/results.md)."""
     grow_slower: bool = True
     """The grown scan across the array turns slower by its growth, so that its set-point moves
     no faster than the ungrown scan's (False: at the same rate, as in session 20's versions: the
@@ -124,6 +132,7 @@ class SearchConfig:
             check_number("SearchConfig", name, getattr(self, name), lo, hi, open_low=True)
         check_number("SearchConfig", "similarity_floor", self.similarity_floor, 0, self.similarity_goal, open_high=True)
         check_number("SearchConfig", "min_amplitude", self.min_amplitude, 0, 1)
+        check_number("SearchConfig", "keep_along", self.keep_along, 0, 1)
         check_number("SearchConfig", "max_growth", self.max_growth, 1, 10)
         for name in ("hold_press", "grow_slower"):
             if not isinstance(getattr(self, name), bool):
@@ -238,13 +247,20 @@ class USSearch:
             self._phase_y = 2.0 * (2.0 * math.pi * (t - self._t0) / self.config.period_s)
         self._t_phase = t
 
+    def reached_goal(self) -> bool:
+        """Whether a view of the window (the mean of three steps) reached `similarity_goal`."""
+        s = [v for _, v in self._window]
+        return len(s) >= 3 and float(np.convolve(s, np.ones(3) / 3.0, mode="valid").max()) >= self.config.similarity_goal
+
     def set_point(self, t: float) -> np.ndarray:
         """The scan's lateral set-point (m, world x and y) at time `t` while searching (across the
         array at the phase of the last step)."""
         c = self.config
+        amp = self.amplitude()
+        along = amp if self.reached_goal() else max(amp, c.keep_along)
         phase = 2.0 * math.pi * (t - self._t0) / c.period_s
-        scan = np.array([c.amplitude_mm[0] * math.sin(phase), self.growth(t) * c.amplitude_mm[1] * math.sin(self._phase_y)])
-        return self.centre + 1e-3 * self.amplitude() * scan
+        scan = np.array([c.amplitude_mm[0] * along * math.sin(phase), self.growth(t) * c.amplitude_mm[1] * amp * math.sin(self._phase_y)])
+        return self.centre + 1e-3 * scan
 
 
 def searching_act(act, search: USSearch | None):
