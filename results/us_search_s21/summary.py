@@ -5,7 +5,6 @@ and each one's comparison with the version before on the sets both ran.
 Run from the repository root: python results/us_search_s21/summary.py"""
 
 import importlib.util
-import json
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -19,9 +18,8 @@ SEEDS = s20.SEEDS + (10000, 11000, 12000, 13000)
 
 def searched(version: str, seed: int) -> dict | None:
     """The search row of `version`'s spine.json on the seed set `seed` (None if it did not run)."""
-    prefix = VERSIONS[version]
-    path = prefix.with_name(f"{prefix.name}{seed}") / "spine.json"
-    return json.loads(path.read_text())[s20.SEARCHED] if path.exists() else None
+    summary = s20.spine_summary(VERSIONS[version], seed)
+    return None if summary is None else summary[s20.SEARCHED]
 
 
 def details(version: str) -> None:
@@ -39,7 +37,7 @@ def details(version: str) -> None:
     if not both:
         return
     n = sum(a["episodes"] for a, _ in both)
-    k0, k1 = (sum(round(r["success_rate"] * r["episodes"]) for r in rows) for rows in zip(*both))
+    k0, k1 = (sum(s20.successes(r) for r in rows) for rows in zip(*both))
     print(f"\npaired, the {len(both)} sets both versions ran: version {before} {k0} of {n}, version {version} {k1} of {n}")
 
 

@@ -116,12 +116,9 @@ def test_grown_scan_turns_slower_so_the_probe_follows_it_across_the_array():
     # on a flat plateau the scan grows to 2.5 × ±8 mm; at its ungrown rate the set-point would
     # move ~80 mm/s, and the probe (30 mm/s at the lateral bound here) swings only ±8-10 mm
     def swing(grow_slower):
-        search, xy, ys = USSearch(SearchConfig(grow_slower=grow_slower)), np.zeros(2), []
-        for k in range(1, 151):
-            action = search(np.array([0.0, 0.0, -0.8], np.float32), info(DT * k, xy, similarity=0.3))
-            xy = xy + DT * 15.0 * action[:2] / DAMPING
-            ys.append(xy[1] * 1e3)
-        return np.abs(ys[60:]).max()  # after 6 s, grown to its limit
+        track = run(USSearch(SearchConfig(grow_slower=grow_slower)), start=(0.0, 0.0), seconds=15.0, noise=0.0,
+                    landscape=lambda xy, peak: 0.3)
+        return 1e3 * max(abs(p[1]) for p, _ in track[60:])  # after 6 s, grown to its limit
 
     assert swing(True) > 14.0
     assert swing(False) < 10.5
