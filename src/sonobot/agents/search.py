@@ -53,15 +53,14 @@ True
 
 from __future__ import annotations
 
-import json
 import math
 from collections import deque
 from dataclasses import dataclass
-from dataclasses import fields as dataclass_fields
 
 import numpy as np
 
 from sonobot.agents.sweep import StillGate, check_number
+from sonobot.utils.settings import config_from_args
 
 INFO_KEYS = ("in_contact", "time_s", "probe_position", "us_similarity")
 """What the search reads from the env's info each step."""
@@ -263,13 +262,19 @@ class USSearch:
         return self.centre + 1e-3 * scan
 
 
-def searching_act(act, search: USSearch | None):
-    """``act(obs, info)`` of a policy with `search` applied to its actions (`act` itself for None)."""
-    if search is None:
+def searching_act(act, *finishers):
+    """``act(obs, info)`` of a policy with each of `finishers` (``finisher(action, info)``: a
+    :class:`USSearch`, a :class:`sonobot.agents.ease.PressEaser`; None: left out) applied to its
+    actions in turn (`act` itself when none is given)."""
+    finishers = [f for f in finishers if f is not None]
+    if not finishers:
         return act
 
     def searched(obs, info=None):
-        return search(act(obs, info), info)
+        action = act(obs, info)
+        for finish in finishers:
+            action = finish(action, info)
+        return action
 
     return searched
 
@@ -287,21 +292,7 @@ def add_search_arguments(parser, help_: str = SEARCH_HELP) -> None:
 def search_config_from_args(args) -> SearchConfig | None:
     """The SearchConfig that ``--us-search`` and ``--us-search-settings`` ask for (None: no
     search); ValueError for settings without ``--us-search``, bad JSON or unknown fields."""
-    text = getattr(args, "us_search_settings", None)
-    if text is not None and not args.us_search:
-        raise ValueError("--us-search-settings sets up --us-search: give that too")
-    if not args.us_search:
-        return None
-    try:
-        settings = json.loads(text) if text is not None else {}
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"--us-search-settings is not JSON: {exc}") from None
-    fields = {f.name for f in dataclass_fields(SearchConfig)}
-    if not isinstance(settings, dict) or set(settings) - fields:
-        raise ValueError(f"--us-search-settings must be a JSON object of SearchConfig fields {sorted(fields)}, got {text!r}")
-    if isinstance(settings.get("amplitude_mm"), list):
-        settings["amplitude_mm"] = tuple(settings["amplitude_mm"])
-    return SearchConfig(**settings)
+    return config_from_args(args, SearchConfig, "--us-search", "--us-search-settings")
 
 
 def search_for(policy, config: SearchConfig | None = None) -> USSearch:

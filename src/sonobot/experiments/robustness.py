@@ -4,7 +4,8 @@ Cells: phantoms 1-3 and the spine, each under Static, Interference-Static, Moved
 Interference-Moved. "Moved" is the env's ``motion="moving"`` (drift and shifts by hand);
 "Interference" is the paper's anthropogenic camera occlusion (``interference="occlusion"``;
 ``--interference both`` adds pushes on the robot). Ours is the trained policy (default: the
-shipped one) on F2D; the baseline is :class:`sonobot.baselines.depth_camera.DepthCameraBaseline`
+shipped one) on F2D, its command finished by the search on the US similarity with ``--us-search``
+(:mod:`sonobot.agents.search`) and eased on a slope with ``--ease-press`` (:mod:`sonobot.agents.ease`); the baseline is :class:`sonobot.baselines.depth_camera.DepthCameraBaseline`
 (calibrated depth camera, model fit, D2F approach and press). Every cell runs the same
 seeded trials (seeds seed .. seed+N-1) for both methods, success ending the trial.
 Writes ``results/robustness.csv`` (one row per cell and method), ``results/robustness.json``
@@ -36,7 +37,9 @@ PAPER_TABLE_I = "ours 60-100%, baseline (Ensenso N35) 50-80% per cell (paper Tab
 
 
 def add_arguments(parser) -> None:
+    from sonobot.agents.ease import add_ease_arguments
     from sonobot.agents.policy import POLICY_HELP
+    from sonobot.agents.search import SEARCH_HELP, add_search_arguments
 
     parser.add_argument("--trials", type=int, default=30, help="trials per cell and method (paper: >= 30 asked)")
     parser.add_argument("--seed", type=int, default=5000, help="seed of the first trial of every cell")
@@ -46,20 +49,24 @@ def add_arguments(parser) -> None:
     parser.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
     parser.add_argument("--interference", dest="interference_kind", default="occlusion", choices=("occlusion", "both"),
                         help="what 'Interference' means (default: camera occlusion, as in the paper)")
+    add_search_arguments(parser, f"ours: {SEARCH_HELP}")
+    add_ease_arguments(parser)
     add_yaw_range_argument(parser)
     parser.add_argument("--out-dir", default="results")
     parser.add_argument("--cache-dir", default="runs/robustness", help="per-cell results (re-run to resume)")
 
 
-def run_cell(method: str, phantom: str, options: dict, trials: int, seed: int, policy) -> tuple[dict, list]:
-    """One cell: the summary and the episode results."""
+def run_cell(method: str, phantom: str, options: dict, trials: int, seed: int, policy, finishers: tuple = ()) -> tuple[dict, list]:
+    """One cell: the summary and the episode results. `finishers`: what finishes ours' command
+    (:func:`sonobot.agents.search.searching_act`)."""
     import gymnasium as gym
 
+    from sonobot.agents.search import searching_act
     from sonobot.evaluation import evaluate
 
     if method == "ours":
         env = policy.make_env(phantom=phantom, terminate_on_success=True, **options)
-        act = policy.act
+        act = searching_act(policy.act, *finishers)
     else:
         import sonobot.env  # noqa: F401
         from sonobot.baselines.depth_camera import DepthCameraBaseline
@@ -92,10 +99,16 @@ def markdown_table(rows: list[dict]) -> str:
 def run(args) -> int:
     from dataclasses import asdict
 
+    from sonobot.agents.ease import ease_config_from_args, easer_for
+    from sonobot.agents.search import search_config_from_args, search_for
     from sonobot.env.scan_env import ScanConfig
 
     if args.trials < 1:
         raise ValueError(f"--trials must be >= 1, got {args.trials}")
+    search_config, ease_config = search_config_from_args(args), ease_config_from_args(args)
+    finish = {k: v for k, v in (("us_search", search_config), ("ease_press", ease_config)) if v is not None}
+    if finish and "ours" not in args.methods:
+        raise ValueError(f"{', '.join('--' + k.replace('_', '-') for k in finish)} finishes ours' command: add ours to --methods")
     default_yaw = args.yaw_range_deg == ScanConfig().yaw_range_deg
     ScanConfig(yaw_range_deg=args.yaw_range_deg)  # refuses a bad range before any policy loads
     policy, who, identity = None, {"baseline": "depth-camera"}, {"baseline": "depth-camera"}
@@ -105,6 +118,9 @@ def run(args) -> int:
         policy = policy_or_shipped(args.policy)
         who["ours"] = str(policy.path)
         identity["ours"] = f"{policy.path}:{policy_digest(policy)}"  # a policy replaced at its path runs again
+        if finish:  # and one finished otherwise is another method
+            identity["ours"] += ":" + json.dumps({k: asdict(v) for k, v in finish.items()}, sort_keys=True)
+    finishers = (search_for(policy, search_config) if search_config else None, easer_for(policy, ease_config) if ease_config else None)
     tags = {m: hashlib.sha1(i.encode()).hexdigest()[:8] for m, i in identity.items()}  # one cache entry per policy
     cache = Path(args.cache_dir)
     cache.mkdir(parents=True, exist_ok=True)
@@ -121,7 +137,7 @@ def run(args) -> int:
                 key = cache / f"{method}__{phantom}__{cond}__{options['interference']}__{args.seed}_{args.trials}__{tags[method]}{yaw_tag}.json"
                 cached = json.loads(key.read_text()) if key.exists() else None
                 if cached is None:
-                    summary, results = run_cell(method, phantom, options, args.trials, args.seed, policy)
+                    summary, results = run_cell(method, phantom, options, args.trials, args.seed, policy, finishers)
                     cached = {"summary": summary, "episodes": [asdict(r) for r in results], "policy": who[method]}
                     write_json(key, cached)
                 s = cached["summary"]
@@ -140,6 +156,7 @@ def run(args) -> int:
     write_json(out / "robustness.json", {"cells": table, "trials": args.trials, "seed": args.seed, "interference": args.interference_kind,
                                          "yaw_range_deg": args.yaw_range_deg,
                                          "policy": str(policy.path) if policy else None, "paper": PAPER_TABLE_I,
+                                         **{k: asdict(v) for k, v in finish.items()},
                                          "wall_s": round(time.perf_counter() - t0, 1)})
     (out / "robustness.md").write_text(markdown_table(rows))
     print(f"wrote {out / 'robustness.csv'}, {out / 'robustness.json'}, {out / 'robustness_episodes.csv'}, {out / 'robustness.md'}")
