@@ -1,7 +1,8 @@
 """Session 22: the shipped ensemble with the eased press (run.sh) against the plain ensemble on
 seeds 5000, 6000, 7000 and 8000: Table I per seed set, run.sh's rule (the lead on the dome's four
 cells with the standard error of the difference; the whole table per seed set), the split by the
-phantom's motion, the cells below 90%, the failures, and whether the plain ensemble repeats at
+phantom's motion, the cells below 90%, the failures, the gaps to session 9's baseline on seeds 5000 under
+interference, and whether the plain ensemble repeats at
 HEAD on seeds 5000's dome cells. Run from the repository root:
 python results/ease_s22/compare.py > results/ease_s22/compare.md"""
 
@@ -11,7 +12,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "ensemble_s12"))
 sys.path.insert(1, str(Path(__file__).resolve().parent.parent / "sweep_s19"))
-from compare import failure_line, lead, print_shipping_rule, show, table  # noqa: E402
+from compare import failure_line, lead, print_baseline_gaps, print_shipping_rule, show, table  # noqa: E402
 from motion_split import print_motion_split  # noqa: E402
 
 HERE = Path("results/ease_s22")
@@ -55,6 +56,9 @@ if __name__ == "__main__":
     for name in runs:
         for seed in SEEDS:
             print(f"- {name}, failures on seeds {seed}-{seed + 29}: " + failure_line(FOLDERS[name][seed] / f"seed{seed}" / "robustness_episodes.csv"))
+    print()
+    for name, r in runs.items():
+        print_baseline_gaps(name, r[5000])
     same = episode_rows(HERE / "plain_seed5000/robustness_episodes.csv", "phantom3") == \
         episode_rows(Path("results/ensemble3_s17/seed5000/robustness_episodes.csv"), "phantom3")
     print(f"\nThe plain ensemble at HEAD on seeds 5000's dome cells repeats session 17's episodes (seed, success, steps): {same}")
