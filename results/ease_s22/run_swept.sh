@@ -18,5 +18,5 @@ cd "$(dirname "$0")/../.."
     --sweep-force 3 --sweep-period 8 --sweep-still-speed 5 --sweep-still-window 2
 for seed in "$@"; do
   sonobot experiment robustness --trials 30 --seed "$seed" --policy runs/ensemble3_sweep_still --methods ours --ease-press \
-    --out-dir "results/ease_s22/swept_seed$seed" --cache-dir runs/robustness_ease
+    --out-dir "results/ease_s22/swept/seed$seed" --cache-dir runs/robustness_ease
 done

@@ -1,0 +1,57 @@
+"""Session 22: the shipped ensemble with session 19's gated sweep and the eased press
+(run_swept.sh) against the eased press alone (run.sh), with the plain ensemble and the gated sweep
+alone (session 19) beside them, on seeds 5000, 6000, 7000 and 8000: Table I per seed set,
+run_swept.sh's rule (the lead on the static cells with the standard error of the difference; the
+whole table per seed set), the split by the phantom's motion, the cells below 90%, the failures and
+the gaps to session 9's baseline on seeds 5000. Run from the repository root:
+python results/ease_s22/compare_swept.py > results/ease_s22/compare_swept.md"""
+
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "ensemble_s12"))
+sys.path.insert(1, str(Path(__file__).resolve().parent.parent / "sweep_s19"))
+from compare import failure_line, lead, print_baseline_gaps, show, table  # noqa: E402
+from motion_split import MOTIONS, print_motion_split  # noqa: E402
+
+HERE = Path("results/ease_s22")
+SEEDS = (5000, 6000, 7000, 8000)
+FOLDERS = {"ensemble": {**{s: Path("results/ensemble3_s17") for s in SEEDS[:3]}, 8000: Path("results/sweep_s19/plain")},
+           "with the eased press": {s: HERE for s in SEEDS}, "with the gated sweep": {s: Path("results/sweep_s19/still") for s in SEEDS},
+           "with the gated sweep and the eased press": {s: HERE / "swept" for s in SEEDS}}
+
+
+def part(cells, conditions):
+    """The cells of a table under `conditions`."""
+    return {k: v for k, v in cells.items() if k.split("/")[1] in conditions}
+
+
+if __name__ == "__main__":
+    runs = {name: {s: table(f / f"seed{s}/robustness.json") for s, f in folders.items()} for name, folders in FOLDERS.items()}
+    eased, both = runs["with the eased press"], runs["with the gated sweep and the eased press"]
+    for seed in SEEDS:
+        show(f"Seeds {seed}-{seed + 29}", {name: r[seed] for name, r in runs.items()})
+    print()
+    for name, r in runs.items():
+        print(f"- {name}: " + ", ".join(f"{100 * sum(r[s].values()) / len(r[s]):.1f}%" for s in SEEDS)
+              + f"; all four (1920 episodes) {100 * sum(sum(r[s].values()) for s in SEEDS) / sum(len(r[s]) for s in SEEDS):.1f}%")
+    statics = MOTIONS["static phantom (static, interference-static)"]
+    ahead, se = lead([part(both[s], statics) for s in SEEDS], [part(eased[s], statics) for s in SEEDS])
+    print(f"\nThe static cells over the four seed sets (960 episodes each), the gated sweep and the eased press against the eased press: "
+          f"lead {ahead:+.1f} points, standard error of the difference {se:.1f} ({ahead / se:.1f} standard errors)")
+    behind = [s for s in SEEDS if sum(both[s].values()) < sum(eased[s].values())]
+    met = ahead >= 2 * se and not behind
+    print(f"run_swept.sh's rule: static lead ≥ 2 standard errors {'✓' if ahead >= 2 * se else '✗'}; behind on the whole table on "
+          f"{', '.join(map(str, behind)) or 'no seed set'}: the rule is {'met' if met else 'not met'}\n")
+    print_motion_split(eased, both, FOLDERS["with the eased press"], FOLDERS["with the gated sweep and the eased press"], SEEDS,
+                       "with the gated sweep and the eased press", "the sweep", "with the eased press")
+    for name, r in runs.items():
+        weak = [c for c in r[SEEDS[0]] if any(r[s][c] < 0.9 - 1e-9 for s in SEEDS)]
+        print(f"- {name}, cells below 90% on any seed set ({' / '.join(map(str, SEEDS))}): "
+              + (", ".join(f"{c} " + " / ".join(f"{100 * r[s][c]:.0f}" for s in SEEDS) + "%" for c in weak) or "none"))
+    for seed in SEEDS:
+        print(f"- with the gated sweep and the eased press, failures on seeds {seed}-{seed + 29}: "
+              + failure_line(FOLDERS["with the gated sweep and the eased press"][seed] / f"seed{seed}" / "robustness_episodes.csv"))
+    print()
+    for name, r in runs.items():
+        print_baseline_gaps(name, r[5000])
