@@ -6,19 +6,19 @@ whole table per seed set), the split by the phantom's motion, the cells below 90
 the gaps to session 9's baseline on seeds 5000. Run from the repository root:
 python results/ease_s22/compare_swept.py > results/ease_s22/compare_swept.md"""
 
-import sys
+import importlib.util
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "ensemble_s12"))
-sys.path.insert(1, str(Path(__file__).resolve().parent.parent / "sweep_s19"))
-from compare import failure_line, lead, print_baseline_gaps, show, table  # noqa: E402
-from motion_split import MOTIONS, print_motion_split  # noqa: E402
-
-HERE = Path("results/ease_s22")
-SEEDS = (5000, 6000, 7000, 8000)
-FOLDERS = {"ensemble": {**{s: Path("results/ensemble3_s17") for s in SEEDS[:3]}, 8000: Path("results/sweep_s19/plain")},
-           "with the eased press": {s: HERE for s in SEEDS}, "with the gated sweep": {s: Path("results/sweep_s19/still") for s in SEEDS},
-           "with the gated sweep and the eased press": {s: HERE / "swept" for s in SEEDS}}
+# this folder's compare.py (the plain ensemble and the eased press, and the helpers it imports),
+# loaded under another name: session 12's compare.py, which it imports, is also called compare
+_spec = importlib.util.spec_from_file_location("ease_s22_compare", Path(__file__).resolve().parent / "compare.py")
+run_one = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(run_one)
+failure_line, lead, print_baseline_gaps, show, table = run_one.failure_line, run_one.lead, run_one.print_baseline_gaps, run_one.show, run_one.table
+print_motion_split, SEEDS = run_one.print_motion_split, run_one.SEEDS
+FOLDERS = {**run_one.FOLDERS, "with the gated sweep": {s: Path("results/sweep_s19/still") for s in SEEDS},
+           "with the gated sweep and the eased press": {s: run_one.HERE / "swept" for s in SEEDS}}
+from motion_split import MOTIONS  # noqa: E402  (on the path compare.py set)
 
 
 def part(cells, conditions):
