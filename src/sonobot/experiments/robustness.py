@@ -4,14 +4,17 @@ Cells: phantoms 1-3 and the spine, each under Static, Interference-Static, Moved
 Interference-Moved. "Moved" is the env's ``motion="moving"`` (drift and shifts by hand);
 "Interference" is the paper's anthropogenic camera occlusion (``interference="occlusion"``;
 ``--interference both`` adds pushes on the robot). Ours is the trained policy (default: the
-shipped one) on F2D, its command finished by the search on the US similarity with ``--us-search``
-(:mod:`sonobot.agents.search`) and eased on a slope with ``--ease-press`` (:mod:`sonobot.agents.ease`); the baseline is :class:`sonobot.baselines.depth_camera.DepthCameraBaseline`
-(calibrated depth camera, model fit, D2F approach and press). Every cell runs the same
-seeded trials (seeds seed .. seed+N-1) for both methods, success ending the trial.
+shipped one) on F2D, its command finished by the search on the US similarity with
+``--us-search`` (:mod:`sonobot.agents.search`) and eased on a slope with ``--ease-press``
+(:mod:`sonobot.agents.ease`); the baseline is
+:class:`sonobot.baselines.depth_camera.DepthCameraBaseline` (calibrated depth camera, model
+fit, D2F approach and press). Every cell runs the same seeded trials (seeds seed .. seed+N-1)
+for both methods, success ending the trial.
 Writes ``results/robustness.csv`` (one row per cell and method), ``results/robustness.json``
 and ``results/robustness_episodes.csv``. Per-cell results are cached in ``--cache-dir`` so an
 interrupted run resumes; the cache is keyed by the policy's path and the digest of its files, so a
-policy retrained or replaced at the same path runs again.
+policy retrained or replaced at the same path runs again (and by the settings of what finishes
+its command, so ours with the eased press or the search is cached apart).
 """
 
 from __future__ import annotations
