@@ -20,6 +20,15 @@ def act(obs, info):
         sims = state.setdefault("sims", [])
         sims.append(info["us_similarity"])
         if np.mean(sims[-3:]) >= 0.6: a[:2] *= float(mode[4:] or 0.3)
+    elif mode.startswith("ff"):
+        xy = np.asarray(info["probe_position"])[:2].copy()
+        if info["in_contact"] and "pxy" in state:
+            v = (xy - state["pxy"]) / 0.1
+            a[:2] = np.clip(a[:2] + 500.0 * float(mode[2:]) * v / 15.0, -1, 1)
+        if info["in_contact"]:
+            state["pxy"] = xy
+        else:
+            state.pop("pxy", None)
     elif mode.startswith("stuck") and info["in_contact"]:
         xs = state.setdefault("xy", [])
         xs.append(np.asarray(info["probe_position"])[:2].copy())

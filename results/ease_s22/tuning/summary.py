@@ -4,7 +4,8 @@ The variants: none (the shipped ensemble); prototypes in cell.py: comply / hold 
 is occluded, the true occlusion flag: no lateral command in contact / the last sighted one), damp
 (lateral × 0.3 while the last three similarities average ≥ 0.6), ease (press × 0.5 while the
 lateral command's norm is above 0.8), stuck (that, while the probe also moved under 10 mm/s over
-the last 5 contact steps); the module sonobot.agents.ease in cellm.py: e05 (EaseConfig's defaults),
+the last 5 contact steps), ffG (after the eased press was decided: the probe's own velocity in
+contact fed forward, G × 500 N·s/m, the admittance's lateral damping); the module sonobot.agents.ease in cellm.py: e05 (EaseConfig's defaults),
 e00 (window_s 0.1), e03 (factor 0.3). Run from the repository root:
 python results/ease_s22/tuning/summary.py"""
 
