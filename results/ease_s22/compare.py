@@ -12,7 +12,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "ensemble_s12"))
 sys.path.insert(1, str(Path(__file__).resolve().parent.parent / "sweep_s19"))
-from compare import failure_line, lead, print_baseline_gaps, print_shipping_rule, show, table  # noqa: E402
+from compare import lead, print_baseline_gaps, print_failures, print_shipping_rule, print_weak_cells, show, table  # noqa: E402
 from motion_split import print_motion_split  # noqa: E402
 
 HERE = Path("results/ease_s22")
@@ -32,6 +32,16 @@ def episode_rows(path, phantom):
             if r["method"] == "ours" and r["phantom"] == phantom]
 
 
+def rule_line(script, part, ahead, se, mine, theirs):
+    """The verdict of `script`'s rule: a lead of `ahead` points (standard error `se`) on `part` of
+    the table of at least two standard errors, and `mine` (tables by seed set) behind `theirs` on
+    the whole table on no seed set; ends with a blank line."""
+    behind = [s for s in mine if sum(mine[s].values()) < sum(theirs[s].values())]
+    met = ahead >= 2 * se and not behind
+    return (f"{script}'s rule: {part} lead ≥ 2 standard errors {'✓' if ahead >= 2 * se else '✗'}; behind on the whole table on "
+            f"{', '.join(map(str, behind)) or 'no seed set'}: the rule is {'met' if met else 'not met'}\n")
+
+
 if __name__ == "__main__":
     runs = {name: {s: table(f / f"seed{s}/robustness.json") for s, f in folders.items()} for name, folders in FOLDERS.items()}
     plain, eased = runs["ensemble"], runs["with the eased press"]
@@ -44,18 +54,10 @@ if __name__ == "__main__":
           f"standard error of the difference {se:.1f} ({ahead / se:.1f} standard errors)")
     for seed in SEEDS:
         print(f"- seeds {seed}: " + ", ".join(f"{k.split('/')[1]} {100 * plain[seed][k]:.0f} → {100 * eased[seed][k]:.0f}%" for k in dome(plain[seed])))
-    behind = [s for s in SEEDS if sum(eased[s].values()) < sum(plain[s].values())]
-    met = ahead >= 2 * se and not behind
-    print(f"\nrun.sh's rule: dome lead ≥ 2 standard errors {'✓' if ahead >= 2 * se else '✗'}; behind on the whole table on "
-          f"{', '.join(map(str, behind)) or 'no seed set'}: the rule is {'met' if met else 'not met'}\n")
+    print("\n" + rule_line("run.sh", "dome", ahead, se, eased, plain))
     print_motion_split(plain, eased, FOLDERS["ensemble"], FOLDERS["with the eased press"], SEEDS, "with the eased press", "the eased press")
-    for name, r in runs.items():
-        weak = [c for c in r[SEEDS[0]] if any(r[s][c] < 0.9 - 1e-9 for s in SEEDS)]
-        print(f"- {name}, cells below 90% on any seed set ({' / '.join(map(str, SEEDS))}): "
-              + (", ".join(f"{c} " + " / ".join(f"{100 * r[s][c]:.0f}" for s in SEEDS) + "%" for c in weak) or "none"))
-    for name in runs:
-        for seed in SEEDS:
-            print(f"- {name}, failures on seeds {seed}-{seed + 29}: " + failure_line(FOLDERS[name][seed] / f"seed{seed}" / "robustness_episodes.csv"))
+    print_weak_cells(runs)
+    print_failures(FOLDERS)
     print()
     for name, r in runs.items():
         print_baseline_gaps(name, r[5000])

@@ -11,7 +11,7 @@ from pathlib import Path
 _spec = importlib.util.spec_from_file_location("ease_s22_compare", Path(__file__).resolve().parent / "compare.py")
 run_one = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(run_one)
-from compare import pooled, pooled_se  # noqa: E402  (session 12's, on the path compare.py set)
+from compare import failure_line, pooled, pooled_se  # noqa: E402  (session 12's, on the path compare.py set)
 from motion_split import MOTIONS  # noqa: E402
 
 SEED = 10000
@@ -27,4 +27,4 @@ if __name__ == "__main__":
                           for m, conds in MOTIONS.items())
         weak = ", ".join(f"{k} {100 * v:.0f}%" for k, v in c.items() if v < 0.9 - 1e-9) or "none"
         print(f"- {name}: {pooled(c):.1f}% ± {pooled_se(c):.1f} of {30 * len(c)} episodes ({split}); cells below 90%: {weak}; "
-              f"failures: {run_one.failure_line(folders[name] / f'seed{SEED}' / 'robustness_episodes.csv')}")
+              f"failures: {failure_line(folders[name] / f'seed{SEED}' / 'robustness_episodes.csv')}")

@@ -14,7 +14,8 @@ from pathlib import Path
 _spec = importlib.util.spec_from_file_location("ease_s22_compare", Path(__file__).resolve().parent / "compare.py")
 run_one = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(run_one)
-failure_line, lead, print_baseline_gaps, show, table = run_one.failure_line, run_one.lead, run_one.print_baseline_gaps, run_one.show, run_one.table
+lead, print_baseline_gaps, show, table, rule_line = run_one.lead, run_one.print_baseline_gaps, run_one.show, run_one.table, run_one.rule_line
+print_weak_cells, print_failures = run_one.print_weak_cells, run_one.print_failures
 print_motion_split, SEEDS = run_one.print_motion_split, run_one.SEEDS
 FOLDERS = {**run_one.FOLDERS, "with the gated sweep": {s: Path("results/sweep_s19/still") for s in SEEDS},
            "with the gated sweep and the eased press": {s: run_one.HERE / "swept" for s in SEEDS}}
@@ -39,19 +40,11 @@ if __name__ == "__main__":
     ahead, se = lead([part(both[s], statics) for s in SEEDS], [part(eased[s], statics) for s in SEEDS])
     print(f"\nThe static cells over the four seed sets (960 episodes each), the gated sweep and the eased press against the eased press: "
           f"lead {ahead:+.1f} points, standard error of the difference {se:.1f} ({ahead / se:.1f} standard errors)")
-    behind = [s for s in SEEDS if sum(both[s].values()) < sum(eased[s].values())]
-    met = ahead >= 2 * se and not behind
-    print(f"run_swept.sh's rule: static lead ≥ 2 standard errors {'✓' if ahead >= 2 * se else '✗'}; behind on the whole table on "
-          f"{', '.join(map(str, behind)) or 'no seed set'}: the rule is {'met' if met else 'not met'}\n")
+    print(rule_line("run_swept.sh", "static", ahead, se, both, eased))
     print_motion_split(eased, both, FOLDERS["with the eased press"], FOLDERS["with the gated sweep and the eased press"], SEEDS,
                        "with the gated sweep and the eased press", "the sweep", "with the eased press")
-    for name, r in runs.items():
-        weak = [c for c in r[SEEDS[0]] if any(r[s][c] < 0.9 - 1e-9 for s in SEEDS)]
-        print(f"- {name}, cells below 90% on any seed set ({' / '.join(map(str, SEEDS))}): "
-              + (", ".join(f"{c} " + " / ".join(f"{100 * r[s][c]:.0f}" for s in SEEDS) + "%" for c in weak) or "none"))
-    for seed in SEEDS:
-        print(f"- with the gated sweep and the eased press, failures on seeds {seed}-{seed + 29}: "
-              + failure_line(FOLDERS["with the gated sweep and the eased press"][seed] / f"seed{seed}" / "robustness_episodes.csv"))
+    print_weak_cells(runs)
+    print_failures({name: FOLDERS[name] for name in ("with the gated sweep and the eased press",)})
     print()
     for name, r in runs.items():
         print_baseline_gaps(name, r[5000])

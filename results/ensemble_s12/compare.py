@@ -74,6 +74,24 @@ def failure_line(path):
             + (", ".join(f"{k} {v}" for k, v in sorted(stops.items())) or "none") + ")")
 
 
+def print_weak_cells(runs):
+    """For each entry of `runs` (name -> {seed: cells}): the cells below 90% on any of its seed
+    sets, with their success on each set."""
+    for name, r in runs.items():
+        seeds = list(r)
+        weak = [c for c in r[seeds[0]] if any(r[s][c] < 0.9 - 1e-9 for s in seeds)]
+        print(f"- {name}, cells below 90% on any seed set ({' / '.join(map(str, seeds))}): "
+              + (", ".join(f"{c} " + " / ".join(f"{100 * r[s][c]:.0f}" for s in seeds) + "%" for c in weak) or "none"))
+
+
+def print_failures(folders):
+    """For each entry of `folders` (name -> {seed: the folder holding its seedSEED/ Table I
+    output}): `failure_line` per seed set."""
+    for name, by_seed in folders.items():
+        for seed, folder in by_seed.items():
+            print(f"- {name}, failures on seeds {seed}-{seed + 29}: " + failure_line(Path(folder) / f"seed{seed}" / "robustness_episodes.csv"))
+
+
 def print_baseline_gaps(name, cells):
     """Points by which `cells` (seeds 5000-5029) lead session 9's baseline on the same seeds under
     interference, per phantom."""

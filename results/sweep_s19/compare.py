@@ -10,7 +10,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "ensemble_s12"))
 sys.path.insert(1, str(Path(__file__).resolve().parent))
-from compare import failure_line, print_baseline_gaps, print_shipping_rule, show, table  # noqa: E402
+from compare import print_baseline_gaps, print_failures, print_shipping_rule, print_weak_cells, show, table  # noqa: E402
 from motion_split import print_motion_split  # noqa: E402
 
 HERE, PLAIN = Path("results/sweep_s19"), Path("results/ensemble3_s17")
@@ -23,13 +23,8 @@ if __name__ == "__main__":
     print()
     print_shipping_rule(plain, swept, "ensemble", "with the sweep", "the sweep is")
     print_motion_split(plain, swept, dict.fromkeys(SEEDS, PLAIN), dict.fromkeys(SEEDS, HERE), SEEDS)
-    for name, runs in (("ensemble", plain), ("with the sweep", swept)):
-        weak = [c for c in runs[SEEDS[0]] if any(runs[s][c] < 0.9 - 1e-9 for s in SEEDS)]
-        print(f"- {name}, cells below 90% on any seed set (5000 / 6000 / 7000): "
-              + (", ".join(f"{c} " + " / ".join(f"{100 * runs[s][c]:.0f}" for s in SEEDS) + "%" for c in weak) or "none"))
-    for name, folder in (("ensemble", PLAIN), ("with the sweep", HERE)):
-        for seed in SEEDS:
-            print(f"- {name}, failures on seeds {seed}-{seed + 29}: " + failure_line(folder / f"seed{seed}" / "robustness_episodes.csv"))
+    print_weak_cells({"ensemble": plain, "with the sweep": swept})
+    print_failures({"ensemble": dict.fromkeys(SEEDS, PLAIN), "with the sweep": dict.fromkeys(SEEDS, HERE)})
     print()
     for name, runs in (("ensemble", plain), ("with the sweep", swept)):
         print_baseline_gaps(name, runs[5000])

@@ -10,7 +10,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "ensemble_s12"))
 sys.path.insert(1, str(Path(__file__).resolve().parent))
-from compare import failure_line, print_baseline_gaps, print_shipping_rule, show, table  # noqa: E402
+from compare import print_baseline_gaps, print_failures, print_shipping_rule, print_weak_cells, show, table  # noqa: E402
 from motion_split import MOTIONS, print_motion_split  # noqa: E402
 
 HERE = Path("results/sweep_s19")
@@ -27,15 +27,8 @@ if __name__ == "__main__":
     print()
     print_shipping_rule(plain, gated, "ensemble", "with the gated sweep", "the gated sweep is")
     print_motion_split(plain, gated, FOLDERS["ensemble"], FOLDERS["with the gated sweep"], SEEDS)
-    for name, r in runs.items():
-        seeds = [s for s in SEEDS if s in r]
-        weak = [c for c in r[seeds[0]] if any(r[s][c] < 0.9 - 1e-9 for s in seeds)]
-        print(f"- {name}, cells below 90% on any seed set ({' / '.join(map(str, seeds))}): "
-              + (", ".join(f"{c} " + " / ".join(f"{100 * r[s][c]:.0f}" for s in seeds) + "%" for c in weak) or "none"))
-    for name in ("ensemble", "with the gated sweep"):
-        for seed in SEEDS:
-            print(f"- {name}, failures on seeds {seed}-{seed + 29}: "
-                  + failure_line(FOLDERS[name][seed] / f"seed{seed}" / "robustness_episodes.csv"))
+    print_weak_cells(runs)
+    print_failures({name: FOLDERS[name] for name in ("ensemble", "with the gated sweep")})
     print()
     for name, r in runs.items():
         print_baseline_gaps(name, r[5000])

@@ -69,7 +69,7 @@ class PressEaser:
         self.config = config or EaseConfig()
         check_number("PressEaser", "bound", bound, 0, 1e3, open_low=True)
         self.bound = float(bound)
-        self._gate = StillGate(self.config.still_speed_mm_s, self.config.window_s)
+        self._gate: StillGate | None = None  # the track of the current contact; None in free air
         self._t_last = -np.inf
         self.eased = False
         """Whether the last action had its press eased."""
@@ -79,11 +79,13 @@ class PressEaser:
             raise ValueError(f"easing the press acts on the env's info: act(obs, info) with {list(INFO_KEYS)} in info")
         t = float(info["time_s"])
         if t <= self._t_last or not info["in_contact"]:
-            self._gate = StillGate(self.config.still_speed_mm_s, self.config.window_s)  # a new episode or contact
+            self._gate = None  # a new episode, or free air: the next contact starts a new track
         self._t_last = t
         self.eased = False
         if not info["in_contact"]:
             return action
+        if self._gate is None:
+            self._gate = StillGate(self.config.still_speed_mm_s, self.config.window_s)
         stuck = self._gate(info, "easing the press")  # every step in contact extends the track
         a = np.asarray(action)
         if not (stuck and float(np.hypot(a[0], a[1])) > self.config.lateral_above * self.bound):

@@ -109,7 +109,7 @@ def run(args) -> int:
     if args.trials < 1:
         raise ValueError(f"--trials must be >= 1, got {args.trials}")
     search_config, ease_config = search_config_from_args(args), ease_config_from_args(args)
-    finish = {k: v for k, v in (("us_search", search_config), ("ease_press", ease_config)) if v is not None}
+    finish = {k: asdict(v) for k, v in (("us_search", search_config), ("ease_press", ease_config)) if v is not None}
     if finish and "ours" not in args.methods:
         raise ValueError(f"{', '.join('--' + k.replace('_', '-') for k in finish)} finishes ours' command: add ours to --methods")
     default_yaw = args.yaw_range_deg == ScanConfig().yaw_range_deg
@@ -122,7 +122,7 @@ def run(args) -> int:
         who["ours"] = str(policy.path)
         identity["ours"] = f"{policy.path}:{policy_digest(policy)}"  # a policy replaced at its path runs again
         if finish:  # and one finished otherwise is another method
-            identity["ours"] += ":" + json.dumps({k: asdict(v) for k, v in finish.items()}, sort_keys=True)
+            identity["ours"] += ":" + json.dumps(finish, sort_keys=True)
     finishers = (search_for(policy, search_config) if search_config else None, easer_for(policy, ease_config) if ease_config else None)
     tags = {m: hashlib.sha1(i.encode()).hexdigest()[:8] for m, i in identity.items()}  # one cache entry per policy
     cache = Path(args.cache_dir)
@@ -159,7 +159,7 @@ def run(args) -> int:
     write_json(out / "robustness.json", {"cells": table, "trials": args.trials, "seed": args.seed, "interference": args.interference_kind,
                                          "yaw_range_deg": args.yaw_range_deg,
                                          "policy": str(policy.path) if policy else None, "paper": PAPER_TABLE_I,
-                                         **{k: asdict(v) for k, v in finish.items()},
+                                         **finish,
                                          "wall_s": round(time.perf_counter() - t0, 1)})
     (out / "robustness.md").write_text(markdown_table(rows))
     print(f"wrote {out / 'robustness.csv'}, {out / 'robustness.json'}, {out / 'robustness_episodes.csv'}, {out / 'robustness.md'}")
