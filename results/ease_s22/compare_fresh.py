@@ -17,8 +17,10 @@ from motion_split import MOTIONS  # noqa: E402
 SEED = 10000
 RUNS = {"ensemble": "plain", "with the eased press": "eased", "with the gated sweep and the eased press": "swept"}
 
-if __name__ == "__main__":
-    folders = {name: run_one.HERE / "fresh" / which for name, which in RUNS.items()}
+def print_fresh(folders):
+    """Table I of seeds SEED.. for each entry of `folders` (name -> the folder holding its
+    seedSEED/ output), then per entry its pooled success, the split by motion, its cells below 90%
+    and its failures."""
     cells = {name: run_one.table(f / f"seed{SEED}/robustness.json") for name, f in folders.items()}
     run_one.show(f"Seeds {SEED}-{SEED + 29}", cells)
     print()
@@ -28,3 +30,7 @@ if __name__ == "__main__":
         weak = ", ".join(f"{k} {100 * v:.0f}%" for k, v in c.items() if v < 0.9 - 1e-9) or "none"
         print(f"- {name}: {pooled(c):.1f}% ± {pooled_se(c):.1f} of {30 * len(c)} episodes ({split}); cells below 90%: {weak}; "
               f"failures: {failure_line(folders[name] / f'seed{SEED}' / 'robustness_episodes.csv')}")
+
+
+if __name__ == "__main__":
+    print_fresh({name: run_one.HERE / "fresh" / which for name, which in RUNS.items()})

@@ -91,7 +91,7 @@ def test_robustness_experiment_caches_a_square_phantom_apart_and_refuses_a_bad_y
     assert not (tmp_path / "bad_cache").exists()  # refused before any cell ran
 
 
-def test_robustness_experiment_finishes_ours_with_the_eased_press_and_the_search_apart_in_its_cache(tmp_path):
+def test_robustness_experiment_finishes_ours_with_the_eased_press_the_search_and_the_centring_apart_in_its_cache(tmp_path):
     cache = tmp_path / "cache"
     args = ["experiment", "robustness", "--trials", "1", "--phantoms", "phantom3", "--conditions", "moved", "--methods", "ours",
             "--cache-dir", str(cache)]
@@ -103,7 +103,13 @@ def test_robustness_experiment_finishes_ours_with_the_eased_press_and_the_search
     written = json.loads((tmp_path / "eased" / "robustness.json").read_text())
     assert written["ease_press"]["factor"] == 0.4 and written["us_search"]["period_s"] == 3.0
     assert "ease_press" not in json.loads((tmp_path / "plain" / "robustness.json").read_text())
+    proc = sonobot(*args, "--out-dir", str(tmp_path / "centred"), "--us-centre", "--us-centre-settings", '{"min_match": 0.6}')
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert len(list(cache.iterdir())) == 3
+    assert json.loads((tmp_path / "centred" / "robustness.json").read_text())["us_centre"] == {"gain_n_per_mm": 3.0, "min_match": 0.6}
     for bad, message in ((["--ease-press", "--methods", "baseline"], "add ours to --methods"),
+                         (["--us-centre", "--methods", "baseline"], "--us-centre finishes ours"),
+                         (["--us-centre-settings", "{}"], "give that too"),
                          (["--ease-settings", '{"factor": 0.4}'], "give that too"), (["--ease-press", "--ease-settings", "[]"], "EaseConfig fields")):
         proc = sonobot(*args[:-4], *bad, "--out-dir", str(tmp_path / "bad"), "--cache-dir", str(tmp_path / "bad_cache"))
         assert proc.returncode == 2 and message in proc.stderr, proc.stderr[-2000:]

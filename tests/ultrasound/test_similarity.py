@@ -38,6 +38,34 @@ def test_on_target_beats_off_target_at_other_forces():
         assert on > off
 
 
+@pytest.mark.parametrize("name", PAPER_PHANTOMS)
+def test_the_lateral_shift_reads_where_the_probe_sits_along_the_array(name):
+    """On the target's plane the column profiles' best shift is minus the probe's offset along
+    the array, within a pixel and a half (0.31 mm each), and the match is good."""
+    sim = simulator(name)
+    matcher = TemplateMatcher(sim.image(template_pose(name), FULL, 8.0))
+    px_mm = 1e3 * sim.config.pixel_spacing_m[1]
+    for mm in (-8.0, -4.0, -2.0, 2.0, 4.0, 8.0):
+        shift, match = matcher.lateral_shift(sim.image(pressed_pose(name, dx=mm * 1e-3), FULL, 8.0))
+        assert abs(-shift * px_mm - mm) < 1.5 * px_mm and match > 0.6, (mm, shift, match)
+    assert matcher.lateral_shift(matcher.template) == (0, pytest.approx(1.0))
+
+
+def test_the_lateral_shift_of_synthetic_profiles_and_bad_input():
+    t = np.zeros((16, 64))
+    t[:, 20:30] = 200.0
+    m = TemplateMatcher(t)
+    for k in (-12, -1, 5, 12):
+        assert m.lateral_shift(np.roll(t, k, axis=1)) == (k, pytest.approx(1.0))
+    assert m.lateral_shift(np.roll(t, 12, axis=1), max_shift_px=6) == (6, 0.0)  # the best within the range: no peak
+    assert m.lateral_shift(np.full_like(t, 90.0)) == (0, 0.0)  # a flat profile matches nothing
+    with pytest.raises(ValueError, match="template's shape"):
+        m.lateral_shift(np.zeros((16, 32)))
+    for bad in (-1, 63, 2.5):
+        with pytest.raises(ValueError, match="max_shift_px"):
+            m.lateral_shift(t, max_shift_px=bad)
+
+
 def test_black_image_scores_zero():
     matcher = TemplateMatcher(template("phantom1"))
     black = np.zeros((128, 128), np.uint8)

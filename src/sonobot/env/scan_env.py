@@ -9,7 +9,11 @@ and contact state, probe and target positions (m, world), the US similarity, the
 terms, path length and time; for analysis and privileged controllers also the phantom's
 pose (``phantom_pose``: x, y in m, yaw in rad), whether a camera can see its yaw
 (``phantom_yaw_visible``: false on the rotationally symmetric dome) and the action applied
-last (``last_action``, env units; zeros after a reset).
+last (``last_action``, env units; zeros after a reset). From the US image alone: where the
+probe sits along its array relative to the template's view (``us_lateral_offset``, a world
+vector in m along the array, zeros without an image) and how far to trust it
+(``us_lateral_match``, the profiles' correlation, 0 without an image;
+:meth:`sonobot.ultrasound.TemplateMatcher.lateral_shift`).
 
 >>> import gymnasium as gym, sonobot.env
 >>> env = gym.make("sonobot/UltrasoundScan-v0")
@@ -204,13 +208,17 @@ class UltrasoundScanEnv(gym.Env):
                 sim.image(T_probe, contact, normal, out=self.us_image, validate=False)
                 matcher = self._matcher()
                 mi = float(matcher.similarity(self.us_image))
+                shift, match = matcher.lateral_shift(self.us_image)
             similarity = min(1.0, mi / matcher.self_similarity) if matcher.self_similarity > 0 else 0.0
+            # the target's view lies `shift` columns over, so the probe sits -shift columns along its array
+            lateral = (-shift * self.us_config.pixel_spacing_m[1]) * T_probe[:3, 0]
         else:
             self.us_image[...] = 0
-            mi = similarity = 0.0
+            mi = similarity = match = 0.0
+            lateral = np.zeros(3)  # not NaN: the env checkers compare infos for equality
         probe, target = self.arm.position.copy(), w.target_position()  # read once per step
         return {"force": force, "normal": normal, "contact": contact, "coupled": coupled, "similarity": similarity, "mi": mi,
-                "probe": probe, "target": target, "distance": float(np.linalg.norm(probe - target))}
+                "lateral": lateral, "match": match, "probe": probe, "target": target, "distance": float(np.linalg.norm(probe - target))}
 
     def _observation(self, m: dict[str, Any]):
         # the render is a view into the RGBA buffer; a contiguous copy (~10 us) pickles ~10x
@@ -235,6 +243,8 @@ class UltrasoundScanEnv(gym.Env):
             "last_action": self._last_action,  # replaced, never changed in place
             "us_similarity": m["similarity"],
             "us_mi": m["mi"],
+            "us_lateral_offset": m["lateral"],
+            "us_lateral_match": m["match"],
             "reward_terms": terms,
             "path_length": self._path_length,
             "initial_distance": self._initial_distance,

@@ -5,7 +5,8 @@ Interference-Moved. "Moved" is the env's ``motion="moving"`` (drift and shifts b
 "Interference" is the paper's anthropogenic camera occlusion (``interference="occlusion"``;
 ``--interference both`` adds pushes on the robot). Ours is the trained policy (default: the
 shipped one) on F2D, its command finished by the search on the US similarity with
-``--us-search`` (:mod:`sonobot.agents.search`) and eased on a slope with ``--ease-press``
+``--us-search`` (:mod:`sonobot.agents.search`), centred by the US image with ``--us-centre``
+(:mod:`sonobot.agents.centre`) and eased on a slope with ``--ease-press``
 (:mod:`sonobot.agents.ease`); the baseline is
 :class:`sonobot.baselines.depth_camera.DepthCameraBaseline` (calibrated depth camera, model
 fit, D2F approach and press). Every cell runs the same seeded trials (seeds seed .. seed+N-1)
@@ -40,9 +41,9 @@ PAPER_TABLE_I = "ours 60-100%, baseline (Ensenso N35) 50-80% per cell (paper Tab
 
 
 def add_arguments(parser) -> None:
-    from sonobot.agents.ease import add_ease_arguments
+    from sonobot.agents.finishers import add_finisher_arguments
     from sonobot.agents.policy import POLICY_HELP
-    from sonobot.agents.search import SEARCH_HELP, add_search_arguments
+    from sonobot.agents.search import SEARCH_HELP
 
     parser.add_argument("--trials", type=int, default=30, help="trials per cell and method (paper: >= 30 asked)")
     parser.add_argument("--seed", type=int, default=5000, help="seed of the first trial of every cell")
@@ -52,8 +53,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
     parser.add_argument("--interference", dest="interference_kind", default="occlusion", choices=("occlusion", "both"),
                         help="what 'Interference' means (default: camera occlusion, as in the paper)")
-    add_search_arguments(parser, f"ours: {SEARCH_HELP}")
-    add_ease_arguments(parser)
+    add_finisher_arguments(parser, f"ours: {SEARCH_HELP}")
     add_yaw_range_argument(parser)
     parser.add_argument("--out-dir", default="results")
     parser.add_argument("--cache-dir", default="runs/robustness", help="per-cell results (re-run to resume)")
@@ -102,14 +102,13 @@ def markdown_table(rows: list[dict]) -> str:
 def run(args) -> int:
     from dataclasses import asdict
 
-    from sonobot.agents.ease import ease_config_from_args, easer_for
-    from sonobot.agents.search import search_config_from_args, search_for
+    from sonobot.agents.finishers import finisher_configs, finisher_settings, make_finishers
     from sonobot.env.scan_env import ScanConfig
 
     if args.trials < 1:
         raise ValueError(f"--trials must be >= 1, got {args.trials}")
-    search_config, ease_config = search_config_from_args(args), ease_config_from_args(args)
-    finish = {k: asdict(v) for k, v in (("us_search", search_config), ("ease_press", ease_config)) if v is not None}
+    configs = finisher_configs(args)
+    finish = finisher_settings(configs)
     if finish and "ours" not in args.methods:
         raise ValueError(f"{', '.join('--' + k.replace('_', '-') for k in finish)} finishes ours' command: add ours to --methods")
     default_yaw = args.yaw_range_deg == ScanConfig().yaw_range_deg
@@ -123,7 +122,7 @@ def run(args) -> int:
         identity["ours"] = f"{policy.path}:{policy_digest(policy)}"  # a policy replaced at its path runs again
         if finish:  # and one finished otherwise is another method
             identity["ours"] += ":" + json.dumps(finish, sort_keys=True)
-    finishers = (search_for(policy, search_config) if search_config else None, easer_for(policy, ease_config) if ease_config else None)
+    finishers = make_finishers(policy, configs) if policy is not None else ()
     tags = {m: hashlib.sha1(i.encode()).hexdigest()[:8] for m, i in identity.items()}  # one cache entry per policy
     cache = Path(args.cache_dir)
     cache.mkdir(parents=True, exist_ok=True)

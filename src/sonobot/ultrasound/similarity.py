@@ -169,6 +169,51 @@ class TemplateMatcher:
         """Entropy (nats) of the template's smoothed, interpolated histogram."""
         self.self_similarity = self.similarity(t)
         """MI (nats) of the template with itself: the value at the template pose."""
+        self._profile = self.template.astype(np.float64).mean(axis=0)  # for lateral_shift
+
+    def lateral_shift(self, image: np.ndarray, max_shift_px: int = 40) -> tuple[int, float]:
+        """(shift, correlation): how many columns (lateral pixels) the template's content lies
+        shifted to in `image`, from the image's and the template's column profiles (each
+        column's mean gray level over depth). The shift is the one, within ±`max_shift_px`,
+        with the highest Pearson correlation of the two profiles where they overlap; that
+        correlation (in [-1, 1]; 0 for a flat profile, and for a best shift at the range's edge,
+        which is no peak) says how much to trust it. The lesion's
+        contrast dominates the profile, so on a probe moved by d along the array its view of
+        the target shifts by about -d (docs/results.md, session 23). Tens of microseconds.
+
+        >>> t = np.zeros((8, 64)); t[:, 20:30] = 200.0
+        >>> m = TemplateMatcher(t)
+        >>> m.lateral_shift(np.roll(t, 7, axis=1))[0], round(m.lateral_shift(t)[1], 3)
+        (7, 1.0)
+        """
+        if image.shape != self.shape:
+            raise ValueError(f"image must have the template's shape {self.shape}, got {image.shape}")
+        n = self.shape[1]
+        if not (isinstance(max_shift_px, (int, np.integer)) and 0 <= max_shift_px < n - 1):
+            raise ValueError(f"max_shift_px must be an integer in [0, {n - 2}], got {max_shift_px!r}")
+        p, q = np.asarray(image).mean(axis=0, dtype=np.float64), self._profile
+        # shift s pairs p[i + s] with q[i]: sums over each overlap from cumulative sums
+        cross = np.correlate(p, q, "full")[n - 1 - max_shift_px:n + max_shift_px]  # index: s + max_shift_px
+        shifts = np.arange(-max_shift_px, max_shift_px + 1)
+        length = (n - np.abs(shifts)).astype(np.float64)
+
+        def window_sums(v: np.ndarray, own: bool) -> tuple[np.ndarray, np.ndarray]:
+            c1, c2 = np.concatenate(([0.0], np.cumsum(v))), np.concatenate(([0.0], np.cumsum(v * v)))
+            lo = np.maximum(shifts, 0) if own else np.maximum(-shifts, 0)  # where v's overlap starts
+            hi = lo + (n - np.abs(shifts))
+            return c1[hi] - c1[lo], c2[hi] - c2[lo]
+
+        sp, sp2 = window_sums(p, True)
+        sq, sq2 = window_sums(q, False)
+        cov = cross - sp * sq / length
+        var = np.maximum(sp2 - sp * sp / length, 0.0) * np.maximum(sq2 - sq * sq / length, 0.0)
+        if not np.any(var > 1e-12):
+            return 0, 0.0  # a flat profile (or template) matches nothing
+        corr = np.where(var > 1e-12, cov / np.sqrt(np.where(var > 1e-12, var, 1.0)), 0.0)
+        k = int(np.argmax(corr))
+        if 0 < max_shift_px == abs(int(shifts[k])):
+            return int(shifts[k]), 0.0  # the best at the range's edge is no peak (on the dome: a slope's edge of contact)
+        return int(shifts[k]), float(corr[k])
 
     def _bin_weights(self, image: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Smoothed samples as (lower bin index, weight of the upper bin) for interpolation."""

@@ -1,0 +1,32 @@
+"""python trace.py PHANTOM COND SEED [EVERY] [CENTRE_JSON] : one Table I episode of the best configuration
+(runs/ensemble3_sweep_still with the eased press), with sonobot.agents.centre's USCentrer (CentreConfig
+fields as JSON; 'null': none; default: the defaults) after the policy, step by step: the probe's offset
+from the target (mm), the US image's reading along the array and its match, the similarity, the action."""
+import json, sys
+import numpy as np
+from sonobot.agents.centre import CentreConfig, USCentrer
+from sonobot.agents.ease import EaseConfig, PressEaser
+from sonobot.agents.policy import policy_or_shipped
+from sonobot.agents.search import searching_act
+from sonobot.evaluation import run_episode
+from sonobot.experiments.robustness import CONDITIONS
+
+phantom, cond, seed = sys.argv[1], sys.argv[2], int(sys.argv[3])
+every = int(sys.argv[4]) if len(sys.argv) > 4 else 1
+settings = json.loads(sys.argv[5]) if len(sys.argv) > 5 else {}
+policy = policy_or_shipped("runs/ensemble3_sweep_still")
+env = policy.make_env(phantom=phantom, terminate_on_success=True, **CONDITIONS[cond])
+centrer = None if settings is None else USCentrer(CentreConfig(**settings))
+act = searching_act(policy.act, centrer, PressEaser(EaseConfig()))
+n = [0]
+def traced(obs, info):
+    a = act(obs, info)
+    n[0] += 1
+    if n[0] % every == 0 or info.get("safety_violation"):
+        d = (info["probe_position"] - info["target_position"]) * 1e3
+        print(f"t={info['time_s']:.1f} c={int(info['in_contact'])} s={info['us_similarity']:.2f} |F|={np.linalg.norm(info['contact_force']):.1f} "
+              f"p-t=({d[0]:.1f},{d[1]:.1f}) read={1e3 * info['us_lateral_offset'][0]:.1f} m={info['us_lateral_match']:.2f} "
+              f"a=({a[0]:.2f},{a[1]:.2f},{a[2]:.2f})")
+    return a
+r = run_episode(env, traced, seed)
+print(r.success, r.safety_violation, r.steps, r.final_offset_mm)

@@ -1,0 +1,116 @@
+"""Centre the target along the probe's array by what the US image shows.
+
+The camera-only policy knows where the target lies only as well as its state encodes it: on
+phantom 2, which the moving cells of Table I miss most, the probe sat 4-5 mm off the target
+(median, in contact) and the similarity is above the success threshold only within about
+3 mm. The US image knows better along one axis. Its column profile (each column's mean over
+depth) is dominated by the lesion's contrast, so matching it with the template's profile
+says how far along the array the probe sits from the template's view
+(:meth:`sonobot.ultrasound.TemplateMatcher.lateral_shift`; the env gives it as
+``info["us_lateral_offset"]`` with the match's correlation as ``info["us_lateral_match"]``).
+On phantom 2 in the shipped ensemble's episodes that reading erred by a median 1.2-2 mm
+while the probe was within 6 mm of the target across the array (session 23,
+``results/track_s23/tuning/centre_diag.py``). Across the array the image gives no sign.
+
+:class:`USCentrer` adds to the policy's lateral command a force of `gain_n_per_mm` per mm of
+that offset, against it, while the probe touches and the match is at least `min_match`
+(farther than ~6 mm across the array the lesion leaves the plane, the profiles no longer
+match, and the reading is dropped). It needs no state: each step reads that step's image.
+The policy keeps doing what it does across the array and in the press, and wherever the
+image does not show the target. The settings were chosen on Table I's tuning seeds 9000+
+(``results/track_s23/tuning/``), not on the seeds it is reported on.
+
+>>> import numpy as np
+>>> centrer = USCentrer(CentreConfig(gain_n_per_mm=3.0), force_scale=15.0)
+>>> info = {"in_contact": True, "us_lateral_offset": np.array([0.002, 0.0, 0.0]), "us_lateral_match": 0.8}
+>>> [round(float(v), 2) for v in centrer(np.array([0.1, 0.0, -1.0], np.float32), info)]
+[-0.3, 0.0, -1.0]
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from sonobot.agents.sweep import check_number
+from sonobot.utils.settings import config_from_args
+
+INFO_KEYS = ("in_contact", "us_lateral_offset", "us_lateral_match")
+"""What the centrer reads from the env's info each step."""
+
+
+@dataclass(frozen=True)
+class CentreConfig:
+    """Settings of :class:`USCentrer` (defaults: the ones chosen on Table I's tuning seeds)."""
+
+    gain_n_per_mm: float = 3.0
+    """Lateral force (N, in (0, 100]) per mm of the offset the US image reads along the array,
+    added against it: about three times the shipped ensemble's own gain in contact (0.06-0.07
+    of the bound per mm, ~1 N/mm), so the image, where it reads, outweighs the camera."""
+    min_match: float = 0.5
+    """Least correlation (in [-1, 1]) of the image's column profile with the template's
+    (``info["us_lateral_match"]``) at which the reading is used."""
+
+    def __post_init__(self) -> None:
+        check_number("CentreConfig", "gain_n_per_mm", self.gain_n_per_mm, 0, 100, open_low=True)
+        check_number("CentreConfig", "min_match", self.min_match, -1, 1)
+
+
+class USCentrer:
+    """``centrer(action, info)``: the policy's F2D `action` with the US image's lateral offset
+    pushed against (see the module). Stateless and deterministic; one may serve any number of
+    envs and episodes."""
+
+    def __init__(self, config: CentreConfig | None = None, force_scale: float = 15.0, bound: float = 1.0) -> None:
+        """`force_scale`: newtons per action unit (15 in the env stack's [-1, 1] scaling, 1 in
+        the raw env's newtons); `bound`: the action space's bound (1 and 15 respectively)."""
+        self.config = config or CentreConfig()
+        check_number("USCentrer", "force_scale", force_scale, 0, 1e3, open_low=True)
+        check_number("USCentrer", "bound", bound, 0, 1e3, open_low=True)
+        self.per_m = 1e3 * self.config.gain_n_per_mm / float(force_scale)  # action units per metre
+        self.bound = float(bound)
+        self.centred = False
+        """Whether the last action was moved by the image's reading."""
+
+    def __call__(self, action: np.ndarray, info: dict | None) -> np.ndarray:
+        if not isinstance(info, dict) or any(k not in info for k in INFO_KEYS):
+            raise ValueError(f"centring by the US image acts on the env's info: act(obs, info) with {list(INFO_KEYS)} in info")
+        self.centred = False
+        offset = np.asarray(info["us_lateral_offset"], dtype=float)
+        match = float(info["us_lateral_match"])
+        if offset.shape != (3,):
+            raise ValueError(f"info['us_lateral_offset'] must be a world 3-vector (m), got shape {offset.shape}")
+        if not info["in_contact"] or not math.isfinite(match) or match < self.config.min_match or not np.all(np.isfinite(offset)):
+            return action
+        out = np.array(action, dtype=np.float32)
+        out[:2] = np.clip(out[:2] - self.per_m * offset[:2], -self.bound, self.bound)
+        self.centred = True
+        return out
+
+
+CENTRE_HELP = "centre the target along the probe's array by the US image (sonobot.agents.centre)"
+CENTRE_SETTINGS_HELP = "CentreConfig fields of --us-centre as a JSON object, e.g. '{\"gain_n_per_mm\": 2}' (default: CentreConfig's defaults)"
+
+
+def add_centre_arguments(parser) -> None:
+    """``--us-centre`` and ``--us-centre-settings JSON`` (read them with :func:`centre_config_from_args`)."""
+    parser.add_argument("--us-centre", action="store_true", help=CENTRE_HELP)
+    parser.add_argument("--us-centre-settings", default=None, metavar="JSON", help=CENTRE_SETTINGS_HELP)
+
+
+def centre_config_from_args(args) -> CentreConfig | None:
+    """The CentreConfig that ``--us-centre`` and ``--us-centre-settings`` ask for (None: no
+    centring); ValueError for settings without ``--us-centre``, bad JSON, unknown fields or bad values."""
+    return config_from_args(args, CentreConfig, "--us-centre", "--us-centre-settings")
+
+
+def centrer_for(policy, config: CentreConfig | None = None) -> USCentrer:
+    """A :class:`USCentrer` for a loaded policy (its action scaling); ValueError naming the
+    policy unless it acts by force (F2D): the centrer adds a force."""
+    from sonobot.agents.pipelines import FORCE_SCALE
+    from sonobot.agents.policy import check_acts_by_force
+
+    check_acts_by_force(policy.config.action_mode, f"--us-centre adds a force (policy {policy.path})")
+    return USCentrer(config, FORCE_SCALE)
