@@ -5,7 +5,8 @@ from argparse import Namespace
 import numpy as np
 import pytest
 
-from sonobot.agents.centre import CentreConfig, USCentrer, centre_config_from_args
+from sonobot.agents.centre import CentreConfig, USCentrer
+from sonobot.agents.finishers import BY_NAME, finisher_configs
 from sonobot.agents.search import searching_act
 
 PRESS = np.array([0.1, -0.2, -0.95], np.float32)
@@ -50,6 +51,7 @@ def test_after_the_policy_and_refusing_bad_settings_and_info():
 
 
 def test_centre_settings_from_the_command_line():
+    centre_config_from_args = BY_NAME["us_centre"].config_from_args
     assert centre_config_from_args(Namespace(us_centre=False, us_centre_settings=None)) is None
     assert centre_config_from_args(Namespace(us_centre=True, us_centre_settings=None)) == CentreConfig()
     got = centre_config_from_args(Namespace(us_centre=True, us_centre_settings='{"gain_n_per_mm": 2}'))
@@ -58,6 +60,9 @@ def test_centre_settings_from_the_command_line():
                               (True, '{"nope": 1}', "CentreConfig fields"), (True, '{"min_match": 2}', "CentreConfig.min_match")):
         with pytest.raises(ValueError, match=message):
             centre_config_from_args(Namespace(us_centre=on, us_centre_settings=text))
+    off = dict(us_search=False, us_search_settings=None, ease_press=False, ease_settings=None)
+    assert finisher_configs(Namespace(**off, us_centre=True, us_centre_settings=None)) == {"us_centre": CentreConfig()}
+    assert finisher_configs(Namespace(**off, us_centre=False, us_centre_settings=None)) == {}
 
 
 def test_in_pybullet_the_image_reads_the_offset_and_centring_pulls_the_probe_onto_the_target():

@@ -5,7 +5,8 @@ from argparse import Namespace
 import numpy as np
 import pytest
 
-from sonobot.agents.ease import EaseConfig, PressEaser, ease_config_from_args
+from sonobot.agents.ease import EaseConfig, PressEaser
+from sonobot.agents.finishers import BY_NAME
 from sonobot.agents.search import USSearch, searching_act
 
 PUSH = np.array([0.9, -0.3, -0.95], np.float32)  # sideways at the bound, pressing
@@ -74,6 +75,7 @@ def test_after_the_search_and_refusing_bad_settings_and_info():
 
 
 def test_ease_settings_from_the_command_line():
+    ease_config_from_args = BY_NAME["ease_press"].config_from_args
     assert ease_config_from_args(Namespace(ease_press=False, ease_settings=None)) is None
     assert ease_config_from_args(Namespace(ease_press=True, ease_settings=None)) == EaseConfig()
     assert ease_config_from_args(Namespace(ease_press=True, ease_settings='{"factor": 0.3}')) == EaseConfig(factor=0.3)

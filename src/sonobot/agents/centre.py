@@ -35,7 +35,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from sonobot.agents.sweep import check_number
-from sonobot.utils.settings import config_from_args
 
 INFO_KEYS = ("in_contact", "us_lateral_offset", "us_lateral_match")
 """What the centrer reads from the env's info each step."""
@@ -92,18 +91,6 @@ class USCentrer:
 
 CENTRE_HELP = "centre the target along the probe's array by the US image (sonobot.agents.centre)"
 CENTRE_SETTINGS_HELP = "CentreConfig fields of --us-centre as a JSON object, e.g. '{\"gain_n_per_mm\": 2}' (default: CentreConfig's defaults)"
-
-
-def add_centre_arguments(parser) -> None:
-    """``--us-centre`` and ``--us-centre-settings JSON`` (read them with :func:`centre_config_from_args`)."""
-    parser.add_argument("--us-centre", action="store_true", help=CENTRE_HELP)
-    parser.add_argument("--us-centre-settings", default=None, metavar="JSON", help=CENTRE_SETTINGS_HELP)
-
-
-def centre_config_from_args(args) -> CentreConfig | None:
-    """The CentreConfig that ``--us-centre`` and ``--us-centre-settings`` ask for (None: no
-    centring); ValueError for settings without ``--us-centre``, bad JSON, unknown fields or bad values."""
-    return config_from_args(args, CentreConfig, "--us-centre", "--us-centre-settings")
 
 
 def centrer_for(policy, config: CentreConfig | None = None) -> USCentrer:

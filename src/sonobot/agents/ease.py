@@ -30,7 +30,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from sonobot.agents.sweep import StillGate, check_number
-from sonobot.utils.settings import config_from_args
 
 INFO_KEYS = ("in_contact", "time_s", "probe_position")
 """What the easer reads from the env's info each step."""
@@ -98,18 +97,6 @@ class PressEaser:
 
 EASE_HELP = "ease the policy's press while it pushes sideways at the bound and the probe is stuck (sonobot.agents.ease)"
 EASE_SETTINGS_HELP = "EaseConfig fields of --ease-press as a JSON object, e.g. '{\"factor\": 0.3}' (default: EaseConfig's defaults)"
-
-
-def add_ease_arguments(parser) -> None:
-    """``--ease-press`` and ``--ease-settings JSON`` (read them with :func:`ease_config_from_args`)."""
-    parser.add_argument("--ease-press", action="store_true", help=EASE_HELP)
-    parser.add_argument("--ease-settings", default=None, metavar="JSON", help=EASE_SETTINGS_HELP)
-
-
-def ease_config_from_args(args) -> EaseConfig | None:
-    """The EaseConfig that ``--ease-press`` and ``--ease-settings`` ask for (None: no easing);
-    ValueError for settings without ``--ease-press``, bad JSON, unknown fields or bad values."""
-    return config_from_args(args, EaseConfig, "--ease-press", "--ease-settings")
 
 
 def easer_for(policy, config: EaseConfig | None = None) -> PressEaser:

@@ -6,31 +6,58 @@ commands that take them (``sonobot evaluate``, ``sonobot experiment robustness``
 
 from __future__ import annotations
 
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
 
-from sonobot.agents.centre import add_centre_arguments, centre_config_from_args, centrer_for
-from sonobot.agents.ease import add_ease_arguments, ease_config_from_args, easer_for
-from sonobot.agents.search import SEARCH_HELP, add_search_arguments, search_config_from_args, search_for
+from sonobot.agents.centre import CENTRE_HELP, CENTRE_SETTINGS_HELP, CentreConfig, centrer_for
+from sonobot.agents.ease import EASE_HELP, EASE_SETTINGS_HELP, EaseConfig, easer_for
+from sonobot.agents.search import SEARCH_HELP, SETTINGS_HELP, SearchConfig, search_for
+from sonobot.utils.settings import add_switch_arguments, config_from_args
+
+
+@dataclass(frozen=True)
+class Finisher:
+    """One finisher's command-line options and how it is made."""
+
+    name: str
+    """Its key in results files and cache keys (the switch's argparse name)."""
+    flag: str
+    """The switch, e.g. ``--us-centre``."""
+    option: str
+    """The settings option (a JSON object of `config` fields)."""
+    config: type
+    """Its config dataclass."""
+    help: str
+    """The switch's help."""
+    settings_help: str
+    """The settings option's help."""
+    make: object
+    """``make(policy, config)``: the finisher for a loaded policy (ValueError unless it acts by force)."""
+
+    def config_from_args(self, args):
+        """The config that the parsed `args` ask for (None: switched off); ValueError as
+        :func:`sonobot.utils.settings.config_from_args`."""
+        return config_from_args(args, self.config, self.flag, self.option)
+
 
 FINISHERS = (
-    ("us_search", search_config_from_args, search_for),
-    ("us_centre", centre_config_from_args, centrer_for),
-    ("ease_press", ease_config_from_args, easer_for),
+    Finisher("us_search", "--us-search", "--us-search-settings", SearchConfig, SEARCH_HELP, SETTINGS_HELP, search_for),
+    Finisher("us_centre", "--us-centre", "--us-centre-settings", CentreConfig, CENTRE_HELP, CENTRE_SETTINGS_HELP, centrer_for),
+    Finisher("ease_press", "--ease-press", "--ease-settings", EaseConfig, EASE_HELP, EASE_SETTINGS_HELP, easer_for),
 )
-"""(name, its config from the parsed args or None, a finisher for a loaded policy), in order."""
+"""The finishers, in the order they apply."""
+BY_NAME = {f.name: f for f in FINISHERS}
 
 
 def add_finisher_arguments(parser, search_help: str = SEARCH_HELP) -> None:
-    """Every finisher's switch and settings option."""
-    add_search_arguments(parser, search_help)
-    add_centre_arguments(parser)
-    add_ease_arguments(parser)
+    """Every finisher's switch and settings option (`search_help`: the search switch's help)."""
+    for f in FINISHERS:
+        add_switch_arguments(parser, f.flag, f.option, search_help if f.name == "us_search" else f.help, f.settings_help)
 
 
 def finisher_configs(args) -> dict:
-    """{name: config} of the finishers that `args` switch on, in order (ValueError as each
-    one's ``*_config_from_args``)."""
-    configs = {name: read(args) for name, read, _ in FINISHERS}
+    """{name: config} of the finishers that `args` switch on, in order (ValueError for settings
+    without their switch, bad JSON, unknown fields or bad values)."""
+    configs = {f.name: f.config_from_args(args) for f in FINISHERS}
     return {name: c for name, c in configs.items() if c is not None}
 
 
@@ -42,4 +69,4 @@ def finisher_settings(configs: dict) -> dict:
 def make_finishers(policy, configs: dict) -> tuple:
     """The finishers of `configs` (:func:`finisher_configs`) for a loaded policy, in order
     (ValueError naming the policy unless it acts by force)."""
-    return tuple(make(policy, configs[name]) for name, _, make in FINISHERS if name in configs)
+    return tuple(f.make(policy, configs[f.name]) for f in FINISHERS if f.name in configs)

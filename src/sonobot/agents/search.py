@@ -60,7 +60,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sonobot.agents.sweep import StillGate, check_number
-from sonobot.utils.settings import config_from_args
+from sonobot.utils.settings import add_switch_arguments, config_from_args
 
 INFO_KEYS = ("in_contact", "time_s", "probe_position", "us_similarity")
 """What the search reads from the env's info each step."""
@@ -285,8 +285,7 @@ SETTINGS_HELP = "SearchConfig fields of --us-search as a JSON object, e.g. '{\"m
 
 def add_search_arguments(parser, help_: str = SEARCH_HELP) -> None:
     """``--us-search`` and ``--us-search-settings JSON`` (read them with :func:`search_config_from_args`)."""
-    parser.add_argument("--us-search", action="store_true", help=help_)
-    parser.add_argument("--us-search-settings", default=None, metavar="JSON", help=SETTINGS_HELP)
+    add_switch_arguments(parser, "--us-search", "--us-search-settings", help_, SETTINGS_HELP)
 
 
 def search_config_from_args(args) -> SearchConfig | None:

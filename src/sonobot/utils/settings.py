@@ -29,3 +29,10 @@ def config_from_args(args, cls, flag: str, option: str):
     if text is not None and not on:
         raise ValueError(f"{option} sets up {flag}: give that too")
     return config_from_json(cls, text, option) if on else None
+
+
+def add_switch_arguments(parser, flag: str, option: str, help_: str, settings_help: str) -> None:
+    """The switch `flag` (e.g. ``--us-search``) and its settings `option` (``option JSON``),
+    which :func:`config_from_args` reads."""
+    parser.add_argument(flag, action="store_true", help=help_)
+    parser.add_argument(option, default=None, metavar="JSON", help=settings_help)
