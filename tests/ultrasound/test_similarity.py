@@ -51,14 +51,46 @@ def test_the_lateral_shift_reads_where_the_probe_sits_along_the_array(name):
     assert matcher.lateral_shift(matcher.template) == (0, pytest.approx(1.0))
 
 
+@pytest.mark.parametrize("yaw_deg", [0, 60, 240])
+def test_on_the_domes_slope_the_edge_of_contact_does_not_move_the_reading(yaw_deg):
+    """Pressed harder than the template (15 against 12 N), the footprint on the slope grows; only
+    the columns coupled in both images count, so the reading stays within a pixel and a half of
+    the offset (matched over every column it was off by 2.5 mm at 60° and 240°)."""
+    import math
+
+    from sonobot.sim.phantoms import get_phantom
+    from sonobot.sim.world import face_points
+    from sonobot.ultrasound import probe_pose_on_surface
+
+    spec, sim, yaw = get_phantom("phantom3"), simulator("phantom3"), math.radians(yaw_deg)
+    px_mm = 1e3 * sim.config.pixel_spacing_m[1]
+
+    def view(dx_mm: float, force: float) -> np.ndarray:
+        c = spec.target_center[:2] + dx_mm * 1e-3 * np.array([math.cos(yaw), math.sin(yaw)])  # along the array
+        pose = probe_pose_on_surface(spec, float(c[0]), float(c[1]), yaw=yaw, indent_m=force / spec.stiffness_n_per_m)
+        return sim.image(pose, spec.face_contact(face_points(pose[:3, 3], pose[:3, :3], 16)), force)
+
+    matcher = TemplateMatcher(view(0.0, 12.0))
+    for dx_mm in (-3.0, 0.0, 3.0):
+        shift, match = matcher.lateral_shift(view(dx_mm, 15.0))
+        assert abs(-shift * px_mm - dx_mm) < 1.5 * px_mm and match > 0.5, (dx_mm, shift, match)
+
+
 def test_the_lateral_shift_of_synthetic_profiles_and_bad_input():
-    t = np.zeros((16, 64))
-    t[:, 20:30] = 200.0
+    t = np.full((16, 64), 120.0)
+    t[4:12, 20:30] = 40.0  # a dark lesion under a bright near field
     m = TemplateMatcher(t)
     for k in (-12, -1, 5, 12):
         assert m.lateral_shift(np.roll(t, k, axis=1)) == (k, pytest.approx(1.0))
     assert m.lateral_shift(np.roll(t, 12, axis=1), max_shift_px=6) == (6, 0.0)  # the best within the range: no peak
     assert m.lateral_shift(np.full_like(t, 90.0)) == (0, 0.0)  # a flat profile matches nothing
+    assert m.lateral_shift(np.zeros_like(t)) == (0, 0.0)  # nothing coupled
+    uncoupled = np.roll(t, 5, axis=1)
+    uncoupled[:, 48:] = 0.0  # the edge of contact on a slope: black at every depth
+    assert m.lateral_shift(uncoupled) == (5, pytest.approx(1.0))  # the uncoupled columns do not count
+    shadow = np.roll(t, 5, axis=1)
+    shadow[4:, 50:54] = 0.0  # a shadow behind bone: the near field stays bright, so it counts
+    assert m.lateral_shift(shadow)[0] == 5 and m.lateral_shift(shadow)[1] < 0.99
     with pytest.raises(ValueError, match="template's shape"):
         m.lateral_shift(np.zeros((16, 32)))
     for bad in (-1, 63, 2.5):

@@ -14,11 +14,11 @@ if files:
                          "final_offset_mm": r["final_offset_mm"]})
 else:
     rows = list(csv.DictReader(open(os.path.join(here, "episodes.csv"))))
-for seed0 in (9000, 9030):  # batch 6: the module through sonobot experiment robustness
-    f = f"runs/track_s23/robustness_{seed0}/robustness_episodes.csv"
+for version, seed0 in ((v, s) for v in (1, 2) for s in (9000, 9030)):  # batches 6 and 7: the module's versions 1 and 2
+    f = f"runs/track_s23/robustness_v{version}_{seed0}/robustness_episodes.csv"
     if os.path.exists(f) and files:
         for r in csv.DictReader(open(f)):
-            rows.append({"mode": "module (batch 6)", "phantom": r["phantom"], "condition": r["condition"], "block": seed0,
+            rows.append({"mode": f"module v{version} (batch {5 + version})", "phantom": r["phantom"], "condition": r["condition"], "block": seed0,
                          "seed": int(r["seed"]), "success": int(r["success"] == "True"), "safety_violation": r["safety_violation"],
                          "steps": int(r["steps"]), "final_offset_mm": float(r["final_offset_mm"])})
 if files:

@@ -169,19 +169,23 @@ class TemplateMatcher:
         """Entropy (nats) of the template's smoothed, interpolated histogram."""
         self.self_similarity = self.similarity(t)
         """MI (nats) of the template with itself: the value at the template pose."""
-        self._profile = self.template.astype(np.float64).mean(axis=0)  # for lateral_shift
+        # for lateral_shift: the template's column profile over its coupled columns
+        self._profile, self._coupled = _column_profile(self.template)
+        self._shifted: dict[int, np.ndarray] = {}  # per range: the template's terms at every shift
 
     def lateral_shift(self, image: np.ndarray, max_shift_px: int = 40) -> tuple[int, float]:
         """(shift, correlation): how many columns (lateral pixels) the template's content lies
         shifted to in `image`, from the image's and the template's column profiles (each
         column's mean gray level over depth). The shift is the one, within ±`max_shift_px`,
-        with the highest Pearson correlation of the two profiles where they overlap; that
-        correlation (in [-1, 1]; 0 for a flat profile, and for a best shift at the range's edge,
-        which is no peak) says how much to trust it. The lesion's
-        contrast dominates the profile, so on a probe moved by d along the array its view of
-        the target shifts by about -d (docs/results.md, session 23). Tens of microseconds.
+        with the highest Pearson correlation of the two profiles over the columns coupled in
+        both (see :func:`_column_profile`: on a slope the edge of contact, not the target,
+        would drive the match) where at least half of the fewer coupled columns overlap; that
+        correlation (in [-1, 1]; 0 for a flat profile or too little overlap, and for a best
+        shift at the range's edge, which is no peak) says how much to trust it. The lesion's
+        contrast dominates the coupled profile, so on a probe moved by d along the array its
+        view of the target shifts by about -d (docs/results.md, session 23). About 0.1 ms.
 
-        >>> t = np.zeros((8, 64)); t[:, 20:30] = 200.0
+        >>> t = np.full((16, 64), 120.0); t[4:12, 20:30] = 40.0
         >>> m = TemplateMatcher(t)
         >>> m.lateral_shift(np.roll(t, 7, axis=1))[0], round(m.lateral_shift(t)[1], 3)
         (7, 1.0)
@@ -191,29 +195,37 @@ class TemplateMatcher:
         n = self.shape[1]
         if not (isinstance(max_shift_px, (int, np.integer)) and 0 <= max_shift_px < n - 1):
             raise ValueError(f"max_shift_px must be an integer in [0, {n - 2}], got {max_shift_px!r}")
-        p, q = np.asarray(image).mean(axis=0, dtype=np.float64), self._profile
-        # shift s pairs p[i + s] with q[i]: sums over each overlap from cumulative sums
-        cross = np.correlate(p, q, "full")[n - 1 - max_shift_px:n + max_shift_px]  # index: s + max_shift_px
-        shifts = np.arange(-max_shift_px, max_shift_px + 1)
-        length = (n - np.abs(shifts)).astype(np.float64)
-
-        def window_sums(v: np.ndarray, own: bool) -> tuple[np.ndarray, np.ndarray]:
-            c1, c2 = np.concatenate(([0.0], np.cumsum(v))), np.concatenate(([0.0], np.cumsum(v * v)))
-            lo = np.maximum(shifts, 0) if own else np.maximum(-shifts, 0)  # where v's overlap starts
-            hi = lo + (n - np.abs(shifts))
-            return c1[hi] - c1[lo], c2[hi] - c2[lo]
-
-        sp, sp2 = window_sums(p, True)
-        sq, sq2 = window_sums(q, False)
-        cov = cross - sp * sq / length
-        var = np.maximum(sp2 - sp * sp / length, 0.0) * np.maximum(sq2 - sq * sq / length, 0.0)
-        if not np.any(var > 1e-12):
-            return 0, 0.0  # a flat profile (or template) matches nothing
-        corr = np.where(var > 1e-12, cov / np.sqrt(np.where(var > 1e-12, var, 1.0)), 0.0)
+        p, mp = _column_profile(image)
+        mq = self._coupled
+        # every sum over the overlap at shift s (p[i + s] paired with q[i]) in one product
+        sums = np.stack([mp, mp * p, mp * p * p]) @ self._shifted_terms(max_shift_px)
+        k = 2 * max_shift_px + 1
+        w, sq, sqq, sp, spq, spp = sums[0, :k], sums[0, k:2 * k], sums[0, 2 * k:], sums[1, :k], sums[1, k:2 * k], sums[2, :k]
+        enough = w >= max(1.0, 0.5 * min(mp.sum(), mq.sum()))
+        wn = np.where(w > 0, w, 1.0)
+        cov = spq - sp * sq / wn
+        var = np.maximum(spp - sp * sp / wn, 0.0) * np.maximum(sqq - sq * sq / wn, 0.0)
+        good = enough & (var > 1e-12)
+        if not np.any(good):
+            return 0, 0.0  # a flat profile (or template), or nothing coupled, matches nothing
+        corr = np.where(good, cov / np.sqrt(np.where(good, var, 1.0)), -1.0)
         k = int(np.argmax(corr))
-        if 0 < max_shift_px == abs(int(shifts[k])):
-            return int(shifts[k]), 0.0  # the best at the range's edge is no peak (on the dome: a slope's edge of contact)
-        return int(shifts[k]), float(corr[k])
+        shift = k - max_shift_px
+        if 0 < max_shift_px == abs(shift):
+            return shift, 0.0  # the best at the range's edge is no peak
+        return shift, float(corr[k])
+
+    def _shifted_terms(self, max_shift_px: int) -> np.ndarray:
+        """(columns, 3 (2 max_shift_px + 1)): the template's coupled mask, profile and squared
+        profile, each at every shift s in [-max_shift_px, max_shift_px] (column j holding the
+        value of column j - s), side by side."""
+        if max_shift_px not in self._shifted:
+            n = self.shape[1]
+            j = np.arange(n)[:, None] - np.arange(-max_shift_px, max_shift_px + 1)[None, :]
+            inside = (j >= 0) & (j < n)
+            mq, q = self._coupled, self._profile
+            self._shifted[max_shift_px] = np.hstack([np.where(inside, v[np.clip(j, 0, n - 1)], 0.0) for v in (mq, mq * q, mq * q * q)])
+        return self._shifted[max_shift_px]
 
     def _bin_weights(self, image: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Smoothed samples as (lower bin index, weight of the upper bin) for interpolation."""
@@ -257,6 +269,25 @@ class TemplateMatcher:
         template itself (below 1: the interpolated histogram spreads even a perfect match)."""
         h_i, h_t, h_j = self.entropies(image)
         return 2.0 * _mi(h_i, h_t, h_j) / (h_i + h_t) if h_i + h_t > 0 else 0.0
+
+
+COUPLED_NEAR_FIELD = 0.125
+"""Fraction of the rows, from the top, whose mean tells a coupled column (bright speckle just
+under the face) from an uncoupled one (black at every depth; a shadow behind bone is not)."""
+
+
+def _column_profile(image: np.ndarray, margin: int = 4) -> tuple[np.ndarray, np.ndarray]:
+    """(profile, coupled): each column's mean gray level over depth, and 1.0 for the columns
+    coupled well: whose near-field mean is at least 0.8 of the median (the upper middle value)
+    over the columns with any signal, and no column within `margin` of them is not (the coupling fades over several
+    columns at the edge of contact)."""
+    img = np.asarray(image)
+    profile = img.mean(axis=0, dtype=np.float64)
+    near = img[:max(1, int(round(COUPLED_NEAR_FIELD * img.shape[0])))].mean(axis=0, dtype=np.float64)
+    lit = np.sort(near[near > 0])  # np.median costs more than the rest together
+    ok = near >= 0.8 * float(lit[len(lit) // 2]) if len(lit) else np.zeros(near.shape, bool)
+    poor = np.convolve((~ok).astype(np.float64), np.ones(2 * margin + 1), "same") > 0
+    return profile, (~poor).astype(np.float64)
 
 
 def _soft_entropy(weights: np.ndarray) -> float:
