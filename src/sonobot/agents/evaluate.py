@@ -30,7 +30,7 @@ def run(args) -> int:
     env = policy.make_env(**env_options_from_args(args), terminate_on_success=True)
     summary, _ = evaluate(env, searching_act(policy.act, *finishers), args.episodes, args.seed)
     env.close()
-    summary.update(policy=str(policy.path), seed=args.seed, **{name: None for name, _, _ in FINISHERS})
+    summary.update(policy=str(policy.path), seed=args.seed, **{f.name: None for f in FINISHERS})
     summary.update(finisher_settings(configs))
     for k, v in summary.items():
         print(f"{k:<20} {v}")

@@ -264,8 +264,9 @@ class USSearch:
 
 def searching_act(act, *finishers):
     """``act(obs, info)`` of a policy with each of `finishers` (``finisher(action, info)``: a
-    :class:`USSearch`, a :class:`sonobot.agents.ease.PressEaser`; None: left out) applied to its
-    actions in turn (`act` itself when none is given)."""
+    :class:`USSearch`, a :class:`sonobot.agents.centre.USCentrer`, a
+    :class:`sonobot.agents.ease.PressEaser`; None: left out) applied to its actions in turn
+    (`act` itself when none is given)."""
     finishers = [f for f in finishers if f is not None]
     if not finishers:
         return act
