@@ -10,7 +10,9 @@ says how far along the array the probe sits from the template's view
 ``info["us_lateral_offset"]`` with the match's correlation as ``info["us_lateral_match"]``).
 On phantom 2 in the shipped ensemble's episodes that reading erred by a median 1.2-2 mm
 while the probe was within 6 mm of the target across the array (session 23,
-``results/track_s23/tuning/centre_diag.py``). Across the array the image gives no sign.
+``results/track_s23/tuning/centre_diag.py``, with the first version of the reading, which
+reads phantom 2's fully coupled views as the present one does). Across the array the image
+gives no sign.
 
 :class:`USCentrer` adds to the policy's lateral command a force of `gain_n_per_mm` per mm of
 that offset, against it, while the probe touches and the match is at least `min_match`

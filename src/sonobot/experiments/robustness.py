@@ -15,7 +15,7 @@ Writes ``results/robustness.csv`` (one row per cell and method), ``results/robus
 and ``results/robustness_episodes.csv``. Per-cell results are cached in ``--cache-dir`` so an
 interrupted run resumes; the cache is keyed by the policy's path and the digest of its files, so a
 policy retrained or replaced at the same path runs again (and by the settings of what finishes
-its command, so ours with the eased press or the search is cached apart).
+its command, so ours with the eased press, the centring or the search is cached apart).
 """
 
 from __future__ import annotations

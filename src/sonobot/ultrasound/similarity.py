@@ -199,8 +199,8 @@ class TemplateMatcher:
         mq = self._coupled
         # every sum over the overlap at shift s (p[i + s] paired with q[i]) in one product
         sums = np.stack([mp, mp * p, mp * p * p]) @ self._shifted_terms(max_shift_px)
-        k = 2 * max_shift_px + 1
-        w, sq, sqq, sp, spq, spp = sums[0, :k], sums[0, k:2 * k], sums[0, 2 * k:], sums[1, :k], sums[1, k:2 * k], sums[2, :k]
+        m = 2 * max_shift_px + 1  # shifts per block of sums
+        w, sq, sqq, sp, spq, spp = sums[0, :m], sums[0, m:2 * m], sums[0, 2 * m:], sums[1, :m], sums[1, m:2 * m], sums[2, :m]
         enough = w >= max(1.0, 0.5 * min(mp.sum(), mq.sum()))
         wn = np.where(w > 0, w, 1.0)
         cov = spq - sp * sq / wn
@@ -209,11 +209,11 @@ class TemplateMatcher:
         if not np.any(good):
             return 0, 0.0  # a flat profile (or template), or nothing coupled, matches nothing
         corr = np.where(good, cov / np.sqrt(np.where(good, var, 1.0)), -1.0)
-        k = int(np.argmax(corr))
-        shift = k - max_shift_px
+        best = int(np.argmax(corr))
+        shift = best - max_shift_px
         if 0 < max_shift_px == abs(shift):
             return shift, 0.0  # the best at the range's edge is no peak
-        return shift, float(corr[k])
+        return shift, float(corr[best])
 
     def _shifted_terms(self, max_shift_px: int) -> np.ndarray:
         """(columns, 3 (2 max_shift_px + 1)): the template's coupled mask, profile and squared
@@ -279,8 +279,8 @@ under the face) from an uncoupled one (black at every depth; a shadow behind bon
 def _column_profile(image: np.ndarray, margin: int = 4) -> tuple[np.ndarray, np.ndarray]:
     """(profile, coupled): each column's mean gray level over depth, and 1.0 for the columns
     coupled well: whose near-field mean is at least 0.8 of the median (the upper middle value)
-    over the columns with any signal, and no column within `margin` of them is not (the coupling fades over several
-    columns at the edge of contact)."""
+    over the columns with any signal, with no column within `margin` that is not (the coupling
+    fades over several columns at the edge of contact)."""
     img = np.asarray(image)
     profile = img.mean(axis=0, dtype=np.float64)
     near = img[:max(1, int(round(COUPLED_NEAR_FIELD * img.shape[0])))].mean(axis=0, dtype=np.float64)
