@@ -29,9 +29,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--policy", default="phantom1",
                         help="a shipped policy (phantom1, the default; general: phantoms 1-3 and the spine, moving and occluded too; ensemble: the mean of three policies trained like general) "
                              "or a checkpoint or ensemble folder")
-    from sonobot.agents.search import add_search_arguments
+    from sonobot.agents.finishers import BY_NAME
 
-    add_search_arguments(parser)
+    BY_NAME["us_search"].add_arguments(parser)
 
 
 def _setup(args):
@@ -40,9 +40,10 @@ def _setup(args):
 
     import sonobot.env  # noqa: F401  (registers the ids)
     from sonobot.agents.policy import load_shipped_policy, names_shipped_policy, policy_or_shipped
-    from sonobot.agents.search import search_config_from_args, search_for, searching_act
+    from sonobot.agents.finishers import BY_NAME
+    from sonobot.agents.search import search_for, searching_act
 
-    config = search_config_from_args(args)
+    config = BY_NAME["us_search"].config_from_args(args)
     if args.us_search and args.controller == "scripted":
         raise ValueError("--us-search finishes a policy's command: it has no use with --controller scripted")
     options = {"max_episode_seconds": args.seconds}

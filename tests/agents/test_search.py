@@ -187,7 +187,9 @@ def test_search_is_deterministic_and_refuses_a_missing_info():
 def test_search_settings_from_the_command_line():
     from argparse import Namespace
 
-    from sonobot.agents.search import search_config_from_args
+    from sonobot.agents.finishers import BY_NAME
+
+    search_config_from_args = BY_NAME["us_search"].config_from_args
 
     assert search_config_from_args(Namespace(us_search=False, us_search_settings=None)) is None
     assert search_config_from_args(Namespace(us_search=True, us_search_settings=None)) == SearchConfig()

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sonobot.agents.sweep import check_number
+from sonobot.agents.sweep import check_info, check_number
 
 INFO_KEYS = ("in_contact", "us_lateral_offset", "us_lateral_match")
 """What the centrer reads from the env's info each step."""
@@ -76,8 +76,7 @@ class USCentrer:
         """Whether the last action was moved by the image's reading."""
 
     def __call__(self, action: np.ndarray, info: dict | None) -> np.ndarray:
-        if not isinstance(info, dict) or any(k not in info for k in INFO_KEYS):
-            raise ValueError(f"centring by the US image acts on the env's info: act(obs, info) with {list(INFO_KEYS)} in info")
+        check_info(info, INFO_KEYS, "centring by the US image")
         self.centred = False
         offset = np.asarray(info["us_lateral_offset"], dtype=float)
         match = float(info["us_lateral_match"])

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sonobot.agents.sweep import StillGate, check_number
+from sonobot.agents.sweep import StillGate, check_info, check_number
 
 INFO_KEYS = ("in_contact", "time_s", "probe_position")
 """What the easer reads from the env's info each step."""
@@ -74,8 +74,7 @@ class PressEaser:
         """Whether the last action had its press eased."""
 
     def __call__(self, action: np.ndarray, info: dict | None) -> np.ndarray:
-        if not isinstance(info, dict) or any(k not in info for k in INFO_KEYS):
-            raise ValueError(f"easing the press acts on the env's info: act(obs, info) with {list(INFO_KEYS)} in info")
+        check_info(info, INFO_KEYS, "easing the press")
         t = float(info["time_s"])
         if t <= self._t_last or not info["in_contact"]:
             self._gate = None  # a new episode, or free air: the next contact starts a new track

@@ -33,6 +33,10 @@ class Finisher:
     make: object
     """``make(policy, config)``: the finisher for a loaded policy (ValueError unless it acts by force)."""
 
+    def add_arguments(self, parser, help_: str | None = None) -> None:
+        """The switch (with `help_` instead of its own help, if given) and the settings option."""
+        add_switch_arguments(parser, self.flag, self.option, help_ or self.help, self.settings_help)
+
     def config_from_args(self, args):
         """The config that the parsed `args` ask for (None: switched off); ValueError as
         :func:`sonobot.utils.settings.config_from_args`."""
@@ -51,7 +55,7 @@ BY_NAME = {f.name: f for f in FINISHERS}
 def add_finisher_arguments(parser, search_help: str = SEARCH_HELP) -> None:
     """Every finisher's switch and settings option (`search_help`: the search switch's help)."""
     for f in FINISHERS:
-        add_switch_arguments(parser, f.flag, f.option, search_help if f.name == "us_search" else f.help, f.settings_help)
+        f.add_arguments(parser, search_help if f.name == "us_search" else None)
 
 
 def finisher_configs(args) -> dict:

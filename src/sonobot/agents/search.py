@@ -59,8 +59,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sonobot.agents.sweep import StillGate, check_number
-from sonobot.utils.settings import add_switch_arguments, config_from_args
+from sonobot.agents.sweep import StillGate, check_info, check_number
 
 INFO_KEYS = ("in_contact", "time_s", "probe_position", "us_similarity")
 """What the search reads from the env's info each step."""
@@ -180,8 +179,7 @@ class USSearch:
         return self.centre is not None
 
     def __call__(self, action: np.ndarray, info: dict | None) -> np.ndarray:
-        if not isinstance(info, dict) or any(k not in info for k in INFO_KEYS):
-            raise ValueError(f"the US search acts on the env's info: act(obs, info) with {list(INFO_KEYS)} in info")
+        check_info(info, INFO_KEYS, "the US search")
         t = float(info["time_s"])
         if t <= self._t_last:
             self._restart()  # a new episode
@@ -282,17 +280,6 @@ def searching_act(act, *finishers):
 
 SEARCH_HELP = "finish the policy's command with the search on the US similarity (sonobot.agents.search; for still phantoms)"
 SETTINGS_HELP = "SearchConfig fields of --us-search as a JSON object, e.g. '{\"max_growth\": 1, \"hold_press\": false}' (default: SearchConfig's defaults)"
-
-
-def add_search_arguments(parser, help_: str = SEARCH_HELP) -> None:
-    """``--us-search`` and ``--us-search-settings JSON`` (read them with :func:`search_config_from_args`)."""
-    add_switch_arguments(parser, "--us-search", "--us-search-settings", help_, SETTINGS_HELP)
-
-
-def search_config_from_args(args) -> SearchConfig | None:
-    """The SearchConfig that ``--us-search`` and ``--us-search-settings`` ask for (None: no
-    search); ValueError for settings without ``--us-search``, bad JSON or unknown fields."""
-    return config_from_args(args, SearchConfig, "--us-search", "--us-search-settings")
 
 
 def search_for(policy, config: SearchConfig | None = None) -> USSearch:

@@ -80,8 +80,7 @@ class SweepConfig:
         clipped to ±`bound` (the action space's bound in the same units); unchanged (the same
         array) in free air. `info`: the env's info of the last step; None or one without the
         keys is refused with a ValueError (the sweep needs the time and the contact)."""
-        if not isinstance(info, dict) or "in_contact" not in info or "time_s" not in info:
-            raise ValueError("a sweeping policy acts on the env's info: act(obs, info) with 'in_contact' and 'time_s' in info")
+        check_info(info, ("in_contact", "time_s"), "a sweeping policy")
         if not info["in_contact"]:
             return action
         out = np.array(action, dtype=np.float32)
@@ -100,6 +99,13 @@ def check_number(owner: str, name: str, value, lo: float, hi: float, open_low: b
         raise ValueError(f"{owner}.{name} must be a number in {left}{lo:g}, {hi:g}{right}, got {value!r}")
 
 
+def check_info(info, keys, what: str) -> None:
+    """ValueError unless `info` is a dict holding every one of `keys`: `what` (the caller, for
+    the message) acts on the env's info of the last step."""
+    if not isinstance(info, dict) or any(k not in info for k in keys):
+        raise ValueError(f"{what} acts on the env's info: act(obs, info) with {list(keys)} in info")
+
+
 class StillGate:
     """Whether the probe has been still: its net lateral displacement over the last `window_s`
     seconds below `speed_mm_s` times the time (from ``info["probe_position"]`` and
@@ -114,8 +120,7 @@ class StillGate:
     def __call__(self, info: dict, what: str = "a gate on stillness") -> bool:
         """Record the probe's place at this step; whether it has been still over the window
         (never before the episode is `window_s` old). `what` names the caller in the error."""
-        if not isinstance(info, dict) or "probe_position" not in info or "time_s" not in info:
-            raise ValueError(f"{what} needs info['probe_position'] and info['time_s']")
+        check_info(info, ("probe_position", "time_s"), what)
         t, xy = float(info["time_s"]), np.asarray(info["probe_position"], dtype=float)[:2]
         track = self._track
         if track and t <= track[-1][0]:

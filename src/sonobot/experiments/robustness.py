@@ -122,7 +122,7 @@ def run(args) -> int:
         identity["ours"] = f"{policy.path}:{policy_digest(policy)}"  # a policy replaced at its path runs again
         if finish:  # and one finished otherwise is another method
             identity["ours"] += ":" + json.dumps(finish, sort_keys=True)
-    finishers = make_finishers(policy, configs) if policy is not None else ()
+    finishers = make_finishers(policy, configs)  # none without ours: refused above
     tags = {m: hashlib.sha1(i.encode()).hexdigest()[:8] for m, i in identity.items()}  # one cache entry per policy
     cache = Path(args.cache_dir)
     cache.mkdir(parents=True, exist_ok=True)

@@ -40,11 +40,12 @@ def on_target_radius_mm() -> float:
 
 def add_arguments(parser) -> None:
     from sonobot.agents.policy import POLICY_HELP
-    from sonobot.agents.search import SEARCH_HELP, add_search_arguments
+    from sonobot.agents.finishers import BY_NAME
+    from sonobot.agents.search import SEARCH_HELP
 
     parser.add_argument("--policy", default=None, help=f"the policy not retrained on the spine: a {POLICY_HELP}")
     parser.add_argument("--retrained", default=None, help="a policy trained on the spine phantom (optional)")
-    add_search_arguments(parser, f"also evaluate the policy not retrained with {SEARCH_HELP}")
+    BY_NAME["us_search"].add_arguments(parser, f"also evaluate the policy not retrained with {SEARCH_HELP}")
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--seed", type=int, default=3000)
     parser.add_argument("--examples", type=int, default=4, help="episodes whose US image goes into the PNG")
@@ -108,12 +109,13 @@ def plot(panels: dict[str, list[np.ndarray]], template: np.ndarray, path: Path) 
 
 def run(args) -> int:
     from sonobot.agents.policy import load_policy, policy_or_shipped
-    from sonobot.agents.search import search_config_from_args, search_for
+    from sonobot.agents.finishers import BY_NAME
+    from sonobot.agents.search import search_for
     from sonobot.evaluation import results_rows
 
     if args.episodes < 1 or args.examples < 0:
         raise ValueError(f"--episodes must be >= 1 and --examples >= 0, got {args.episodes}, {args.examples}")
-    config = search_config_from_args(args)
+    config = BY_NAME["us_search"].config_from_args(args)
     base = policy_or_shipped(args.policy)
     runs = {"not retrained": (base, None)}
     if args.us_search:
