@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 from sonobot.agents.policy import PRETRAINED_DIR
+from sonobot.sim.motion import MOTION_VERSION
 
 
 def sonobot(*args):
@@ -72,6 +73,7 @@ def test_robustness_experiment_writes_table_one_and_resumes(tmp_path):
     assert set(cells["phantom1/static"]) == {"ours", "baseline"}
     cached = sorted(p.name for p in (tmp_path / "cache").iterdir())
     assert len(cached) == 4 and any("occlusion" in name for name in cached)
+    assert not any("__motion" in name for name in cached)  # a static phantom does not depend on the motion model
     assert "| phantom1 |" in (tmp_path / "results" / "robustness.md").read_text()
     mtimes = {p: p.stat().st_mtime for p in (tmp_path / "cache").iterdir()}
     again = sonobot(*args)  # every cell comes from the cache
@@ -106,6 +108,7 @@ def test_robustness_experiment_finishes_ours_with_the_eased_press_the_search_and
     proc = sonobot(*args, "--out-dir", str(tmp_path / "centred"), "--us-centre", "--us-centre-settings", '{"min_match": 0.6}')
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert len(list(cache.iterdir())) == 3
+    assert all(p.name.endswith(f"__motion{MOTION_VERSION}.json") for p in cache.iterdir())  # keyed by the motion model
     assert json.loads((tmp_path / "centred" / "robustness.json").read_text())["us_centre"] == {"gain_n_per_mm": 3.0, "min_match": 0.6}
     for bad, message in ((["--ease-press", "--methods", "baseline"], "add ours to --methods"),
                          (["--us-centre", "--methods", "baseline"], "--us-centre finishes ours"),

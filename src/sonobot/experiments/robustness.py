@@ -15,7 +15,8 @@ Writes ``results/robustness.csv`` (one row per cell and method), ``results/robus
 and ``results/robustness_episodes.csv``. Per-cell results are cached in ``--cache-dir`` so an
 interrupted run resumes; the cache is keyed by the policy's path and the digest of its files, so a
 policy retrained or replaced at the same path runs again (and by the settings of what finishes
-its command, so ours with the eased press, the centring or the search is cached apart).
+its command, so ours with the eased press, the centring or the search is cached apart); cells whose
+phantom moves are keyed by the motion model's version too (:data:`sonobot.sim.motion.MOTION_VERSION`).
 """
 
 from __future__ import annotations
@@ -104,6 +105,7 @@ def run(args) -> int:
 
     from sonobot.agents.finishers import finisher_configs, finisher_settings, make_finishers
     from sonobot.env.scan_env import ScanConfig
+    from sonobot.sim.motion import MOTION_VERSION
 
     if args.trials < 1:
         raise ValueError(f"--trials must be >= 1, got {args.trials}")
@@ -136,7 +138,8 @@ def run(args) -> int:
             if not default_yaw:
                 options["yaw_range_deg"] = args.yaw_range_deg
             for method in args.methods:
-                key = cache / f"{method}__{phantom}__{cond}__{options['interference']}__{args.seed}_{args.trials}__{tags[method]}{yaw_tag}.json"
+                motion_tag = "" if options["motion"] == "static" else f"__motion{MOTION_VERSION}"
+                key = cache / f"{method}__{phantom}__{cond}__{options['interference']}__{args.seed}_{args.trials}__{tags[method]}{yaw_tag}{motion_tag}.json"
                 cached = json.loads(key.read_text()) if key.exists() else None
                 if cached is None:
                     summary, results = run_cell(method, phantom, options, args.trials, args.seed, policy, finishers)

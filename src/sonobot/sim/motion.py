@@ -15,6 +15,11 @@ import numpy as np
 
 MotionKind = Literal["static", "moving", "breathing", "lifting"]
 MOTION_KINDS: tuple[str, ...] = ("static", "moving", "breathing", "lifting")
+MOTION_VERSION = 2
+"""Version of the "moving" model; raised whenever a seed's trajectory changes, so that cached
+results of moving phantoms are not reused across it. 2 (session 24): after a shift by hand that
+ended beyond `drift_radius`, version 1 moved the phantom back onto the boundary within one
+physics step (a jump of 9 mm median, up to 32 mm, in 38% of 20-s episodes)."""
 
 
 @dataclass(frozen=True)
@@ -29,7 +34,9 @@ class MotionConfig:
     drift_time_constant: float = 2.0
     """Correlation time (s) of the drift velocity (Ornstein-Uhlenbeck)."""
     drift_radius: float = 0.04
-    """The drift stays within this distance (m) of the resting position."""
+    """The drift does not carry the phantom beyond this distance (m) of its resting position: at
+    the boundary an outward drift velocity is reflected. A shift by hand may end beyond it (up to
+    twice this distance); the drift then brings the phantom back, never jumping."""
     shift_rate: float = 0.08
     """Mean number of sudden "moved by hand" shifts per second for "moving"."""
     shift_distance: tuple[float, float] = (0.015, 0.035)
@@ -112,10 +119,12 @@ class PhantomMotion:
                 self.velocity[:2] *= c.drift_speed / speed
             nxt = self.offset[:2] + self.velocity[:2] * dt
             r = float(np.linalg.norm(nxt))
-            if r > c.drift_radius:  # reflect off the boundary
+            if r > c.drift_radius:  # reflect off the boundary, without moving the phantom there
                 n = nxt / r
-                self.velocity[:2] -= 2 * np.dot(self.velocity[:2], n) * n
-                nxt = n * c.drift_radius
+                outward = float(np.dot(self.velocity[:2], n))
+                if outward > 0.0:
+                    self.velocity[:2] -= 2 * outward * n
+                    nxt = self.offset[:2] + self.velocity[:2] * dt
             self.offset[:2] = nxt
             # sudden shifts "by hand"
             if self._shift is None and self.rng.random() < c.shift_rate * dt:
