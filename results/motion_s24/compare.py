@@ -1,0 +1,78 @@
+"""Session 24: Table I (ours) on version 2 of the motion model (run.sh) beside the same configurations on
+version 1 (session 23, results/track_s23/compare.py), seeds 5000, 6000, 7000 and 8000: Table I per seed set,
+run.sh's rule (the centring's lead on the moving cells with the standard error of the difference; the whole
+table per seed set), the split by the phantom's motion, the cells below 90%, the failures, and the gaps to the
+depth-camera baseline (its moving cells run again on version 2 where run.sh ran them, its static cells
+session 9's). Run from the repository root: python results/motion_s24/compare.py > results/motion_s24/compare.md"""
+
+import importlib.util
+import json
+from pathlib import Path
+
+# session 23's compare.py (its folders and the helpers it loads), under another name
+_spec = importlib.util.spec_from_file_location("track_s23_compare", Path("results/track_s23/compare.py").resolve())
+track = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(track)
+swept = track.swept
+SEEDS, HERE = track.SEEDS, Path("results/motion_s24")
+V1 = {"eased, motion v1": track.FOLDERS[track.BEST], "centred, motion v1": track.FOLDERS[track.MINE]}
+V2 = {"eased, motion v2": {s: HERE / "eased" for s in SEEDS}, "centred, motion v2": {s: HERE / "centred" for s in SEEDS}}
+PHANTOMS = ("phantom1", "phantom2", "phantom3", "spine")
+
+
+def baseline_cells():
+    """{seed: {cell: success}} of the baseline: its moving cells from run.sh (version 2) where run, its static
+    cells session 9's (seeds 5000; a static phantom does not depend on the motion model)."""
+    static = json.load(open("results/robustness_search20/robustness.json"))["cells"]
+    out = {}
+    for seed in SEEDS:
+        path = HERE / "baseline" / f"seed{seed}" / "robustness.json"
+        if path.exists():
+            cells = {k: v["baseline"]["success_rate"] for k, v in json.load(open(path))["cells"].items()}
+            if seed == 5000:
+                cells |= {k: v["baseline"]["success_rate"] for k, v in static.items() if k.split("/")[1].endswith("static")}
+            out[seed] = cells
+    return out
+
+
+def print_baseline_gaps(runs, baseline):
+    """Per seed set with a baseline run: the points by which each of `runs` leads it per phantom and condition
+    (all but static)."""
+    for seed, base in baseline.items():
+        for name, r in runs.items():
+            for cond in ("interference-static", "moved", "interference-moved"):
+                if f"phantom1/{cond}" in base:
+                    gaps = [round(100 * (r[seed][f"{ph}/{cond}"] - base[f"{ph}/{cond}"])) for ph in PHANTOMS]
+                    print(f"- seeds {seed}, {name} minus baseline, {cond} (phantoms 1-3, spine; points): "
+                          + " / ".join(f"{g:+d}" for g in gaps))
+
+
+if __name__ == "__main__":
+    folders = {**V1, **V2}
+    runs = {name: {s: swept.table(f / f"seed{s}/robustness.json") for s, f in by_seed.items()} for name, by_seed in folders.items()}
+    eased, centred = runs["eased, motion v2"], runs["centred, motion v2"]
+    baseline = baseline_cells()
+    for seed in SEEDS:
+        rows = {name: r[seed] for name, r in runs.items()}
+        if seed in baseline:
+            rows["baseline, motion v2"] = {c: baseline[seed].get(c, float("nan")) for c in eased[seed]}
+        swept.show(f"Seeds {seed}-{seed + 29}", rows)
+    print()
+    for name, r in runs.items():
+        print(f"- {name}: " + ", ".join(f"{100 * sum(r[s].values()) / len(r[s]):.1f}%" for s in SEEDS)
+              + f"; all four (1920 episodes) {100 * sum(sum(r[s].values()) for s in SEEDS) / sum(len(r[s]) for s in SEEDS):.1f}%")
+    moving = swept.MOTIONS["moving phantom (moved, interference-moved)"]
+    for name, (a, b) in {"motion v1": ("eased, motion v1", "eased, motion v2"),
+                         "motion v1, centred": ("centred, motion v1", "centred, motion v2")}.items():
+        ahead, se = swept.lead([swept.part(runs[b][s], moving) for s in SEEDS], [swept.part(runs[a][s], moving) for s in SEEDS])
+        print(f"- the moving cells, {b} against {a}: {ahead:+.1f} points (standard error {se:.1f})")
+    ahead, se = swept.lead([swept.part(centred[s], moving) for s in SEEDS], [swept.part(eased[s], moving) for s in SEEDS])
+    print(f"\nThe moving cells over the four seed sets (960 episodes each) on motion v2, the centring added against the eased press: "
+          f"lead {ahead:+.1f} points, standard error of the difference {se:.1f} ({ahead / se:.1f} standard errors)")
+    print(swept.rule_line("run.sh", "moving", ahead, se, centred, eased))
+    swept.print_motion_split(eased, centred, V2["eased, motion v2"], V2["centred, motion v2"], SEEDS, "with the centring", "the centring",
+                             "without")
+    swept.print_weak_cells(runs)
+    swept.print_failures(V2)
+    print()
+    print_baseline_gaps({name: runs[name] for name in V2}, baseline)
