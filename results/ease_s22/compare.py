@@ -35,8 +35,12 @@ def episode_rows(path, phantom):
 def rule_line(script, part, ahead, se, mine, theirs):
     """The verdict of `script`'s rule: a lead of `ahead` points (standard error `se`) on `part` of
     the table of at least two standard errors, and `mine` (tables by seed set) behind `theirs` on
-    the whole table on no seed set; ends with a blank line."""
-    behind = [s for s in mine if sum(mine[s].values()) < sum(theirs[s].values())]
+    the whole table on no seed set (compared in episodes of the 30-trial cells, so that the rounding of the success
+    rates does not put an equal set behind); ends with a blank line."""
+    def imaged(cells):
+        return sum(round(30 * v) for v in cells.values())
+
+    behind = [s for s in mine if imaged(mine[s]) < imaged(theirs[s])]
     met = ahead >= 2 * se and not behind
     return (f"{script}'s rule: {part} lead ≥ 2 standard errors {'✓' if ahead >= 2 * se else '✗'}; behind on the whole table on "
             f"{', '.join(map(str, behind)) or 'no seed set'}: the rule is {'met' if met else 'not met'}\n")

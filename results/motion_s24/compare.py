@@ -5,6 +5,8 @@ table per seed set), the split by the phantom's motion, the cells below 90%, the
 depth-camera baseline (its moving cells run again on version 2 where run.sh ran them, its static cells
 session 9's). Run from the repository root: python results/motion_s24/compare.py > results/motion_s24/compare.md"""
 
+import collections
+import csv
 import importlib.util
 import json
 from pathlib import Path
@@ -33,6 +35,24 @@ def baseline_cells():
                 cells |= {k: v["baseline"]["success_rate"] for k, v in static.items() if k.split("/")[1].endswith("static")}
             out[seed] = cells
     return out
+
+
+def print_moving_outcomes(folders):
+    """Per entry of `folders` (name -> {seed: folder}): how its moving cells' episodes over all seed sets ended
+    (imaged, safety stops on the dome and elsewhere, time-outs within 10 mm of the target and farther off)."""
+    for name, by_seed in folders.items():
+        c = collections.Counter()
+        for seed, folder in by_seed.items():
+            for r in csv.DictReader(open(Path(folder) / f"seed{seed}" / "robustness_episodes.csv")):
+                if r["method"] != "ours" or r["condition"] not in ("moved", "interference-moved"):
+                    continue
+                if r["success"] == "True":
+                    c["imaged"] += 1
+                elif r["safety_violation"]:
+                    c[f"safety stops on the {'dome' if r['phantom'] == 'phantom3' else 'other phantoms'}"] += 1
+                else:
+                    c["time-outs " + ("within 10 mm" if float(r["final_offset_mm"]) <= 10 else "farther off")] += 1
+        print(f"- {name}, the moving cells' {sum(c.values())} episodes: " + ", ".join(f"{k} {v}" for k, v in sorted(c.items())))
 
 
 def print_baseline_gaps(runs, baseline):
@@ -74,5 +94,6 @@ if __name__ == "__main__":
                              "without")
     swept.print_weak_cells(runs)
     swept.print_failures(V2)
+    print_moving_outcomes(folders)
     print()
     print_baseline_gaps({name: runs[name] for name in V2}, baseline)
