@@ -20,6 +20,18 @@ SEEDS, HERE = track.SEEDS, Path("results/motion_s24")
 V1 = {"eased, motion v1": track.FOLDERS[track.BEST], "centred, motion v1": track.FOLDERS[track.MINE]}
 V2 = {"eased, motion v2": {s: HERE / "eased" for s in SEEDS}, "centred, motion v2": {s: HERE / "centred" for s in SEEDS}}
 PHANTOMS = ("phantom1", "phantom2", "phantom3", "spine")
+PLAIN_V1 = track.FOLDERS["ensemble"]  # the shipped ensemble alone (sessions 17 and 19)
+
+
+def plain_runs():
+    """{name: {seed: cells}} of the shipped ensemble alone on motion v1 and, where run.sh plain ran (its moving cells),
+    on motion v2 (the static cells are v1's: a static phantom does not depend on the motion model); {} if not run."""
+    if not all((HERE / "plain" / f"seed{s}" / "robustness.json").exists() for s in SEEDS):
+        return {}
+    v1 = {s: swept.table(f / f"seed{s}/robustness.json") for s, f in PLAIN_V1.items()}
+    v2 = {s: {k: (swept.table(HERE / "plain" / f"seed{s}/robustness.json").get(k, v) if "moved" in k else v) for k, v in v1[s].items()}
+          for s in SEEDS}
+    return {"ensemble, motion v1": v1, "ensemble, motion v2": v2}
 
 
 def baseline_cells():
@@ -69,13 +81,14 @@ def print_baseline_gaps(runs, baseline):
 
 if __name__ == "__main__":
     folders = {**V1, **V2}
-    runs = {name: {s: swept.table(f / f"seed{s}/robustness.json") for s, f in by_seed.items()} for name, by_seed in folders.items()}
+    runs = plain_runs() | {name: {s: swept.table(f / f"seed{s}/robustness.json") for s, f in by_seed.items()}
+                           for name, by_seed in folders.items()}
     eased, centred = runs["eased, motion v2"], runs["centred, motion v2"]
     baseline = baseline_cells()
     for seed in SEEDS:
         rows = {name: r[seed] for name, r in runs.items()}
-        if seed in baseline:
-            rows["baseline, motion v2"] = {c: baseline[seed].get(c, float("nan")) for c in eased[seed]}
+        if set(baseline.get(seed, ())) == set(eased[seed]):  # a whole table (seeds 5000)
+            rows["baseline, motion v2"] = baseline[seed]
         swept.show(f"Seeds {seed}-{seed + 29}", rows)
     print()
     for name, r in runs.items():
@@ -94,6 +107,7 @@ if __name__ == "__main__":
                              "without")
     swept.print_weak_cells(runs)
     swept.print_failures(V2)
-    print_moving_outcomes(folders)
+    print_moving_outcomes(({"ensemble, motion v1": PLAIN_V1, "ensemble, motion v2": {s: HERE / "plain" for s in SEEDS}} if plain_runs() else {})
+                          | folders)
     print()
     print_baseline_gaps({name: runs[name] for name in V2}, baseline)

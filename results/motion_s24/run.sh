@@ -9,6 +9,10 @@
 #   centred  - session 23's best measured: runs/ensemble3_sweep_still, --ease-press --us-centre
 #   eased    - session 22's best by the rules: runs/ensemble3_sweep_still, --ease-press
 #   baseline - the depth-camera baseline
+#   plain    - the shipped ensemble alone (no sweep, no finisher), what sonobot demo --policy ensemble runs; its moving
+#              cells only (its static cells of seeds 5000-8000 are sessions 17 and 19's, results/ensemble3_s17 and
+#              results/sweep_s19/plain; a static phantom does not depend on the motion model, and session 22 repeated the
+#              dome's four cells of seeds 5000 episode for episode at its HEAD)
 #
 # Rule, set before the run (session 23's, on the new motion model): the centring joins the best configuration if, over
 # the four seed sets 5000-8000, it leads "eased" on the moving cells (960 episodes) by at least two standard errors of
@@ -24,7 +28,8 @@ case "$config" in
   centred) opts=(--policy runs/ensemble3_sweep_still --methods ours --ease-press --us-centre) ;;
   eased) opts=(--policy runs/ensemble3_sweep_still --methods ours --ease-press) ;;
   baseline) opts=(--methods baseline --conditions moved interference-moved) ;;
-  *) echo "unknown CONFIG $config (centred | eased | baseline)" >&2; exit 2 ;;
+  plain) opts=(--policy ensemble --methods ours --conditions moved interference-moved) ;;
+  *) echo "unknown CONFIG $config (centred | eased | baseline | plain)" >&2; exit 2 ;;
 esac
 for seed in "$@"; do
   sonobot experiment robustness --trials 30 --seed "$seed" "${opts[@]}" \

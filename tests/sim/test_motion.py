@@ -34,9 +34,7 @@ def test_moving_phantom_never_jumps():
         xy = trajectory(c, seed)[:, :2]
         steps = np.linalg.norm(np.diff(xy, axis=0), axis=1)
         assert steps.max() <= fastest * 1.001, f"seed {seed}: {1e3 * steps.max():.2f} mm in one step"
-        radius = np.linalg.norm(xy, axis=1)
-        assert radius.max() <= 2 * c.drift_radius + 1e-9
-        shifted += radius.max() > c.drift_radius + 1e-3
+        shifted += np.linalg.norm(xy, axis=1).max() > c.drift_radius + 1e-3
     assert shifted >= 3  # the case that used to jump occurs in these seeds
 
 

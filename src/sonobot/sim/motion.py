@@ -35,8 +35,9 @@ class MotionConfig:
     """Correlation time (s) of the drift velocity (Ornstein-Uhlenbeck)."""
     drift_radius: float = 0.04
     """The drift does not carry the phantom beyond this distance (m) of its resting position: at
-    the boundary an outward drift velocity is reflected. A shift by hand may end beyond it (up to
-    twice this distance); the drift then brings the phantom back, never jumping."""
+    the boundary an outward drift velocity is reflected. A shift by hand may end beyond it (a shift
+    that would end beyond twice this distance is made the other way); the drift then brings the
+    phantom back, never jumping."""
     shift_rate: float = 0.08
     """Mean number of sudden "moved by hand" shifts per second for "moving"."""
     shift_distance: tuple[float, float] = (0.015, 0.035)
