@@ -81,8 +81,8 @@ def print_baseline_gaps(runs, baseline):
 
 if __name__ == "__main__":
     folders = {**V1, **V2}
-    runs = plain_runs() | {name: {s: swept.table(f / f"seed{s}/robustness.json") for s, f in by_seed.items()}
-                           for name, by_seed in folders.items()}
+    plain = plain_runs()
+    runs = plain | {name: {s: swept.table(f / f"seed{s}/robustness.json") for s, f in by_seed.items()} for name, by_seed in folders.items()}
     eased, centred = runs["eased, motion v2"], runs["centred, motion v2"]
     baseline = baseline_cells()
     for seed in SEEDS:
@@ -107,7 +107,7 @@ if __name__ == "__main__":
                              "without")
     swept.print_weak_cells(runs)
     swept.print_failures(V2)
-    print_moving_outcomes(({"ensemble, motion v1": PLAIN_V1, "ensemble, motion v2": {s: HERE / "plain" for s in SEEDS}} if plain_runs() else {})
-                          | folders)
+    plain_folders = {"ensemble, motion v1": PLAIN_V1, "ensemble, motion v2": {s: HERE / "plain" for s in SEEDS}} if plain else {}
+    print_moving_outcomes(plain_folders | folders)
     print()
     print_baseline_gaps({name: runs[name] for name in V2}, baseline)

@@ -137,8 +137,8 @@ def run(args) -> int:
                 options["interference"] = args.interference_kind
             if not default_yaw:
                 options["yaw_range_deg"] = args.yaw_range_deg
+            motion_tag = "" if options["motion"] == "static" else f"__motion{MOTION_VERSION}"
             for method in args.methods:
-                motion_tag = "" if options["motion"] == "static" else f"__motion{MOTION_VERSION}"
                 key = cache / f"{method}__{phantom}__{cond}__{options['interference']}__{args.seed}_{args.trials}__{tags[method]}{yaw_tag}{motion_tag}.json"
                 cached = json.loads(key.read_text()) if key.exists() else None
                 if cached is None:
