@@ -6,6 +6,8 @@ import shutil
 import subprocess
 import sys
 
+import numpy as np
+
 from sonobot.agents.policy import PRETRAINED_DIR
 from sonobot.sim.motion import MOTION_VERSION
 
@@ -76,8 +78,12 @@ def test_robustness_experiment_writes_table_one_and_resumes(tmp_path):
     assert not any("__motion" in name for name in cached)  # a static phantom does not depend on the motion model
     assert "| phantom1 |" in (tmp_path / "results" / "robustness.md").read_text()
     mtimes = {p: p.stat().st_mtime for p in (tmp_path / "cache").iterdir()}
+    first = json.loads((tmp_path / "results" / "robustness.json").read_text())
+    assert first["cells_from_cache"] == 0 and first["machine"]["packages"]["numpy"] == np.__version__
+    assert all(json.loads(p.read_text())["machine"] == first["machine"] for p in mtimes)  # each cell says where it ran
     again = sonobot(*args)  # every cell comes from the cache
     assert again.returncode == 0 and {p: p.stat().st_mtime for p in mtimes} == mtimes
+    assert json.loads((tmp_path / "results" / "robustness.json").read_text())["cells_from_cache"] == 4
 
 
 def test_robustness_experiment_caches_a_square_phantom_apart_and_refuses_a_bad_yaw_range(tmp_path):

@@ -11,7 +11,7 @@ from sonobot.agents.policy import POLICY_HELP, policy_or_shipped
 from sonobot.agents.search import searching_act
 from sonobot.agents.train import add_env_arguments, env_options_from_args
 from sonobot.evaluation import evaluate
-from sonobot.utils.timing import write_json
+from sonobot.utils.timing import machine, write_json
 
 
 def add_arguments(parser) -> None:
@@ -32,6 +32,7 @@ def run(args) -> int:
     env.close()
     summary.update(policy=str(policy.path), seed=args.seed, **{f.name: None for f in FINISHERS})
     summary.update(finisher_settings(configs))
+    summary["machine"] = machine()
     for k, v in summary.items():
         print(f"{k:<20} {v}")
     write_json(args.json, summary)

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sonobot.utils.timing import write_csv, write_json
+from sonobot.utils.timing import machine, write_csv, write_json
 
 CASES = ("breathing", "lifting")
 PAPER = {"breathing": "11.3 ± 4.8 N", "lifting": "12.1 N (mean)"}
@@ -92,7 +92,7 @@ def run(args) -> int:
     rows = [r for case in CASES for k in range(args.episodes) for r in run_traces(policy, case, args.seed + k, args.seconds)]
     out = Path(args.out_dir)
     summary = {case: {**summarize([r for r in rows if r["case"] == case]), "paper": PAPER[case]} for case in CASES}
-    summary.update(policy=str(policy.path), seed=args.seed, seconds=args.seconds)
+    summary.update(policy=str(policy.path), seed=args.seed, seconds=args.seconds, machine=machine())
     write_json(out / "breathing.json", summary)
     write_csv(out / "breathing_traces.csv", rows)
     plot(rows, out / "breathing.png")

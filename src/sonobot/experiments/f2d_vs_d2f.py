@@ -19,7 +19,7 @@ import numpy as np
 from sonobot.agents.bc import BCConfig
 from sonobot.experiments.learning import (Arm, add_study_arguments, aggregate, plot_curves, run_study, seed_mean, seed_std,
                                           study_curves, study_from_args)
-from sonobot.utils.timing import write_csv, write_json
+from sonobot.utils.timing import machine, write_csv, write_json
 
 ARMS = [Arm(name="f2d", pipeline="ours", action_mode="force"), Arm(name="d2f", pipeline="ours", action_mode="position")]
 SOFT_STIFFNESS = (1.0, 6.0)
@@ -54,6 +54,7 @@ def run(args) -> int:
     summary["f2d_higher_reward_at_every_budget"] = bool(both.any() and np.all(f[both] > d[both]))
     summary["study"] = {"steps": study.steps, "seeds": study.seeds, "episodes": study.episodes, "eval_seed": study.eval_seed,
                         "env_options": dict(study.env_options)}
+    summary["machine"] = machine()  # of this run; cached evaluations may come from an earlier one
     write_json(out / "f2d_vs_d2f.json", summary)
     plot_curves(centres, curves, out / "f2d_vs_d2f.png", f"F2D vs D2F (Fig. 6): stiffness {SOFT_STIFFNESS} N/mm unknown, {study.seeds} seeds")
     for a in ARMS:

@@ -23,7 +23,7 @@ from sonobot.baselines.scripted import PrivilegedController, ScriptedConfig
 from sonobot.sim.arm import ArmController, ControllerConfig
 from sonobot.sim.motion import MotionConfig
 from sonobot.sim.world import SensorConfig, World, WorldConfig
-from sonobot.utils.timing import write_json
+from sonobot.utils.timing import machine, write_json
 
 CASES: dict[str, MotionConfig] = {
     "static": MotionConfig(kind="static"),
@@ -134,6 +134,7 @@ def run(args) -> int:
     summary["seconds_per_run"] = args.seconds
     summary["seed"] = args.seed
     summary["paper"] = PAPER
+    summary["machine"] = machine()
     write_json(args.json, summary)
     with open(out_dir / "force_tracking_runs.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=sorted({k for r in rows for k in r}, key=lambda k: (k not in ("case", "run"), k)))

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from sonobot.experiments.learning import (Arm, add_study_arguments, aggregate, plot_curves, run_study, study_curves,
                                           study_from_args)
-from sonobot.utils.timing import write_csv, write_json
+from sonobot.utils.timing import machine, write_csv, write_json
 
 PAPER_TABLE_II = {"p1": 0.63, "p2": 0.83, "p3": 0.85, "ours": 0.93}
 """Success rates of the paper's Table II."""
@@ -38,6 +38,7 @@ def run(args) -> int:
     summary["study"] = {"steps": study.steps, "seeds": study.seeds, "episodes": study.episodes, "eval_seed": study.eval_seed,
                         "bc": asdict(study.bc), "env_options": dict(study.env_options),
                         "ppo": {k: v for k, v in asdict(study.ppo).items() if k != "net_arch"}}
+    summary["machine"] = machine()  # of this run; cached evaluations may come from an earlier one
     write_json(out / "pipelines.json", summary)
     centres, curves = study_curves(study, arms)
     plot_curves(centres, curves, out / "pipelines_curves.png", f"Pipelines (Fig. 5): {study.seeds} seeds, {study.steps} steps")

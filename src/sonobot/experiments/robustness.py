@@ -28,7 +28,7 @@ from pathlib import Path
 
 from sonobot.evaluation import success_by_yaw
 from sonobot.experiments.scripted import add_yaw_range_argument
-from sonobot.utils.timing import write_csv, write_json
+from sonobot.utils.timing import machine, write_csv, write_json
 
 PHANTOMS = ("phantom1", "phantom2", "phantom3", "spine")
 CONDITIONS: dict[str, dict] = {
@@ -128,7 +128,7 @@ def run(args) -> int:
     tags = {m: hashlib.sha1(i.encode()).hexdigest()[:8] for m, i in identity.items()}  # one cache entry per policy
     cache = Path(args.cache_dir)
     cache.mkdir(parents=True, exist_ok=True)
-    rows, episodes, by_yaw, t0 = [], [], {}, time.perf_counter()
+    rows, episodes, by_yaw, t0, here, from_cache = [], [], {}, time.perf_counter(), machine(), 0
     yaw_tag = "" if default_yaw else f"__yaw{args.yaw_range_deg:g}"
     for phantom in args.phantoms:
         for cond in args.conditions:
@@ -141,9 +141,10 @@ def run(args) -> int:
             for method in args.methods:
                 key = cache / f"{method}__{phantom}__{cond}__{options['interference']}__{args.seed}_{args.trials}__{tags[method]}{yaw_tag}{motion_tag}.json"
                 cached = json.loads(key.read_text()) if key.exists() else None
+                from_cache += cached is not None
                 if cached is None:
                     summary, results = run_cell(method, phantom, options, args.trials, args.seed, policy, finishers)
-                    cached = {"summary": summary, "episodes": [asdict(r) for r in results], "policy": who[method]}
+                    cached = {"summary": summary, "episodes": [asdict(r) for r in results], "policy": who[method], "machine": here}
                     write_json(key, cached)
                 s = cached["summary"]
                 rows.append({"phantom": phantom, "condition": cond, "method": method, **{k: s[k] for k in (
@@ -161,7 +162,7 @@ def run(args) -> int:
     write_json(out / "robustness.json", {"cells": table, "trials": args.trials, "seed": args.seed, "interference": args.interference_kind,
                                          "yaw_range_deg": args.yaw_range_deg,
                                          "policy": str(policy.path) if policy else None, "paper": PAPER_TABLE_I,
-                                         **finish,
+                                         **finish, "machine": here, "cells_from_cache": from_cache,
                                          "wall_s": round(time.perf_counter() - t0, 1)})
     (out / "robustness.md").write_text(markdown_table(rows))
     print(f"wrote {out / 'robustness.csv'}, {out / 'robustness.json'}, {out / 'robustness_episodes.csv'}, {out / 'robustness.md'}")

@@ -16,7 +16,7 @@ import gymnasium as gym
 from sonobot.baselines.scripted import BOOST_MODES, YAW_BLIND_MODES, PrivilegedController, ScriptedConfig
 from sonobot.env.scan_env import ScanConfig
 from sonobot.evaluation import evaluate, results_rows
-from sonobot.utils.timing import write_csv, write_json
+from sonobot.utils.timing import machine, write_csv, write_json
 
 PHANTOM_NAMES = ("phantom1", "phantom2", "phantom3", "spine")
 MOTIONS = ("static", "moving")
@@ -94,6 +94,7 @@ def run(args) -> int:
                    sweep_mm=args.sweep_mm, sweep_lead_mm=args.sweep_lead_mm, interference=args.interference,
                    camera_blind=cfg.camera_blind)
     summary["wall_s"] = round(time.perf_counter() - t0, 1)
+    summary["machine"] = machine()
     write_json(out / "scripted.json", summary)
     write_csv(out / "scripted.csv", rows)
     print(f"wrote {out / 'scripted.json'} and {out / 'scripted.csv'}")

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sonobot.utils.timing import write_csv, write_json
+from sonobot.utils.timing import machine, write_csv, write_json
 
 PHANTOM = "spine"
 
@@ -134,6 +134,7 @@ def run(args) -> int:
               f"efficiency {s['efficiency_mean']}  violations {s['safety_violations']}  "
               f"failed episodes end at {s['failed_final_probe_mm']} mm (target {s['target_mm']} mm, phantom frame)")
     summary["seed"] = args.seed
+    summary["machine"] = machine()
     out = Path(args.out_dir)
     write_json(out / "spine.json", summary)
     write_csv(out / "spine_episodes.csv", episodes)

@@ -24,15 +24,38 @@ def median_seconds(fn: Callable[[], object], repeats: int = 7, number: int = 1, 
     return statistics.median(times)
 
 
+PACKAGES = ("numpy", "scipy", "pybullet", "torch", "gymnasium", "stable-baselines3")
+"""The packages whose versions :func:`machine` records: the ones a simulated trajectory depends on."""
+CPU_FLAGS = ("avx2", "avx512f", "fma")
+"""CPU features that choose OpenBLAS's kernels (and so the last bits of its products)."""
+
+
 def machine() -> dict:
-    """What the figures were measured on."""
-    cpu = platform.processor() or platform.machine()
+    """What the figures were measured on: the CPU (model and the features that choose the BLAS
+    kernels), core count, Python, platform, and the versions of :data:`PACKAGES`.
+
+    A seed gives the same trajectory on the same installation; another numpy/OpenBLAS build or
+    CPU may round a product differently in its last bit, and a contact-rich episode can then
+    part from the recorded one (docs/results.md, session 25).
+    """
+    from importlib import metadata
+
+    cpu, flags = platform.processor() or platform.machine(), set()
     try:
         with open("/proc/cpuinfo") as f:
-            cpu = next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
+            lines = f.read().splitlines()
+        cpu = next(line.split(":", 1)[1].strip() for line in lines if line.startswith("model name"))
+        flags = set(next((line.split(":", 1)[1].split() for line in lines if line.startswith("flags")), []))
     except (OSError, StopIteration):
         pass
-    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(), "platform": platform.platform()}
+    packages = {}
+    for name in PACKAGES:
+        try:
+            packages[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            packages[name] = None
+    return {"cpu": cpu, "cpu_flags": [f for f in CPU_FLAGS if f in flags], "cores": os.cpu_count(),
+            "python": platform.python_version(), "platform": platform.platform(), "packages": packages}
 
 
 def write_json(path: str | Path | None, data: dict) -> None:
