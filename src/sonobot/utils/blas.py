@@ -77,6 +77,23 @@ def _openblas_controls() -> list[tuple]:
     return _controls
 
 
+def openblas_cores() -> list[str]:
+    """The kernel family (e.g. "Haswell", "SkylakeX") each loaded OpenBLAS chose for this CPU,
+    in load order; empty if none was found (:mod:`sonobot.utils.kernels` says how it is held)."""
+    import numpy  # noqa: F401  (numpy's BLAS must be loaded to be found)
+
+    cores = []
+    for path in _loaded_openblas_paths():
+        try:
+            fn = _entry(ctypes.CDLL(path), "openblas_get_corename")
+        except OSError:
+            continue
+        if fn is not None:
+            fn.restype, fn.argtypes = ctypes.c_char_p, []
+            cores.append(fn().decode())
+    return cores
+
+
 def blas_threads() -> list[int]:
     """Current thread count of each loaded OpenBLAS (empty if none was found)."""
     return [get() for get, _ in _openblas_controls()]

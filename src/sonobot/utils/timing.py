@@ -31,14 +31,17 @@ CPU_FLAGS = ("avx2", "avx512f", "fma")
 
 
 def machine() -> dict:
-    """What the figures were measured on: the CPU (model and the features that choose the BLAS
-    kernels), core count, Python, platform, and the versions of :data:`PACKAGES`.
+    """What the figures were measured on: the CPU (model and the features that choose the
+    kernels), core count, Python, platform, the versions of :data:`PACKAGES` and the kernel
+    settings of :mod:`sonobot.utils.kernels`.
 
-    A seed gives the same trajectory on the same installation; another numpy/OpenBLAS build or
-    CPU may round a product differently in its last bit, and a contact-rich episode can then
-    part from the recorded one (docs/results.md, session 25).
+    Another CPU or another build of numpy or torch may round a product differently in its last
+    bit, and a contact-rich episode can then part from the recorded one (docs/results.md,
+    "Seeded episodes on another CPU").
     """
     from importlib import metadata
+
+    from sonobot.utils.kernels import kernel_settings
 
     cpu, flags = platform.processor() or platform.machine(), set()
     try:
@@ -55,7 +58,8 @@ def machine() -> dict:
         except metadata.PackageNotFoundError:
             packages[name] = None
     return {"cpu": cpu, "cpu_flags": [f for f in CPU_FLAGS if f in flags], "cores": os.cpu_count(),
-            "python": platform.python_version(), "platform": platform.platform(), "packages": packages}
+            "python": platform.python_version(), "platform": platform.platform(), "packages": packages,
+            "kernels": kernel_settings()}
 
 
 def write_json(path: str | Path | None, data: dict) -> None:
