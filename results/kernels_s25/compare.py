@@ -15,7 +15,7 @@ def episodes(path):
 
 
 ref = episodes(ref_path)
-runs = {name: episodes(here / name / "robustness_episodes.csv") for name in ("native", "pinned")}
+runs = {name: episodes(here / name / "robustness_episodes.csv") for name in ("native", "pinned", "pinned_static")}
 print("| kernels | what chose them | cell | episodes | any figure differs | another outcome or length | success (session 24's) |")
 print("|---|---|---|---|---|---|---|")
 for name, eps in runs.items():
