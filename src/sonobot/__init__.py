@@ -2,7 +2,7 @@
 
 Importing the package first holds numpy's and torch's CPU kernels to the ones every x86-64
 machine with AVX2 has, so that a seed repeats its trajectory on another CPU
-(:mod:`sonobot.utils.kernels`; before numpy and torch load, or it comes too late), then registers
+(:mod:`sonobot.utils.kernels`; before numpy loads, or it comes too late for OpenBLAS), then registers
 the Gymnasium environments (``sonobot.env.ENV_IDS``).
 """
 

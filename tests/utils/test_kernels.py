@@ -42,5 +42,6 @@ def test_import_sonobot_holds_numpys_openblas_to_its_avx2_kernels_unless_numpy_c
     assert first["OPENBLAS_CORETYPE"] == "Haswell" and first["late"] == [] and set(first["openblas"]) == {"Haswell"}
     late = _settings("import numpy, sonobot")
     assert late["late"] == ["OPENBLAS_CORETYPE"]  # numpy had chosen its kernels already: said, not hidden
+    assert "ONEDNN_MAX_CPU_ISA" not in _settings("import torch, sonobot")["late"]  # oneDNN reads it at its first primitive
     native = _settings("import sonobot", SONOBOT_NATIVE_KERNELS="1")
     assert native["OPENBLAS_CORETYPE"] is None and native["late"] == []

@@ -10,9 +10,10 @@ another CPU").
 
 :func:`pin_kernels` sets ``OPENBLAS_CORETYPE=Haswell`` (only where the CPU has AVX2 and FMA,
 which those kernels need) and ``ONEDNN_MAX_CPU_ISA=AVX2`` (a ceiling, harmless anywhere), each
-unless it is set already; ``SONOBOT_NATIVE_KERNELS=1`` leaves both alone. The libraries read
-them once, when they load, so this must run before numpy and torch are imported: ``import
-sonobot`` runs it first, and :func:`kernel_settings` says whether it came in time.
+unless it is set already; ``SONOBOT_NATIVE_KERNELS=1`` leaves both alone. OpenBLAS reads its
+variable once, when numpy loads, so this must run before numpy is imported: ``import sonobot``
+runs it first, and :func:`kernel_settings` says whether it came in time. oneDNN reads its own at
+its first primitive (the first convolution torch runs), so importing torch earlier does no harm.
 
 MKL, which torch's dense layers use, is left to itself: holding it to AVX2 too (``MKL_CBWR``) made
 every episode part again, so on the AMD machines seen it takes one path whatever the CPU; on an
@@ -33,8 +34,8 @@ NEEDS = {"OPENBLAS_CORETYPE": ("avx2", "fma")}
 """CPU flags without which a variable is left unset (its kernels would not run there)."""
 OPT_OUT = "SONOBOT_NATIVE_KERNELS"
 """Set to 1 to let each library choose its kernels for this CPU (faster on some, not repeatable)."""
-LIBRARIES = {"OPENBLAS_CORETYPE": "numpy", "ONEDNN_MAX_CPU_ISA": "torch"}
-"""The module that reads each variable when it is imported."""
+LIBRARIES = {"OPENBLAS_CORETYPE": "numpy"}
+"""The module whose import reads a variable (oneDNN's is read later, at its first primitive)."""
 
 _late: set[str] = set()  # variables set after the module that reads them had loaded
 
@@ -67,7 +68,7 @@ def pin_kernels(environ=None, flags: set[str] | None = None, loaded=None) -> dic
             continue
         environ[name] = value
         done[name] = value
-        if LIBRARIES[name] in loaded and environ is os.environ:
+        if LIBRARIES.get(name) in loaded and environ is os.environ:
             _late.add(name)
     return done
 

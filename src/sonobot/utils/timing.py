@@ -41,14 +41,12 @@ def machine() -> dict:
     """
     from importlib import metadata
 
-    from sonobot.utils.kernels import kernel_settings
+    from sonobot.utils.kernels import cpu_flags, kernel_settings
 
-    cpu, flags = platform.processor() or platform.machine(), set()
+    cpu, flags = platform.processor() or platform.machine(), cpu_flags()
     try:
         with open("/proc/cpuinfo") as f:
-            lines = f.read().splitlines()
-        cpu = next(line.split(":", 1)[1].strip() for line in lines if line.startswith("model name"))
-        flags = set(next((line.split(":", 1)[1].split() for line in lines if line.startswith("flags")), []))
+            cpu = next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
     except (OSError, StopIteration):
         pass
     packages = {}
