@@ -10,14 +10,7 @@ one() {
   env SONOBOT_NATIVE_KERNELS=1 "$@" sonobot experiment robustness --trials 10 --seed 5000 --policy runs/ensemble3_sweep_still \
       --methods ours --ease-press --us-centre --phantoms phantom2 --conditions interference-moved \
       --out-dir "runs/kernels_s25/first10/$tag" --cache-dir "runs/kernels_s25/first10/$tag/cache" > /dev/null 2>&1
-  python3 - "$tag" "$*" <<'PY'
-import csv, sys
-ref = [r for r in csv.DictReader(open("results/motion_s24/centred/seed5000/robustness_episodes.csv"))
-       if r["phantom"] == "phantom2" and r["condition"] == "interference-moved"]
-new = list(csv.DictReader(open(f"runs/kernels_s25/first10/{sys.argv[1]}/robustness_episodes.csv")))
-fields = ("success", "steps", "final_offset_mm", "time_to_image_s", "force_mean")
-print(f"{sys.argv[2] or '(none)':<90} seeds whose episode differs: {[a['seed'] for a, b in zip(ref, new) if any(a[f] != b[f] for f in fields)]}")
-PY
+  python results/kernels_s25/compare.py seeds "runs/kernels_s25/first10/$tag" "$*"
 }
 {
 one native

@@ -53,6 +53,25 @@ def _entry(lib: ctypes.CDLL, name: str):
     return None
 
 
+_libs: list[ctypes.CDLL] | None = None
+
+
+def _openblas_libs() -> list[ctypes.CDLL]:
+    """Every OpenBLAS loaded into this process (numpy's first), opened once."""
+    global _libs
+    if _libs is None:
+        import numpy  # noqa: F401  (numpy's BLAS must be loaded to be found)
+
+        found = []
+        for path in _loaded_openblas_paths():
+            try:
+                found.append(ctypes.CDLL(path))
+            except OSError:
+                continue
+        _libs = found
+    return _libs
+
+
 _controls: list[tuple] | None = None
 
 
@@ -60,14 +79,8 @@ def _openblas_controls() -> list[tuple]:
     """(get, set) thread-count functions of every loaded OpenBLAS, found once."""
     global _controls
     if _controls is None:
-        import numpy  # noqa: F401  (numpy's BLAS must be loaded to be found)
-
         found = []
-        for path in _loaded_openblas_paths():
-            try:
-                lib = ctypes.CDLL(path)
-            except OSError:
-                continue
+        for lib in _openblas_libs():
             get, set_ = _entry(lib, "openblas_get_num_threads"), _entry(lib, "openblas_set_num_threads")
             if get is not None and set_ is not None:
                 get.restype, get.argtypes = ctypes.c_int, []
@@ -80,14 +93,9 @@ def _openblas_controls() -> list[tuple]:
 def openblas_cores() -> list[str]:
     """The kernel family (e.g. "Haswell", "SkylakeX") each loaded OpenBLAS chose for this CPU,
     in load order; empty if none was found (:mod:`sonobot.utils.kernels` says how it is held)."""
-    import numpy  # noqa: F401  (numpy's BLAS must be loaded to be found)
-
     cores = []
-    for path in _loaded_openblas_paths():
-        try:
-            fn = _entry(ctypes.CDLL(path), "openblas_get_corename")
-        except OSError:
-            continue
+    for lib in _openblas_libs():
+        fn = _entry(lib, "openblas_get_corename")
         if fn is not None:
             fn.restype, fn.argtypes = ctypes.c_char_p, []
             cores.append(fn().decode())

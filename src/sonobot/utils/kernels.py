@@ -40,16 +40,27 @@ LIBRARIES = {"OPENBLAS_CORETYPE": "numpy"}
 _late: set[str] = set()  # variables set after the module that reads them had loaded
 
 
-def cpu_flags() -> set[str]:
-    """The CPU's feature flags (Linux; an empty set elsewhere)."""
+def cpu_info() -> tuple[str | None, set[str]]:
+    """The CPU's model name and feature flags, from one read of ``/proc/cpuinfo`` (Linux; None
+    and an empty set elsewhere)."""
+    model, flags = None, None
     try:
         with open("/proc/cpuinfo") as f:
             for line in f:
-                if line.startswith("flags"):
-                    return set(line.split(":", 1)[1].split())
+                if model is None and line.startswith("model name"):
+                    model = line.split(":", 1)[1].strip()
+                elif flags is None and line.startswith("flags"):
+                    flags = set(line.split(":", 1)[1].split())
+                if model is not None and flags is not None:
+                    break
     except OSError:
         pass
-    return set()
+    return model, flags or set()
+
+
+def cpu_flags() -> set[str]:
+    """The CPU's feature flags (Linux; an empty set elsewhere)."""
+    return cpu_info()[1]
 
 
 def pin_kernels(environ=None, flags: set[str] | None = None, loaded=None) -> dict[str, str]:

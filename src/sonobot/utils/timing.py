@@ -41,14 +41,10 @@ def machine() -> dict:
     """
     from importlib import metadata
 
-    from sonobot.utils.kernels import cpu_flags, kernel_settings
+    from sonobot.utils.kernels import cpu_info, kernel_settings
 
-    cpu, flags = platform.processor() or platform.machine(), cpu_flags()
-    try:
-        with open("/proc/cpuinfo") as f:
-            cpu = next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
+    cpu, flags = cpu_info()
+    cpu = cpu or platform.processor() or platform.machine()
     packages = {}
     for name in PACKAGES:
         try:
