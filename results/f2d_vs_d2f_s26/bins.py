@@ -1,37 +1,53 @@
-"""F2D against D2F per 10k-step bin, with the spread over training seeds, from run.sh's
-results/f2d_vs_d2f_s26/f2d_vs_d2f.json (each seed's curve, `reward_curve_per_seed`), beside the 3-seed study of
-sessions 3-7 (results/f2d_vs_d2f.json). Run from the repository root:
-python results/f2d_vs_d2f_s26/bins.py > results/f2d_vs_d2f_s26/bins.md"""
+"""F2D against D2F with the spread over training seeds, from run.sh's outputs: the command's ten bins of its budget
+(results/f2d_vs_d2f_s26/f2d_vs_d2f.json, each seed's curve in `reward_curve_per_seed`), and 10k-step bins, the width
+of the 3-seed 100k study of sessions 3-7 (results/f2d_vs_d2f.json) and of session 20's first bin, from each run's
+episodes (results/f2d_vs_d2f_s26/runs/<arm>__s<seed>/curves.csv, copied from runs/f2d_vs_d2f_s26). Run from the
+repository root: python results/f2d_vs_d2f_s26/bins.py > results/f2d_vs_d2f_s26/bins.md"""
 
 import json
 from pathlib import Path
 
 import numpy as np
 
+from sonobot.experiments.learning import learning_curve
 
-def per_seed(study: dict, arm: str) -> np.ndarray:
-    """(seeds, bins) mean episode rewards of one arm."""
-    return np.array(study[arm]["reward_curve_per_seed"], dtype=float)
+HERE = Path("results/f2d_vs_d2f_s26")
+ARMS = ("f2d", "d2f")
 
 
-def main() -> None:
-    new = json.loads(Path("results/f2d_vs_d2f_s26/f2d_vs_d2f.json").read_text())
-    old = json.loads(Path("results/f2d_vs_d2f.json").read_text())
-    f, d = per_seed(new, "f2d"), per_seed(new, "d2f")
-    print(f"F2D against D2F, {f.shape[0]} / {d.shape[0]} training seeds, budget {new['budget_steps']} steps; "
-          f"`f2d_higher_reward_at_every_budget`: {new['f2d_higher_reward_at_every_budget']}\n")
-    print("| bin (k steps) | F2D mean ± SE | D2F mean ± SE | F2D − D2F ± SE | in SE | F2D seeds above the D2F mean | 3-seed study (sessions 3-7), F2D / D2F |")
-    print("|---|---|---|---|---|---|---|")
-    for b in range(min(f.shape[1], d.shape[1])):
+def table(curves: dict[str, np.ndarray], edges: list[float], old: list[str]) -> None:
+    """One row per bin: each arm's mean and standard error over seeds, and the difference."""
+    print("| bin (k steps) | F2D mean ± SE | D2F mean ± SE | F2D − D2F ± SE | in SE | F2D seeds above the D2F mean |"
+          + (" 3-seed study (sessions 3-7), F2D / D2F |" if old else ""))
+    print("|---|---|---|---|---|---|" + ("---|" if old else ""))
+    f, d = curves["f2d"], curves["d2f"]
+    for b in range(len(edges) - 1):
         fb, db = f[:, b], d[:, b]
         sf, sd = fb.std(ddof=1) / np.sqrt(fb.size), db.std(ddof=1) / np.sqrt(db.size)
         diff, se = fb.mean() - db.mean(), float(np.hypot(sf, sd))
-        was = f"{old['f2d']['reward_curve_mean'][b]:.1f} / {old['d2f']['reward_curve_mean'][b]:.1f}" if b < len(old["f2d"]["reward_curve_mean"]) else "—"
-        print(f"| {10 * b}-{10 * (b + 1)} | {fb.mean():.1f} ± {sf:.1f} | {db.mean():.1f} ± {sd:.1f} | {diff:+.1f} ± {se:.1f} | "
-              f"{diff / se:+.1f} | {int((fb > db.mean()).sum())} of {fb.size} | {was} |")
+        print(f"| {edges[b] / 1e3:g}-{edges[b + 1] / 1e3:g} | {fb.mean():.1f} ± {sf:.1f} | {db.mean():.1f} ± {sd:.1f} | "
+              f"{diff:+.1f} ± {se:.1f} | {diff / se:+.1f} | {int((fb > db.mean()).sum())} of {fb.size} |"
+              + (f" {old[b]} |" if old else ""))
+
+
+def main() -> None:
+    new = json.loads((HERE / "f2d_vs_d2f.json").read_text())
+    old = json.loads(Path("results/f2d_vs_d2f.json").read_text())
+    steps, centres = new["study"]["steps"], new["budget_steps"]
+    width = 2 * centres[0]
+    print(f"F2D against D2F, {new['study']['seeds']} training seeds per arm, {steps} steps; "
+          f"`f2d_higher_reward_at_every_budget`: {new['f2d_higher_reward_at_every_budget']}\n")
+    print(f"The command's bins ({width / 1e3:g}k steps, `reward_curve_per_seed`):\n")
+    table({a: np.array(new[a]["reward_curve_per_seed"], float) for a in ARMS}, [width * i for i in range(len(centres) + 1)], [])
+    edges = [float(e) for e in range(0, steps + 1, 10_000)]
+    runs = {a: sorted(HERE.glob(f"runs/{a}__s*"), key=lambda p: int(p.name.split("__s")[1])) for a in ARMS}
+    print("\n10k-step bins (each run's curves.csv):\n")
+    table({a: np.array([learning_curve(r, np.array(edges))["episode_reward"] for r in runs[a]]) for a in ARMS}, edges,
+          [f"{old['f2d']['reward_curve_mean'][b]:.1f} / {old['d2f']['reward_curve_mean'][b]:.1f}" for b in range(len(edges) - 1)])
     print("\nSuccess (evaluation episodes per seed):", ", ".join(
-        f"{arm} {' / '.join(f'{100 * v:.0f}%' for v in new[arm]['success_rate_per_seed'])}" for arm in ("f2d", "d2f")))
-    print("Train wall time per run (s):", ", ".join(f"{arm} {' / '.join(f'{v:.0f}' for v in new[arm]['train_wall_s'])}" for arm in ("f2d", "d2f")))
+        f"{a} {' / '.join(f'{100 * v:.0f}%' for v in new[a]['success_rate_per_seed'])}" for a in ARMS))
+    print("Safety stops in the evaluation episodes:", ", ".join(f"{a} {new[a]['safety_violations']}" for a in ARMS))
+    print("Train wall time per run (s):", ", ".join(f"{a} {' / '.join(f'{v:.0f}' for v in new[a]['train_wall_s'])}" for a in ARMS))
 
 
 if __name__ == "__main__":
