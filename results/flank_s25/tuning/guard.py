@@ -8,18 +8,12 @@ contact, and the measured lateral force exceeds I times the normal one (I = 0 wh
 and a press of P (fractions of the 15 N bound). It reads only the contact, the probe's position and the measured force.
 """
 import json, sys
-from dataclasses import asdict
+from pathlib import Path
 import numpy as np
-from sonobot.agents.centre import CentreConfig, USCentrer
-from sonobot.agents.ease import EaseConfig, PressEaser
-from sonobot.agents.policy import policy_or_shipped
-from sonobot.agents.search import searching_act
-from sonobot.evaluation import run_episode
-from sonobot.experiments.robustness import CONDITIONS
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "track_s23" / "tuning"))
+from centred import block, centred  # noqa: E402
 
 mode, phantom, cond, seed0, n, out = json.loads(sys.argv[1]), sys.argv[2], sys.argv[3], int(sys.argv[4]), int(sys.argv[5]), sys.argv[6]
-policy = policy_or_shipped("runs/ensemble3_sweep_still")
-env = policy.make_env(phantom=phantom, terminate_on_success=True, **CONDITIONS[cond])
 st = {"t": -1.0, "zmax": None, "n": 0}
 
 def guard(a, info):
@@ -44,7 +38,6 @@ def guard(a, info):
         return np.array([0.0, 0.0, mode["lift"]], dtype=np.float32)
     return a
 
-act = searching_act(policy.act, USCentrer(CentreConfig()), PressEaser(EaseConfig()), guard)
-res = [asdict(run_episode(env, act, seed0 + k)) for k in range(n)]
-json.dump(res, open(out, "w"))
-print(json.dumps(mode), phantom, cond, seed0, sum(r["success"] for r in res), "/", n, "guard steps", st["n"], flush=True)
+env, act = centred(phantom, cond, extra=(guard,))
+imaged = block(env, act, seed0, n, out)
+print(json.dumps(mode), phantom, cond, seed0, imaged, "/", n, "guard steps", st["n"], flush=True)

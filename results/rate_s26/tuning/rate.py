@@ -6,18 +6,10 @@ The policy's action is a desired contact force, which means the same at any agen
 acts on is 50 ms old instead of 100 ms. Every time-based setting (the success hold, the episode's 20 s, the sweep's gate,
 the easer's window) is in seconds, so it is unchanged."""
 import json, sys
-from dataclasses import asdict
-from sonobot.agents.centre import CentreConfig, USCentrer
-from sonobot.agents.ease import EaseConfig, PressEaser
-from sonobot.agents.policy import policy_or_shipped
-from sonobot.agents.search import searching_act
-from sonobot.evaluation import run_episode
-from sonobot.experiments.robustness import CONDITIONS
+from pathlib import Path
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "track_s23" / "tuning"))
+from centred import block, centred  # noqa: E402
 
 mode, phantom, cond, seed0, n, out = json.loads(sys.argv[1]), sys.argv[2], sys.argv[3], int(sys.argv[4]), int(sys.argv[5]), sys.argv[6]
-policy = policy_or_shipped("runs/ensemble3_sweep_still")
-env = policy.make_env(phantom=phantom, terminate_on_success=True, **dict(CONDITIONS[cond], **mode))
-act = searching_act(policy.act, USCentrer(CentreConfig()), PressEaser(EaseConfig()))
-res = [asdict(run_episode(env, act, seed0 + k)) for k in range(n)]
-json.dump(res, open(out, "w"))
-print(json.dumps(mode), phantom, cond, seed0, sum(r["success"] for r in res), "/", n, flush=True)
+env, act = centred(phantom, cond, **mode)
+print(json.dumps(mode), phantom, cond, seed0, block(env, act, seed0, n, out), "/", n, flush=True)

@@ -5,22 +5,18 @@ from the target (mm), the US image's reading along the array and its match, the 
 With "world" (session 25), instead of the reading along the array: the camera's occlusion and a push, the
 measured force (N), the probe's position (mm) and the phantom's motion offset (mm)."""
 import json, sys
+from pathlib import Path
 import numpy as np
-from sonobot.agents.centre import CentreConfig, USCentrer
-from sonobot.agents.ease import EaseConfig, PressEaser
-from sonobot.agents.policy import policy_or_shipped
-from sonobot.agents.search import searching_act
+from sonobot.agents.centre import CentreConfig
 from sonobot.evaluation import run_episode
-from sonobot.experiments.robustness import CONDITIONS
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from centred import centred  # noqa: E402
 
 phantom, cond, seed = sys.argv[1], sys.argv[2], int(sys.argv[3])
 every = int(sys.argv[4]) if len(sys.argv) > 4 else 1
 settings = json.loads(sys.argv[5]) if len(sys.argv) > 5 else {}
 world = len(sys.argv) > 6 and sys.argv[6] == "world"
-policy = policy_or_shipped("runs/ensemble3_sweep_still")
-env = policy.make_env(phantom=phantom, terminate_on_success=True, **CONDITIONS[cond])
-centrer = None if settings is None else USCentrer(CentreConfig(**settings))
-act = searching_act(policy.act, centrer, PressEaser(EaseConfig()))
+env, act = centred(phantom, cond, None if settings is None else CentreConfig(**settings))
 n = [0]
 def traced(obs, info):
     a = act(obs, info)

@@ -1,0 +1,26 @@
+"""The best measured Table I configuration (session 23): the shipped ensemble with session 19's gated sweep
+(runs/ensemble3_sweep_still), the centring by the US image and the eased press, for the tuning scripts that run it
+(trace.py here, results/flank_s25/tuning/guard.py, results/rate_s26/tuning/rate.py)."""
+import json
+from dataclasses import asdict
+from sonobot.agents.centre import CentreConfig, USCentrer
+from sonobot.agents.ease import EaseConfig, PressEaser
+from sonobot.agents.policy import policy_or_shipped
+from sonobot.agents.search import searching_act
+from sonobot.evaluation import run_episode
+from sonobot.experiments.robustness import CONDITIONS
+
+
+def centred(phantom, cond, centre=CentreConfig(), extra=(), **env_options):
+    """(env, act) of Table I's cell PHANTOM COND with the configuration: `centre` the centrer's settings (None: no
+    centrer), `extra` finishers applied after the easer, `env_options` overriding the cell's env options."""
+    policy = policy_or_shipped("runs/ensemble3_sweep_still")
+    env = policy.make_env(phantom=phantom, terminate_on_success=True, **dict(CONDITIONS[cond], **env_options))
+    return env, searching_act(policy.act, None if centre is None else USCentrer(centre), PressEaser(EaseConfig()), *extra)
+
+
+def block(env, act, seed0, n, out):
+    """N seeded episodes from SEED0, written as a JSON list to OUT; returns the number imaged."""
+    res = [asdict(run_episode(env, act, seed0 + k)) for k in range(n)]
+    json.dump(res, open(out, "w"))
+    return sum(r["success"] for r in res)
