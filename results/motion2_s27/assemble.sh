@@ -1,19 +1,19 @@
 #!/bin/bash
-# Session 27, after run.sh: the policy folders that results/motion2_s27/tuning/batch.sh compares, each with the shipped
+# Session 27, after r20.sh: the policy folders that results/motion2_s27/tuning/batch.sh compares, each with the shipped
 # configuration's gated sweep (runs/ensemble3_sweep_still's sweep.json: 3 N every 8 s while the probe moves < 5 mm/s
 # over 2 s):
-#   runs/m2_swap    the shipped ensemble with member_0 (seed 0, trained on motion v1) replaced by run.sh's seed-0
-#                   member trained on motion v2 (runs/general_2x_v2_r30);
+#   runs/m2_swap    the shipped ensemble with member_0 (seed 0, trained on motion v1) replaced by r20.sh's seed-0
+#                   member trained on motion v2 with 20 DAgger rounds (runs/general_2x_v2_r20);
 #   runs/m2_new     that new member alone;
 #   runs/m2_old0    the shipped member_0 alone.
 set -e
 cd "$(dirname "$0")/../.."  # the repository root
 source .venv/bin/activate
-NEW=runs/general_2x_v2_r30/checkpoints/step_0 E=src/sonobot/pretrained/ensemble SW=(--sweep-force 3 --sweep-period 8 --sweep-still-speed 5 --sweep-still-window 2)
+NEW=runs/general_2x_v2_r20/checkpoints/step_0 E=src/sonobot/pretrained/ensemble SW=(--sweep-force 3 --sweep-period 8 --sweep-still-speed 5 --sweep-still-window 2)
 for k in 0 1 2; do  # the shipped members as checkpoint folders (a member's SR model is the one beside it)
   [ -d runs/m2_member$k ] || { cp -r $E/member_$k runs/m2_member$k; cp $E/sr.pt runs/m2_member$k/; }
 done
 [ -d runs/m2_old0 ] || { cp -r runs/m2_member0 runs/m2_old0; cp runs/ensemble3_sweep_still/sweep.json runs/m2_old0/; }
-[ -d $NEW ] || { echo "no $NEW yet (results/motion2_s27/run.sh makes it): made runs/m2_old0 only" >&2; exit 0; }
+[ -d $NEW ] || { echo "no $NEW yet (results/motion2_s27/r20.sh makes it): made runs/m2_old0 only" >&2; exit 0; }
 [ -d runs/m2_swap ] || sonobot ensemble $NEW runs/m2_member1 runs/m2_member2 --out runs/m2_swap "${SW[@]}"
 [ -d runs/m2_new ] || { cp -r $NEW runs/m2_new; cp runs/ensemble3_sweep_still/sweep.json runs/m2_new/; }
