@@ -17,22 +17,8 @@ cd "$(dirname "$0")/../.."  # the repository root
 source results/data2x_s15/common.sh
 H=results/dagger30_s16
 R=runs/general_2x_r30
-if [ ! -d $R/checkpoints/step_0 ]; then
-    WS=runs/general_2x_ws21
-    if [ ! -d $R ] && [ -f $WS/progress.json ]; then
-        # the config.json that general_2x writes: the 20-round run's (written by it with 20
-        # rounds) with 30 rounds and this run's folder
-        mkdir -p $R
-        python - <<PY
-import json
-c = json.load(open("runs/general_2x/config.json"))
-c["bc"]["dagger_rounds"], c["run_dir"] = 30, "$R"
-json.dump(c, open("$R/config.json", "w"), indent=2)
-PY
-        cp runs/general_2x/sr.pt $R/sr.pt
-        cp -a $WS $R/warm_start
-    fi
-fi
+WS=runs/general_2x_ws21
+[ ! -d $R/checkpoints/step_0 ] && [ -f $WS/progress.json ] && from_warm_start runs/general_2x $R 30 $WS
 general_2x $R 0 30 $H/bc.json
 table1 $R/checkpoints/step_0 $H r30
 echo "dagger30 run.sh done $(date)"

@@ -28,6 +28,24 @@ general_2x() {
     cp "$R/bc.json" "$4"
 }
 
+# from_warm_start FROM R ROUNDS WS: the run folder R (left alone if it exists) that goes on from WS, a copy of run
+# FROM's warm start: FROM's config.json with ROUNDS DAgger rounds and R as its folder, FROM's SR model, WS as its
+# warm start. Rounds 0-K of a warm start do not depend on its number of rounds (round k's episodes are seeded by seed
+# + 10000 k, its fit by seed + k), so general_2x R then resumes FROM's warm start with another number of rounds.
+from_warm_start() {
+    [ -d "$2" ] && return 0
+    mkdir -p "$2"
+    python - "$1" "$2" "$3" <<'PY'
+import json, sys
+src, run, rounds = sys.argv[1:]
+c = json.load(open(f"{src}/config.json"))
+c["bc"]["dagger_rounds"], c["run_dir"] = int(rounds), run
+json.dump(c, open(f"{run}/config.json", "w"), indent=2)
+PY
+    cp "$1/sr.pt" "$2/sr.pt"
+    cp -a "$4" "$2/warm_start"
+}
+
 # table1 POLICY OUT TAG: Table I (ours, 30 trials per cell) of POLICY on seeds 5000-5029 and
 # 6000-6029 (or the first seeds of the sets in $SEEDS) into OUT/seed<seed>/, each seed set in two
 # halves run side by side (runs/t1_TAG_<seed>_{a,b}/ and their logs), then put together from the

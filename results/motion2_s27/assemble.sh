@@ -10,10 +10,15 @@ set -e
 cd "$(dirname "$0")/../.."  # the repository root
 source .venv/bin/activate
 NEW=runs/general_2x_v2_r20/checkpoints/step_0 E=src/sonobot/pretrained/ensemble SW=(--sweep-force 3 --sweep-period 8 --sweep-still-speed 5 --sweep-still-window 2)
-for k in 0 1 2; do  # the shipped members as checkpoint folders (a member's SR model is the one beside it)
+# with_sweep DIR CHECKPOINT [SR]: DIR, a copy of CHECKPOINT (with the SR model SR beside it, if given) and the sweep
+with_sweep() {
+  [ -d $1 ] && return 0
+  cp -r $2 $1; [ -z "$3" ] || cp $3 $1/; cp runs/ensemble3_sweep_still/sweep.json $1/
+}
+with_sweep runs/m2_old0 $E/member_0 $E/sr.pt
+[ -d $NEW ] || { echo "no $NEW yet (results/motion2_s27/r20.sh makes it): made runs/m2_old0 only" >&2; exit 0; }
+with_sweep runs/m2_new $NEW
+for k in 1 2; do  # the other shipped members as checkpoint folders (a member's SR model is the one beside it)
   [ -d runs/m2_member$k ] || { cp -r $E/member_$k runs/m2_member$k; cp $E/sr.pt runs/m2_member$k/; }
 done
-[ -d runs/m2_old0 ] || { cp -r runs/m2_member0 runs/m2_old0; cp runs/ensemble3_sweep_still/sweep.json runs/m2_old0/; }
-[ -d $NEW ] || { echo "no $NEW yet (results/motion2_s27/r20.sh makes it): made runs/m2_old0 only" >&2; exit 0; }
 [ -d runs/m2_swap ] || sonobot ensemble $NEW runs/m2_member1 runs/m2_member2 --out runs/m2_swap "${SW[@]}"
-[ -d runs/m2_new ] || { cp -r $NEW runs/m2_new; cp runs/ensemble3_sweep_still/sweep.json runs/m2_new/; }
