@@ -1,8 +1,8 @@
 #!/bin/bash
-# assemble.sh [ROUNDS]: session 27, after r20.sh (ROUNDS 20, the default) or run.sh (ROUNDS 30, session 28): the policy folders that results/motion2_s27/tuning/batch.sh compares, each with the shipped
-# configuration's gated sweep (runs/ensemble3_sweep_still's sweep.json: 3 N every 8 s while the probe moves < 5 mm/s
-# over 2 s):
-#   runs/m2_swap    the shipped ensemble with member_0 (seed 0, trained on motion v1) replaced by r20.sh's seed-0
+# assemble.sh [ROUNDS]: after r20.sh (ROUNDS 20, the default; session 27) or run.sh (ROUNDS 30; session 28), the
+# policy folders that results/motion2_s27/tuning/batch.sh compares, each with the shipped configuration's gated sweep
+# (runs/ensemble3_sweep_still's sweep.json: 3 N every 8 s while the probe moves < 5 mm/s over 2 s):
+#   runs/m2_swap    the shipped ensemble with member_0 (seed 0, trained on motion v1) replaced by the seed-0
 #                   member trained on motion v2 with ROUNDS DAgger rounds (runs/general_2x_v2_rROUNDS);
 #   runs/m2_new     that new member alone;
 #   runs/m2_old0    the shipped member_0 alone.
