@@ -1,0 +1,35 @@
+"""Session 28 scratch: the policy's own lateral command scaled by BOOST while the probe touches, under the centred
+configuration's finishers (../../track_s23/tuning/centred.py: the centrer's and the easer's terms are not scaled).
+Session 23 scaled it without the centring (phantom 2 moved 54 and 54 against 52 of 60); in the far misses the probe in
+contact moves ~8 mm/s while the phantom moves 12-14 mm/s under it (trace.py phantom2 interference-moved 9047 5 '{}'
+world).
+
+python boost.py SETTINGS PHANTOM COND SEED0 N OUT.json : SETTINGS {"boost": B} (JSON), as esc.py (SCRIPT of batch.sh)."""
+import json, sys
+from pathlib import Path
+import numpy as np
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "track_s23" / "tuning"))
+import centred as c  # noqa: E402
+
+settings, phantom, cond, seed0, n, out = json.loads(sys.argv[1]), sys.argv[2], sys.argv[3], int(sys.argv[4]), int(sys.argv[5]), sys.argv[6]
+boost, load = float(settings["boost"]), c.policy_or_shipped
+
+
+class Boosted:
+    """The loaded policy with its lateral command scaled by `boost` in contact."""
+    def __init__(self, policy):
+        self.policy = policy
+
+    def __getattr__(self, name):
+        return getattr(self.policy, name)
+
+    def act(self, obs, info=None):
+        a = np.array(self.policy.act(obs, info), dtype=np.float32)
+        if info is not None and info.get("in_contact"):
+            a[:2] = np.clip(a[:2] * boost, -1.0, 1.0)
+        return a
+
+
+c.policy_or_shipped = lambda p: Boosted(load(p))
+env, act = c.centred(phantom, cond)
+print(json.dumps(settings), phantom, cond, seed0, c.block(env, act, seed0, n, out), "/", n, flush=True)
