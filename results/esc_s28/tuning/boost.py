@@ -9,27 +9,21 @@ import json, sys
 from pathlib import Path
 import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "track_s23" / "tuning"))
-import centred as c  # noqa: E402
+from centred import block, centred  # noqa: E402
 
 settings, phantom, cond, seed0, n, out = json.loads(sys.argv[1]), sys.argv[2], sys.argv[3], int(sys.argv[4]), int(sys.argv[5]), sys.argv[6]
-boost, load = float(settings["boost"]), c.policy_or_shipped
+boost = float(settings["boost"])
 
 
-class Boosted:
-    """The loaded policy with its lateral command scaled by `boost` in contact."""
-    def __init__(self, policy):
-        self.policy = policy
-
-    def __getattr__(self, name):
-        return getattr(self.policy, name)
-
-    def act(self, obs, info=None):
-        a = np.array(self.policy.act(obs, info), dtype=np.float32)
+def boosted(act):
+    """`act` with its lateral command scaled by `boost` while the probe touches."""
+    def scaled(obs, info=None):
+        a = np.array(act(obs, info), dtype=np.float32)
         if info is not None and info.get("in_contact"):
             a[:2] = np.clip(a[:2] * boost, -1.0, 1.0)
         return a
+    return scaled
 
 
-c.policy_or_shipped = lambda p: Boosted(load(p))
-env, act = c.centred(phantom, cond)
-print(json.dumps(settings), phantom, cond, seed0, c.block(env, act, seed0, n, out), "/", n, flush=True)
+env, act = centred(phantom, cond, wrap=boosted)
+print(json.dumps(settings), phantom, cond, seed0, block(env, act, seed0, n, out), "/", n, flush=True)

@@ -18,7 +18,7 @@ def traced(obs, info):
     a = act(obs, info)
     if esc.log:
         d = (info["probe_position"] - info["target_position"])[:2] * 1e3
-        rows.append((float(np.dot(d, [-esc.axis[1], esc.axis[0]])), esc.log[3]))
+        rows.append((float(np.dot(d, esc.across)), esc.slope))
     return a
 for k in range(n):
     run_episode(env, traced, seed0 + k)

@@ -18,13 +18,19 @@ class ESC:
     def __init__(self, amp=2.0, period=1.0, gain=10.0, tau=1.0, avg=2.0, min_match=0.3, hz=10.0, force_scale=15.0):
         self.amp, self.period, self.gain, self.min_match, self.scale = amp, period, gain, min_match, force_scale
         self.a_hp, self.a_avg = 1 / (tau * hz), 1 / (avg * hz)
-        self.t_last, self.log = math.inf, None
+        self.t_last, self.log, self.slope = math.inf, None, None
+        """log: (y, yh, sh, slope, f) of the last step it acted on, None where it did not act."""
         self.reset()
 
     def reset(self):
         self.s_mean = self.y_mean = None
         self.sy = self.yy = 0.0
         self.axis = np.array([1.0, 0.0])
+
+    @property
+    def across(self):
+        """The unit vector across the array in the world's xy plane."""
+        return np.array([-self.axis[1], self.axis[0]])
 
     def __call__(self, action, info):
         t = float(info["time_s"])
@@ -34,7 +40,7 @@ class ESC:
         lat = np.asarray(info["us_lateral_offset"], float)[:2]
         if np.linalg.norm(lat) > 1e-6:
             self.axis = lat / np.linalg.norm(lat) * (1 if lat[0] >= 0 else -1)  # the array's axis, not the offset's sign
-        across = np.array([-self.axis[1], self.axis[0]])
+        across = self.across
         match = float(info["us_lateral_match"])
         if not info["in_contact"]:
             self.s_mean = None
@@ -52,7 +58,7 @@ class ESC:
         sh, yh = s - self.s_mean, y - self.y_mean
         self.sy += (sh * yh - self.sy) * self.a_avg
         self.yy += (yh * yh - self.yy) * self.a_avg
-        slope = self.sy / max(self.yy, 0.25)  # per mm
+        slope = self.slope = self.sy / max(self.yy, 0.25)  # per mm
         f = self.amp * math.sin(2 * math.pi * t / self.period) + self.gain * slope
         f = float(np.clip(f, -6.0, 6.0))
         out = np.array(action, dtype=np.float32)
@@ -71,7 +77,7 @@ if __name__ == "__main__":
         def traced(obs, info):
             a = act(obs, info)
             d = (info["probe_position"] - info["target_position"]) * 1e3
-            acr = np.dot(d[:2], [-esc.axis[1], esc.axis[0]]) if esc else float("nan")
+            acr = np.dot(d[:2], esc.across) if esc else float("nan")
             lg = " ".join(f"{v:.2f}" for v in esc.log) if esc and esc.log else "-"
             print(f"t={info['time_s']:.1f} c={int(info['in_contact'])} s={info['us_similarity']:.2f} m={info['us_lateral_match']:.2f} "
                   f"p-t=({d[0]:.1f},{d[1]:.1f}) across={acr:.1f} esc[y yh sh slope f]={lg}")
