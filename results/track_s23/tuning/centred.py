@@ -11,15 +11,17 @@ from sonobot.evaluation import run_episode
 from sonobot.experiments.robustness import CONDITIONS
 
 
-def centred(phantom, cond, centre=CentreConfig(), extra=(), policy="runs/ensemble3_sweep_still", wrap=None, **env_options):
+def centred(phantom, cond, centre=CentreConfig(), extra=(), policy="runs/ensemble3_sweep_still", wrap=None, ease=EaseConfig(),
+            **env_options):
     """(env, act) of Table I's cell PHANTOM COND with the configuration: `centre` the centrer's settings (None: no
     centrer), `extra` finishers applied after the easer, `policy` the policy folder in place of the shipped ensemble
     with the gated sweep, `wrap` a function of the policy's own ``act(obs, info)`` giving the act the finishers follow
-    (results/esc_s28/tuning/boost.py), `env_options` overriding the cell's env options."""
+    (results/esc_s28/tuning/boost.py), `ease` the easer's settings (results/chase_s29/tuning/chase.py),
+    `env_options` overriding the cell's env options."""
     policy = policy_or_shipped(policy)
     env = policy.make_env(phantom=phantom, terminate_on_success=True, **dict(CONDITIONS[cond], **env_options))
     act = policy.act if wrap is None else wrap(policy.act)
-    return env, searching_act(act, None if centre is None else USCentrer(centre), PressEaser(EaseConfig()), *extra)
+    return env, searching_act(act, None if centre is None else USCentrer(centre), PressEaser(ease), *extra)
 
 
 def block(env, act, seed0, n, out):
