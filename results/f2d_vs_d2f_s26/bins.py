@@ -2,9 +2,12 @@
 (results/f2d_vs_d2f_s26/f2d_vs_d2f.json, each seed's curve in `reward_curve_per_seed`), and 10k-step bins, the width
 of the 3-seed 100k study of sessions 3-7 (results/f2d_vs_d2f.json) and of session 20's first bin, from each run's
 episodes (results/f2d_vs_d2f_s26/runs/<arm>__s<seed>/curves.csv, copied from runs/f2d_vs_d2f_s26). Run from the
-repository root: python results/f2d_vs_d2f_s26/bins.py > results/f2d_vs_d2f_s26/bins.md"""
+repository root: python results/f2d_vs_d2f_s26/bins.py > results/f2d_vs_d2f_s26/bins.md, or with the OUT folder of
+`run.sh STEPS SEEDS OUT` (session 29), whose json it reads and whose first SEEDS seeds' runs it takes:
+python results/f2d_vs_d2f_s26/bins.py results/f2d_vs_d2f_s26/seeds5 > results/f2d_vs_d2f_s26/seeds5/bins.md"""
 
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -31,7 +34,7 @@ def table(curves: dict[str, np.ndarray], edges: list[float], old: list[str]) -> 
 
 
 def main() -> None:
-    new = json.loads((HERE / "f2d_vs_d2f.json").read_text())
+    new = json.loads((Path(sys.argv[1]) if len(sys.argv) > 1 else HERE).joinpath("f2d_vs_d2f.json").read_text())
     old = json.loads(Path("results/f2d_vs_d2f.json").read_text())
     steps, centres = new["study"]["steps"], new["budget_steps"]
     width = 2 * centres[0]
@@ -40,7 +43,8 @@ def main() -> None:
     print(f"The command's bins ({width / 1e3:g}k steps, `reward_curve_per_seed`):\n")
     table({a: np.array(new[a]["reward_curve_per_seed"], float) for a in ARMS}, [width * i for i in range(len(centres) + 1)], [])
     edges = [float(e) for e in range(0, steps + 1, 10_000)]
-    runs = {a: sorted(HERE.glob(f"runs/{a}__s*"), key=lambda p: int(p.name.split("__s")[1])) for a in ARMS}
+    runs = {a: sorted((p for p in HERE.glob(f"runs/{a}__s*") if int(p.name.split("__s")[1]) < new["study"]["seeds"]),
+                      key=lambda p: int(p.name.split("__s")[1])) for a in ARMS}
     print("\n10k-step bins (each run's curves.csv):\n")
     table({a: np.array([learning_curve(r, np.array(edges))["episode_reward"] for r in runs[a]]) for a in ARMS}, edges,
           [f"{old['f2d']['reward_curve_mean'][b]:.1f} / {old['d2f']['reward_curve_mean'][b]:.1f}" for b in range(len(edges) - 1)])
