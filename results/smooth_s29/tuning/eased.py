@@ -4,11 +4,11 @@ import sys
 from pathlib import Path
 import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "track_s23" / "tuning"))
-sys.argv, args = sys.argv[:1] + ['{"beta": %s}' % sys.argv[1], *sys.argv[2:4], "0", "0", "/dev/null"], sys.argv[1:]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 from centred import centred  # noqa: E402
+from smooth import low_passed  # noqa: E402
 from sonobot.agents.ease import PressEaser  # noqa: E402
 from sonobot.evaluation import run_episode  # noqa: E402
-import smooth  # noqa: E402  (its module-level block runs no episode: N is 0)
 
 log = []
 call = PressEaser.__call__
@@ -22,8 +22,8 @@ def counted(self, action, info):
 
 
 PressEaser.__call__ = counted
-beta, phantom, cond, seeds = float(args[0]), args[1], args[2], [int(s) for s in args[3:]]
-env, act = centred(phantom, cond, wrap=smooth.low_passed if beta > 0 else None)
+beta, phantom, cond, seeds = float(sys.argv[1]), sys.argv[2], sys.argv[3], [int(s) for s in sys.argv[4:]]
+env, act = centred(phantom, cond, wrap=(lambda a: low_passed(a, beta)) if beta > 0 else None)
 for seed in seeds:
     log.clear()
     r = run_episode(env, act, seed)

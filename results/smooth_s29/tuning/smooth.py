@@ -13,11 +13,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "track_s23" / "tuning"))
 from centred import block, centred  # noqa: E402
 
-settings = json.loads(sys.argv[1])
-beta = float(settings["beta"])
 
-
-def low_passed(act):
+def low_passed(act, beta):
     """`act` with its lateral command low-passed by `beta` while the probe touches."""
     state = {"prev": None}
 
@@ -31,6 +28,8 @@ def low_passed(act):
     return filtered
 
 
-env, act = centred(sys.argv[2], sys.argv[3], wrap=low_passed)
-print(json.dumps(settings), *sys.argv[2:4], sys.argv[4], block(env, act, int(sys.argv[4]), int(sys.argv[5]), sys.argv[6]),
-      "/", sys.argv[5], flush=True)
+if __name__ == "__main__":
+    settings = json.loads(sys.argv[1])
+    env, act = centred(sys.argv[2], sys.argv[3], wrap=lambda a: low_passed(a, float(settings["beta"])))
+    print(json.dumps(settings), *sys.argv[2:4], sys.argv[4], block(env, act, int(sys.argv[4]), int(sys.argv[5]), sys.argv[6]),
+          "/", sys.argv[5], flush=True)
