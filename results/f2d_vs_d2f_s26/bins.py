@@ -33,6 +33,13 @@ def table(curves: dict[str, np.ndarray], edges: list[float], old: list[str]) -> 
               + (f" {old[b]} |" if old else ""))
 
 
+def segment_end(run: Path, steps: int) -> float:
+    """The timestep at which the run's training stopped for a budget of `steps`: the first segment end in its
+    wall_time.csv at or past it (a run taken on to a larger budget has more episodes than the study at `steps` saw)."""
+    ends = [float(line.split(",")[0]) for line in (run / "wall_time.csv").read_text().split()]
+    return min((e for e in ends if e >= steps), default=np.inf)
+
+
 def main() -> None:
     new = json.loads((Path(sys.argv[1]) if len(sys.argv) > 1 else HERE).joinpath("f2d_vs_d2f.json").read_text())
     old = json.loads(Path("results/f2d_vs_d2f.json").read_text())
@@ -43,10 +50,11 @@ def main() -> None:
     print(f"The command's bins ({width / 1e3:g}k steps, `reward_curve_per_seed`):\n")
     table({a: np.array(new[a]["reward_curve_per_seed"], float) for a in ARMS}, [width * i for i in range(len(centres) + 1)], [])
     edges = [float(e) for e in range(0, steps + 1, 10_000)]
-    runs = {a: sorted((p for p in HERE.glob(f"runs/{a}__s*") if int(p.name.split("__s")[1]) < new["study"]["seeds"]),
-                      key=lambda p: int(p.name.split("__s")[1])) for a in ARMS}
+    seed = lambda run: int(run.name.split("__s")[1])  # noqa: E731
+    runs = {a: sorted((r for r in HERE.glob(f"runs/{a}__s*") if seed(r) < new["study"]["seeds"]), key=seed) for a in ARMS}
     print("\n10k-step bins (each run's curves.csv):\n")
-    table({a: np.array([learning_curve(r, np.array(edges))["episode_reward"] for r in runs[a]]) for a in ARMS}, edges,
+    table({a: np.array([learning_curve(r, np.array(edges), segment_end(r, steps))["episode_reward"] for r in runs[a]])
+           for a in ARMS}, edges,
           [f"{old['f2d']['reward_curve_mean'][b]:.1f} / {old['d2f']['reward_curve_mean'][b]:.1f}" for b in range(len(edges) - 1)])
     print("\nSuccess (evaluation episodes per seed):", ", ".join(
         f"{a} {' / '.join(f'{100 * v:.0f}%' for v in new[a]['success_rate_per_seed'])}" for a in ARMS))

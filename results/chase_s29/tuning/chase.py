@@ -6,13 +6,10 @@ misses the policy commands towards the target at 0.85 of the bound for most of t
 
 python chase.py SETTINGS PHANTOM COND SEED0 N OUT.json : SETTINGS EaseConfig fields (JSON), the SCRIPT of
 results/track_s23/tuning/pair.sh."""
-import json, sys
+import sys
 from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "track_s23" / "tuning"))
-from centred import block, centred  # noqa: E402
+from centred import centred, cli  # noqa: E402
 from sonobot.agents.ease import EaseConfig  # noqa: E402
 
-settings = json.loads(sys.argv[1])
-env, act = centred(sys.argv[2], sys.argv[3], ease=EaseConfig(**settings))
-print(json.dumps(settings), *sys.argv[2:5], block(env, act, int(sys.argv[4]), int(sys.argv[5]), sys.argv[6]), "/", sys.argv[5],
-      flush=True)
+cli(lambda settings, phantom, cond: centred(phantom, cond, ease=EaseConfig(**settings)))

@@ -5,17 +5,14 @@ contact moves ~8 mm/s while the phantom moves 12-14 mm/s under it (trace.py phan
 world).
 
 python boost.py SETTINGS PHANTOM COND SEED0 N OUT.json : SETTINGS {"boost": B} (JSON), as esc.py (SCRIPT of batch.sh)."""
-import json, sys
+import sys
 from pathlib import Path
 import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "track_s23" / "tuning"))
-from centred import block, centred  # noqa: E402
-
-settings, phantom, cond, seed0, n, out = json.loads(sys.argv[1]), sys.argv[2], sys.argv[3], int(sys.argv[4]), int(sys.argv[5]), sys.argv[6]
-boost = float(settings["boost"])
+from centred import centred, cli  # noqa: E402
 
 
-def boosted(act):
+def boosted(act, boost):
     """`act` with its lateral command scaled by `boost` while the probe touches."""
     def scaled(obs, info=None):
         a = np.array(act(obs, info), dtype=np.float32)
@@ -25,5 +22,4 @@ def boosted(act):
     return scaled
 
 
-env, act = centred(phantom, cond, wrap=boosted)
-print(json.dumps(settings), phantom, cond, seed0, block(env, act, seed0, n, out), "/", n, flush=True)
+cli(lambda settings, phantom, cond: centred(phantom, cond, wrap=lambda act: boosted(act, float(settings["boost"]))))

@@ -11,7 +11,7 @@ import json, math, sys
 from pathlib import Path
 import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "track_s23" / "tuning"))
-from centred import block, centred  # noqa: E402
+from centred import centred, cli  # noqa: E402
 
 
 class ESC:
@@ -67,23 +67,27 @@ class ESC:
         return out
 
 
-if __name__ == "__main__":
-    settings, phantom, cond, seed0 = json.loads(sys.argv[1]), sys.argv[2], sys.argv[3], int(sys.argv[4])
+def trace(settings, phantom, cond, seed):
+    """One episode step by step: the probe's offset, across the array too, and the finisher's log."""
+    from sonobot.evaluation import run_episode
+
     esc = ESC(**settings) if settings else None
     env, act = centred(phantom, cond, extra=(esc,) if esc else ())
-    if sys.argv[5] == "trace":
-        from sonobot.evaluation import run_episode
 
-        def traced(obs, info):
-            a = act(obs, info)
-            d = (info["probe_position"] - info["target_position"]) * 1e3
-            acr = np.dot(d[:2], esc.across) if esc else float("nan")
-            lg = " ".join(f"{v:.2f}" for v in esc.log) if esc and esc.log else "-"
-            print(f"t={info['time_s']:.1f} c={int(info['in_contact'])} s={info['us_similarity']:.2f} m={info['us_lateral_match']:.2f} "
-                  f"p-t=({d[0]:.1f},{d[1]:.1f}) across={acr:.1f} esc[y yh sh slope f]={lg}")
-            return a
-        r = run_episode(env, traced, seed0)
-        print(r.success, r.safety_violation, r.steps, r.final_offset_mm)
+    def traced(obs, info):
+        a = act(obs, info)
+        d = (info["probe_position"] - info["target_position"]) * 1e3
+        acr = np.dot(d[:2], esc.across) if esc else float("nan")
+        lg = " ".join(f"{v:.2f}" for v in esc.log) if esc and esc.log else "-"
+        print(f"t={info['time_s']:.1f} c={int(info['in_contact'])} s={info['us_similarity']:.2f} m={info['us_lateral_match']:.2f} "
+              f"p-t=({d[0]:.1f},{d[1]:.1f}) across={acr:.1f} esc[y yh sh slope f]={lg}")
+        return a
+    r = run_episode(env, traced, seed)
+    print(r.success, r.safety_violation, r.steps, r.final_offset_mm)
+
+
+if __name__ == "__main__":
+    if sys.argv[5] == "trace":
+        trace(json.loads(sys.argv[1]), sys.argv[2], sys.argv[3], int(sys.argv[4]))
     else:
-        n, out = int(sys.argv[5]), sys.argv[6]
-        print(json.dumps(settings), phantom, cond, seed0, block(env, act, seed0, n, out), "/", n, flush=True)
+        cli(lambda settings, phantom, cond: centred(phantom, cond, extra=(ESC(**settings),) if settings else ()))

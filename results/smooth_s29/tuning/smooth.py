@@ -7,11 +7,11 @@ for lag.
 python smooth.py SETTINGS PHANTOM COND SEED0 N OUT.json : SETTINGS {"beta": B} (JSON); the SCRIPT of
 results/track_s23/tuning/pair.sh, e.g. bash results/track_s23/tuning/pair.sh '{"beta": 0.5}' phantom2 moved 9000
 results/smooth_s29/tuning/episodes results/smooth_s29/tuning/smooth.py"""
-import json, sys
+import sys
 from pathlib import Path
 import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "track_s23" / "tuning"))
-from centred import block, centred  # noqa: E402
+from centred import centred, cli  # noqa: E402
 
 
 def low_passed(act, beta):
@@ -29,7 +29,4 @@ def low_passed(act, beta):
 
 
 if __name__ == "__main__":
-    settings = json.loads(sys.argv[1])
-    env, act = centred(sys.argv[2], sys.argv[3], wrap=lambda a: low_passed(a, float(settings["beta"])))
-    print(json.dumps(settings), *sys.argv[2:4], sys.argv[4], block(env, act, int(sys.argv[4]), int(sys.argv[5]), sys.argv[6]),
-          "/", sys.argv[5], flush=True)
+    cli(lambda settings, phantom, cond: centred(phantom, cond, wrap=lambda act: low_passed(act, float(settings["beta"]))))

@@ -1,7 +1,10 @@
 """The best measured Table I configuration (session 23): the shipped ensemble with session 19's gated sweep
 (runs/ensemble3_sweep_still), the centring by the US image and the eased press, for the tuning scripts that run it
-(trace.py here, results/flank_s25/tuning/guard.py, results/rate_s26/tuning/rate.py)."""
+(trace.py here, results/flank_s25/tuning/guard.py, results/rate_s26/tuning/rate.py), and `cli`, the command line of
+the scripts that pair.sh runs (results/esc_s28/tuning/esc.py and boost.py, results/smooth_s29/tuning/smooth.py,
+results/chase_s29/tuning/chase.py)."""
 import json
+import sys
 from dataclasses import asdict
 from sonobot.agents.centre import CentreConfig, USCentrer
 from sonobot.agents.ease import EaseConfig, PressEaser
@@ -29,3 +32,11 @@ def block(env, act, seed0, n, out):
     res = [asdict(run_episode(env, act, seed0 + k)) for k in range(n)]
     json.dump(res, open(out, "w"))
     return sum(r["success"] for r in res)
+
+
+def cli(make):
+    """SETTINGS PHANTOM COND SEED0 N OUT.json from the command line: `make(settings, phantom, cond)` gives (env, act) for
+    SETTINGS (JSON); N episodes from SEED0 are written to OUT and the number imaged printed after the arguments."""
+    settings, phantom, cond, seed0, n, out = json.loads(sys.argv[1]), *sys.argv[2:4], int(sys.argv[4]), int(sys.argv[5]), sys.argv[6]
+    env, act = make(settings, phantom, cond)
+    print(json.dumps(settings), phantom, cond, seed0, block(env, act, seed0, n, out), "/", n, flush=True)

@@ -146,10 +146,11 @@ def train_and_evaluate(study: StudyConfig, arm: Arm, seed: int) -> dict:
             "checkpoint": str(ckpt), "train_wall_s": wall, **summary}
 
 
-def learning_curve(run_dir: Path, bins: np.ndarray) -> dict[str, np.ndarray]:
-    """Mean episode reward and success rate of the episodes ending in each bin of timesteps."""
+def learning_curve(run_dir: Path, bins: np.ndarray, max_timesteps: float = np.inf) -> dict[str, np.ndarray]:
+    """Mean episode reward and success rate of the episodes ending in each bin of timesteps (those past the last
+    edge count in the last bin), leaving out episodes ending after `max_timesteps`."""
     path = run_dir / "curves.csv"
-    rows = list(csv.DictReader(path.open())) if path.exists() else []
+    rows = [r for r in csv.DictReader(path.open()) if float(r["timesteps"]) <= max_timesteps] if path.exists() else []
     t = np.array([float(r["timesteps"]) for r in rows])
     out = {}
     for key in ("episode_reward", "success"):
