@@ -40,7 +40,7 @@ def test_pipelines_experiment_writes_its_files_and_resumes(tmp_path, sr_checkpoi
 
 def test_f2d_vs_d2f_experiment_trains_both_action_modes(tmp_path, sr_checkpoint):
     args = ["experiment", "f2d-vs-d2f", *tiny(seeds=1), "--sr", str(sr_checkpoint),
-            "--root", str(tmp_path / "runs"), "--out-dir", str(tmp_path / "results")]
+            "--root", str(tmp_path / "runs"), "--out-dir", str(tmp_path / "results"), "--budget-episodes", "1"]
     proc = sonobot(*args)
     assert proc.returncode == 0, proc.stderr[-3000:]
     summary = json.loads((tmp_path / "results" / "f2d_vs_d2f.json").read_text())
@@ -52,6 +52,14 @@ def test_f2d_vs_d2f_experiment_trains_both_action_modes(tmp_path, sr_checkpoint)
         assert curve["reward_curve_per_seed"] == [curve["reward_curve_mean"]]
         assert all(v in (None, 0.0) for v in curve["reward_curve_seed_std"]) and len(curve["reward_curve_seed_std"]) == 10
     assert (tmp_path / "results" / "f2d_vs_d2f.png").exists()
+    # --budget-episodes: every run's checkpoint at each 32-step budget, one episode each, cached in the run dir
+    assert summary["checkpoint_steps"] == [32, 64] and summary["checkpoint_episodes"] == 1
+    assert isinstance(summary["f2d_higher_checkpoint_reward_at_every_budget"], bool)
+    for arm in ("f2d", "d2f"):
+        cached = [json.loads((tmp_path / "runs" / f"{arm}__s0" / f"reward_step_{b}_1000_1.json").read_text()) for b in (32, 64)]
+        assert summary[arm]["checkpoint_reward_per_seed"] == [[round(c["episode_reward"][0], 3) for c in cached]]
+        assert all(c["episode_reward"][0] < 0 for c in cached)  # a 2 s episode away from the target: distance penalties
+    assert (tmp_path / "results" / "f2d_vs_d2f_checkpoints.png").stat().st_size > 1000
     run_cfg = json.loads((tmp_path / "runs" / "d2f__s0" / "config.json").read_text())
     assert run_cfg["action_mode"] == "position" and run_cfg["env_options"]["stiffness_range"] == [1.0, 6.0]
 
@@ -59,6 +67,20 @@ def test_f2d_vs_d2f_experiment_trains_both_action_modes(tmp_path, sr_checkpoint)
 def test_bad_study_options_are_refused(tmp_path):
     proc = sonobot("experiment", "pipelines", "--steps", "0", "--root", str(tmp_path))
     assert proc.returncode != 0 and "steps" in proc.stderr
+    proc = sonobot("experiment", "f2d-vs-d2f", "--budget-episodes", "-1", "--root", str(tmp_path))
+    assert proc.returncode != 0 and "--budget-episodes" in proc.stderr
+    assert not any(tmp_path.iterdir())  # refused before any run starts
+
+
+def test_checkpoint_at_takes_the_first_checkpoint_of_the_budget(tmp_path):
+    from sonobot.experiments.learning import checkpoint_at
+
+    for steps in (5000, 10000, 10240, 30720):
+        (tmp_path / "checkpoints" / f"step_{steps}").mkdir(parents=True)
+    (tmp_path / "checkpoints" / "latest").write_text("step_30720")
+    assert checkpoint_at(tmp_path, 10000, 5000).name == "step_10000"
+    assert checkpoint_at(tmp_path, 30000, 5000).name == "step_30720"  # saved on the first step past 30000
+    assert checkpoint_at(tmp_path, 15000, 5000) is None and checkpoint_at(tmp_path, 35000, 5000) is None
 
 
 def test_study_options_set_the_labelling_controller_of_every_warm_started_arm(tmp_path):

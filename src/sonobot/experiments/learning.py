@@ -171,6 +171,66 @@ def study_curves(study: StudyConfig, arms: list[Arm], n_bins: int = 20) -> tuple
     return centres, curves
 
 
+def checkpoint_budgets(study: StudyConfig) -> np.ndarray:
+    """The budgets (steps) at which every run of `study` saved a checkpoint: multiples of its checkpoint period."""
+    return np.arange(study.checkpoint_every, study.steps + 1, study.checkpoint_every)
+
+
+def checkpoint_at(run_dir: Path, budget: int, every: int) -> Path | None:
+    """The checkpoint a run saved at `budget` steps: its first at or past `budget` and short of `budget` + `every`
+    (checkpoints are saved on the first step past each multiple of `every`); None if it has none there."""
+    found = []
+    for path in (run_dir / "checkpoints").glob("step_*"):
+        steps = path.name.removeprefix("step_")
+        if path.is_dir() and steps.isdigit() and budget <= int(steps) < budget + every:
+            found.append((int(steps), path))
+    return min(found)[1] if found else None
+
+
+def episode_reward(env, act, seed: int) -> float:
+    """Summed reward of one episode of `act` from ``env.reset(seed=seed)`` to termination or truncation."""
+    obs, info = env.reset(seed=seed)
+    total, done = 0.0, False
+    while not done:
+        obs, reward, terminated, truncated, info = env.step(act(obs, info))
+        total += float(reward)
+        done = terminated or truncated
+    return total
+
+
+def checkpoint_reward(ckpt: Path, episodes: int, eval_seed: int) -> float:
+    """Mean summed reward of the policy at `ckpt` over `episodes` deterministic episodes (reset seeds `eval_seed`, +1,
+    ...) in the run's own training env: the reward the run has reached at that budget. Each episode's reward is cached
+    in the run directory (``reward_{checkpoint}_{eval_seed}_{episodes}.json``)."""
+    from sonobot.agents.policy import TrainedPolicy
+
+    cache = ckpt.parent.parent / f"reward_{ckpt.name}_{eval_seed}_{episodes}.json"
+    if cache.exists():
+        rewards = json.loads(cache.read_text())["episode_reward"]
+    else:
+        policy = TrainedPolicy(ckpt)
+        env = policy.make_env()
+        rewards = [round(episode_reward(env, policy.act, eval_seed + k), 4) for k in range(episodes)]
+        env.close()
+        write_json(cache, {"checkpoint": str(ckpt), "eval_seed": eval_seed, "episode_reward": rewards})
+    return float(np.mean(rewards))
+
+
+def study_checkpoint_rewards(study: StudyConfig, arms: list[Arm], episodes: int) -> tuple[np.ndarray, dict]:
+    """The checkpoint budgets and, per arm, :func:`checkpoint_reward` of every seed at each (seeds x budgets; nan where
+    a run has no checkpoint at a budget), on the same `episodes` episodes from the study's evaluation seed."""
+    budgets = checkpoint_budgets(study)
+    out = {}
+    for arm in arms:
+        rows = []
+        for seed in range(study.seeds):
+            run_dir = Path(train_config(study, arm, seed).run_dir)
+            ckpts = [checkpoint_at(run_dir, int(b), study.checkpoint_every) for b in budgets]
+            rows.append([np.nan if c is None else checkpoint_reward(c, episodes, study.eval_seed) for c in ckpts])
+        out[arm.name] = {"checkpoint_reward": np.array(rows, dtype=float).reshape(study.seeds, budgets.size)}
+    return budgets, out
+
+
 def seed_mean(curve: np.ndarray) -> np.ndarray:
     """Mean over seeds (axis 0) of a (seeds x bins) curve; nan where no seed has an episode."""
     with warnings.catch_warnings():
@@ -186,16 +246,22 @@ def seed_std(curve: np.ndarray) -> np.ndarray:
         return np.nanstd(curve, 0)
 
 
-def plot_curves(centres: np.ndarray, curves: dict, path: Path, title: str) -> None:
-    """Mean over seeds (line) and min-max spread (band) of reward and success rate."""
+CURVE_PANELS = (("episode_reward", "episode reward"), ("success", "rollout success rate"))
+"""The panels of :func:`plot_curves` by default: (key of the curves, y label)."""
+
+
+def plot_curves(centres: np.ndarray, curves: dict, path: Path, title: str, panels=CURVE_PANELS) -> None:
+    """Mean over seeds (line) and min-max spread (band) of each panel's curve (default: reward and success rate)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.5 * len(panels), 4), squeeze=False)
+    axes = axes[0]
+    keys = [key for key, _ in panels]
     for name, c in curves.items():
-        for ax, key in zip(axes, ("episode_reward", "success")):
+        for ax, key in zip(axes, keys):
             with warnings.catch_warnings():  # bins without episodes (all-nan columns) stay empty
                 warnings.simplefilter("ignore", RuntimeWarning)
                 lo, hi = np.nanmin(c[key], 0), np.nanmax(c[key], 0)
@@ -203,9 +269,8 @@ def plot_curves(centres: np.ndarray, curves: dict, path: Path, title: str) -> No
             ok = np.isfinite(mean)  # bins where some seed ended an episode: joined over the empty ones
             (line,) = ax.plot(centres[ok], mean[ok], label=name, marker="o" if not ok.all() else None, markersize=3)
             ax.fill_between(centres[ok], lo[ok], hi[ok], color=line.get_color(), alpha=0.2)
-    axes[0].set_ylabel("episode reward")
-    axes[1].set_ylabel("rollout success rate")
-    for ax in axes:
+    for ax, (_, label) in zip(axes, panels):
+        ax.set_ylabel(label)
         ax.set_xlabel("PPO steps")
         ax.grid(alpha=0.3)
     axes[0].legend()
