@@ -1,10 +1,12 @@
 """The machine description that bench and experiment outputs carry."""
 
 import json
+from pathlib import Path
 
 import numpy as np
+import pytest
 
-from sonobot.utils.timing import CPU_FLAGS, PACKAGES, machine
+from sonobot.utils.timing import CPU_FLAGS, PACKAGES, machine, write_json
 
 
 def test_machine_names_the_versions_a_trajectory_depends_on():
@@ -13,3 +15,23 @@ def test_machine_names_the_versions_a_trajectory_depends_on():
     assert m["packages"]["numpy"] == np.__version__ and m["packages"]["pybullet"] is not None
     assert set(m["cpu_flags"]) <= set(CPU_FLAGS) and m["cores"] >= 1 and m["cpu"]
     assert json.loads(json.dumps(m)) == m  # it goes into JSON files as it is
+
+
+def test_write_json_replaces_the_file_whole_and_leaves_nothing_beside_it(tmp_path, monkeypatch):
+    path = tmp_path / "deep" / "out.json"
+    write_json(path, {"a": 1})
+    write_json(path, {"b": [1.5, None]})
+    assert json.loads(path.read_text()) == {"b": [1.5, None]}
+    assert [p.name for p in path.parent.iterdir()] == ["out.json"]
+
+    real_write = Path.write_text
+
+    def disk_full(self, text, *args, **kwargs):  # half the text written, then the failure
+        real_write(self, text[: len(text) // 2])
+        raise OSError("disk full")
+
+    monkeypatch.setattr(Path, "write_text", disk_full)
+    with pytest.raises(OSError, match="disk full"):
+        write_json(path, {"c": 3})
+    assert json.loads(path.read_text()) == {"b": [1.5, None]}  # the old file as it was, nothing left beside it
+    assert [p.name for p in path.parent.iterdir()] == ["out.json"]

@@ -57,12 +57,18 @@ def machine() -> dict:
 
 
 def write_json(path: str | Path | None, data: dict) -> None:
-    """Write `data` as indented JSON to `path` (parent folders created); no-op if None."""
+    """Write `data` as indented JSON to `path` (parent folders created); no-op if None. The file appears whole or not
+    at all (written beside it, then renamed): a run stopped mid-write leaves no corrupt cache or result."""
     if path is None:
         return
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(data, indent=2) + "\n")
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(json.dumps(data, indent=2) + "\n")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
 
 
 def write_csv(path: str | Path, rows: list[dict], fields: list[str] | tuple[str, ...] | None = None) -> None:
