@@ -59,7 +59,7 @@ def add_checkpoint_rewards(study, summary: dict, out: Path, episodes: int) -> No
     summary["f2d_higher_checkpoint_reward_at_every_budget"] = higher_everywhere(
         np.array(summary["f2d"]["checkpoint_reward_mean"], float), np.array(summary["d2f"]["checkpoint_reward_mean"], float))
     plot_curves(budgets, rewards, out / "f2d_vs_d2f_checkpoints.png",
-                f"F2D vs D2F: the policy at each budget, {episodes} deterministic episodes, {study.seeds} seeds",
+                f"F2D vs D2F: each checkpoint, {episodes} episodes, {study.seeds} seeds",
                 panels=(("checkpoint_reward", "episode reward of the checkpoint"),))
 
 

@@ -257,7 +257,7 @@ def plot_curves(centres: np.ndarray, curves: dict, path: Path, title: str, panel
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, len(panels), figsize=(5.5 * len(panels), 4), squeeze=False)
+    fig, axes = plt.subplots(1, len(panels), figsize=(max(5.5 * len(panels), 7.0), 4), squeeze=False)
     axes = axes[0]
     keys = [key for key, _ in panels]
     for name, c in curves.items():
