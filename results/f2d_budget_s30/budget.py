@@ -16,9 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-
-def mean_se(values: np.ndarray) -> tuple[float, float]:
-    return float(values.mean()), float(values.std(ddof=1) / np.sqrt(values.size))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "f2d_vs_d2f_s26"))
+from bins import table  # noqa: E402
 
 
 def main(out: Path) -> None:
@@ -28,14 +27,7 @@ def main(out: Path) -> None:
     print(f"The policy each run has reached at every budget: its checkpoint, deterministic, {summary['checkpoint_episodes']} "
           f"episodes (reset seeds {summary['study']['eval_seed']} ..), {seeds} training seeds per arm; "
           f"`f2d_higher_checkpoint_reward_at_every_budget`: {summary['f2d_higher_checkpoint_reward_at_every_budget']}\n")
-    print("| budget (k steps) | F2D mean ± SE | D2F mean ± SE | F2D − D2F ± SE | in SE | F2D seeds above the D2F mean |")
-    print("|---|---|---|---|---|---|")
-    for k, step in enumerate(summary["checkpoint_steps"]):
-        f, d = per_seed["f2d"][:, k], per_seed["d2f"][:, k]
-        (fm, fse), (dm, dse) = mean_se(f), mean_se(d)
-        se = float(np.hypot(fse, dse))
-        print(f"| {step / 1000:g} | {fm:.1f} ± {fse:.1f} | {dm:.1f} ± {dse:.1f} | {fm - dm:+.1f} ± {se:.1f} | {(fm - dm) / se:+.1f} | "
-              f"{int((f > dm).sum())} of {seeds} |")
+    table(per_seed, [f"{step / 1000:g}" for step in summary["checkpoint_steps"]], [], what="budget")
     print("\nPer seed (0 ..), F2D // D2F:\n")
     for k, step in enumerate(summary["checkpoint_steps"]):
         print(f"- {step / 1000:g}k: " + " / ".join(f"{v:.1f}" for v in per_seed["f2d"][:, k]) + " // "

@@ -18,17 +18,23 @@ HERE = Path("results/f2d_vs_d2f_s26")
 ARMS = ("f2d", "d2f")
 
 
-def table(curves: dict[str, np.ndarray], edges: list[float], old: list[str]) -> None:
-    """One row per bin: each arm's mean and standard error over seeds, and the difference."""
-    print("| bin (k steps) | F2D mean ± SE | D2F mean ± SE | F2D − D2F ± SE | in SE | F2D seeds above the D2F mean |"
+def bin_labels(edges: list[float]) -> list[str]:
+    """"a-b" in k steps for each bin between `edges`."""
+    return [f"{a / 1e3:g}-{b / 1e3:g}" for a, b in zip(edges[:-1], edges[1:])]
+
+
+def table(curves: dict[str, np.ndarray], labels: list[str], old: list[str], what: str = "bin") -> None:
+    """One row per column of the (seeds x columns) curves, labelled `labels` under "`what` (k steps)": each arm's mean
+    and standard error over seeds, and the difference (also results/f2d_budget_s30/budget.py's table)."""
+    print(f"| {what} (k steps) | F2D mean ± SE | D2F mean ± SE | F2D − D2F ± SE | in SE | F2D seeds above the D2F mean |"
           + (" 3-seed study (sessions 3-7), F2D / D2F |" if old else ""))
     print("|---|---|---|---|---|---|" + ("---|" if old else ""))
     f, d = curves["f2d"], curves["d2f"]
-    for b in range(len(edges) - 1):
+    for b, label in enumerate(labels):
         fb, db = f[:, b], d[:, b]
         sf, sd = fb.std(ddof=1) / np.sqrt(fb.size), db.std(ddof=1) / np.sqrt(db.size)
         diff, se = fb.mean() - db.mean(), float(np.hypot(sf, sd))
-        print(f"| {edges[b] / 1e3:g}-{edges[b + 1] / 1e3:g} | {fb.mean():.1f} ± {sf:.1f} | {db.mean():.1f} ± {sd:.1f} | "
+        print(f"| {label} | {fb.mean():.1f} ± {sf:.1f} | {db.mean():.1f} ± {sd:.1f} | "
               f"{diff:+.1f} ± {se:.1f} | {diff / se:+.1f} | {int((fb > db.mean()).sum())} of {fb.size} |"
               + (f" {old[b]} |" if old else ""))
 
@@ -48,13 +54,13 @@ def main() -> None:
     print(f"F2D against D2F, {new['study']['seeds']} training seeds per arm, {steps} steps; "
           f"`f2d_higher_reward_at_every_budget`: {new['f2d_higher_reward_at_every_budget']}\n")
     print(f"The command's bins ({width / 1e3:g}k steps, `reward_curve_per_seed`):\n")
-    table({a: np.array(new[a]["reward_curve_per_seed"], float) for a in ARMS}, [width * i for i in range(len(centres) + 1)], [])
+    table({a: np.array(new[a]["reward_curve_per_seed"], float) for a in ARMS}, bin_labels([width * i for i in range(len(centres) + 1)]), [])
     edges = [float(e) for e in range(0, steps + 1, 10_000)]
     seed = lambda run: int(run.name.split("__s")[1])  # noqa: E731
     runs = {a: sorted((r for r in HERE.glob(f"runs/{a}__s*") if seed(r) < new["study"]["seeds"]), key=seed) for a in ARMS}
     print("\n10k-step bins (each run's curves.csv):\n")
     table({a: np.array([learning_curve(r, np.array(edges), segment_end(r, steps))["episode_reward"] for r in runs[a]])
-           for a in ARMS}, edges,
+           for a in ARMS}, bin_labels(edges),
           [f"{old['f2d']['reward_curve_mean'][b]:.1f} / {old['d2f']['reward_curve_mean'][b]:.1f}" for b in range(len(edges) - 1)])
     print("\nSuccess (evaluation episodes per seed):", ", ".join(
         f"{a} {' / '.join(f'{100 * v:.0f}%' for v in new[a]['success_rate_per_seed'])}" for a in ARMS))
