@@ -23,13 +23,16 @@ def bin_labels(edges: list[float]) -> list[str]:
     return [f"{a / 1e3:g}-{b / 1e3:g}" for a, b in zip(edges[:-1], edges[1:])]
 
 
-def table(curves: dict[str, np.ndarray], labels: list[str], old: list[str], what: str = "bin") -> None:
+def table(curves: dict[str, np.ndarray], labels: list[str], old: list[str], what: str = "bin",
+          arms: tuple[tuple[str, str], tuple[str, str]] = (("f2d", "F2D"), ("d2f", "D2F"))) -> None:
     """One row per column of the (seeds x columns) curves, labelled `labels` under "`what` (k steps)": each arm's mean
-    and standard error over seeds, and the difference (also results/f2d_budget_s30/budget.py's table)."""
-    print(f"| {what} (k steps) | F2D mean ± SE | D2F mean ± SE | F2D − D2F ± SE | in SE | F2D seeds above the D2F mean |"
+    and standard error over seeds, and the difference, for the two `arms` (key in `curves`, name in the header; also
+    the tables of results/f2d_budget_s30/budget.py and results/p2_scratch_s31/bins.py)."""
+    (a, na), (b, nb) = arms
+    print(f"| {what} (k steps) | {na} mean ± SE | {nb} mean ± SE | {na} − {nb} ± SE | in SE | {na} seeds above the {nb} mean |"
           + (" 3-seed study (sessions 3-7), F2D / D2F |" if old else ""))
     print("|---|---|---|---|---|---|" + ("---|" if old else ""))
-    f, d = curves["f2d"], curves["d2f"]
+    f, d = curves[a], curves[b]
     for b, label in enumerate(labels):
         fb, db = f[:, b], d[:, b]
         sf, sd = fb.std(ddof=1) / np.sqrt(fb.size), db.std(ddof=1) / np.sqrt(db.size)

@@ -17,10 +17,12 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "track_s23" / "tuning"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "glide_s30" / "tuning"))
 from centred import centred, cli  # noqa: E402
+from glide import Glider  # noqa: E402
 
 
-class Hopper:
+class Hopper(Glider):
     def __init__(self, above=0.7, after_s=0.5, release=0.4, touch=0.1, glide_s=0.5, look_s=0.3, gate=0.55, hold_s=1.5):
         self.above, self.after_s, self.release, self.touch = above, after_s, release, touch
         self.glide_s, self.look_s, self.gate, self.hold_s = glide_s, look_s, gate, hold_s
@@ -49,12 +51,7 @@ class Hopper:
             phase = (t - self._since - self.after_s) % (self.glide_s + self.look_s)
             light = phase < self.glide_s - 1e-9
         self._was_light = light
-        if not light:
-            return action
-        self.steps += 1
-        out = np.array(action, dtype=np.float32)
-        out[2] = max(float(out[2]), -self.touch)  # no more press than the light touch
-        return out
+        return self.lighten(action) if light else action
 
 
 if __name__ == "__main__":

@@ -38,11 +38,13 @@ class Glider:
             self._since = t
         if self._since is not None and t - self._since >= self.after_s:
             self.gliding = True
-        if not self.gliding:
-            return action
+        return self.lighten(action) if self.gliding else action
+
+    def lighten(self, action):
+        """The action with no more press than the light touch (also results/gate_s31/tuning/hop.py's)."""
         self.steps += 1
         out = np.array(action, dtype=np.float32)
-        out[2] = max(float(out[2]), -self.touch)  # no more press than the light touch
+        out[2] = max(float(out[2]), -self.touch)
         return out
 
 
