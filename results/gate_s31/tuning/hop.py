@@ -4,7 +4,7 @@ configuration (../../track_s23/tuning/centred.py).
 The glide lightened the press to a touch once the policy had commanded near the lateral bound in contact for a while,
 and lost images near the target, where the policy still commands near the bound and a light touch shows no image
 (the dome at 4 N: no image on the target; results/gate_s31/tuning/simdist.txt: at full press the similarity is
-0.58-0.85 within 4 mm, under 0.58 in nine of ten steps beyond 7 mm). The hopper glides in bursts of `glide_s`, each
+0.58-0.85 within 4 mm, at most 0.58 in nine of ten steps beyond 7 mm). The hopper glides in bursts of `glide_s`, each
 followed by a look of `look_s` at the policy's own press; a look whose similarity (after its first step, while the press
 builds up) reaches `gate` ends the chase, and so does any full-press step at or above it: then no glide for `hold_s`
 (longer than the env's 1 s hold). It reads only the policy's action, the contact, the time and the similarity.
