@@ -1,11 +1,10 @@
 """Pipeline p2 against ours, both trained by PPO from scratch with the options of the F2D arm of
 results/f2d_vs_d2f_s26/run.sh (run.sh here): the mean episode reward per 10k-step bin of training episodes with its
-standard error over seeds, and the share of training episodes that reached a coupled US image (force_mean_n > 0 in
-curves.csv: the force and US state that p2 adds are zero until then). p2's runs: runs/p2__s<seed>/ here (curves.csv
+standard error over seeds, and the share of training episodes that reached a coupled US image (learning_curve's `coupled`:
+the force and US state that p2 adds are zero until then). p2's runs: runs/p2__s<seed>/ here (curves.csv
 and wall_time.csv copied from runs/p2_scratch_s31); ours: results/f2d_vs_d2f_s26/runs/f2d__s<seed>/, the same first
 seeds. Run from the repository root: python results/p2_scratch_s31/bins.py > results/p2_scratch_s31/bins.md"""
 
-import csv
 import json
 import sys
 from pathlib import Path
@@ -21,15 +20,6 @@ HERE = Path("results/p2_scratch_s31")
 OURS = Path("results/f2d_vs_d2f_s26")
 
 
-def coupled_share(run: Path, edges: np.ndarray, max_timesteps: float) -> np.ndarray:
-    """Share of the run's training episodes ending in each bin that had a coupled US image at some step."""
-    rows = [r for r in csv.DictReader((run / "curves.csv").open()) if float(r["timesteps"]) <= max_timesteps]
-    t = np.array([float(r["timesteps"]) for r in rows])
-    coupled = np.array([float(r["force_mean_n"]) > 0 for r in rows])
-    idx = np.digitize(t, edges[1:-1])
-    return np.array([coupled[idx == i].mean() if np.any(idx == i) else np.nan for i in range(len(edges) - 1)])
-
-
 def main() -> None:
     res = json.loads((HERE / "pipelines.json").read_text())
     steps, seeds = res["study"]["steps"], res["study"]["seeds"]
@@ -39,10 +29,10 @@ def main() -> None:
     labels = bin_labels(list(edges))
     print(f"p2 against ours, PPO from scratch, {seeds} training seeds per pipeline (0-{seeds - 1}), {steps} steps\n")
     print("Mean episode reward of the training episodes per 10k-step bin:\n")
-    table({a: np.array([learning_curve(r, edges, segment_end(r, steps))["episode_reward"] for r in rs]) for a, rs in runs.items()},
-          labels, [], arms=(("ours", "ours"), ("p2", "p2")))
+    curves = {a: [learning_curve(r, edges, segment_end(r, steps)) for r in rs] for a, rs in runs.items()}
+    table({a: np.array([c["episode_reward"] for c in cs]) for a, cs in curves.items()}, labels, [], arms=(("ours", "ours"), ("p2", "p2")))
     print("\nShare of training episodes with a coupled US image, mean over seeds (each seed's):\n")
-    shares = {a: np.array([coupled_share(r, edges, segment_end(r, steps)) for r in rs]) for a, rs in runs.items()}
+    shares = {a: np.array([c["coupled"] for c in cs]) for a, cs in curves.items()}
     print("| bin (k steps) | ours | p2 |\n|---|---|---|")
     for b, label in enumerate(labels):
         cells = [f"{100 * v[:, b].mean():.0f}% ({' / '.join(f'{100 * x:.0f}' for x in v[:, b])})" for v in (shares["ours"], shares["p2"])]

@@ -26,7 +26,6 @@ for seed in seeds:
                          float(np.hypot(a[0], a[1]))))
     print(seed, info["is_success"], flush=True)
 r = np.array(rows)
-np.save(f"/tmp/simdist_{phantom}_{cond}.npy", r)
 for lo, hi in ((0, 2), (2, 4), (4, 7), (7, 10), (10, 15), (15, 25), (25, 100)):
     m = (r[:, 1] >= lo) & (r[:, 1] < hi)
     if m.any():

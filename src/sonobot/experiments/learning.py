@@ -147,14 +147,17 @@ def train_and_evaluate(study: StudyConfig, arm: Arm, seed: int) -> dict:
 
 
 def learning_curve(run_dir: Path, bins: np.ndarray, max_timesteps: float = np.inf) -> dict[str, np.ndarray]:
-    """Mean episode reward and success rate of the episodes ending in each bin of timesteps (those past the last
-    edge count in the last bin), leaving out episodes ending after `max_timesteps`."""
+    """Mean episode reward, success rate and ``coupled`` share (episodes with a coupled US image at some step: a
+    mean force while coupled above 0) of the episodes ending in each bin of timesteps (those past the last edge count
+    in the last bin), leaving out episodes ending after `max_timesteps`."""
     path = run_dir / "curves.csv"
     rows = [r for r in csv.DictReader(path.open()) if float(r["timesteps"]) <= max_timesteps] if path.exists() else []
     t = np.array([float(r["timesteps"]) for r in rows])
+    values = {"episode_reward": lambda r: float(r["episode_reward"]), "success": lambda r: float(r["success"]),
+              "coupled": lambda r: float(float(r["force_mean_n"]) > 0)}
     out = {}
-    for key in ("episode_reward", "success"):
-        v = np.array([float(r[key]) for r in rows])
+    for key, value in values.items():
+        v = np.array([value(r) for r in rows])
         idx = np.digitize(t, bins[1:-1]) if t.size else np.array([], dtype=int)
         out[key] = np.array([v[idx == i].mean() if np.any(idx == i) else np.nan for i in range(len(bins) - 1)])
     return out
