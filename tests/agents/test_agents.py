@@ -89,12 +89,14 @@ def test_evaluate_command_writes_the_figures(trained_run, tmp_path):
     searched = tmp_path / "searched.json"
     proc = sonobot("evaluate", "--policy", str(latest), "--episodes", "1", "--seed", "5", "--us-search", "--ease-press",
                    "--ease-settings", '{"factor": 0.3}', "--us-centre", "--us-centre-settings", '{"gain_n_per_mm": 2}',
-                   "--json", str(searched))
+                   "--force-frame", "surface", "--across-gain", "--json", str(searched))
     assert proc.returncode == 0, proc.stderr[-2000:]
     recorded = json.loads(searched.read_text())
     assert recorded["us_search"]["amplitude_mm"] == [10.0, 8.0]  # the finishers' settings are recorded
     assert recorded["ease_press"]["factor"] == 0.3 and res["ease_press"] is None
     assert recorded["us_centre"] == {"gain_n_per_mm": 2, "min_match": 0.5} and res["us_centre"] is None
+    assert recorded["env_options"] == {"force_frame": "surface"} and res["env_options"] == {}
+    assert recorded["across_gain"] == {"gain": 1.6, "max_tilt_deg": 90.0} and res["across_gain"] is None
 
 
 def test_evaluation_is_deterministic_per_seed(trained_run):

@@ -60,7 +60,7 @@ def test_centre_settings_from_the_command_line():
                               (True, '{"nope": 1}', "CentreConfig fields"), (True, '{"min_match": 2}', "CentreConfig.min_match")):
         with pytest.raises(ValueError, match=message):
             centre_config_from_args(Namespace(us_centre=on, us_centre_settings=text))
-    off = dict(us_search=False, us_search_settings=None, ease_press=False, ease_settings=None)
+    off = dict(us_search=False, us_search_settings=None, ease_press=False, ease_settings=None, across_gain=False, across_settings=None)
     assert finisher_configs(Namespace(**off, us_centre=True, us_centre_settings=None)) == {"us_centre": CentreConfig()}
     assert finisher_configs(Namespace(**off, us_centre=False, us_centre_settings=None)) == {}
 

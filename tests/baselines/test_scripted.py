@@ -203,12 +203,14 @@ def test_scripted_experiment_runs_one_case(tmp_path):
     assert main(["experiment", "scripted", "--phantoms", "phantom1", "--motions", "static", "--episodes", "1", "--out-dir", str(tmp_path)]) == 0
     summary = json.loads((tmp_path / "scripted.json").read_text())
     assert set(summary) == {"phantom1/static", "seed", "max_press_boost", "boost_mode", "press_force", "recover_force", "aim_offset_mm", "yaw_blind",
-                           "yaw_range_deg", "sweep_mm", "sweep_lead_mm", "interference", "camera_blind", "wall_s", "machine"}
-    assert summary["interference"] == "none" and summary["camera_blind"] is False
+                           "yaw_range_deg", "sweep_mm", "sweep_lead_mm", "interference", "camera_blind", "force_frame", "wall_s", "machine"}
+    assert summary["interference"] == "none" and summary["camera_blind"] is False and summary["force_frame"] == "world"
     assert summary["phantom1/static"]["success_rate"] == 1.0 and summary["press_force"] == 12.0
     assert main(["experiment", "scripted", "--episodes", "1", "--aim-offset-mm", "200", "0", "--out-dir", str(tmp_path / "bad")]) == 2
     assert main(["experiment", "scripted", "--episodes", "1", "--yaw-range-deg", "-1", "--out-dir", str(tmp_path / "bad")]) == 2
     assert main(["experiment", "scripted", "--episodes", "1", "--camera-blind", "--out-dir", str(tmp_path / "bad")]) == 2
+    with pytest.raises(SystemExit):  # argparse: not one of the frames
+        main(["experiment", "scripted", "--episodes", "1", "--force-frame", "tool", "--out-dir", str(tmp_path / "bad")])
     assert not (tmp_path / "bad").exists()  # refused before anything ran
 
 

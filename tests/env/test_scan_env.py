@@ -84,6 +84,8 @@ def test_nan_action_is_refused_and_the_robot_untouched():
         (dict(phantom={"shape": "box"}), "phantom"),
         (dict(yaw_range_deg=-5.0), "yaw_range_deg"),
         (dict(yaw_range_deg=float("nan")), "yaw_range_deg"),
+        (dict(force_frame="tool"), "force_frame"),
+        (dict(force_frame="surface", action_mode="position"), "action_mode 'force'"),
     ],
 )
 def test_bad_options_fail_at_construction(kwargs, match):

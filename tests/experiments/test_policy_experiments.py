@@ -16,6 +16,17 @@ def sonobot(*args):
     return subprocess.run([sys.executable, "-m", "sonobot.cli", *args], capture_output=True, text=True, timeout=600)
 
 
+def d2f_copy(tmp_path):
+    """The shipped checkpoint copied to tmp_path/d2f and made a D2F one (its action a displacement)."""
+    d2f = tmp_path / "d2f"
+    shutil.copytree(PRETRAINED_DIR, d2f, ignore=shutil.ignore_patterns("ensemble", "general", "*.md"))
+    meta = json.loads((d2f / "run.json").read_text())
+    meta["config"]["action_mode"] = "position"
+    meta["config"]["bc"].update(episodes=0, dagger_rounds=0)
+    (d2f / "run.json").write_text(json.dumps(meta))
+    return d2f
+
+
 def test_breathing_experiment_writes_traces_and_statistics(tmp_path):
     proc = sonobot("experiment", "breathing", "--episodes", "1", "--seconds", "3", "--out-dir", str(tmp_path))
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -51,12 +62,7 @@ def test_policy_experiments_refuse_bad_input(tmp_path):
     assert proc.returncode == 2 and "--episodes" in proc.stderr
     proc = sonobot("experiment", "spine", "--policy", str(tmp_path / "nope"), "--out-dir", str(tmp_path))
     assert proc.returncode == 2 and "nope" in proc.stderr
-    d2f = tmp_path / "d2f"  # the shipped checkpoint, made a D2F one: the search sets a force
-    shutil.copytree(PRETRAINED_DIR, d2f, ignore=shutil.ignore_patterns("ensemble", "general", "*.md"))
-    meta = json.loads((d2f / "run.json").read_text())
-    meta["config"]["action_mode"] = "position"
-    meta["config"]["bc"].update(episodes=0, dagger_rounds=0)
-    (d2f / "run.json").write_text(json.dumps(meta))
+    d2f = d2f_copy(tmp_path)  # the search sets a force
     proc = sonobot("experiment", "spine", "--policy", str(d2f), "--us-search", "--episodes", "1", "--out-dir", str(tmp_path / "out"))
     assert proc.returncode == 2 and "--us-search" in proc.stderr and "'position'" in proc.stderr
     assert not (tmp_path / "out").exists()
@@ -97,6 +103,22 @@ def test_robustness_experiment_caches_a_square_phantom_apart_and_refuses_a_bad_y
     bad = sonobot(*args[:-4], "--out-dir", str(tmp_path / "bad"), "--cache-dir", str(tmp_path / "bad_cache"), "--yaw-range-deg", "200")
     assert bad.returncode == 2 and "yaw_range_deg" in bad.stderr
     assert not (tmp_path / "bad_cache").exists()  # refused before any cell ran
+
+
+def test_robustness_experiment_caches_ours_in_the_surface_frame_apart_and_refuses_it_for_the_baseline(tmp_path):
+    cache = tmp_path / "cache"
+    args = ["experiment", "robustness", "--trials", "1", "--phantoms", "phantom3", "--conditions", "static", "--cache-dir", str(cache)]
+    for frame in ("world", "surface"):
+        proc = sonobot(*args, "--methods", "ours", "--force-frame", frame, "--out-dir", str(tmp_path / frame))
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        assert json.loads((tmp_path / frame / "robustness.json").read_text())["force_frame"] == frame
+    assert len(list(cache.iterdir())) == 2  # ours on another force control is another method
+    bad = sonobot(*args, "--methods", "baseline", "--force-frame", "surface", "--out-dir", str(tmp_path / "bad"))
+    assert bad.returncode == 2 and "--force-frame" in bad.stderr and not (tmp_path / "bad").exists()
+    d2f = d2f_copy(tmp_path)  # its action is no force
+    bad = sonobot(*args, "--methods", "ours", "--policy", str(d2f), "--force-frame", "surface", "--out-dir", str(tmp_path / "bad"))
+    assert bad.returncode == 2 and "'position'" in bad.stderr and not (tmp_path / "bad").exists()
+    assert len(list(cache.iterdir())) == 2
 
 
 def test_robustness_experiment_finishes_ours_with_the_eased_press_the_search_and_the_centring_apart_in_its_cache(tmp_path):

@@ -8,11 +8,11 @@ from sonobot.sim.arm import SPEED_LIMIT, WORKSPACE_HIGH, WORKSPACE_LOW, ArmContr
 from sonobot.sim.world import World, WorldConfig
 
 
-def make(action_mode="force", phantom="phantom1", **kw):
+def make(action_mode="force", phantom="phantom1", force_frame="world", **kw):
     world = World(WorldConfig(phantom=phantom), seed=0)
     world.reset(pose=(0.30, 0.0, 0.0))  # phantom centred under the home pose
     safety = SafetyConfig(workspace_low=WORKSPACE_LOW, workspace_high=WORKSPACE_HIGH, **kw)
-    return world, ArmController(world, ControllerConfig(action_mode=action_mode, safety=safety))
+    return world, ArmController(world, ControllerConfig(action_mode=action_mode, safety=safety, force_frame=force_frame))
 
 
 @pytest.mark.parametrize("phantom", ["phantom1", "phantom3"])
@@ -111,3 +111,40 @@ def test_commands_never_leave_the_workspace_box():
     p = world.probe_pose()[0]
     assert np.all(p >= np.array(WORKSPACE_LOW) - 0.003) and np.all(p <= np.array(WORKSPACE_HIGH) + 0.003)
     world.close()
+
+
+def on_the_dome_flank(force_frame):
+    """The probe moved 40 mm off the dome's axis in free air, then pressed straight down for 7 s: (world, arm,
+    the probe's x when the press began, its position after the press)."""
+    world, arm = make(phantom="phantom3", force_frame=force_frame)
+    for _ in range(15):
+        arm.apply(np.array([-15.0, 0.0, 0.0]))
+    x_air = arm.position[0]
+    for _ in range(70):
+        assert arm.apply(np.array([0.0, 0.0, -12.0])).safety_event is None
+    return world, arm, x_air, arm.position.copy()
+
+
+def test_in_the_surface_frame_a_press_on_a_slope_holds_and_the_probe_climbs_it():
+    """World frame (the paper's law): the slope's push reads as lateral force, so a straight press slides the probe
+    down the dome's flank. Surface frame: the press acts along the normal, the probe stays where it landed, and an
+    uphill command at the bound climbs at nearly the free speed."""
+    world, _, x_air, p = on_the_dome_flank("world")
+    assert x_air - p[0] > 0.02  # slid more than 20 mm down the flank
+    world.close()
+    world, arm, x_air, p = on_the_dome_flank("surface")
+    assert abs(p[0] - x_air) < 0.005 and world.in_contact()
+    assert np.linalg.norm(world.read_wrench()[0]) == pytest.approx(12.0, abs=1.0)  # the press is the normal force
+    for _ in range(10):
+        assert arm.apply(np.array([15.0, 0.0, -12.0])).safety_event is None
+    assert arm.position[0] - p[0] > 0.02 and arm.position[2] > p[2] and world.in_contact()  # 1 s: > 2 cm up the slope
+    world.close()
+
+
+def test_a_bad_force_frame_is_refused():
+    with pytest.raises(ValueError, match="force_frame"):
+        ControllerConfig(force_frame="tool")
+    with pytest.raises(ValueError, match="surface_max_tilt_deg"):
+        ControllerConfig(surface_max_tilt_deg=95.0)
+    with pytest.raises(ValueError, match="needs action_mode 'force'"):
+        ControllerConfig(action_mode="position", force_frame="surface")

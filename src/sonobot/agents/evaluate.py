@@ -2,7 +2,9 @@
 image, force while imaging, safety violations (JSON). Without --policy: the shipped one.
 ``--us-search`` finishes the policy's command with the search of :mod:`sonobot.agents.search`,
 ``--us-centre`` with the centring by the US image of :mod:`sonobot.agents.centre`, ``--ease-press``
-with the easing of :mod:`sonobot.agents.ease` (in that order: :mod:`sonobot.agents.finishers`)."""
+with the easing of :mod:`sonobot.agents.ease`, ``--across-gain`` with the gain across the array of
+:mod:`sonobot.agents.across` (in that order: :mod:`sonobot.agents.finishers`). ``--force-frame
+surface`` takes the desired force in the surface's frame (:mod:`sonobot.control.surface`)."""
 
 from __future__ import annotations
 
@@ -27,10 +29,11 @@ def run(args) -> int:
     configs = finisher_configs(args)
     policy = policy_or_shipped(args.policy)
     finishers = make_finishers(policy, configs)
-    env = policy.make_env(**env_options_from_args(args), terminate_on_success=True)
+    env_options = env_options_from_args(args)
+    env = policy.make_env(**env_options, terminate_on_success=True)
     summary, _ = evaluate(env, searching_act(policy.act, *finishers), args.episodes, args.seed)
     env.close()
-    summary.update(policy=str(policy.path), seed=args.seed, **{f.name: None for f in FINISHERS})
+    summary.update(policy=str(policy.path), seed=args.seed, env_options=env_options, **{f.name: None for f in FINISHERS})
     summary.update(finisher_settings(configs))
     summary["machine"] = machine()
     for k, v in summary.items():

@@ -1,13 +1,14 @@
 """What may finish a policy's F2D command, in the order it is applied: the search on the US
 similarity (:mod:`sonobot.agents.search`, ``--us-search``), the centring by the US image
-(:mod:`sonobot.agents.centre`, ``--us-centre``) and the eased press (:mod:`sonobot.agents.ease`,
-``--ease-press``). Each has a switch, a JSON settings option and a config dataclass; the
+(:mod:`sonobot.agents.centre`, ``--us-centre``), the eased press (:mod:`sonobot.agents.ease`,
+``--ease-press``) and the gain across the array (:mod:`sonobot.agents.across`, ``--across-gain``). Each has a switch, a JSON settings option and a config dataclass; the
 commands that take them (``sonobot evaluate``, ``sonobot experiment robustness``) read them here."""
 
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
+from sonobot.agents.across import ACROSS_HELP, ACROSS_SETTINGS_HELP, AcrossConfig, across_for
 from sonobot.agents.centre import CENTRE_HELP, CENTRE_SETTINGS_HELP, CentreConfig, centrer_for
 from sonobot.agents.ease import EASE_HELP, EASE_SETTINGS_HELP, EaseConfig, easer_for
 from sonobot.agents.search import SEARCH_HELP, SETTINGS_HELP, SearchConfig, search_for
@@ -47,6 +48,7 @@ FINISHERS = (
     Finisher("us_search", "--us-search", "--us-search-settings", SearchConfig, SEARCH_HELP, SETTINGS_HELP, search_for),
     Finisher("us_centre", "--us-centre", "--us-centre-settings", CentreConfig, CENTRE_HELP, CENTRE_SETTINGS_HELP, centrer_for),
     Finisher("ease_press", "--ease-press", "--ease-settings", EaseConfig, EASE_HELP, EASE_SETTINGS_HELP, easer_for),
+    Finisher("across_gain", "--across-gain", "--across-settings", AcrossConfig, ACROSS_HELP, ACROSS_SETTINGS_HELP, across_for),
 )
 """The finishers, in the order they apply."""
 BY_NAME = {f.name: f for f in FINISHERS}

@@ -29,6 +29,7 @@ from pathlib import Path
 from sonobot.agents.bc import BCConfig, WarmStartState, warm_start
 from sonobot.agents.pipelines import FORCE_SCALE, PIPELINES, check_history, make_env, needs_sr, single_threaded_workers
 from sonobot.baselines.scripted import BOOST_MODES, YAW_BLIND_MODES
+from sonobot.control.surface import FORCE_FRAMES
 
 RUN_FORMAT = 1
 
@@ -467,12 +468,14 @@ def add_env_arguments(parser) -> None:
     parser.add_argument("--agent-hz", type=float, default=None)
     parser.add_argument("--max-episode-seconds", type=float, default=None)
     parser.add_argument("--stiffness-range", type=float, nargs=2, default=None, metavar=("LO", "HI"), help="N/mm")
+    parser.add_argument("--force-frame", default=None, choices=FORCE_FRAMES,
+                        help="frame of the desired force (ScanConfig.force_frame; default: the env's, 'world')")
 
 
 def env_options_from_args(args) -> dict:
     """The env options given on the command line (unset ones are left out)."""
-    opts = {k: getattr(args, k) for k in ("phantom", "motion", "interference", "image_size", "agent_hz", "max_episode_seconds")
-            if getattr(args, k, None) is not None}
+    opts = {k: getattr(args, k) for k in ("phantom", "motion", "interference", "image_size", "agent_hz", "max_episode_seconds",
+                                          "force_frame") if getattr(args, k, None) is not None}
     if getattr(args, "stiffness_range", None):
         opts["stiffness_range"] = tuple(args.stiffness_range)
     return opts

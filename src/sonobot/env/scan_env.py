@@ -34,6 +34,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from sonobot.control.surface import FORCE_FRAMES
 from sonobot.env.task import RewardConfig, SuccessConfig, contact_ok, reward_terms, stable_image
 from sonobot.sim.arm import ArmController, ControllerConfig
 from sonobot.sim.motion import MOTION_KINDS, MotionConfig
@@ -86,13 +87,16 @@ class ScanConfig:
     """End the episode at the first success (used in evaluation)."""
     force_noise_std: float = 0.05
     """F/T sensor noise (N per axis)."""
+    force_frame: str = "world"
+    """Frame of the desired force (F2D): "world" (the paper's) or "surface" (the press along the
+    contact normal estimated from the measured force, :class:`~sonobot.sim.arm.ControllerConfig`)."""
     yaw_range_deg: float = 20.0
     """The phantom's yaw is drawn uniformly in ±yaw_range_deg (degrees) at every reset. 0 places
     every phantom square to the table with the same draws otherwise (its position is
     unchanged), which isolates what the yaw costs a policy (docs/results.md, Table I)."""
 
     def __post_init__(self) -> None:
-        for name, allowed in (("action_mode", ("force", "position")), ("obs_mode", OBS_MODES), ("motion", MOTION_KINDS), ("interference", INTERFERENCES)):
+        for name, allowed in (("action_mode", ("force", "position")), ("obs_mode", OBS_MODES), ("motion", MOTION_KINDS), ("interference", INTERFERENCES), ("force_frame", FORCE_FRAMES)):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name} must be one of {allowed}, got {getattr(self, name)!r}")
         if not isinstance(self.image_size, (int, np.integer)) or not (16 <= self.image_size <= 512):
@@ -133,7 +137,7 @@ class UltrasoundScanEnv(gym.Env):
             sensor=replace(WorldConfig().sensor, force_noise_std=c.force_noise_std),
             yaw_range_deg=c.yaw_range_deg,
         )
-        self.controller_config = ControllerConfig(action_mode=c.action_mode, agent_hz=c.agent_hz)
+        self.controller_config = ControllerConfig(action_mode=c.action_mode, agent_hz=c.agent_hz, force_frame=c.force_frame)
         self.controller_config.substeps(self.world_config.physics_hz)  # refuse a bad agent period now
         self.max_steps = max(1, int(round(c.max_episode_seconds * c.agent_hz)))
         self.hold_steps = max(1, int(math.ceil(c.success.hold_seconds * c.agent_hz - 1e-9)))

@@ -6,8 +6,10 @@ Interference-Moved. "Moved" is the env's ``motion="moving"`` (drift and shifts b
 ``--interference both`` adds pushes on the robot). Ours is the trained policy (default: the
 shipped one) on F2D, its command finished by the search on the US similarity with
 ``--us-search`` (:mod:`sonobot.agents.search`), centred by the US image with ``--us-centre``
-(:mod:`sonobot.agents.centre`) and eased on a slope with ``--ease-press``
-(:mod:`sonobot.agents.ease`); the baseline is
+(:mod:`sonobot.agents.centre`), eased on a slope with ``--ease-press``
+(:mod:`sonobot.agents.ease`) and scaled up across the array with ``--across-gain``
+(:mod:`sonobot.agents.across`), and its force command taken in the surface's frame with
+``--force-frame surface`` (:mod:`sonobot.control.surface`); the baseline is
 :class:`sonobot.baselines.depth_camera.DepthCameraBaseline` (calibrated depth camera, model
 fit, D2F approach and press). Every cell runs the same seeded trials (seeds seed .. seed+N-1)
 for both methods, success ending the trial.
@@ -27,7 +29,7 @@ import time
 from pathlib import Path
 
 from sonobot.evaluation import success_by_yaw
-from sonobot.experiments.scripted import add_yaw_range_argument
+from sonobot.experiments.scripted import add_force_frame_argument, add_yaw_range_argument
 from sonobot.utils.timing import machine, write_csv, write_json
 
 PHANTOMS = ("phantom1", "phantom2", "phantom3", "spine")
@@ -55,6 +57,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--interference", dest="interference_kind", default="occlusion", choices=("occlusion", "both"),
                         help="what 'Interference' means (default: camera occlusion, as in the paper)")
     add_finisher_arguments(parser, f"ours: {SEARCH_HELP}")
+    add_force_frame_argument(parser, "ours: ")
     add_yaw_range_argument(parser)
     parser.add_argument("--out-dir", default="results")
     parser.add_argument("--cache-dir", default="runs/robustness", help="per-cell results (re-run to resume)")
@@ -113,17 +116,23 @@ def run(args) -> int:
     finish = finisher_settings(configs)
     if finish and "ours" not in args.methods:
         raise ValueError(f"{', '.join('--' + k.replace('_', '-') for k in finish)} finishes ours' command: add ours to --methods")
+    surface = args.force_frame != "world"
+    if surface and "ours" not in args.methods:
+        raise ValueError(f"--force-frame {args.force_frame} sets ours' force control (the baseline is D2F): add ours to --methods")
     default_yaw = args.yaw_range_deg == ScanConfig().yaw_range_deg
     ScanConfig(yaw_range_deg=args.yaw_range_deg)  # refuses a bad range before any policy loads
     policy, who, identity = None, {"baseline": "depth-camera"}, {"baseline": "depth-camera"}
     if "ours" in args.methods:
-        from sonobot.agents.policy import policy_digest, policy_or_shipped
+        from sonobot.agents.policy import check_acts_by_force, policy_digest, policy_or_shipped
 
         policy = policy_or_shipped(args.policy)
         who["ours"] = str(policy.path)
         identity["ours"] = f"{policy.path}:{policy_digest(policy)}"  # a policy replaced at its path runs again
         if finish:  # and one finished otherwise is another method
             identity["ours"] += ":" + json.dumps(finish, sort_keys=True)
+        if surface:  # so is one on another force control
+            check_acts_by_force(policy.config.action_mode, f"--force-frame {args.force_frame} sets the frame of a desired force (policy {policy.path})")
+            identity["ours"] += f":force_frame={args.force_frame}"
     finishers = make_finishers(policy, configs)  # none without ours: refused above
     tags = {m: hashlib.sha1(i.encode()).hexdigest()[:8] for m, i in identity.items()}  # one cache entry per policy
     cache = Path(args.cache_dir)
@@ -143,7 +152,8 @@ def run(args) -> int:
                 cached = json.loads(key.read_text()) if key.exists() else None
                 from_cache += cached is not None
                 if cached is None:
-                    summary, results = run_cell(method, phantom, options, args.trials, args.seed, policy, finishers)
+                    cell_options = dict(options, force_frame=args.force_frame) if method == "ours" and surface else options
+                    summary, results = run_cell(method, phantom, cell_options, args.trials, args.seed, policy, finishers)
                     cached = {"summary": summary, "episodes": [asdict(r) for r in results], "policy": who[method], "machine": here}
                     write_json(key, cached)
                 s = cached["summary"]
@@ -160,7 +170,7 @@ def run(args) -> int:
         table[f"{r['phantom']}/{r['condition']}"][r["method"]] = {"success_rate": r["success_rate"], "time_to_image_s": r["time_to_image_s"],
                                                                   **by_yaw[(r["phantom"], r["condition"], r["method"])]}
     write_json(out / "robustness.json", {"cells": table, "trials": args.trials, "seed": args.seed, "interference": args.interference_kind,
-                                         "yaw_range_deg": args.yaw_range_deg,
+                                         "yaw_range_deg": args.yaw_range_deg, "force_frame": args.force_frame,
                                          "policy": str(policy.path) if policy else None, "paper": PAPER_TABLE_I,
                                          **finish, "machine": here, "cells_from_cache": from_cache,
                                          "wall_s": round(time.perf_counter() - t0, 1)})

@@ -48,12 +48,22 @@ def add_arguments(parser) -> None:
     parser.add_argument("--sweep-lead-mm", type=float, default=1000 * ScriptedConfig().sweep_lead,
                         help=f"how far ahead (mm) the search steers (default {1000 * ScriptedConfig().sweep_lead:g}: 3 mm/s)")
     add_yaw_range_argument(parser)
+    add_force_frame_argument(parser)
     parser.add_argument("--interference", default="none", choices=("none", "occlusion"),
                         help="camera occlusion in every episode (the env's interference; default none)")
     parser.add_argument("--camera-blind", action="store_true",
                         help="hold the target where it was last seen while the camera is occluded (ScriptedConfig.camera_blind)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
     parser.add_argument("--out-dir", default="results", help="output folder")
+
+
+def add_force_frame_argument(parser, who: str = "") -> None:
+    """``--force-frame``: the env's ``force_frame`` (F2D's desired force in the world or the surface frame)."""
+    from sonobot.control.surface import FORCE_FRAMES
+
+    parser.add_argument("--force-frame", default="world", choices=FORCE_FRAMES,
+                        help=f"{who}frame of the desired force, 'world' (the paper's F2D) or 'surface' (the press along the contact "
+                             "normal read from the measured force; ScanConfig.force_frame, sonobot.control.surface)")
 
 
 def add_yaw_range_argument(parser) -> None:
@@ -80,7 +90,7 @@ def run(args) -> int:
     for phantom in args.phantoms:
         for motion in args.motions:
             env = gym.make("sonobot/UltrasoundScan-v0", phantom=phantom, motion=motion, terminate_on_success=True,
-                           yaw_range_deg=args.yaw_range_deg, interference=args.interference)
+                           yaw_range_deg=args.yaw_range_deg, interference=args.interference, force_frame=args.force_frame)
             ctrl = PrivilegedController(env.unwrapped, cfg)
             s, res = evaluate(env, lambda obs, info: ctrl.act(info), args.episodes, args.seed, desc=f"{phantom}/{motion}")
             env.close()
@@ -92,7 +102,7 @@ def run(args) -> int:
     summary.update(max_press_boost=cfg.max_press_boost, boost_mode=cfg.boost_mode, press_force=cfg.press_force, recover_force=cfg.recover_force,
                    aim_offset_mm=list(args.aim_offset_mm), yaw_blind=cfg.yaw_blind, yaw_range_deg=args.yaw_range_deg,
                    sweep_mm=args.sweep_mm, sweep_lead_mm=args.sweep_lead_mm, interference=args.interference,
-                   camera_blind=cfg.camera_blind)
+                   camera_blind=cfg.camera_blind, force_frame=args.force_frame)
     summary["wall_s"] = round(time.perf_counter() - t0, 1)
     summary["machine"] = machine()
     write_json(out / "scripted.json", summary)

@@ -26,11 +26,13 @@ from sonobot.control.dynamics import PDGains, computed_torque
 from sonobot.control.kinematics import IKError, fk, flange_from_tool, ik_nearest, jacobian
 from sonobot.control.limits import UR3_LIMITS
 from sonobot.control.safety import SafetyConfig, SafetyMonitor, validate_action
+from sonobot.control.surface import DEFAULT_MAX_TILT_DEG, DEFAULT_MIN_FORCE, FORCE_FRAMES, surface_command_unchecked
 from sonobot.sim import urdf
 from sonobot.sim.world import World
 
 ActionMode = Literal["force", "position"]
 ACTION_MODES: tuple[str, ...] = ("force", "position")
+ForceFrame = Literal["world", "surface"]
 
 # probe face in the flange (tool0) frame: along the flange axis, z flipped (points back out)
 T_FLANGE_FACE = np.array(
@@ -82,13 +84,27 @@ class ControllerConfig:
     spread over ~0.1 s, so the joint PD tracks it without speed overshoot."""
     force_filter_hz: float = 30.0
     """Cut-off (Hz) of the first-order low-pass on the measured force fed to the admittance law."""
+    force_frame: ForceFrame = "world"
+    """Frame of the desired force in force mode: "world" (the paper's Eq. 10, x and y along the
+    table, z the press) or "surface" (the command rotated so that its z axis lies along the
+    contact normal estimated from the filtered measured force, :mod:`sonobot.control.surface`:
+    the press acts along the normal and the lateral command along the slope)."""
+    surface_min_force: float = DEFAULT_MIN_FORCE
+    """"surface" frame: contact force (N) below which the command is not rotated."""
+    surface_max_tilt_deg: float = DEFAULT_MAX_TILT_DEG
+    """"surface" frame: largest tilt (degrees) of the estimated normal from the vertical."""
 
     def __post_init__(self) -> None:
         if self.action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {self.action_mode!r}")
-        for name, lo, hi in (("agent_hz", 0.5, 1000.0), ("max_force", 0.1, 100.0), ("max_acceleration", 0.01, 100.0), ("max_step", 1e-4, 0.05), ("force_filter_hz", 0.1, 1000.0)):
+        if self.force_frame not in FORCE_FRAMES:
+            raise ValueError(f"ControllerConfig.force_frame must be one of {FORCE_FRAMES}, got {self.force_frame!r}")
+        if self.force_frame != "world" and self.action_mode != "force":
+            raise ValueError(f"ControllerConfig.force_frame {self.force_frame!r} needs action_mode 'force', got {self.action_mode!r}")
+        for name, lo, hi in (("agent_hz", 0.5, 1000.0), ("max_force", 0.1, 100.0), ("max_acceleration", 0.01, 100.0), ("max_step", 1e-4, 0.05),
+                             ("force_filter_hz", 0.1, 1000.0), ("surface_min_force", 0.1, 50.0), ("surface_max_tilt_deg", 0.0, 89.0)):
             v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and lo <= v <= hi):
+            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and lo <= v <= hi):
                 raise ValueError(f"ControllerConfig.{name} must be in [{lo}, {hi}], got {v!r}")
 
     def substeps(self, physics_hz: int) -> int:
@@ -141,6 +157,8 @@ class ArmController:
         self._ws_high = np.asarray(self.config.safety.workspace_high)
         self._ws_low_t, self._ws_high_t = tuple(self.config.safety.workspace_low), tuple(self.config.safety.workspace_high)
         self._alpha = 1.0 - math.exp(-2.0 * math.pi * self.config.force_filter_hz * self.dt)
+        self._surface = self.config.force_frame == "surface"
+        self._max_tilt = math.radians(self.config.surface_max_tilt_deg)
         self.reset()
 
     def reset(self) -> None:
@@ -188,7 +206,8 @@ class ArmController:
             elif safety.tripped:  # retraction done: hold still until reset
                 p_new = self.p_des.copy()
             elif force_mode:
-                p_new = self.anchor + self.admittance.advance(a - self.force_filtered, self.dt)
+                desired = surface_command_unchecked(a, self.force_filtered, self.config.surface_min_force, self._max_tilt) if self._surface else a
+                p_new = self.anchor + self.admittance.advance(desired - self.force_filtered, self.dt)
             else:
                 p_new = self.p_des + safety.clamp_step(step_target, self.dt)
             p_new = self._keep_in_workspace(self._limit_acceleration(p_new))

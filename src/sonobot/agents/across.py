@@ -1,0 +1,105 @@
+"""A higher gain across the probe's array while the probe touches.
+
+Across the array (world y: the probe face is held square to the table, its array along world
+x) the US image gives no sign of where the target lies (:mod:`sonobot.agents.centre`), so
+there the policy's camera-based command is all the probe has. On the moving phantom 2 it
+acts like a proportional servo that trails a drifting target: in traced misses the probe
+followed the target 4-8 mm behind for seconds, its command across the array at 0.2-0.5 of
+the bound (docs/results.md, "The desired force in the surface's frame", session 32).
+:class:`AcrossGain` multiplies the policy's command across the array by `gain` while the
+probe touches (clipped to the bound), which shortens that lag in proportion; in free air,
+where the probe moves at the admittance's free speed anyway, it does nothing. Along the
+array the centring by the US image has the last word already. The gain was chosen on
+Table I's tuning seeds 9000+ (``results/across_s32/tuning/``), not on the seeds it is
+reported on.
+
+On a slope the gain can act only where the surface is nearly flat: with ``max_tilt_deg``
+below 90 it applies while the contact normal read from the measured force
+(:func:`sonobot.control.surface.surface_normal`) is tilted at most that far from the
+vertical. On the dome (phantom 3, whose lesion lies under a part of the flank tilted by
+about 12°) the ungated gain drove the probe past the target down the flank on the fresh
+seed set (session 32), where the trailing it is meant to shorten is not the fault; on
+phantom 2's flat top the friction of the couplant tilts the measured force by at most
+atan 0.08 ≈ 5°, so a gate above that leaves the gain acting there (session 33).
+
+>>> import numpy as np
+>>> across = AcrossGain(AcrossConfig(gain=1.6))
+>>> [round(float(v), 2) for v in across(np.array([0.2, 0.3, -1.0], np.float32), {"in_contact": True})]
+[0.2, 0.48, -1.0]
+>>> [round(float(v), 2) for v in across(np.array([0.2, 0.3, -1.0], np.float32), {"in_contact": False})]
+[0.2, 0.3, -1.0]
+>>> gated = AcrossGain(AcrossConfig(gain=1.6, max_tilt_deg=8.0))
+>>> [round(float(v), 2) for v in gated(np.array([0.2, 0.3, -1.0], np.float32), {"in_contact": True, "contact_force": [0.0, -3.0, -12.0]})]
+[0.2, 0.3, -1.0]
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from sonobot.agents.sweep import check_info, check_number
+from sonobot.control.surface import surface_normal
+
+INFO_KEYS = ("in_contact",)
+"""What the finisher reads from the env's info each step (and ``contact_force`` when gated by the tilt)."""
+ACROSS_AXIS = 1
+"""The world axis across the probe's array (y: the array lies along world x)."""
+
+
+@dataclass(frozen=True)
+class AcrossConfig:
+    """Settings of :class:`AcrossGain` (default: the one chosen on Table I's tuning seeds)."""
+
+    gain: float = 1.6
+    """Factor (in (0, 10]) on the policy's command across the array while the probe touches."""
+    max_tilt_deg: float = 90.0
+    """Largest tilt (degrees, in (0, 90]) from the vertical of the contact normal read from the
+    measured force at which the gain acts; 90: on any slope (session 32's finisher)."""
+
+    def __post_init__(self) -> None:
+        check_number("AcrossConfig", "gain", self.gain, 0, 10, open_low=True)
+        check_number("AcrossConfig", "max_tilt_deg", self.max_tilt_deg, 0, 90, open_low=True)
+
+
+class AcrossGain:
+    """``across(action, info)``: the policy's F2D `action` with its component across the array
+    times the gain while the probe touches (see the module). Stateless and deterministic."""
+
+    def __init__(self, config: AcrossConfig | None = None, bound: float = 1.0) -> None:
+        """`bound`: the action space's bound (1 in the env stack's [-1, 1] scaling, 15 in the raw env's newtons)."""
+        self.config = config or AcrossConfig()
+        check_number("AcrossGain", "bound", bound, 0, 1e3, open_low=True)
+        self.bound = float(bound)
+        self._min_up = math.cos(math.radians(self.config.max_tilt_deg))  # the gate as the normal's least z
+
+    def __call__(self, action: np.ndarray, info: dict | None) -> np.ndarray:
+        check_info(info, INFO_KEYS, "the gain across the array")
+        if not info["in_contact"] or not self._flat_enough(info):
+            return action
+        out = np.array(action, dtype=np.float32)
+        out[ACROSS_AXIS] = np.clip(out[ACROSS_AXIS] * self.config.gain, -self.bound, self.bound)
+        return out
+
+    def _flat_enough(self, info: dict) -> bool:
+        """Whether the contact normal is tilted at most ``max_tilt_deg`` (always, ungated)."""
+        if self.config.max_tilt_deg >= 90.0:
+            return True
+        check_info(info, ("contact_force",), "the gain across the array gated by the tilt")
+        # the tilt as measured: the surface frame's cap of 60° (DEFAULT_MAX_TILT_DEG) would hold a gate above it open
+        return float(surface_normal(info["contact_force"], max_tilt_deg=89.0)[2]) >= self._min_up
+
+
+ACROSS_HELP = "multiply the policy's command across the probe's array in contact (sonobot.agents.across)"
+ACROSS_SETTINGS_HELP = "AcrossConfig fields of --across-gain as a JSON object, e.g. '{\"gain\": 1.3, \"max_tilt_deg\": 8}' (default: AcrossConfig's defaults)"
+
+
+def across_for(policy, config: AcrossConfig | None = None) -> AcrossGain:
+    """An :class:`AcrossGain` for a loaded policy; ValueError naming the policy unless it acts
+    by force (F2D): it scales a force."""
+    from sonobot.agents.policy import check_acts_by_force
+
+    check_acts_by_force(policy.config.action_mode, f"--across-gain scales a force (policy {policy.path})")
+    return AcrossGain(config)
