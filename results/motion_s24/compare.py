@@ -20,6 +20,8 @@ SEEDS, HERE = track.SEEDS, Path("results/motion_s24")
 V1 = {"eased, motion v1": track.FOLDERS[track.BEST], "centred, motion v1": track.FOLDERS[track.MINE]}
 V2 = {"eased, motion v2": {s: HERE / "eased" for s in SEEDS}, "centred, motion v2": {s: HERE / "centred" for s in SEEDS}}
 PHANTOMS = ("phantom1", "phantom2", "phantom3", "spine")
+SETS = {2: "both", 4: "all four"}
+"""How the summaries name all of a number of seed sets."""
 PLAIN_V1 = track.FOLDERS["ensemble"]  # the shipped ensemble alone (sessions 17 and 19)
 
 
@@ -47,6 +49,26 @@ def baseline_cells():
                 cells |= {k: v["baseline"]["success_rate"] for k, v in static.items() if k.split("/")[1].endswith("static")}
             out[seed] = cells
     return out
+
+
+def print_seed_sets(runs, baseline, cells_at_90=False):
+    """Table I per seed set of every entry of `runs` (name -> {seed: cells}; the seed sets of its first entry), with the
+    baseline's column where it has a whole table (seeds 5000), then each entry's mean per seed set and over all of them
+    (and, with `cells_at_90`, its cells at or above 90% per set)."""
+    seeds = list(next(iter(runs.values())))
+    for seed in seeds:
+        rows = {name: r[seed] for name, r in runs.items()}
+        if set(baseline.get(seed, ())) == set(next(iter(runs.values()))[seed]):  # a whole table (seeds 5000)
+            rows["baseline, motion v2"] = baseline[seed]
+        swept.show(f"Seeds {seed}-{seed + 29}", rows)
+    print()
+    for name, r in runs.items():
+        at_90 = f"; cells >= 90% per set: {' / '.join(str(sum(v >= 0.9 - 1e-9 for v in r[s].values())) for s in seeds)}"
+        episodes = sum(30 * len(r[s]) for s in seeds)
+        print(f"- {name}: " + ", ".join(f"{100 * sum(r[s].values()) / len(r[s]):.1f}%" for s in seeds)
+              + f"; {SETS.get(len(seeds), f'all {len(seeds)}')} ({episodes} episodes) "
+              + f"{100 * sum(sum(r[s].values()) for s in seeds) / sum(len(r[s]) for s in seeds):.1f}%"
+              + (at_90 if cells_at_90 else ""))
 
 
 def print_moving_outcomes(folders):
@@ -85,15 +107,7 @@ if __name__ == "__main__":
     runs = plain | {name: {s: swept.table(f / f"seed{s}/robustness.json") for s, f in by_seed.items()} for name, by_seed in folders.items()}
     eased, centred = runs["eased, motion v2"], runs["centred, motion v2"]
     baseline = baseline_cells()
-    for seed in SEEDS:
-        rows = {name: r[seed] for name, r in runs.items()}
-        if set(baseline.get(seed, ())) == set(eased[seed]):  # a whole table (seeds 5000)
-            rows["baseline, motion v2"] = baseline[seed]
-        swept.show(f"Seeds {seed}-{seed + 29}", rows)
-    print()
-    for name, r in runs.items():
-        print(f"- {name}: " + ", ".join(f"{100 * sum(r[s].values()) / len(r[s]):.1f}%" for s in SEEDS)
-              + f"; all four (1920 episodes) {100 * sum(sum(r[s].values()) for s in SEEDS) / sum(len(r[s]) for s in SEEDS):.1f}%")
+    print_seed_sets(runs, baseline)
     moving = swept.MOTIONS["moving phantom (moved, interference-moved)"]
     for name, (a, b) in {"motion v1": ("eased, motion v1", "eased, motion v2"),
                          "motion v1, centred": ("centred, motion v1", "centred, motion v2")}.items():

@@ -1,9 +1,10 @@
-"""python trace.py PHANTOM COND SEED [EVERY] [CENTRE_JSON] [world] : one Table I episode of the best configuration
+"""python trace.py PHANTOM COND SEED [EVERY] [CENTRE_JSON] [world|reading] [ENV_JSON] : one Table I episode of the best configuration
 (runs/ensemble3_sweep_still with the eased press), with sonobot.agents.centre's USCentrer (CentreConfig
 fields as JSON; 'null': none; default: the defaults) after the policy, step by step: the probe's offset
 from the target (mm), the US image's reading along the array and its match, the similarity, the action.
 With "world" (session 25), instead of the reading along the array: the camera's occlusion and a push, the
-measured force (N), the probe's position (mm) and the phantom's motion offset (mm)."""
+measured force (N), the probe's position (mm) and the phantom's motion offset (mm). ENV_JSON (session 32): env
+options over the cell's, e.g. '{"force_frame": "surface"}'."""
 import json, sys
 from pathlib import Path
 import numpy as np
@@ -16,7 +17,8 @@ phantom, cond, seed = sys.argv[1], sys.argv[2], int(sys.argv[3])
 every = int(sys.argv[4]) if len(sys.argv) > 4 else 1
 settings = json.loads(sys.argv[5]) if len(sys.argv) > 5 else {}
 world = len(sys.argv) > 6 and sys.argv[6] == "world"
-env, act = centred(phantom, cond, None if settings is None else CentreConfig(**settings))
+env_options = json.loads(sys.argv[7]) if len(sys.argv) > 7 else {}
+env, act = centred(phantom, cond, None if settings is None else CentreConfig(**settings), **env_options)
 n = [0]
 def traced(obs, info):
     a = act(obs, info)
