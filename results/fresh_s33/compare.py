@@ -37,10 +37,10 @@ def all_at_90(p: float, n: int = 30) -> float:
     return sum(math.comb(n, k) * p ** k * (1 - p) ** (n - k) for k in range(k0, n + 1))
 
 
-def print_every_cell_chance(swept):
-    """Per configuration: each cell pooled over all its seed sets, the whole table per set and pooled, the weakest cells,
+def print_every_cell_chance(swept, names=None):
+    """Per configuration (`names`, default all of FOLDERS): each cell pooled over all its seed sets, the whole table per set and pooled, the weakest cells,
     and the product over the cells of `all_at_90` (the chance that one Table I has every cell at or above 90%, under the model of the module's doc)."""
-    for name in FOLDERS:
+    for name in names or FOLDERS:
         by_seed = every_set(name)
         tables = [swept.table(f / f"seed{s}/robustness.json") for s, f in by_seed.items()]
         pooled = {c: sum(t[c] for t in tables) / len(tables) for c in tables[0]}

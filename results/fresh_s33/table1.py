@@ -20,11 +20,12 @@ PAPER = {  # the paper's Table I: (ours, N35) per phantom 1-3 and condition; Non
 }
 
 
-def pooled(method: str) -> dict:
-    """{cell: (success rate, mean time to image in s or None, trials)} of `method` over SEEDS."""
+def pooled(method: str, folders: dict | None = None) -> dict:
+    """{cell: (success rate, mean time to image in s or None, trials)} of `method` over the seed sets of `folders`
+    ({seed: the folder holding seedSEED/robustness.json}; default SEEDS in RUNS[method])."""
     out = {}
-    for seed in SEEDS:
-        data = json.loads((RUNS[method] / f"seed{seed}" / "robustness.json").read_text())
+    for seed, folder in (folders or {s: RUNS[method] for s in SEEDS}).items():
+        data = json.loads((folder / f"seed{seed}" / "robustness.json").read_text())
         for cell, by_method in data["cells"].items():
             r = by_method[method]
             imaged = r["success_rate"] * data["trials"]
@@ -38,9 +39,9 @@ def pct(p) -> str:
     return "—" if p is None else f"{100 * p:.0f}%"
 
 
-def main() -> None:
-    ours, base = pooled("ours"), pooled("baseline")
-    lines = [f"Table I on seeds {SEEDS[0]}-{SEEDS[0] + 29} and {SEEDS[1]}-{SEEDS[1] + 29} ({ours['phantom1/static'][2]} trials "
+def table(ours: dict, base: dict, seeds: str) -> tuple[list, dict]:
+    """Table I's lines and its {cell: figures} from `pooled` of ours and of the baseline on the seed sets `seeds` names."""
+    lines = [f"Table I on seeds {seeds} ({ours['phantom1/static'][2]} trials "
              "per cell and method): success (mean time to image of the imaged trials)", "",
              "| phantom | condition | ours | baseline | lead (points) | paper: ours | paper: N35 |", "|---|---|---|---|---|---|---|"]
     cells = {}
@@ -61,6 +62,12 @@ def main() -> None:
     whole = {m: sum(c[m] for c in cells.values()) / len(cells) for m in ("ours", "baseline")}
     lines.append(f"- whole table: ours {100 * whole['ours']:.1f}%, baseline {100 * whole['baseline']:.1f}%; "
                  f"cells >= 90%: ours {sum(c['ours'] >= 0.9 - 1e-9 for c in cells.values())} of {len(cells)}")
+    return lines, cells
+
+
+def main() -> None:
+    lines, cells = table(pooled("ours"), pooled("baseline"),
+                         f"{SEEDS[0]}-{SEEDS[0] + 29} and {SEEDS[1]}-{SEEDS[1] + 29}")
     (HERE / "table1.md").write_text("\n".join(lines) + "\n")
     (HERE / "table1.json").write_text(json.dumps({"seeds": SEEDS, "ours": "results/fresh_s33/run.sh across",
                                                    "baseline": "results/fresh_s33/run.sh baseline", "cells": cells}, indent=1) + "\n")
