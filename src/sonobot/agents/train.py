@@ -468,8 +468,15 @@ def add_env_arguments(parser) -> None:
     parser.add_argument("--agent-hz", type=float, default=None)
     parser.add_argument("--max-episode-seconds", type=float, default=None)
     parser.add_argument("--stiffness-range", type=float, nargs=2, default=None, metavar=("LO", "HI"), help="N/mm")
-    parser.add_argument("--force-frame", default=None, choices=FORCE_FRAMES,
-                        help="frame of the desired force (ScanConfig.force_frame; default: the env's, 'world')")
+    add_force_frame_argument(parser, default=None)
+
+
+def add_force_frame_argument(parser, who: str = "", default: str | None = "world") -> None:
+    """``--force-frame``: the env's ``force_frame`` (F2D's desired force in the world or the surface frame); `who`
+    prefixes the help, and `default` None leaves it unset (the env's default, "world")."""
+    parser.add_argument("--force-frame", default=default, choices=FORCE_FRAMES,
+                        help=f"{who}frame of the desired force, 'world' (the paper's F2D; the default) or 'surface' (the press along "
+                             "the contact normal read from the measured force; ScanConfig.force_frame, sonobot.control.surface)")
 
 
 def env_options_from_args(args) -> dict:

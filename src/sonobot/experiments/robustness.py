@@ -28,8 +28,9 @@ import json
 import time
 from pathlib import Path
 
+from sonobot.agents.train import add_force_frame_argument
 from sonobot.evaluation import success_by_yaw
-from sonobot.experiments.scripted import add_force_frame_argument, add_yaw_range_argument
+from sonobot.experiments.scripted import add_yaw_range_argument
 from sonobot.utils.timing import machine, write_csv, write_json
 
 PHANTOMS = ("phantom1", "phantom2", "phantom3", "spine")

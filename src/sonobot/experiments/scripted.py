@@ -13,6 +13,7 @@ from pathlib import Path
 
 import gymnasium as gym
 
+from sonobot.agents.train import add_force_frame_argument
 from sonobot.baselines.scripted import BOOST_MODES, YAW_BLIND_MODES, PrivilegedController, ScriptedConfig
 from sonobot.env.scan_env import ScanConfig
 from sonobot.evaluation import evaluate, results_rows
@@ -55,15 +56,6 @@ def add_arguments(parser) -> None:
                         help="hold the target where it was last seen while the camera is occluded (ScriptedConfig.camera_blind)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
     parser.add_argument("--out-dir", default="results", help="output folder")
-
-
-def add_force_frame_argument(parser, who: str = "") -> None:
-    """``--force-frame``: the env's ``force_frame`` (F2D's desired force in the world or the surface frame)."""
-    from sonobot.control.surface import FORCE_FRAMES
-
-    parser.add_argument("--force-frame", default="world", choices=FORCE_FRAMES,
-                        help=f"{who}frame of the desired force, 'world' (the paper's F2D) or 'surface' (the press along the contact "
-                             "normal read from the measured force; ScanConfig.force_frame, sonobot.control.surface)")
 
 
 def add_yaw_range_argument(parser) -> None:
