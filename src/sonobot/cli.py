@@ -19,6 +19,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "train": ("sonobot.agents.train", "Train a PPO agent for one pipeline."),
     "evaluate": ("sonobot.agents.evaluate", "Evaluate a policy over seeded episodes."),
     "ensemble": ("sonobot.agents.ensemble", "Combine trained policies into one that acts with their mean action."),
+    "real": ("sonobot.real.cli", "The real system: run a policy on a UR (or its stand-in), check the path, replay a recording."),
 }
 
 # `sonobot bench NAME` -> module; `sonobot experiment NAME` -> module

@@ -1,0 +1,216 @@
+"""``sonobot real run | check | replay``: the policy on a UR (or its stand-in), the stand-in
+check of the whole path, and the replay of a recording. See docs/real.md.
+
+``run`` refuses to move a real arm without ``--confirm``; that refusal comes before any
+robot, camera or US source is opened. ``--dry-run`` checks the configuration, the camera
+and the US source, prints what it would do, and never connects to the robot.
+``--stand-in`` runs the same code against the simulated robot behind the RTDE interface.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from sonobot.real.control import ACTION_MODES, LoopConfig
+
+DEFAULT_OUT = "runs/real"
+"""Default folder of the recordings."""
+from sonobot.real.check import CHECK_NOISE_N, CHECK_WINDOW_S
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    sub = parser.add_subparsers(dest="real_command", required=True, metavar="{run,check,replay}")
+    run = sub.add_parser("run", help="Run the policy on the robot (refuses a real arm without --confirm).")
+    run.add_argument("--robot-ip", default=None, help="The UR controller's address (not needed with --stand-in).")
+    run.add_argument("--camera", default="none", help="Camera: device index, URL, folder of frames, video file, 'sim' (with --stand-in) or 'none'.")
+    run.add_argument("--us-source", default="none", help="US frames: device index, URL, folder, video file, 'sim' (with --stand-in) or 'none'.")
+    run.add_argument("--policy", default="press", help="'press' (approach and hold --force); trained checkpoints are not run on the arm yet.")
+    run.add_argument("--us-template", default=None, help="Template image (PNG/JPEG/.npy) for the US similarity; with --stand-in the simulated one.")
+    run.add_argument("--force", type=float, default=12.0, help="Normal force (N) of the press policy.")
+    run.add_argument("--seconds", type=float, default=20.0, help="Episode length (s of robot time).")
+    run.add_argument("--action-mode", choices=ACTION_MODES, default="force", help="F2D ('force') or the D2F baseline ('position').")
+    run.add_argument("--rate-hz", type=float, default=125.0, help="Control-loop rate = RTDE frequency (Hz; CB3 125, e-series <= 500).")
+    run.add_argument("--image-size", type=int, default=128, help="Camera frames are resized to this square size (pixels), the policy's.")
+    run.add_argument("--max-missing-frames", type=int, default=2, help="Agent steps in a row a source may miss a frame before the episode ends.")
+    run.add_argument("--out", default=DEFAULT_OUT, help="Folder of the episode recordings (HDF5).")
+    run.add_argument("--dry-run", action="store_true", help="Check config, camera and US source and print the plan; never connect to the robot.")
+    run.add_argument("--confirm", action="store_true", help="Required to move a real arm: you have gone through the safety checklist of docs/real.md.")
+    run.add_argument("--stand-in", action="store_true", help="Run against the simulated robot behind the RTDE interface (no arm).")
+    run.set_defaults(_real=_run)
+    check = sub.add_parser("check", help="The whole real-robot path against the stand-in: force, loop rate, stops; writes JSON.")
+    check.add_argument("--stand-in", action="store_true", required=True, help="Required: the check runs against the stand-in only.")
+    check.add_argument("--json", required=True, help="Where to write the figures (JSON).")
+    check.add_argument("--force", type=float, default=12.0, help="Target normal force (N).")
+    check.add_argument("--seconds", type=float, default=CHECK_WINDOW_S, help="Length (s) of the force window.")
+    check.add_argument("--no-realtime", action="store_true", help="Do not pace the loop on the wall clock (loop_hz is then not a rate).")
+    check.add_argument("--out", default=DEFAULT_OUT + "/check", help="Folder of the check's recordings.")
+    check.set_defaults(_real=_check)
+    replay = sub.add_parser("replay", help="Write a recording as a video with the force trace.")
+    replay.add_argument("file", help="A recording (.h5) from `sonobot real run` or `check`.")
+    replay.add_argument("--out", default=None, help="The video (.mp4 or .gif); default: beside the recording.")
+    replay.set_defaults(_real=_replay)
+
+
+def run(args: argparse.Namespace) -> int:
+    return int(args._real(args) or 0)
+
+
+def _loop_config(args) -> LoopConfig:
+    return LoopConfig(rate_hz=args.rate_hz, action_mode=args.action_mode)
+
+
+def _policy(args, config: LoopConfig):
+    from sonobot.real.loop import PressPolicy
+
+    if args.policy != "press":
+        raise ValueError(f"--policy {args.policy!r}: only 'press' runs on the arm in this version "
+                         "(trained checkpoints need the real observation stack, not built yet)")
+    return PressPolicy(args.force, config.action_mode, config.max_step)
+
+
+def _run(args) -> int:
+    # the refusal comes first: nothing is opened before it
+    if not (args.dry_run or args.stand_in or args.confirm):
+        raise ValueError("refusing to move a real arm without --confirm (go through the safety checklist in docs/real.md, "
+                         "then add --confirm; or use --dry-run or --stand-in)")
+    if not args.stand_in and not args.robot_ip:
+        raise ValueError("--robot-ip is required (or --stand-in)")
+    config = _loop_config(args)
+    policy = _policy(args, config)
+    if not (0 < args.seconds <= 600):
+        raise ValueError(f"--seconds must be in (0, 600], got {args.seconds!r}")
+    if args.max_missing_frames < 0:
+        raise ValueError(f"--max-missing-frames must be >= 0, got {args.max_missing_frames}")
+    if args.dry_run:
+        return _dry_run(args, config)
+    return _run_episode(args, config, policy)
+
+
+def _dry_run(args, config: LoopConfig) -> int:
+    from sonobot.real.capture import open_source
+
+    size = (args.image_size, args.image_size)
+    for kind, spec in (("camera", args.camera), ("us", args.us_source)):
+        if spec == "sim":
+            print(f"{kind}: the simulator's ({'needs --stand-in' if not args.stand_in else 'stand-in'})")
+            continue
+        source = open_source(spec, kind, size if kind == "camera" else _us_size())
+        if source is None:
+            print(f"{kind}: none")
+            continue
+        try:
+            frame = source.read()
+        finally:
+            source.close()
+        if frame is None:
+            raise ValueError(f"{kind} source {spec!r} gave no frame")
+        print(f"{kind}: {source.description}, frames {frame.shape} {frame.dtype}")
+    if args.us_template:
+        from sonobot.ultrasound.templates import load_template
+
+        print(f"US template: {args.us_template}, {load_template(args.us_template).shape}")
+    target = "the stand-in (simulated UR3)" if args.stand_in else f"the UR at {args.robot_ip}"
+    s = config.safety
+    print(f"would connect to {target} at {config.rate_hz:g} Hz (watchdog {config.rate_hz:g} Hz), zero the F/T sensor in free space, "
+          f"then run policy {args.policy!r} ({config.action_mode} mode, {args.force:g} N) for {args.seconds:g} s, agent at {config.agent_hz:g} Hz; "
+          f"protective stop on |F| > {s.force_limit:g} N or the TCP outside {list(s.workspace_low)}..{list(s.workspace_high)} m; "
+          f"speed <= {config.admittance.max_speed:g} m/s; recording to {Path(args.out) / 'episode.h5'}")
+    print("dry run: nothing was moved")
+    return 0
+
+
+def _us_size() -> tuple[int, int]:
+    from sonobot.ultrasound import UltrasoundConfig
+
+    return tuple(UltrasoundConfig().image_shape)
+
+
+def _run_episode(args, config: LoopConfig, policy) -> int:
+    from sonobot.real.capture import open_source
+    from sonobot.real.loop import run_episode
+    from sonobot.real.recording import Recorder
+    from sonobot.real.ur import URConfig, URRobot
+
+    world = standin = None
+    sources = []
+    robot = None
+    try:
+        modules, ip = None, args.robot_ip
+        if args.stand_in:
+            from sonobot.real.standin import StandIn, stand_in_world
+
+            world = stand_in_world(config.rate_hz, start_z=0.09, force_noise_std=CHECK_NOISE_N)
+            standin = StandIn(world, realtime=True)
+            modules, ip = standin.modules(), standin.hostname
+        camera = open_source(args.camera, "camera", (args.image_size, args.image_size), world)
+        us = open_source(args.us_source, "us", _us_size(), world)
+        sources = [s for s in (camera, us) if s is not None]
+        matcher = _matcher(args, world, us)
+        robot = URRobot(URConfig(ip, rate_hz=config.rate_hz), modules=modules)
+        path = Path(args.out) / "episode.h5"
+        meta = {"command": " ".join(sys.argv), "loop": repr(config), "robot": "stand-in" if args.stand_in else ip, "policy": args.policy}
+        recorder = Recorder(path, meta, camera.size if camera else None, us.size if us else None)
+        result = run_episode(robot, config, policy, seconds=args.seconds, camera=camera, us=us, matcher=matcher,
+                             recorder=recorder, max_missing_frames=args.max_missing_frames)
+    finally:
+        for s in sources:
+            s.close()
+        if robot is not None:
+            robot.close()
+        if world is not None:
+            world.close()
+    normal = -result.forces[:, 2] if result.cycles else np.zeros(1)
+    print(f"{result.cycles} cycles, {result.loop_hz:.1f} Hz, {result.late_cycles} late; normal force last second "
+          f"{normal[-int(config.rate_hz):].mean():.2f} N; recording {result.recording}")
+    if result.status != "completed":
+        print(f"sonobot real run: error: {result.error_type}: {result.error} (the arm was stopped; recording saved to {result.recording})", file=sys.stderr)
+        return 3
+    return 0
+
+
+def _matcher(args, world, us):
+    """The US similarity's template matcher: --us-template, else the simulated target view with the stand-in's sim US."""
+    from sonobot.ultrasound import TemplateMatcher
+
+    if args.us_template:
+        from sonobot.ultrasound.templates import load_template
+
+        return TemplateMatcher(load_template(args.us_template))
+    if world is not None and args.us_source == "sim":
+        from sonobot.ultrasound.templates import template
+
+        return TemplateMatcher(template(world.phantom, normal_force=args.force))
+    return None
+
+
+def _check(args) -> int:
+    from sonobot.real.check import run_check
+
+    figures = run_check(force=args.force, window_s=args.seconds, realtime=not args.no_realtime, out=Path(args.out))
+    figures["command"] = (f"sonobot real check --stand-in --json {args.json} --force {args.force:g} --seconds {args.seconds:g}"
+                          + (" --no-realtime" if args.no_realtime else "") + (f" --out {args.out}" if args.out != DEFAULT_OUT + "/check" else ""))
+    figures["machine"] = {"python": platform.python_version(), "platform": platform.platform(), "processor": platform.processor() or platform.machine()}
+    path = Path(args.json)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(figures, indent=2) + "\n")
+    print(json.dumps({k: figures[k] for k in ("force_mean", "force_std", "loop_hz", "late_cycle_fraction", "stop_latency_cycles")}))
+    failed = [k for k, ok in figures["targets_met"].items() if not ok]
+    if failed:
+        print(f"sonobot real check: targets not met: {', '.join(failed)} (see {path})", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _replay(args) -> int:
+    from sonobot.real.recording import replay
+
+    src = Path(args.file)
+    out = Path(args.out) if args.out else src.with_suffix(".mp4")
+    n = replay(src, out)
+    print(f"wrote {out} ({n} frames)")
+    return 0
