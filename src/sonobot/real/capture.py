@@ -75,10 +75,11 @@ class FolderSource(FrameSource):
 
     def __init__(self, folder: str | Path, kind: str, size: tuple[int, int], loop: bool = False) -> None:
         folder = Path(folder)
+        super().__init__(kind, size, f"folder {folder}")
         files = sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
         if not files:
             raise ValueError(f"{kind} source {str(folder)!r} holds no image files ({', '.join(IMAGE_SUFFIXES)})")
-        super().__init__(kind, size, f"folder {folder} ({len(files)} frames)")
+        self.description = f"folder {folder} ({len(files)} frames)"
         self.files, self.loop, self._next = files, loop, 0
         self._cv2 = require("cv2", "frame capture")
 
@@ -183,6 +184,8 @@ def open_source(spec: str | None, kind: str, size: tuple[int, int], world=None) 
         ValueError: naming the specification if it cannot be opened (no device, empty folder,
             "sim" without a simulated world).
     """
+    if kind not in KINDS:
+        raise ValueError(f"frame source kind must be one of {KINDS}, got {kind!r}")
     if spec is None or spec == "none":
         return None
     if spec == "sim":
