@@ -57,7 +57,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    return int(args._real(args) or 0)
+    try:
+        return int(args._real(args) or 0)
+    except ImportError as exc:  # an optional dependency of the real system is missing
+        print(f"sonobot real {args.real_command}: error: {exc}", file=sys.stderr)
+        return 2
 
 
 def _loop_config(args) -> LoopConfig:
