@@ -21,7 +21,6 @@ from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from sonobot.control._validate import clamp_norm, finite_array, finite_scalar
 
@@ -67,6 +66,9 @@ class ForceSensor(Protocol):
 
 def check_state(state: RobotState) -> RobotState:
     """The state if every reading is a finite 3-vector, else ValueError naming the field."""
+    fields = (state.force, state.torque, state.position, state.rotation)
+    if all(np.shape(v) == (3,) for v in fields) and np.isfinite(np.concatenate(fields)).all():
+        return state  # the hot path: one check for all
     for name in ("force", "torque", "position", "rotation"):
         finite_array(getattr(state, name), f"robot reading {name}", (3,))
     return state
@@ -129,8 +131,30 @@ class Robot(abc.ABC):
 
 
 def rotation_vector(R: np.ndarray) -> np.ndarray:
-    """Rotation vector (rad, shape (3,)) of a 3x3 rotation matrix."""
-    return Rotation.from_matrix(np.asarray(R, dtype=float)).as_rotvec()
+    """Rotation vector (rad, shape (3,), angle in [0, pi]) of a 3x3 rotation matrix; closed
+    form (~10x faster than scipy's, which the tests compare it with), the half-turn included
+    (a probe pointing down is a half turn about a horizontal axis)."""
+    R = np.asarray(R, dtype=float)
+    skew = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    angle = math.acos(max(-1.0, min(1.0, (R[0, 0] + R[1, 1] + R[2, 2] - 1.0) / 2.0)))
+    if angle < 1e-6:
+        return 0.5 * skew
+    if angle < math.pi - 1e-3:
+        return skew * (angle / (2.0 * math.sin(angle)))
+    # near a half turn: the axis from the symmetric part, its sign from the antisymmetric one
+    i = int(np.argmax(np.diag(R)))
+    j, k = (i + 1) % 3, (i + 2) % 3
+    axis = np.empty(3)
+    axis[i] = math.sqrt(max(0.0, (R[i, i] + 1.0) / 2.0))
+    axis[j] = (R[i, j] + R[j, i]) / (4.0 * axis[i])
+    axis[k] = (R[i, k] + R[k, i]) / (4.0 * axis[i])
+    axis /= np.linalg.norm(axis)
+    if axis @ skew < 0:
+        axis = -axis
+    return angle * axis
+
+
+_FLIP_YZ = np.array([1.0, -1.0, -1.0])[None, :]  # face frame (z out of the tissue) -> tool frame (z into it)
 
 
 class Pacer:
@@ -216,9 +240,13 @@ class SimRobot(Robot):
         force, torque = self._raw()
         if self.external_sensor is None:
             force, torque = force - self._offset[:3], torque - self._offset[3:]
+        position, rotation = self.tcp_pose()
+        return RobotState(self.world.t, force, torque, position, rotation)
+
+    def tcp_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """The TCP (probe-face centre) position (m) and rotation vector (rad, tool z into the tissue), world frame."""
         position, R_face = self.world.probe_pose()
-        tool = R_face * np.array([1.0, -1.0, -1.0])[None, :]  # tool z into the tissue
-        return RobotState(self.world.t, force, torque, position, rotation_vector(tool))
+        return position, rotation_vector(R_face * _FLIP_YZ)
 
     def clock(self) -> float:
         return self._pacer.now()
@@ -241,10 +269,14 @@ class SimRobot(Robot):
         return self._pacer.wait(start)
 
     def command_velocity(self, velocity: np.ndarray, acceleration: float) -> None:
-        v = finite_array(velocity, "velocity", (3,))
-        a = finite_scalar(acceleration, "acceleration", low=0.0, strict=True)
+        v = np.array(velocity, dtype=float)
+        if v.shape != (3,) or not np.isfinite(v).all():
+            finite_array(velocity, "velocity", (3,))  # raises, naming the problem
+        a = float(acceleration)
+        if not (math.isfinite(a) and a > 0):
+            raise ValueError(f"acceleration must be a finite value > 0 m/s², got {acceleration!r}")
         if not self.halted:
-            self._target, self._acceleration = v.copy(), a
+            self._target, self._acceleration = v, a
 
     def stop(self, deceleration: float = 10.0) -> None:
         """Decelerate to rest at `deceleration` (m/s²)."""

@@ -139,6 +139,7 @@ class StandIn:
         self._last_kick = 0
         self._client_cycles = 0
         self._pushed = False
+        self._deadline: float | None = None
 
     # ------------------------------------------------------------------ the modules
     def modules(self) -> tuple[SimpleNamespace, SimpleNamespace]:
@@ -249,8 +250,12 @@ class StandIn:
         """The end of a client cycle: one robot cycle under its command, then the pacing."""
         self._client_cycles += 1
         self.robot_cycle()
-        if self.realtime:
-            Pacer(self.robot.period, True).wait(t_start)
+        if self.realtime:  # the controller's clock ticks on a fixed schedule: a late wake-up does not shift it
+            period = self.robot.period
+            self._deadline = t_start + period if self._deadline is None else self._deadline + period
+            if Pacer.now() > self._deadline + period:  # fell more than a cycle behind: resynchronise
+                self._deadline = Pacer.now()
+            Pacer(period, True).wait(self._deadline - period)
         else:
             self._virtual_time = max(self._virtual_time, t_start + self.robot.period)
 
@@ -259,8 +264,9 @@ class StandIn:
         self._last_kick = self.cycle
 
     def tcp_pose(self) -> list[float]:
-        state = self.robot.read()
-        return [*state.position.tolist(), *state.rotation.tolist()]
+        """The TCP pose [x, y, z, rx, ry, rz] (m, rad), base frame."""
+        position, rotation = self.robot.tcp_pose()
+        return [*position.tolist(), *rotation.tolist()]
 
     def tcp_wrench(self) -> list[float]:
         """The wrench on the TCP from the environment (N, N·m, base frame), zeroed by zeroFtSensor."""

@@ -19,6 +19,7 @@ stand-in's modules (:mod:`sonobot.real.standin`) instead.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -141,9 +142,13 @@ class URRobot(Robot):
         return late
 
     def command_velocity(self, velocity: np.ndarray, acceleration: float) -> None:
-        v = finite_array(velocity, "velocity", (3,))
-        a = finite_scalar(acceleration, "acceleration", low=0.0, strict=True)
-        if not self.control.speedL([*v.tolist(), 0.0, 0.0, 0.0], a, self.period):
+        xd = [float(v) for v in velocity] + [0.0, 0.0, 0.0]
+        if len(xd) != 6 or not all(map(math.isfinite, xd)):
+            raise ValueError(f"velocity must be 3 finite values (m/s), got {velocity!r}; nothing sent")
+        a = float(acceleration)
+        if not (math.isfinite(a) and a > 0):
+            raise ValueError(f"acceleration must be a finite value > 0 m/s², got {acceleration!r}; nothing sent")
+        if not self.control.speedL(xd, a, self.period):
             self._failure("speedL")
         if not self.control.kickWatchdog():
             self._failure("kickWatchdog")
