@@ -168,10 +168,13 @@ class SimUltrasoundSource(FrameSource):
         self._image = np.zeros(self.config.image_shape, dtype=np.uint8)
 
     def read(self) -> np.ndarray:
+        from sonobot.utils.blas import single_blas_thread
+
         contact, T_probe = self.world.probe_view(self.config.contact_rays)
         normal = max(0.0, -float(self.world.read_wrench()[0][2]))
         if self.sim.coupled(contact, normal):
-            self.sim.image(T_probe, contact, normal, out=self._image)
+            with single_blas_thread():  # small products: more BLAS threads only wait on busy cores (as the env)
+                self.sim.image(T_probe, contact, normal, out=self._image)
         else:
             self._image[...] = 0
         return self._image.copy()

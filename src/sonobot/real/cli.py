@@ -41,6 +41,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     run.add_argument("--dry-run", action="store_true", help="Check config, camera and US source and print the plan; never connect to the robot.")
     run.add_argument("--confirm", action="store_true", help="Required to move a real arm: you have gone through the safety checklist of docs/real.md.")
     run.add_argument("--stand-in", action="store_true", help="Run against the simulated robot behind the RTDE interface (no arm).")
+    run.add_argument("--rt-priority", type=int, default=None, help="Run the loop under SCHED_FIFO at this priority (1-99), as ur_rtde's rt_priority.")
     run.set_defaults(_real=_run)
     check = sub.add_parser("check", help="The whole real-robot path against the stand-in: force, loop rate, stops; writes JSON.")
     check.add_argument("--stand-in", action="store_true", required=True, help="Required: the check runs against the stand-in only.")
@@ -49,6 +50,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     check.add_argument("--seconds", type=float, default=CHECK_WINDOW_S, help="Length (s) of the force window.")
     check.add_argument("--no-realtime", action="store_true", help="Do not pace the loop on the wall clock (loop_hz is then not a rate).")
     check.add_argument("--out", default=DEFAULT_OUT + "/check", help="Folder of the check's recordings.")
+    check.add_argument("--rt-priority", type=int, default=None, help="Run the loop under SCHED_FIFO at this priority (1-99), as ur_rtde's rt_priority.")
     check.set_defaults(_real=_check)
     replay = sub.add_parser("replay", help="Write a recording as a video with the force trace.")
     replay.add_argument("file", help="A recording (.h5) from `sonobot real run` or `check`.")
@@ -136,10 +138,11 @@ def _us_size() -> tuple[int, int]:
 
 def _run_episode(args, config: LoopConfig, policy) -> int:
     from sonobot.real.capture import open_source
-    from sonobot.real.loop import run_episode
+    from sonobot.real.loop import run_episode, set_realtime_priority
     from sonobot.real.recording import Recorder
     from sonobot.real.ur import URConfig, URRobot
 
+    set_realtime_priority(args.rt_priority)
     world = standin = None
     sources = []
     robot = None
@@ -194,10 +197,14 @@ def _matcher(args, world, us):
 
 def _check(args) -> int:
     from sonobot.real.check import run_check
+    from sonobot.real.loop import set_realtime_priority
 
+    set_realtime_priority(args.rt_priority)
     figures = run_check(force=args.force, window_s=args.seconds, realtime=not args.no_realtime, out=Path(args.out))
     figures["command"] = (f"sonobot real check --stand-in --json {args.json} --force {args.force:g} --seconds {args.seconds:g}"
-                          + (" --no-realtime" if args.no_realtime else "") + (f" --out {args.out}" if args.out != DEFAULT_OUT + "/check" else ""))
+                          + (" --no-realtime" if args.no_realtime else "") + (f" --out {args.out}" if args.out != DEFAULT_OUT + "/check" else "")
+                          + (f" --rt-priority {args.rt_priority}" if args.rt_priority is not None else ""))
+    figures["rt_priority"] = args.rt_priority
     figures["machine"] = {"python": platform.python_version(), "platform": platform.platform(), "processor": platform.processor() or platform.machine()}
     path = Path(args.json)
     path.parent.mkdir(parents=True, exist_ok=True)

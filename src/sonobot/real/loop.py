@@ -25,6 +25,11 @@ from sonobot.real.control import LAWS, LoopConfig, safe_velocity
 from sonobot.real.robot import Robot, RobotError, RobotState, check_state
 
 
+FLUSH_EVERY_S = 5.0
+"""The recording is written to disk every this many seconds (s) of agent steps (a write takes
+5-20 ms on a busy machine, so each one makes a late cycle) and whenever the episode ends."""
+
+
 class SafetyStop(RobotError):
     """sonobot's safety layer protective-stopped the arm (force limit, workspace, bad reading)."""
 
@@ -115,6 +120,26 @@ class EpisodeResult:
         return self.late_cycles / self.cycles if self.cycles else 0.0
 
 
+def set_realtime_priority(priority: int | None) -> None:
+    """Run this process under SCHED_FIFO at `priority` (1-99), as ur_rtde's ``rt_priority``
+    does for its threads: the control loop then wakes on time on a busy machine (it sleeps
+    most of each period, so it does not starve others). None: leave the scheduling alone.
+
+    Raises:
+        ValueError: if `priority` is out of range or the OS refuses (needs root or CAP_SYS_NICE).
+    """
+    if priority is None:
+        return
+    import os
+
+    if not (isinstance(priority, int) and 1 <= priority <= 99):
+        raise ValueError(f"real-time priority must be an integer in [1, 99], got {priority!r}")
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+    except (PermissionError, OSError, AttributeError) as exc:
+        raise ValueError(f"real-time priority {priority} refused by the OS ({exc}); run without it or with CAP_SYS_NICE") from None
+
+
 def run_episode(robot: Robot, config: LoopConfig, policy: Policy, *, seconds: float | None = None,
                 until: Callable[[RobotState], bool] | None = None, camera=None, us=None, matcher=None,
                 recorder=None, max_missing_frames: int = 0, zero_sensor: bool = True) -> EpisodeResult:
@@ -139,7 +164,7 @@ def run_episode(robot: Robot, config: LoopConfig, policy: Policy, *, seconds: fl
     safety = SafetyMonitor(config.safety)
     bound = config.action_bound
     cpa, dt = config.cycles_per_action, config.period
-    flush_every = max(1, int(round(config.agent_hz)))  # about once a second
+    flush_every = max(1, int(round(config.agent_hz * FLUSH_EVERY_S)))
     action = np.zeros(3)
     times, forces = [], []
     n = late = steps = 0

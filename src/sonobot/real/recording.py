@@ -16,8 +16,8 @@ growing along axis 0:
 * ``camera`` / ``us`` (only when a source was given): ``t`` (s) and ``frames`` — uint8 RGB
   (N, H, W, 3) / gray (N, rows, cols).
 
-Rows are flushed to disk every agent step and the file is closed in every case, so a run
-that ends in an error keeps everything up to it. h5py is an optional dependency
+Rows are written to disk every few seconds (:data:`sonobot.real.loop.FLUSH_EVERY_S`) and the
+file is closed in every case, so a run that ends in an error keeps everything up to it. h5py is an optional dependency
 (``pip install sonobot[real]``).
 """
 
@@ -60,7 +60,7 @@ class Recorder:
                 g = f.create_group(name)
                 g.create_dataset("t", shape=(0,), maxshape=(None,), dtype=np.float64, chunks=(64,))
                 shape = (*size, *channels)
-                g.create_dataset("frames", shape=(0, *shape), maxshape=(None, *shape), dtype=np.uint8, chunks=(1, *shape), compression="gzip", compression_opts=1)
+                g.create_dataset("frames", shape=(0, *shape), maxshape=(None, *shape), dtype=np.uint8, chunks=(1, *shape))
                 self._groups[name] = {"t": (), "frames": shape}
         self._rows: dict[str, list[dict]] = {name: [] for name in self._groups}
         self.closed = False
