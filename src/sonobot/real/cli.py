@@ -29,13 +29,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     run.add_argument("--robot-ip", default=None, help="The UR controller's address (not needed with --stand-in).")
     run.add_argument("--camera", default="none", help="Camera: device index, URL, folder of frames, video file, 'sim' (with --stand-in) or 'none'.")
     run.add_argument("--us-source", default="none", help="US frames: device index, URL, folder, video file, 'sim' (with --stand-in) or 'none'.")
-    run.add_argument("--policy", default="press", help="'press' (approach and hold --force); trained checkpoints are not run on the arm yet.")
+    run.add_argument("--policy", default="press", help="'press' (approach and hold --force), or a trained policy: a checkpoint or ensemble "
+                     "folder or a shipped policy's name (phantom1, general, ensemble); it needs --camera.")
     run.add_argument("--us-template", default=None, help="Template image (PNG/JPEG/.npy) for the US similarity; with --stand-in the simulated one.")
     run.add_argument("--force", type=float, default=12.0, help="Normal force (N) of the press policy.")
     run.add_argument("--seconds", type=float, default=20.0, help="Episode length (s of robot time).")
     run.add_argument("--action-mode", choices=ACTION_MODES, default="force", help="F2D ('force') or the D2F baseline ('position').")
     run.add_argument("--rate-hz", type=float, default=125.0, help="Control-loop rate = RTDE frequency (Hz; CB3 125, e-series <= 500).")
-    run.add_argument("--image-size", type=int, default=128, help="Camera frames are resized to this square size (pixels), the policy's.")
+    run.add_argument("--image-size", type=int, default=128, help="Camera frames are resized to this square size (pixels); a trained policy sets its own.")
     run.add_argument("--max-missing-frames", type=int, default=2, help="Agent steps in a row a source may miss a frame before the episode ends.")
     run.add_argument("--out", default=DEFAULT_OUT, help="Folder of the episode recordings (HDF5).")
     run.add_argument("--dry-run", action="store_true", help="Check config, camera and US source and print the plan; never connect to the robot.")
@@ -66,17 +67,24 @@ def run(args: argparse.Namespace) -> int:
         return 2
 
 
-def _loop_config(args) -> LoopConfig:
-    return LoopConfig(rate_hz=args.rate_hz, action_mode=args.action_mode)
-
-
-def _policy(args, config: LoopConfig):
+def _policy_and_config(args):
+    """The policy and the loop config it runs under: 'press' at --rate-hz and --action-mode, or
+    a trained policy at its own agent rate, action mode, action bound and image size."""
     from sonobot.real.loop import PressPolicy
 
-    if args.policy != "press":
-        raise ValueError(f"--policy {args.policy!r}: only 'press' runs on the arm in this version "
-                         "(trained checkpoints need the real observation stack, not built yet)")
-    return PressPolicy(args.force, config.action_mode, config.max_step)
+    if args.policy == "press":
+        config = LoopConfig(rate_hz=args.rate_hz, action_mode=args.action_mode)
+        return PressPolicy(args.force, config.action_mode, config.max_step), config
+    from sonobot.real.policy import CheckpointPolicy
+
+    policy = CheckpointPolicy(args.policy)
+    bound = {"max_force": policy.action_bound} if policy.action_mode == "force" else {"max_step": policy.action_bound}
+    try:
+        config = LoopConfig(rate_hz=args.rate_hz, agent_hz=policy.agent_hz, action_mode=policy.action_mode, **bound)
+    except ValueError as exc:
+        raise ValueError(f"{exc}: the policy acts at {policy.agent_hz:g} Hz; pick a --rate-hz it divides (e.g. 120, 250 or 500)") from None
+    args.image_size = policy.image_size
+    return policy, config
 
 
 def _run(args) -> int:
@@ -86,8 +94,9 @@ def _run(args) -> int:
                          "then add --confirm; or use --dry-run or --stand-in)")
     if not args.stand_in and not args.robot_ip:
         raise ValueError("--robot-ip is required (or --stand-in)")
-    config = _loop_config(args)
-    policy = _policy(args, config)
+    if args.policy != "press" and args.camera == "none":
+        raise ValueError(f"--policy {args.policy!r} sees the camera: give --camera")
+    policy, config = _policy_and_config(args)
     if not (0 < args.seconds <= 600):
         raise ValueError(f"--seconds must be in (0, 600], got {args.seconds!r}")
     if args.max_missing_frames < 0:
@@ -98,6 +107,8 @@ def _run(args) -> int:
 
 
 def _dry_run(args, config: LoopConfig) -> int:
+    if args.policy != "press":
+        print(f"policy: {args.policy} ({config.action_mode} mode, agent {config.agent_hz:g} Hz, camera {args.image_size} px)")
     from sonobot.real.capture import open_source
 
     size = (args.image_size, args.image_size)
@@ -122,8 +133,9 @@ def _dry_run(args, config: LoopConfig) -> int:
         print(f"US template: {args.us_template}, {load_template(args.us_template).shape}")
     target = "the stand-in (simulated UR3)" if args.stand_in else f"the UR at {args.robot_ip}"
     s = config.safety
+    what = f"{config.action_mode} mode, {args.force:g} N" if args.policy == "press" else f"{config.action_mode} mode"
     print(f"would connect to {target} at {config.rate_hz:g} Hz (watchdog {config.rate_hz:g} Hz), zero the F/T sensor in free space, "
-          f"then run policy {args.policy!r} ({config.action_mode} mode, {args.force:g} N) for {args.seconds:g} s, agent at {config.agent_hz:g} Hz; "
+          f"then run policy {args.policy!r} ({what}) for {args.seconds:g} s, agent at {config.agent_hz:g} Hz; "
           f"protective stop on |F| > {s.force_limit:g} N or the TCP outside {list(s.workspace_low)}..{list(s.workspace_high)} m; "
           f"speed <= {config.admittance.max_speed:g} m/s; recording to {Path(args.out) / 'episode.h5'}")
     print("dry run: nothing was moved")
@@ -151,7 +163,9 @@ def _run_episode(args, config: LoopConfig, policy) -> int:
         if args.stand_in:
             from sonobot.real.standin import StandIn, stand_in_world
 
-            world = stand_in_world(config.rate_hz, start_z=0.09, force_noise_std=CHECK_NOISE_N)
+            # a trained policy starts where the simulator's episodes do (17 cm up), the press closer
+            world = stand_in_world(config.rate_hz, start_z=0.09 if args.policy == "press" else 0.17, force_noise_std=CHECK_NOISE_N,
+                                   image_size=args.image_size)
             standin = StandIn(world, realtime=True)
             modules, ip = standin.modules(), standin.hostname
         camera = open_source(args.camera, "camera", (args.image_size, args.image_size), world)

@@ -423,19 +423,21 @@ class _Receive(_Interface):
 
 
 def stand_in_world(rate_hz: float = CB3_RATE_HZ, *, phantom: str = "phantom1", start_z: float = 0.17, force_noise_std: float = 0.0,
-                   force_bias: tuple[float, float, float] = (0.0, 0.0, 0.0), seed: int = 0):
+                   force_bias: tuple[float, float, float] = (0.0, 0.0, 0.0), image_size: int = 128, seed: int = 0):
     """A world for the stand-in: the phantom centred under the probe at (0.30, 0) m (yaw 0),
     the probe face pointing down at height `start_z` (m, world frame) above the table, the
     physics at the smallest whole multiple of `rate_hz` >= 240 Hz, F/T noise
     `force_noise_std` (N per axis) drawn from `seed` and a constant `force_bias` (N, world
-    frame; what ``zeroFtSensor`` removes). The caller closes it."""
+    frame; what ``zeroFtSensor`` removes), the scene camera at `image_size` pixels square.
+    The caller closes it."""
     from sonobot.control.kinematics import flange_from_tool, ik_nearest
     from sonobot.sim.arm import FACE_ORIENTATION, T_FLANGE_FACE
-    from sonobot.sim.world import HOME_Q, SensorConfig, World, WorldConfig
+    from sonobot.sim.world import HOME_Q, CameraConfig, SensorConfig, World, WorldConfig
 
     if not (0.05 <= start_z <= 0.30):
         raise ValueError(f"start_z must be in [0.05, 0.30] m above the table, got {start_z!r}")
-    config = WorldConfig(phantom=phantom, physics_hz=SimRobot.physics_hz_for(rate_hz), sensor=SensorConfig(force_noise_std=force_noise_std, force_bias=force_bias))
+    config = WorldConfig(phantom=phantom, physics_hz=SimRobot.physics_hz_for(rate_hz), sensor=SensorConfig(force_noise_std=force_noise_std, force_bias=force_bias),
+                         camera=CameraConfig(width=image_size, height=image_size))
     world = World(config, seed=seed)
     T = np.eye(4)
     T[:3, :3], T[:3, 3] = FACE_ORIENTATION, (0.30, 0.0, start_z)

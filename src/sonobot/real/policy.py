@@ -1,0 +1,136 @@
+"""A sim-trained policy (``sonobot train`` checkpoint, ensemble, or shipped name) on real observations.
+
+The policy's own env stack (:meth:`TrainedPolicy.make_env`: episode statistics, action
+rescaling, the SR encoder or latent, history) is built as in the simulator, and the
+simulated scan env at its bottom is swapped for :class:`RealObservationEnv`, which serves
+the frame and measurements of the current agent step. So the real camera image goes
+through exactly the wrappers the policy was trained behind, and nothing is re-implemented:
+the encoded observation and the action are those the policy would give the same image in
+simulation (tested). The action comes back in the env's units (N for F2D, m for D2F, world
+frame) for the loop's velocity law.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+
+CONTACT_FORCE_N = 1.0
+"""Normal force (N) above which the probe counts as in contact (``info["in_contact"]``)."""
+COUPLED_GRAY = 8
+"""A US column whose mean gray level exceeds this counts as coupled (``us`` state of p2)."""
+
+
+class RealObservationEnv(gym.Env):
+    """The bottom of a policy's env stack on the real robot: :meth:`step` applies nothing
+    (the loop does) and returns the observation and info last given to :meth:`set`."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, observation_space: gym.Space, action_space: gym.Space) -> None:
+        self.observation_space, self.action_space = observation_space, action_space
+        self._obs = self._info = None
+
+    def set(self, obs, info: dict) -> None:
+        """The observation (in the sim env's format) and info of the current agent step."""
+        self._obs, self._info = obs, info
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        return self._obs, dict(self._info)
+
+    def step(self, action):
+        return self._obs, 0.0, False, False, dict(self._info)
+
+
+def _base(env: gym.Env) -> tuple[gym.Env, gym.Env]:
+    """(the innermost wrapper, the env it wraps) of a wrapper chain."""
+    outer = env
+    while isinstance(outer.env, gym.Wrapper):
+        outer = outer.env
+    return outer, outer.env
+
+
+class CheckpointPolicy:
+    """A trained policy as a :class:`~sonobot.real.loop.Policy` (see the module docstring).
+
+    Args:
+        path: a checkpoint or ensemble folder, or a shipped policy's name ("phantom1", ...).
+
+    Attributes:
+        image_size: the camera frame side (pixels) the policy was trained on.
+        action_mode: "force" or "position".
+        agent_hz: the agent rate (Hz) it was trained at.
+        action_bound: its per-axis action bound (N or m).
+    """
+
+    def __init__(self, path: str) -> None:
+        from sonobot.agents.policy import policy_or_shipped
+
+        self.policy = policy_or_shipped(path)
+        stack = self.policy.make_env()
+        inner, sim = _base(stack)
+        self.obs_mode = sim.unwrapped.cfg.obs_mode
+        self.agent_hz = float(sim.unwrapped.cfg.agent_hz)
+        self.action_mode = sim.unwrapped.controller_config.action_mode
+        space = sim.observation_space
+        self.image_size = int((space["image"] if self.obs_mode != "rgb" else space).shape[0])
+        self.action_bound = float(sim.action_space.high[0])
+        self.real = RealObservationEnv(sim.observation_space, sim.action_space)
+        inner.env = self.real
+        sim.close()
+        self.stack = stack
+        self._rescale = self._find(gym.wrappers.RescaleAction)
+        self._started = False
+        self._last = np.zeros(3, dtype=np.float32)
+        self._t0 = 0.0
+
+    def _find(self, kind):
+        env = self.stack
+        while isinstance(env, gym.Wrapper):
+            if isinstance(env, kind):
+                return env
+            env = env.env
+        raise ValueError(f"the policy's env stack has no {kind.__name__}")
+
+    def reset(self) -> None:
+        """Start of an episode: the stack (history, statistics) starts over at the next step."""
+        self._started = False
+        self._last = np.zeros(3, dtype=np.float32)
+
+    def sim_observation(self, obs) -> tuple[object, dict]:
+        """The sim env's observation and info for a :class:`~sonobot.real.loop.Observation`."""
+        if obs.camera is None:
+            raise ValueError("a trained policy needs camera frames (--camera)")
+        if obs.camera.shape != (self.image_size, self.image_size, 3):
+            raise ValueError(f"camera frames must be {self.image_size}x{self.image_size} RGB for this policy, got {obs.camera.shape}")
+        if not self._started:
+            self._t0 = obs.time
+        normal = max(0.0, -float(obs.force[2]))
+        us = obs.us
+        coupled_cols = (us.mean(axis=0) > COUPLED_GRAY) if us is not None else np.zeros(1, bool)
+        similarity = 0.0 if not np.isfinite(obs.similarity) else float(obs.similarity)
+        info = {"is_success": False, "contact_force": np.asarray(obs.force, dtype=float), "normal_force": normal,
+                "in_contact": normal > CONTACT_FORCE_N, "us_coupled": bool(coupled_cols.any()), "us_similarity": similarity,
+                "probe_position": np.asarray(obs.position, dtype=float), "time_s": obs.time - self._t0}
+        if self.obs_mode == "rgb":
+            return obs.camera, info
+        state = np.array([float(coupled_cols.any()), similarity, float(coupled_cols.mean())], dtype=np.float32)
+        return {"image": obs.camera, "force": np.clip(obs.force, -100, 100).astype(np.float32), "us": np.clip(state, 0, 10)}, info
+
+    def act(self, obs) -> np.ndarray:
+        """The policy's action (env units, world frame) for the current agent step."""
+        sim_obs, info = self.sim_observation(obs)
+        self.real.set(sim_obs, info)
+        if not self._started:
+            x, info = self.stack.reset()
+            self._started = True
+        else:
+            x, _, _, _, info = self.stack.step(self._last)
+        a = np.asarray(self.policy.act(x, info), dtype=np.float32)
+        self._last = a
+        return np.asarray(self._rescale.action(a), dtype=float)
+
+    def close(self) -> None:
+        """Free the stack."""
+        self.stack.close()
