@@ -140,11 +140,156 @@ def set_realtime_priority(priority: int | None) -> None:
         raise ValueError(f"real-time priority {priority} refused by the OS ({exc}); run without it or with CAP_SYS_NICE") from None
 
 
+class Session:
+    """One episode on a robot, an agent step at a time: :meth:`begin`, then :meth:`observe` /
+    :meth:`apply` per agent step, then :meth:`end` (see the module docstring for a cycle).
+
+    :meth:`observe` opens the agent step's first cycle (read, safety layer) and takes the
+    frames; :meth:`apply` commands the action on it and runs the step's other cycles. Both
+    raise :class:`~sonobot.real.robot.RobotError` (the arm stopped), :class:`FrameMissing`
+    or ValueError (a non-finite action: refused, the arm stopped); :meth:`end` then closes
+    the recording with the error. A source that misses a frame gives its last one again,
+    for at most `max_missing_frames` agent steps in a row. `seconds` of robot time since
+    :meth:`begin`, or `until(state)`, checked every cycle, end the episode (:attr:`done`)
+    before that cycle is commanded; :meth:`observe` then returns None.
+    """
+
+    def __init__(self, robot: Robot, config: LoopConfig, *, camera=None, us=None, matcher=None, recorder=None,
+                 max_missing_frames: int = 0, seconds: float | None = None, until: Callable[[RobotState], bool] | None = None) -> None:
+        if abs(robot.period - config.period) > 1e-12:
+            raise ValueError(f"the robot runs at {1 / robot.period:g} Hz, the loop config at {config.rate_hz:g} Hz")
+        self.robot, self.config = robot, config
+        self.camera, self.us, self.matcher, self.recorder = camera, us, matcher, recorder
+        self.max_missing_frames, self.seconds, self.until = int(max_missing_frames), seconds, until
+        self.law = LAWS[config.action_mode](config)
+        self.safety = SafetyMonitor(config.safety)
+        self._flush_every = max(1, int(round(config.agent_hz * FLUSH_EVERY_S)))
+        self._times: list[float] = []
+        self._forces: list[np.ndarray] = []
+        self._missing = {"camera": 0, "us": 0}
+        self._last_frame: dict[str, np.ndarray | None] = {"camera": None, "us": None}
+        self.cycles = self.late = self.steps = 0
+        self.done = False
+        self.t0 = 0.0
+        self._clock0 = self._clock1 = robot.clock()
+        self._open: tuple[float, RobotState] | None = None
+
+    def begin(self, zero_sensor: bool = True) -> None:
+        """Zero the force reading (probe in free space) and start the clocks."""
+        if zero_sensor:
+            self.robot.zero_force_sensor()
+        self.t0 = self.robot.read().time
+        self._clock0 = self._clock1 = self.robot.clock()
+        self.law.reset(self._checked(self.robot.read()).force)
+
+    def _checked(self, state: RobotState) -> RobotState:
+        """The state if the safety layer lets it pass; else protective stop and SafetyStop."""
+        try:
+            check_state(state)
+        except ValueError as exc:
+            self.robot.protective_stop()
+            raise SafetyStop(f"{exc}: protective stop triggered") from None
+        event = self.safety.check(state.force, state.position, validate=False)
+        if event is not None:
+            self.robot.protective_stop()
+            raise SafetyStop(f"safety layer: {event.message}; protective stop triggered")
+        return state
+
+    def _open_cycle(self) -> RobotState:
+        start = self.robot.start_cycle()
+        state = self._checked(self.robot.read())
+        self._open = (start, state)
+        if (self.seconds is not None and state.time - self.t0 >= self.seconds - 1e-9) or (self.until is not None and self.until(state)):
+            self.done = True
+        return state
+
+    def _frame(self, kind: str, source, t: float) -> np.ndarray | None:
+        if source is None:
+            return None
+        frame = source.read()
+        if frame is None:
+            self._missing[kind] += 1
+            if self._missing[kind] > self.max_missing_frames:
+                self.robot.stop()
+                raise FrameMissing(f"{kind} frame missing from {source.description} for {self._missing[kind]} agent "
+                                   f"step(s) in a row (allowed {self.max_missing_frames}); arm stopped")
+            return self._last_frame[kind]
+        self._missing[kind] = 0
+        self._last_frame[kind] = frame
+        if self.recorder is not None:
+            self.recorder.frame(kind, t, frame)
+        return frame
+
+    def observe(self) -> Observation | None:
+        """Open the agent step: read the robot (safety layer) and take the camera and US frames;
+        None if the episode is done."""
+        state = self._open_cycle()
+        if self.done:
+            return None
+        camera = self._frame("camera", self.camera, state.time)
+        us = self._frame("us", self.us, state.time)
+        similarity = float(self.matcher.relative(us)) if self.matcher is not None and us is not None else float("nan")
+        return Observation(state.time, camera, us, similarity, state.force, state.position)
+
+    def apply(self, action: np.ndarray, similarity: float = float("nan")) -> None:
+        """Command `action` (N or m, world frame; refused with ValueError and the arm stopped
+        if non-finite) over the agent step's cycles; `similarity` is recorded with it."""
+        if self._open is None:
+            raise RuntimeError("Session.apply: call observe() first")
+        bound = self.config.action_bound
+        try:
+            a = validate_action(action, -bound, bound)
+        except ValueError:
+            self.robot.stop()
+            raise
+        if self.recorder is not None:
+            self.recorder.step(t=self._open[1].time, cycle=self.cycles, action=a, similarity=similarity)
+            self.steps += 1
+            if self.steps % self._flush_every == 0:
+                self.recorder.flush()
+        for k in range(self.config.cycles_per_action):
+            if k:
+                self._open_cycle()
+            if self.done:
+                return
+            self._command(a)
+
+    def _command(self, action: np.ndarray) -> None:
+        start, state = self._open
+        self._open = None
+        v = safe_velocity(self.law.velocity(action, state.force), state.position, self.config.period, self.config.safety)
+        self.robot.command_velocity(v, self.config.acceleration)
+        was_late = self.robot.end_cycle(start)
+        self._clock1 = self.robot.clock()
+        self.late += bool(was_late)
+        self.cycles += 1
+        self._times.append(state.time)
+        self._forces.append(state.force)
+        if self.recorder is not None:
+            self.recorder.cycle(t=state.time, clock=start, force=state.force, torque=state.torque, position=state.position,
+                                rotation=state.rotation, velocity=v, late=bool(was_late))
+
+    def end(self, error: BaseException | None = None) -> EpisodeResult:
+        """A normal stop if no `error`; close the recording with the outcome; the result."""
+        status, message, kind = "completed", "", ""
+        try:
+            if error is None:
+                self.robot.stop()
+        except RobotError as exc:
+            error = exc
+        if error is not None:
+            status, message, kind = "error", str(error), type(error).__name__
+        if self.recorder is not None:
+            self.recorder.close(status, f"{kind}: {message}" if message else "")
+        return EpisodeResult(status, message, kind, self.cycles, self.late, self._clock1 - self._clock0, np.asarray(self._times),
+                             np.asarray(self._forces).reshape(-1, 3), self.recorder.path if self.recorder is not None else None)
+
+
 def run_episode(robot: Robot, config: LoopConfig, policy: Policy, *, seconds: float | None = None,
                 until: Callable[[RobotState], bool] | None = None, camera=None, us=None, matcher=None,
                 recorder=None, max_missing_frames: int = 0, zero_sensor: bool = True) -> EpisodeResult:
-    """Run one episode (see the module docstring) until `seconds` of robot time have passed
-    or `until(state)` is true; then a normal stop.
+    """Run one :class:`Session` with `policy` until `seconds` of robot time have passed or
+    `until(state)` is true (both checked every cycle); then a normal stop.
 
     Args:
         robot: connected, probe in free space at its start pose (the sensor is zeroed there).
@@ -153,92 +298,22 @@ def run_episode(robot: Robot, config: LoopConfig, policy: Policy, *, seconds: fl
         camera, us: :class:`~sonobot.real.capture.FrameSource` objects, or None.
         matcher: a :class:`~sonobot.ultrasound.TemplateMatcher` for the US similarity, or None.
         recorder: a :class:`~sonobot.real.recording.Recorder` (closed here), or None.
-        max_missing_frames: agent steps in a row a source may miss a frame (the last action
-            is held) before the episode ends with :class:`FrameMissing`.
+        max_missing_frames: agent steps in a row a source may miss a frame (its last frame is
+            used again) before the episode ends with :class:`FrameMissing`.
+
+    Errors do not propagate: the result's ``error`` says what stopped the arm.
     """
     if seconds is None and until is None:
         raise ValueError("run_episode needs seconds or until (an episode must end)")
-    if robot.period != config.period and abs(robot.period - config.period) > 1e-12:
-        raise ValueError(f"the robot runs at {1 / robot.period:g} Hz, the loop config at {config.rate_hz:g} Hz")
-    law = LAWS[config.action_mode](config)
-    safety = SafetyMonitor(config.safety)
-    bound = config.action_bound
-    cpa, dt = config.cycles_per_action, config.period
-    flush_every = max(1, int(round(config.agent_hz * FLUSH_EVERY_S)))
-    action = np.zeros(3)
-    times, forces = [], []
-    n = late = steps = 0
-    missing = {"camera": 0, "us": 0}
-    status, error, error_type = "completed", "", ""
-    clock0 = clock1 = robot.clock()
+    session = Session(robot, config, camera=camera, us=us, matcher=matcher, recorder=recorder,
+                      max_missing_frames=max_missing_frames, seconds=seconds, until=until)
     policy.reset()
     try:
-        if zero_sensor:
-            robot.zero_force_sensor()
-        t0 = robot.read().time
-        clock0 = robot.clock()
-        first = True
-        while True:
-            start = robot.start_cycle()
-            state = robot.read()
-            try:
-                check_state(state)
-            except ValueError as exc:
-                robot.protective_stop()
-                raise SafetyStop(f"{exc}: protective stop triggered") from None
-            event = safety.check(state.force, state.position, validate=False)
-            if event is not None:
-                robot.protective_stop()
-                raise SafetyStop(f"safety layer: {event.message}; protective stop triggered")
-            if first:
-                law.reset(state.force)
-                first = False
-            if (seconds is not None and state.time - t0 >= seconds - 1e-9) or (until is not None and until(state)):
-                break
-            if n % cpa == 0:
-                frames = {}
-                for kind, source in (("camera", camera), ("us", us)):
-                    frame = source.read() if source is not None else None
-                    if source is not None and frame is None:
-                        missing[kind] += 1
-                        if missing[kind] > max_missing_frames:
-                            robot.stop()
-                            raise FrameMissing(f"{kind} frame missing from {source.description} for {missing[kind]} agent "
-                                               f"step(s) in a row (allowed {max_missing_frames}); arm stopped")
-                    elif frame is not None:
-                        missing[kind] = 0
-                        if recorder is not None:
-                            recorder.frame(kind, state.time, frame)
-                    frames[kind] = frame
-                similarity = float(matcher.relative(frames["us"])) if matcher is not None and frames["us"] is not None else float("nan")
-                if all(frames[k] is not None or s is None for k, s in (("camera", camera), ("us", us))):
-                    obs = Observation(state.time, frames["camera"], frames["us"], similarity, state.force, state.position)
-                    try:
-                        action = validate_action(policy.act(obs), -bound, bound)
-                    except ValueError:
-                        robot.stop()
-                        raise
-                if recorder is not None:
-                    recorder.step(t=state.time, cycle=n, action=action, similarity=similarity)
-                    steps += 1
-                    if steps % flush_every == 0:
-                        recorder.flush()
-            v = safe_velocity(law.velocity(action, state.force), state.position, dt, config.safety)
-            robot.command_velocity(v, config.acceleration)
-            was_late = robot.end_cycle(start)
-            clock1 = robot.clock()
-            late += bool(was_late)
-            n += 1
-            times.append(state.time)
-            forces.append(state.force)
-            if recorder is not None:
-                recorder.cycle(t=state.time, clock=start, force=state.force, torque=state.torque, position=state.position,
-                               rotation=state.rotation, velocity=v, late=bool(was_late))
-        robot.stop()
+        session.begin(zero_sensor)
+        while not session.done:
+            obs = session.observe()
+            if obs is not None:
+                session.apply(policy.act(obs), obs.similarity)
     except (RobotError, FrameMissing, ValueError) as exc:
-        status, error, error_type = "error", str(exc), type(exc).__name__
-    finally:
-        if recorder is not None:
-            recorder.close(status, f"{error_type}: {error}" if error else "")
-    return EpisodeResult(status, error, error_type, n, late, clock1 - clock0, np.asarray(times), np.asarray(forces).reshape(-1, 3),
-                         recorder.path if recorder is not None else None)
+        return session.end(exc)
+    return session.end()
