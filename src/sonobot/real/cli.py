@@ -53,6 +53,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     check.add_argument("--out", default=DEFAULT_OUT + "/check", help="Folder of the check's recordings.")
     check.add_argument("--rt-priority", type=int, default=None, help="Run the loop under SCHED_FIFO at this priority (1-99), as ur_rtde's rt_priority.")
     check.set_defaults(_real=_check)
+    tune = sub.add_parser("finetune", help="Continue PPO from a sim-trained policy on robot episodes (resumable).")
+    tune.add_argument("--policy", required=True, help="The sim-trained checkpoint folder or shipped policy's name (not an ensemble).")
+    tune.add_argument("--robot-ip", default=None, help="The UR controller's address (not needed with --stand-in).")
+    tune.add_argument("--camera", required=True, help="Camera: device index, URL, folder, video file, or 'sim' (with --stand-in).")
+    tune.add_argument("--us-source", required=True, help="US frames: device index, URL, folder, video file, or 'sim' (with --stand-in).")
+    tune.add_argument("--us-template", default=None, help="Template image for the US similarity (the reward's R_lesion); with --stand-in the simulated one.")
+    tune.add_argument("--episodes", type=int, default=100, help="Episodes in all (the paper: 100); a resumed run counts those done.")
+    tune.add_argument("--episode-seconds", type=float, default=20.0, help="Episode length (s).")
+    tune.add_argument("--rate-hz", type=float, default=120.0, help="Control-loop rate (Hz); the policy's agent rate must divide it.")
+    tune.add_argument("--run-dir", default=DEFAULT_OUT + "/finetune", help="The run's folder (checkpoints/, episodes/).")
+    tune.add_argument("--resume", action="store_true", help="Continue the run in --run-dir from its latest checkpoint.")
+    tune.add_argument("--confirm", action="store_true", help="Required to move a real arm (see the safety checklist in docs/real.md).")
+    tune.add_argument("--stand-in", action="store_true", help="Run against the simulated robot behind the RTDE interface.")
+    tune.add_argument("--rt-priority", type=int, default=None, help="Run the loop under SCHED_FIFO at this priority (1-99).")
+    tune.set_defaults(_real=_finetune, force=12.0, image_size=128)
     replay = sub.add_parser("replay", help="Write a recording as a video with the force trace.")
     replay.add_argument("file", help="A recording (.h5) from `sonobot real run` or `check`.")
     replay.add_argument("--out", default=None, help="The video (.mp4 or .gif); default: beside the recording.")
@@ -87,13 +102,17 @@ def _policy_and_config(args):
     return policy, config
 
 
-def _run(args) -> int:
-    # the refusal comes first: nothing is opened before it
-    if not (args.dry_run or args.stand_in or args.confirm):
+def _refuse_without_confirm(args) -> None:
+    """The first thing `run` and `finetune` do: refuse a real arm without --confirm, before anything is opened."""
+    if not (getattr(args, "dry_run", False) or args.stand_in or args.confirm):
         raise ValueError("refusing to move a real arm without --confirm (go through the safety checklist in docs/real.md, "
-                         "then add --confirm; or use --dry-run or --stand-in)")
+                         "then add --confirm; or use --stand-in" + (" or --dry-run)" if hasattr(args, "dry_run") else ")"))
     if not args.stand_in and not args.robot_ip:
         raise ValueError("--robot-ip is required (or --stand-in)")
+
+
+def _run(args) -> int:
+    _refuse_without_confirm(args)
     if args.policy != "press" and args.camera == "none":
         raise ValueError(f"--policy {args.policy!r} sees the camera: give --camera")
     policy, config = _policy_and_config(args)
@@ -148,49 +167,91 @@ def _us_size() -> tuple[int, int]:
     return tuple(UltrasoundConfig().image_shape)
 
 
+class _Rig:
+    """What a run opens, in order, and closes in reverse whatever happens: the stand-in's
+    world (with --stand-in), the camera and US sources, the robot."""
+
+    def __init__(self, args, config: LoopConfig, start_z: float) -> None:
+        self.args, self.config, self.start_z = args, config, start_z
+        self.world = self.robot = None
+        self.sources: list = []
+
+    def __enter__(self) -> "_Rig":
+        from sonobot.real.capture import open_source
+        from sonobot.real.ur import URConfig, URRobot
+
+        args, config = self.args, self.config
+        try:
+            modules, ip = None, args.robot_ip
+            if args.stand_in:
+                from sonobot.real.standin import StandIn, stand_in_world
+
+                self.world = stand_in_world(config.rate_hz, start_z=self.start_z, force_noise_std=CHECK_NOISE_N, image_size=args.image_size)
+                standin = StandIn(self.world, realtime=True)
+                modules, ip = standin.modules(), standin.hostname
+            self.camera = open_source(args.camera, "camera", (args.image_size, args.image_size), self.world)
+            self.us = open_source(args.us_source, "us", _us_size(), self.world)
+            self.sources = [s for s in (self.camera, self.us) if s is not None]
+            self.matcher = _matcher(args, self.world, self.us)
+            self.robot = URRobot(URConfig(ip, rate_hz=config.rate_hz), modules=modules)
+        except BaseException:
+            self.__exit__(None, None, None)
+            raise
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for s in self.sources:
+            s.close()
+        if self.robot is not None:
+            self.robot.close()
+        if self.world is not None:
+            self.world.close()
+
+
 def _run_episode(args, config: LoopConfig, policy) -> int:
-    from sonobot.real.capture import open_source
     from sonobot.real.loop import run_episode, set_realtime_priority
     from sonobot.real.recording import Recorder
-    from sonobot.real.ur import URConfig, URRobot
 
     set_realtime_priority(args.rt_priority)
-    world = standin = None
-    sources = []
-    robot = None
-    try:
-        modules, ip = None, args.robot_ip
-        if args.stand_in:
-            from sonobot.real.standin import StandIn, stand_in_world
-
-            # a trained policy starts where the simulator's episodes do (17 cm up), the press closer
-            world = stand_in_world(config.rate_hz, start_z=0.09 if args.policy == "press" else 0.17, force_noise_std=CHECK_NOISE_N,
-                                   image_size=args.image_size)
-            standin = StandIn(world, realtime=True)
-            modules, ip = standin.modules(), standin.hostname
-        camera = open_source(args.camera, "camera", (args.image_size, args.image_size), world)
-        us = open_source(args.us_source, "us", _us_size(), world)
-        sources = [s for s in (camera, us) if s is not None]
-        matcher = _matcher(args, world, us)
-        robot = URRobot(URConfig(ip, rate_hz=config.rate_hz), modules=modules)
+    # a trained policy starts where the simulator's episodes do (17 cm up), the press closer
+    with _Rig(args, config, 0.09 if args.policy == "press" else 0.17) as rig:
         path = Path(args.out) / "episode.h5"
-        meta = {"command": " ".join(sys.argv), "loop": repr(config), "robot": "stand-in" if args.stand_in else ip, "policy": args.policy}
-        recorder = Recorder(path, meta, camera.size if camera else None, us.size if us else None)
-        result = run_episode(robot, config, policy, seconds=args.seconds, camera=camera, us=us, matcher=matcher,
+        meta = {"command": " ".join(sys.argv), "loop": repr(config), "robot": "stand-in" if args.stand_in else args.robot_ip, "policy": args.policy}
+        recorder = Recorder(path, meta, rig.camera.size if rig.camera else None, rig.us.size if rig.us else None)
+        result = run_episode(rig.robot, config, policy, seconds=args.seconds, camera=rig.camera, us=rig.us, matcher=rig.matcher,
                              recorder=recorder, max_missing_frames=args.max_missing_frames)
-    finally:
-        for s in sources:
-            s.close()
-        if robot is not None:
-            robot.close()
-        if world is not None:
-            world.close()
     normal = -result.forces[:, 2] if result.cycles else np.zeros(1)
     print(f"{result.cycles} cycles, {result.loop_hz:.1f} Hz, {result.late_cycles} late; normal force last second "
           f"{normal[-int(config.rate_hz):].mean():.2f} N; recording {result.recording}")
     if result.status != "completed":
         print(f"sonobot real run: error: {result.error_type}: {result.error} (the arm was stopped; recording saved to {result.recording})", file=sys.stderr)
         return 3
+    return 0
+
+
+def _finetune(args) -> int:
+    from sonobot.real.finetune import finetune
+    from sonobot.real.loop import FrameMissing, set_realtime_priority
+    from sonobot.real.robot import RobotError
+
+    _refuse_without_confirm(args)
+    if args.policy == "press":
+        raise ValueError("--policy press has nothing to learn: fine-tune a trained checkpoint")
+    if args.episodes < 1 or not (0 < args.episode_seconds <= 600):
+        raise ValueError(f"--episodes must be >= 1 and --episode-seconds in (0, 600], got {args.episodes}, {args.episode_seconds}")
+    policy, config = _policy_and_config(args)
+    policy.close()  # finetune loads its own stack
+    set_realtime_priority(args.rt_priority)
+    with _Rig(args, config, 0.17) as rig:
+        start = rig.robot.read().position  # episodes start where the arm stands now
+        try:
+            last = finetune(args.policy, rig.robot, config, Path(args.run_dir), episodes=args.episodes, episode_seconds=args.episode_seconds,
+                            start=start, camera=rig.camera, us=rig.us, matcher=rig.matcher, resume=args.resume)
+        except (RobotError, FrameMissing) as exc:
+            print(f"sonobot real finetune: stopped: {type(exc).__name__}: {exc}; the arm was stopped. The episodes before it are "
+                  f"checkpointed in {args.run_dir}: continue with --resume", file=sys.stderr)
+            return 3
+    print(f"fine-tuned policy: {last}")
     return 0
 
 

@@ -175,7 +175,8 @@ class Session:
         self._open: tuple[float, RobotState] | None = None
 
     def begin(self, zero_sensor: bool = True) -> None:
-        """Zero the force reading (probe in free space) and start the clocks."""
+        """Ready the robot (:meth:`Robot.prepare`), zero the force reading (probe in free space), start the clocks."""
+        self.robot.prepare()
         if zero_sensor:
             self.robot.zero_force_sensor()
         self.t0 = self.robot.read().time
@@ -317,3 +318,37 @@ def run_episode(robot: Robot, config: LoopConfig, policy: Policy, *, seconds: fl
     except (RobotError, FrameMissing, ValueError) as exc:
         return session.end(exc)
     return session.end()
+
+
+def move_to(robot: Robot, target: np.ndarray, config: LoopConfig, speed: float = 0.02, tolerance: float = 0.001, timeout: float = 30.0) -> None:
+    """Move the TCP in a straight line to `target` (m, world frame) at `speed` (m/s, within the
+    safety speed limit) and stop there, under the safety layer (a force over the limit or the
+    workspace box left: protective stop, SafetyStop). The start of an episode.
+
+    Raises:
+        ValueError: if the target is not a finite point inside the workspace box.
+        RobotError: if the arm stops or does not arrive within `timeout` s of robot time.
+    """
+    from sonobot.control._validate import finite_array
+
+    target = finite_array(target, "move_to target", (3,))
+    s = config.safety
+    if (target < np.asarray(s.workspace_low)).any() or (target > np.asarray(s.workspace_high)).any():
+        raise ValueError(f"move_to target {target.tolist()} m is outside the workspace box {list(s.workspace_low)} .. {list(s.workspace_high)}")
+    speed = min(float(speed), s.max_speed)
+    session = Session(robot, config)
+    t0 = robot.read().time
+    while True:
+        start = robot.start_cycle()
+        state = session._checked(robot.read())
+        d = target - state.position
+        dist = float(np.linalg.norm(d))
+        if dist < tolerance:
+            break
+        if state.time - t0 > timeout:
+            robot.stop()
+            raise RobotError(f"move_to: the TCP did not reach {target.tolist()} m within {timeout:g} s (still {dist * 1000:.1f} mm away)")
+        robot.command_velocity(d / dist * min(speed, dist / robot.period / 4), config.acceleration)
+        robot.end_cycle(start)
+    robot.stop()
+    robot.end_cycle(start)

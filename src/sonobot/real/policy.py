@@ -12,6 +12,9 @@ frame) for the loop's velocity law.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Callable
+
 import gymnasium as gym
 import numpy as np
 
@@ -51,6 +54,71 @@ def _base(env: gym.Env) -> tuple[gym.Env, gym.Env]:
     return outer, outer.env
 
 
+@dataclass(frozen=True)
+class StackInfo:
+    """What the sim env at the bottom of a policy's stack was."""
+
+    obs_mode: str
+    """"rgb" or "rgb_force_us"."""
+    image_size: int
+    """Camera image side (pixels)."""
+    agent_hz: float
+    """Agent rate (Hz)."""
+    action_mode: str
+    """"force" or "position"."""
+    action_bound: float
+    """Per-axis action bound (N or m)."""
+
+
+def policy_stack(policy, bottom: Callable[[gym.Space, gym.Space], gym.Env]) -> tuple[gym.Env, gym.Env, StackInfo]:
+    """The policy's env stack (``policy.make_env()``) with its sim env replaced by
+    ``bottom(observation_space, action_space)``: (stack, the new bottom env, what the sim env was)."""
+    stack = policy.make_env()
+    inner, sim = _base(stack)
+    cfg = sim.unwrapped.cfg
+    space = sim.observation_space
+    info = StackInfo(cfg.obs_mode, int((space["image"] if cfg.obs_mode != "rgb" else space).shape[0]), float(cfg.agent_hz),
+                     sim.unwrapped.controller_config.action_mode, float(sim.action_space.high[0]))
+    new = bottom(sim.observation_space, sim.action_space)
+    inner.env = new
+    sim.close()
+    return stack, new, info
+
+
+def us_coupled_columns(us: np.ndarray | None) -> np.ndarray:
+    """Which US columns (scanlines) show an image: mean gray above COUPLED_GRAY; one False without a frame."""
+    return (us.mean(axis=0) > COUPLED_GRAY) if us is not None else np.zeros(1, bool)
+
+
+def sim_observation(obs, info: StackInfo, t0: float) -> tuple[object, dict]:
+    """The sim env's observation and info (the keys the wrappers and sweeps read) for a
+    :class:`~sonobot.real.loop.Observation`; `t0`: the episode's start (s, robot clock)."""
+    side = info.image_size
+    if obs.camera is None:
+        raise ValueError("a trained policy needs camera frames (--camera)")
+    if obs.camera.shape != (side, side, 3):
+        raise ValueError(f"camera frames must be {side}x{side} RGB for this policy, got {obs.camera.shape}")
+    normal = max(0.0, -float(obs.force[2]))
+    cols = us_coupled_columns(obs.us)
+    similarity = 0.0 if not np.isfinite(obs.similarity) else float(obs.similarity)
+    env_info = {"is_success": False, "contact_force": np.asarray(obs.force, dtype=float), "normal_force": normal,
+                "in_contact": normal > CONTACT_FORCE_N, "us_coupled": bool(cols.any()), "us_similarity": similarity,
+                "probe_position": np.asarray(obs.position, dtype=float), "time_s": obs.time - t0}
+    if info.obs_mode == "rgb":
+        return obs.camera, env_info
+    state = np.array([float(cols.any()), similarity, float(cols.mean())], dtype=np.float32)
+    return {"image": obs.camera, "force": np.clip(obs.force, -100, 100).astype(np.float32), "us": np.clip(state, 0, 10)}, env_info
+
+
+def find_wrapper(env: gym.Env, kind: type) -> gym.Wrapper:
+    """The outermost wrapper of type `kind` in a chain; ValueError if none."""
+    while isinstance(env, gym.Wrapper):
+        if isinstance(env, kind):
+            return env
+        env = env.env
+    raise ValueError(f"the policy's env stack has no {kind.__name__}")
+
+
 class CheckpointPolicy:
     """A trained policy as a :class:`~sonobot.real.loop.Policy` (see the module docstring).
 
@@ -68,59 +136,24 @@ class CheckpointPolicy:
         from sonobot.agents.policy import policy_or_shipped
 
         self.policy = policy_or_shipped(path)
-        stack = self.policy.make_env()
-        inner, sim = _base(stack)
-        self.obs_mode = sim.unwrapped.cfg.obs_mode
-        self.agent_hz = float(sim.unwrapped.cfg.agent_hz)
-        self.action_mode = sim.unwrapped.controller_config.action_mode
-        space = sim.observation_space
-        self.image_size = int((space["image"] if self.obs_mode != "rgb" else space).shape[0])
-        self.action_bound = float(sim.action_space.high[0])
-        self.real = RealObservationEnv(sim.observation_space, sim.action_space)
-        inner.env = self.real
-        sim.close()
-        self.stack = stack
-        self._rescale = self._find(gym.wrappers.RescaleAction)
+        self.stack, self.real, self.info = policy_stack(self.policy, RealObservationEnv)
+        i = self.info
+        self.image_size, self.agent_hz, self.action_mode, self.action_bound = i.image_size, i.agent_hz, i.action_mode, i.action_bound
+        self._rescale = find_wrapper(self.stack, gym.wrappers.RescaleAction)
         self._started = False
         self._last = np.zeros(3, dtype=np.float32)
         self._t0 = 0.0
-
-    def _find(self, kind):
-        env = self.stack
-        while isinstance(env, gym.Wrapper):
-            if isinstance(env, kind):
-                return env
-            env = env.env
-        raise ValueError(f"the policy's env stack has no {kind.__name__}")
 
     def reset(self) -> None:
         """Start of an episode: the stack (history, statistics) starts over at the next step."""
         self._started = False
         self._last = np.zeros(3, dtype=np.float32)
 
-    def sim_observation(self, obs) -> tuple[object, dict]:
-        """The sim env's observation and info for a :class:`~sonobot.real.loop.Observation`."""
-        if obs.camera is None:
-            raise ValueError("a trained policy needs camera frames (--camera)")
-        if obs.camera.shape != (self.image_size, self.image_size, 3):
-            raise ValueError(f"camera frames must be {self.image_size}x{self.image_size} RGB for this policy, got {obs.camera.shape}")
-        if not self._started:
-            self._t0 = obs.time
-        normal = max(0.0, -float(obs.force[2]))
-        us = obs.us
-        coupled_cols = (us.mean(axis=0) > COUPLED_GRAY) if us is not None else np.zeros(1, bool)
-        similarity = 0.0 if not np.isfinite(obs.similarity) else float(obs.similarity)
-        info = {"is_success": False, "contact_force": np.asarray(obs.force, dtype=float), "normal_force": normal,
-                "in_contact": normal > CONTACT_FORCE_N, "us_coupled": bool(coupled_cols.any()), "us_similarity": similarity,
-                "probe_position": np.asarray(obs.position, dtype=float), "time_s": obs.time - self._t0}
-        if self.obs_mode == "rgb":
-            return obs.camera, info
-        state = np.array([float(coupled_cols.any()), similarity, float(coupled_cols.mean())], dtype=np.float32)
-        return {"image": obs.camera, "force": np.clip(obs.force, -100, 100).astype(np.float32), "us": np.clip(state, 0, 10)}, info
-
     def act(self, obs) -> np.ndarray:
         """The policy's action (env units, world frame) for the current agent step."""
-        sim_obs, info = self.sim_observation(obs)
+        if not self._started:
+            self._t0 = obs.time
+        sim_obs, info = sim_observation(obs, self.info, self._t0)
         self.real.set(sim_obs, info)
         if not self._started:
             x, info = self.stack.reset()

@@ -91,6 +91,10 @@ class Robot(abc.ABC):
     period: float
     """Control period (s), e.g. 1/125 for a CB3 UR."""
 
+    def prepare(self) -> None:
+        """Make the robot ready for an episode with the arm at rest (e.g. restart the control
+        script a watchdog stopped while the client was idle); nothing by default."""
+
     @abc.abstractmethod
     def zero_force_sensor(self) -> None:
         """Zero the force reading (probe in free space)."""

@@ -380,6 +380,14 @@ class _Control(_Interface):
     def stopScript(self) -> None:
         self._s.program_running = False
 
+    def reuploadScript(self) -> bool:
+        s = self._s
+        if not self._ok() or s.protective_stopped:
+            return False
+        s.program_running = True
+        s.kick()
+        return True
+
 
 class _Receive(_Interface):
     """The fake ``rtde_receive.RTDEReceiveInterface``; after a drop it returns stale values."""

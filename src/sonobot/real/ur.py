@@ -108,6 +108,16 @@ class URRobot(Robot):
                              f"a cycle overran 1/{self.config.watchdog_hz or self.config.rate_hz:g} s)")
         raise RobotError(f"{what} was refused by the UR at {ip}")
 
+    def prepare(self) -> None:
+        """Between episodes the client is idle (a PPO update) and the watchdog stops the control
+        script; with the arm at rest, connected and not protective-stopped, upload it again
+        (``reuploadScript``) and set the watchdog."""
+        c, r = self.control, self.receive
+        if not (c.isConnected() and r.isConnected()) or r.isProtectiveStopped() or c.isProgramRunning():
+            return
+        if not c.reuploadScript() or not c.setWatchdog(self.config.watchdog_hz or self.config.rate_hz):
+            self._failure("reuploadScript")
+
     def zero_force_sensor(self) -> None:
         if self.force_sensor is not None:
             self.force_sensor.zero()
@@ -156,6 +166,7 @@ class URRobot(Robot):
     def stop(self) -> None:
         if not self.control.speedStop(self.config.stop_deceleration):
             self._failure("speedStop")
+        self.control.kickWatchdog()  # the stop is this cycle's command
 
     def protective_stop(self) -> None:
         if not self.control.triggerProtectiveStop():
