@@ -165,6 +165,7 @@ def finetune(policy_path: str, robot: Robot, config: LoopConfig, run_dir: Path, 
     real.info = info
     cfg = replace(policy.config, run_dir=str(run_dir), steps=episodes * steps)
     venv = VecNormalize.load(str(policy.path / "vecnormalize.pkl"), DummyVecEnv([lambda: stack]))
+    venv.training = True  # the normalization goes on learning from the robot's observations
     batch = min(policy.config.ppo.batch_size, steps)
     model = PPO.load(policy.path / "model.zip", env=venv, device="cpu", custom_objects={"n_steps": steps, "batch_size": batch})
     if ckpt is None:
