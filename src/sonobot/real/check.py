@@ -21,8 +21,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 from sonobot.real.control import LoopConfig
 from sonobot.real.loop import PressPolicy, run_episode
 

@@ -67,7 +67,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     tune.add_argument("--confirm", action="store_true", help="Required to move a real arm (see the safety checklist in docs/real.md).")
     tune.add_argument("--stand-in", action="store_true", help="Run against the simulated robot behind the RTDE interface.")
     tune.add_argument("--rt-priority", type=int, default=None, help="Run the loop under SCHED_FIFO at this priority (1-99).")
-    tune.set_defaults(_real=_finetune, force=12.0, image_size=128)
+    tune.set_defaults(_real=_finetune, force=12.0)
     replay = sub.add_parser("replay", help="Write a recording as a video with the force trace.")
     replay.add_argument("file", help="A recording (.h5) from `sonobot real run` or `check`.")
     replay.add_argument("--out", default=None, help="The video (.mp4 or .gif); default: beside the recording.")
@@ -83,13 +83,14 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _policy_and_config(args):
-    """The policy and the loop config it runs under: 'press' at --rate-hz and --action-mode, or
-    a trained policy at its own agent rate, action mode, action bound and image size."""
+    """(policy, loop config, camera image side in pixels): 'press' at --rate-hz, --action-mode
+    and --image-size, or a trained policy at its own agent rate, action mode, action bound
+    and image size."""
     from sonobot.real.loop import PressPolicy
 
     if args.policy == "press":
         config = LoopConfig(rate_hz=args.rate_hz, action_mode=args.action_mode)
-        return PressPolicy(args.force, config.action_mode, config.max_step), config
+        return PressPolicy(args.force, config.action_mode, config.max_step), config, args.image_size
     from sonobot.real.policy import CheckpointPolicy
 
     policy = CheckpointPolicy(args.policy)
@@ -98,8 +99,7 @@ def _policy_and_config(args):
         config = LoopConfig(rate_hz=args.rate_hz, agent_hz=policy.agent_hz, action_mode=policy.action_mode, **bound)
     except ValueError as exc:
         raise ValueError(f"{exc}: the policy acts at {policy.agent_hz:g} Hz; pick a --rate-hz it divides (e.g. 120, 250 or 500)") from None
-    args.image_size = policy.image_size
-    return policy, config
+    return policy, config, policy.image_size
 
 
 def _refuse_without_confirm(args) -> None:
@@ -115,22 +115,22 @@ def _run(args) -> int:
     _refuse_without_confirm(args)
     if args.policy != "press" and args.camera == "none":
         raise ValueError(f"--policy {args.policy!r} sees the camera: give --camera")
-    policy, config = _policy_and_config(args)
+    policy, config, image_size = _policy_and_config(args)
     if not (0 < args.seconds <= 600):
         raise ValueError(f"--seconds must be in (0, 600], got {args.seconds!r}")
     if args.max_missing_frames < 0:
         raise ValueError(f"--max-missing-frames must be >= 0, got {args.max_missing_frames}")
     if args.dry_run:
-        return _dry_run(args, config)
-    return _run_episode(args, config, policy)
+        return _dry_run(args, config, image_size)
+    return _run_episode(args, config, policy, image_size)
 
 
-def _dry_run(args, config: LoopConfig) -> int:
+def _dry_run(args, config: LoopConfig, image_size: int) -> int:
     if args.policy != "press":
-        print(f"policy: {args.policy} ({config.action_mode} mode, agent {config.agent_hz:g} Hz, camera {args.image_size} px)")
+        print(f"policy: {args.policy} ({config.action_mode} mode, agent {config.agent_hz:g} Hz, camera {image_size} px)")
     from sonobot.real.capture import open_source
 
-    size = (args.image_size, args.image_size)
+    size = (image_size, image_size)
     for kind, spec in (("camera", args.camera), ("us", args.us_source)):
         if spec == "sim":
             print(f"{kind}: the simulator's ({'needs --stand-in' if not args.stand_in else 'stand-in'})")
@@ -171,8 +171,8 @@ class _Rig:
     """What a run opens, in order, and closes in reverse whatever happens: the stand-in's
     world (with --stand-in), the camera and US sources, the robot."""
 
-    def __init__(self, args, config: LoopConfig, start_z: float) -> None:
-        self.args, self.config, self.start_z = args, config, start_z
+    def __init__(self, args, config: LoopConfig, image_size: int, start_z: float) -> None:
+        self.args, self.config, self.image_size, self.start_z = args, config, image_size, start_z
         self.world = self.robot = None
         self.sources: list = []
 
@@ -186,10 +186,10 @@ class _Rig:
             if args.stand_in:
                 from sonobot.real.standin import StandIn, stand_in_world
 
-                self.world = stand_in_world(config.rate_hz, start_z=self.start_z, force_noise_std=CHECK_NOISE_N, image_size=args.image_size)
+                self.world = stand_in_world(config.rate_hz, start_z=self.start_z, force_noise_std=CHECK_NOISE_N, image_size=self.image_size)
                 standin = StandIn(self.world, realtime=True)
                 modules, ip = standin.modules(), standin.hostname
-            self.camera = open_source(args.camera, "camera", (args.image_size, args.image_size), self.world)
+            self.camera = open_source(args.camera, "camera", (self.image_size, self.image_size), self.world)
             self.us = open_source(args.us_source, "us", _us_size(), self.world)
             self.sources = [s for s in (self.camera, self.us) if s is not None]
             self.matcher = _matcher(args, self.world, self.us)
@@ -208,13 +208,13 @@ class _Rig:
             self.world.close()
 
 
-def _run_episode(args, config: LoopConfig, policy) -> int:
+def _run_episode(args, config: LoopConfig, policy, image_size: int) -> int:
     from sonobot.real.loop import run_episode, set_realtime_priority
     from sonobot.real.recording import Recorder
 
     set_realtime_priority(args.rt_priority)
     # a trained policy starts where the simulator's episodes do (17 cm up), the press closer
-    with _Rig(args, config, 0.09 if args.policy == "press" else 0.17) as rig:
+    with _Rig(args, config, image_size, 0.09 if args.policy == "press" else 0.17) as rig:
         path = Path(args.out) / "episode.h5"
         meta = {"command": " ".join(sys.argv), "loop": repr(config), "robot": "stand-in" if args.stand_in else args.robot_ip, "policy": args.policy}
         recorder = Recorder(path, meta, rig.camera.size if rig.camera else None, rig.us.size if rig.us else None)
@@ -239,10 +239,10 @@ def _finetune(args) -> int:
         raise ValueError("--policy press has nothing to learn: fine-tune a trained checkpoint")
     if args.episodes < 1 or not (0 < args.episode_seconds <= 600):
         raise ValueError(f"--episodes must be >= 1 and --episode-seconds in (0, 600], got {args.episodes}, {args.episode_seconds}")
-    policy, config = _policy_and_config(args)
+    policy, config, image_size = _policy_and_config(args)
     policy.close()  # finetune loads its own stack
     set_realtime_priority(args.rt_priority)
-    with _Rig(args, config, 0.17) as rig:
+    with _Rig(args, config, image_size, 0.17) as rig:
         start = rig.robot.read().position  # episodes start where the arm stands now
         try:
             last = finetune(args.policy, rig.robot, config, Path(args.run_dir), episodes=args.episodes, episode_seconds=args.episode_seconds,

@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import datetime
 import math
+import time
 from dataclasses import dataclass, field
 from types import SimpleNamespace
 
@@ -237,8 +238,6 @@ class StandIn:
             self.log.faults.setdefault("late", self.cycle)
             stall = self.robot.period + self.faults.late_by
             if self.realtime:
-                import time
-
                 time.sleep(stall)
             else:
                 self._virtual_time += stall
