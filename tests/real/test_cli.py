@@ -54,6 +54,8 @@ def test_stand_in_run_then_replay(tmp_path, capsys):
     assert (tmp_path / "episode.h5").exists()
     assert main(["real", "replay", str(tmp_path / "episode.h5"), "--out", str(tmp_path / "ep.gif")]) == 0
     assert (tmp_path / "ep.gif").stat().st_size > 0
+    assert main(["real", "run", "--stand-in", "--seconds", "0.2", "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "episode_2.h5").exists()  # the first recording was not replaced
 
 
 def test_check_writes_the_figures(tmp_path, capsys):

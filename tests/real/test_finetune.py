@@ -41,11 +41,12 @@ def test_a_stop_mid_run_then_resume(tmp_path):
         _finetune(run, 3)
     last = _finetune(run, 3, resume=True)
     assert last.name == "step_15" and json.loads((last / "run.json").read_text())["timesteps"] == 15
-    for k in range(3):  # episode 2 again, then 3, each from the start pose
-        data = read_recording(run / "episodes" / f"episode_{k:04d}.h5")
-        assert data.steps["t"].size == 5 or k == 1
+    for name in ("episode_0000", "episode_0001_2", "episode_0002"):  # episode 2 again, then 3, each from the start pose
+        data = read_recording(run / "episodes" / f"{name}.h5")
+        assert data.attrs["status"] == "completed" and data.steps["t"].size == 5
         np.testing.assert_allclose(data.cycles["position"][0], [0.30, 0.0, 0.17], atol=0.002)
-    assert read_recording(run / "episodes" / "episode_0001.h5").attrs["status"] == "completed"
+    stopped = read_recording(run / "episodes" / "episode_0001.h5")  # the stopped episode's recording is kept
+    assert stopped.attrs["status"] == "error" and "ProtectiveStop" in stopped.attrs["error"]
     assert not (run / "episodes" / "episode_0003.h5").exists()  # the auto-reset after the last episode left nothing
 
     from stable_baselines3 import PPO

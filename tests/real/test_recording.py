@@ -58,6 +58,18 @@ def test_an_error_is_kept_and_a_context_manager_closes_on_exceptions(tmp_path):
     assert data.attrs["status"] == "error" and "crash" in data.attrs["error"] and data.cycles["t"].size == 1
 
 
+def test_an_existing_recording_is_never_replaced(tmp_path):
+    from sonobot.real.recording import free_path
+
+    _write(tmp_path / "r.h5")
+    with pytest.raises(ValueError, match="exists: refusing to replace it"):
+        Recorder(tmp_path / "r.h5", {})
+    assert free_path(tmp_path / "r.h5") == tmp_path / "r_2.h5"
+    Recorder(tmp_path / "r_2.h5", {}).close()
+    assert free_path(tmp_path / "r.h5") == tmp_path / "r_3.h5"
+    assert read_recording(tmp_path / "r.h5").cycles["t"].size == 24  # untouched
+
+
 def test_bad_files_and_streams_are_refused(tmp_path):
     import h5py
 

@@ -48,7 +48,8 @@ def _episode(name: str, out: Path, config: LoopConfig, force: float, realtime: b
         robot = URRobot(URConfig(standin.hostname, rate_hz=config.rate_hz), modules=standin.modules())
         us = SimUltrasoundSource(world)
         matcher = TemplateMatcher(template(world.phantom, normal_force=force))
-        recorder = Recorder(out / f"{name}.h5", {"check": name, "loop": repr(config), "faults": repr(faults)}, us_size=us.size)
+        recorder = Recorder(out / f"{name}.h5", {"check": name, "loop": repr(config), "faults": repr(faults)}, us_size=us.size,
+                            overwrite=True)  # the check's own files, replaced by the next check
         result = run_episode(robot, config, PressPolicy(force), until=until, seconds=seconds, us=us, matcher=matcher, recorder=recorder)
         robot.close()
         standin.run_unattended(0.2)  # the arm on its own after the client is gone

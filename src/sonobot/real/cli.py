@@ -38,7 +38,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     run.add_argument("--rate-hz", type=float, default=125.0, help="Control-loop rate = RTDE frequency (Hz; CB3 125, e-series <= 500).")
     run.add_argument("--image-size", type=int, default=128, help="Camera frames are resized to this square size (pixels); a trained policy sets its own.")
     run.add_argument("--max-missing-frames", type=int, default=2, help="Agent steps in a row a source may miss a frame before the episode ends.")
-    run.add_argument("--out", default=DEFAULT_OUT, help="Folder of the episode recordings (HDF5).")
+    run.add_argument("--out", default=DEFAULT_OUT, help="Folder of the episode recordings (episode.h5, then episode_2.h5, ...; never replaced).")
     run.add_argument("--dry-run", action="store_true", help="Check config, camera and US source and print the plan; never connect to the robot.")
     run.add_argument("--confirm", action="store_true", help="Required to move a real arm: you have gone through the safety checklist of docs/real.md.")
     run.add_argument("--stand-in", action="store_true", help="Run against the simulated robot behind the RTDE interface (no arm).")
@@ -126,6 +126,8 @@ def _run(args) -> int:
 
 
 def _dry_run(args, config: LoopConfig, image_size: int) -> int:
+    from sonobot.real.recording import free_path
+
     if args.policy != "press":
         print(f"policy: {args.policy} ({config.action_mode} mode, agent {config.agent_hz:g} Hz, camera {image_size} px)")
     from sonobot.real.capture import open_source
@@ -156,7 +158,7 @@ def _dry_run(args, config: LoopConfig, image_size: int) -> int:
     print(f"would connect to {target} at {config.rate_hz:g} Hz (watchdog {config.rate_hz:g} Hz), zero the F/T sensor in free space, "
           f"then run policy {args.policy!r} ({what}) for {args.seconds:g} s, agent at {config.agent_hz:g} Hz; "
           f"protective stop on |F| > {s.force_limit:g} N or the TCP outside {list(s.workspace_low)}..{list(s.workspace_high)} m; "
-          f"speed <= {config.admittance.max_speed:g} m/s; recording to {Path(args.out) / 'episode.h5'}")
+          f"speed <= {config.admittance.max_speed:g} m/s; recording to {free_path(Path(args.out) / 'episode.h5')}")
     print("dry run: nothing was moved")
     return 0
 
@@ -210,12 +212,12 @@ class _Rig:
 
 def _run_episode(args, config: LoopConfig, policy, image_size: int) -> int:
     from sonobot.real.loop import run_episode, set_realtime_priority
-    from sonobot.real.recording import Recorder
+    from sonobot.real.recording import Recorder, free_path
 
     set_realtime_priority(args.rt_priority)
     # a trained policy starts where the simulator's episodes do (17 cm up), the press closer
     with _Rig(args, config, image_size, 0.09 if args.policy == "press" else 0.17) as rig:
-        path = Path(args.out) / "episode.h5"
+        path = free_path(Path(args.out) / "episode.h5")
         meta = {"command": " ".join(sys.argv), "loop": repr(config), "robot": "stand-in" if args.stand_in else args.robot_ip, "policy": args.policy}
         recorder = Recorder(path, meta, rig.camera.size if rig.camera else None, rig.us.size if rig.us else None)
         result = run_episode(rig.robot, config, policy, seconds=args.seconds, camera=rig.camera, us=rig.us, matcher=rig.matcher,

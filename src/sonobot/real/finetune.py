@@ -31,9 +31,9 @@ import numpy as np
 
 from sonobot.env.task import RewardConfig, reward_terms
 from sonobot.real.control import LoopConfig
-from sonobot.real.loop import Session, move_to
+from sonobot.real.loop import FrameMissing, Session, move_to
 from sonobot.real.policy import CONTACT_FORCE_N, StackInfo, policy_stack, sim_observation, us_coupled_columns
-from sonobot.real.robot import Robot
+from sonobot.real.robot import Robot, RobotError
 
 
 class RealScanEnv(gym.Env):
@@ -78,22 +78,36 @@ class RealScanEnv(gym.Env):
         super().reset(seed=seed)
         if self.session is not None:
             self.session.end()
-        from sonobot.real.recording import Recorder
+        from sonobot.real.recording import Recorder, free_path
 
         move_to(self.robot, self.start, self.config)
-        recorder = Recorder(self.recordings / f"episode_{self.episode:04d}.h5", {"finetune_episode": self.episode, "loop": repr(self.config)},
+        # a resumed run redoes the stopped episode: its first recording is kept beside the new one
+        recorder = Recorder(free_path(self.recordings / f"episode_{self.episode:04d}.h5"), {"finetune_episode": self.episode, "loop": repr(self.config)},
                             self.camera.size if self.camera else None, self.us.size if self.us else None)
         self.episode += 1
         self.session = Session(self.robot, self.config, camera=self.camera, us=self.us, matcher=self.matcher, recorder=recorder,
                                seconds=self.episode_seconds)
-        self.session.begin()
         self._us_sum = 0.0
-        obs = self._observe()
+        try:
+            self.session.begin()
+            obs = self._observe()
+        except (RobotError, FrameMissing, ValueError) as exc:
+            self._abort(exc)
+            raise
         return sim_observation(obs, self.info, self.session.t0)
 
+    def _abort(self, exc: BaseException) -> None:
+        """The arm stopped mid-episode: close the episode with the reason in its recording."""
+        session, self.session = self.session, None
+        session.end(exc)
+
     def step(self, action):
-        self.session.apply(np.asarray(action, dtype=float), self._obs.similarity)
-        done = self.session.done or self._observe() is None
+        try:
+            self.session.apply(np.asarray(action, dtype=float), self._obs.similarity)
+            done = self.session.done or self._observe() is None
+        except (RobotError, FrameMissing, ValueError) as exc:
+            self._abort(exc)
+            raise
         obs = self._obs
         sim_obs, info = sim_observation(obs, self.info, self.session.t0)
         coupled = bool(us_coupled_columns(obs.us).any()) and info["normal_force"] > CONTACT_FORCE_N

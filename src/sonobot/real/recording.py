@@ -39,12 +39,29 @@ STEP_FIELDS = {"t": (), "cycle": (), "action": (3,), "similarity": ()}
 _DTYPES = {"late": bool, "cycle": np.int64}
 
 
-class Recorder:
-    """Writes one episode (see the module docstring). Use as a context manager or call :meth:`close`."""
+def free_path(path: str | Path) -> Path:
+    """`path` if no file is there, else the first free ``stem_2.h5``, ``stem_3.h5``, ... beside it
+    (a new recording never replaces an old one)."""
+    path = Path(path)
+    n = 1
+    candidate = path
+    while candidate.exists():
+        n += 1
+        candidate = path.with_name(f"{path.stem}_{n}{path.suffix}")
+    return candidate
 
-    def __init__(self, path: str | Path, meta: dict, camera_size: tuple[int, int] | None = None, us_size: tuple[int, int] | None = None) -> None:
+
+class Recorder:
+    """Writes one episode (see the module docstring). Use as a context manager or call :meth:`close`.
+
+    An existing file is refused (ValueError; see :func:`free_path`) unless `overwrite`."""
+
+    def __init__(self, path: str | Path, meta: dict, camera_size: tuple[int, int] | None = None, us_size: tuple[int, int] | None = None,
+                 overwrite: bool = False) -> None:
         h5py = require("h5py", "episode recording")
         self.path = Path(path)
+        if self.path.exists() and not overwrite:
+            raise ValueError(f"recording {str(self.path)!r} exists: refusing to replace it (pick another name)")
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._f = h5py.File(self.path, "w")
         f = self._f
