@@ -23,10 +23,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
 
 # `sonobot bench NAME` -> module; `sonobot experiment NAME` -> module
 BENCHES: dict[str, str] = {
-    "sim": "sonobot.sim.bench",
-    "ultrasound": "sonobot.ultrasound.bench",
-    "env": "sonobot.env.bench",
-    "sr": "sonobot.representation.bench",
+    "sim": "sonobot.bench.sim",
+    "ultrasound": "sonobot.bench.ultrasound",
+    "env": "sonobot.bench.env",
+    "sr": "sonobot.bench.sr",
 }
 EXPERIMENTS: dict[str, str] = {
     "force-tracking": "sonobot.experiments.force_tracking",

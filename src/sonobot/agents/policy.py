@@ -20,7 +20,7 @@ import numpy as np
 
 from sonobot.agents.pipelines import FORCE_SCALE, make_env, needs_sr
 from sonobot.agents.sweep import SweepConfig, Sweeper, read_sweep, write_sweep
-from sonobot.agents.train import RUN_FORMAT, config_from_dict
+from sonobot.agents.config import RUN_FORMAT, config_from_dict
 
 PRETRAINED_DIR = Path(__file__).resolve().parent.parent / "pretrained"
 """The shipped policy's checkpoint folder inside the package."""

@@ -22,131 +22,15 @@ import csv
 import json
 import shutil
 import time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, replace
 from pathlib import Path
 
 
 from sonobot.agents.bc import BCConfig, WarmStartState, warm_start
-from sonobot.agents.pipelines import FORCE_SCALE, PIPELINES, check_history, make_env, needs_sr, single_threaded_workers
+from sonobot.agents.config import RUN_FORMAT, PPOConfig, TrainConfig, config_dict, config_from_dict
+from sonobot.agents.pipelines import FORCE_SCALE, PIPELINES, make_env, needs_sr, single_threaded_workers
 from sonobot.baselines.scripted import BOOST_MODES, YAW_BLIND_MODES
 from sonobot.control.surface import FORCE_FRAMES
-
-RUN_FORMAT = 1
-
-
-@dataclass(frozen=True)
-class PPOConfig:
-    """PPO hyperparameters (the same for every pipeline, as in the paper)."""
-
-    n_steps: int = 512
-    """Rollout length per environment between updates."""
-    batch_size: int = 128
-    """Minibatch size."""
-    n_epochs: int = 10
-    """Optimisation epochs per update."""
-    learning_rate: float = 3e-4
-    """Adam learning rate."""
-    gamma: float = 0.98
-    """Discount factor γ (Eq. 2); 0.98 at 10 Hz is a ~5 s horizon, the length of an approach."""
-    gae_lambda: float = 0.95
-    """GAE λ of the advantage estimator Â (Eq. 5)."""
-    clip_range: float = 0.2
-    """Clip ratio ε of Eq. 5."""
-    ent_coef: float = 0.0
-    """Entropy weight c2 of Eq. 3."""
-    vf_coef: float = 0.5
-    """Value-loss weight c1 of Eq. 3."""
-    net_arch: tuple[int, ...] = (256, 256, 256)
-    """Hidden layers of the MLP policy and value nets (paper: three hidden layers)."""
-    log_std_init: float = -0.5
-    """Initial log std of the Gaussian policy (actions in [-1, 1])."""
-    target_kl: float | None = None
-    """Stop an update's epochs early when the KL to the old policy exceeds this (None: never).
-    With a warm start, 0.01-0.02 keeps PPO from undoing the cloned policy (measured: without
-    it the first update had KL 0.17 and the success rate fell from 0.5 to 0.23 in 12k steps)."""
-
-
-@dataclass(frozen=True)
-class TrainConfig:
-    """One training run."""
-
-    pipeline: str = "ours"
-    """"ours", "p1", "p2" or "p3" (see sonobot.agents.pipelines)."""
-    action_mode: str = "force"
-    """"force" (F2D) or "position" (D2F)."""
-    steps: int = 1_000_000
-    """Total PPO environment steps (over all processes); 0 with a warm start: the warm-started
-    policy alone (its demonstration/DAgger steps are not counted here)."""
-    seed: int = 0
-    """Seed of PPO and of the environments (env k gets seed + k)."""
-    envs: int = 2
-    """Environment processes (SubprocVecEnv)."""
-    run_dir: str = "runs/ours"
-    """Output folder."""
-    sr_checkpoint: str | None = None
-    """SR checkpoint (from `sonobot train-sr`); required for ours, p2, p3."""
-    checkpoint_every: int = 50_000
-    """Save a checkpoint every this many steps."""
-    env_options: dict = field(default_factory=dict)
-    """Options of sonobot/UltrasoundScan-v0 (phantom, motion, image_size, ...)."""
-    env_variants: tuple[dict, ...] = ()
-    """Per-env overrides of env_options: env k runs with ``env_variants[k % len]`` on top (e.g.
-    static and moving phantoms, with and without occlusion, in one run); () = all alike."""
-    ppo: PPOConfig = field(default_factory=PPOConfig)
-    """PPO hyperparameters."""
-    bc: BCConfig = field(default_factory=BCConfig)
-    """Behaviour-cloning warm start from the privileged controller (off by default)."""
-    history: int = 0
-    """Past steps in the observation (vector pipelines): the last `history` observations and
-    the agent's own last actions are appended (sonobot.agents.pipelines.HistoryObservation);
-    0 = the current observation only, as in the paper."""
-    init_from: str | None = None
-    """Checkpoint folder, or the name of a shipped policy ("general"), whose policy weights and
-    observation normalization the run starts from instead of random ones (fine-tuning by a
-    warm start and/or PPO); its pipeline, action mode, history and network must be this run's,
-    and it brings its SR model (None: a fresh policy)."""
-
-    def __post_init__(self) -> None:
-        if self.pipeline not in PIPELINES:
-            raise ValueError(f"pipeline must be one of {sorted(PIPELINES)}, got {self.pipeline!r}")
-        if self.action_mode not in ("force", "position"):
-            raise ValueError(f"action_mode must be 'force' or 'position', got {self.action_mode!r}")
-        for name, lo in (("steps", 0 if self.bc.active else 1), ("envs", 1), ("checkpoint_every", 1)):
-            if int(getattr(self, name)) < lo:
-                raise ValueError(f"{name} must be >= {lo}, got {getattr(self, name)!r}")
-        if needs_sr(self.pipeline) and not self.sr_checkpoint and not self.init_from:
-            raise ValueError(f"pipeline {self.pipeline!r} needs --sr CKPT (a state-representation checkpoint)")
-        check_env_variants(self.env_variants, self.env_options)
-        check_history(self.pipeline, self.history)
-        if self.bc.dagger_rounds and not self.bc.episodes and not self.init_from:
-            raise ValueError("DAgger rounds without demonstrations (--bc-episodes 0) need --init-from: "
-                             "a trained policy to drive the first round")
-        if self.bc.active and self.action_mode != "force":
-            raise ValueError("the behaviour-cloning warm start imitates the F2D privileged controller: it needs action_mode 'force'")
-
-    def env_kwargs(self, rank: int = 0) -> dict:
-        """Env options of env `rank` (its variant on top of env_options), with the action mode."""
-        variant = self.env_variants[rank % len(self.env_variants)] if self.env_variants else {}
-        return dict(self.env_options, **variant, action_mode=self.action_mode)
-
-
-def check_env_variants(variants, env_options: dict) -> None:
-    """ValueError naming the bad entry unless every variant is a dict of valid env options."""
-    from sonobot.env.scan_env import ScanConfig
-
-    if not isinstance(variants, tuple):
-        raise ValueError(f"env_variants must be a tuple of dicts, got {type(variants).__name__}")
-    for k, variant in enumerate(variants):
-        if not isinstance(variant, dict):
-            raise ValueError(f"env_variants[{k}] must be a dict of env options, got {variant!r}")
-        unknown = set(variant) - set(ScanConfig.__dataclass_fields__) or set(variant) & {"action_mode"}
-        if unknown:
-            raise ValueError(f"env_variants[{k}]: unknown or not overridable option(s) {sorted(unknown)}")
-        try:
-            ScanConfig(**{**env_options, **variant})
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"env_variants[{k}] {variant}: {exc}") from None
-
 
 def parse_env_variant(text: str) -> dict:
     """``"motion=moving,interference=occlusion"`` -> {"motion": "moving", "interference": "occlusion"}
@@ -202,34 +86,11 @@ def save_checkpoint(model, venv, cfg: TrainConfig, run_dir: Path) -> Path:
     venv.save(str(ckpt / "vecnormalize.pkl"))
     if needs_sr(cfg.pipeline):
         shutil.copy2(run_dir / "sr.pt", ckpt / "sr.pt")
-    meta = {"format": RUN_FORMAT, "timesteps": model.num_timesteps, "config": _config_dict(cfg),
+    meta = {"format": RUN_FORMAT, "timesteps": model.num_timesteps, "config": config_dict(cfg),
             "action_low": -1.0, "action_high": 1.0}
     (ckpt / "run.json").write_text(json.dumps(meta, indent=2))
     (run_dir / "checkpoints" / "latest").write_text(ckpt.name)
     return ckpt
-
-
-def _config_dict(cfg: TrainConfig) -> dict:
-    d = asdict(cfg)
-    d["ppo"]["net_arch"] = list(cfg.ppo.net_arch)
-    return d
-
-
-def config_from_dict(d: dict) -> TrainConfig:
-    """Inverse of the JSON form written in config.json / run.json."""
-    d = dict(d)
-    bc = BCConfig(**d.pop("bc", {}))
-    ppo = dict(d.pop("ppo", {}))
-    if "net_arch" in ppo:
-        ppo["net_arch"] = tuple(ppo["net_arch"])
-    opts = _tuples(d.pop("env_options", {}) or {})
-    variants = tuple(_tuples(v) for v in d.pop("env_variants", ()) or ())
-    return TrainConfig(**d, env_options=opts, env_variants=variants, ppo=PPOConfig(**ppo), bc=bc)
-
-
-def _tuples(opts: dict) -> dict:
-    """Env options read back from JSON: the tuple-valued ones as tuples again."""
-    return {k: tuple(v) if k == "stiffness_range" and isinstance(v, list) else v for k, v in opts.items()}
 
 
 class _Callbacks:
@@ -283,7 +144,7 @@ def warm_state(run_dir: Path) -> WarmStartState:
 def _resume_view(cfg: TrainConfig) -> dict:
     """What must match for a resume: the config without the step budget, the SR checkpoint
     as a resolved path (the same file named relatively or absolutely is the same run)."""
-    d = _config_dict(cfg) | {"steps": 0}
+    d = config_dict(cfg) | {"steps": 0}
     if d.get("sr_checkpoint"):
         d["sr_checkpoint"] = str(Path(d["sr_checkpoint"]).resolve())
     return d
@@ -358,7 +219,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
 
             load_sr_checkpoint(sr_source, image_size=int(cfg.env_options.get("image_size", 128)))  # refuse a bad one now
             shutil.copy2(sr_source, run_dir / "sr.pt")
-        (run_dir / "config.json").write_text(json.dumps(_config_dict(cfg), indent=2))
+        (run_dir / "config.json").write_text(json.dumps(config_dict(cfg), indent=2))
     sr_path = str(run_dir / "sr.pt") if needs_sr(cfg.pipeline) else None
     start = ckpt or (init.path if init else None)  # where the normalization (and, below, the weights) come from
     venv = _normalize(_vec_env(cfg, sr_path, cfg.envs, cfg.seed), cfg, start / "vecnormalize.pkl" if start else None)

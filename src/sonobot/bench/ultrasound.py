@@ -92,7 +92,7 @@ def run(args) -> int:
     if frames < 1 or repeats < 1:
         raise ValueError(f"--frames and --repeats must be >= 1, got {frames} and {repeats}")
     env = dict(os.environ, **{v: "1" for v in THREAD_VARS})
-    code = "from sonobot.ultrasound.bench import _child; _child()"
+    code = "from sonobot.bench.ultrasound import _child; _child()"
     proc = subprocess.run(
         [sys.executable, "-c", code, str(frames), str(repeats), str(int(args.seed))],
         env=env,

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from sonobot.env import bench
+from sonobot.bench import env as bench
 
 
 def test_slide_action_sweeps_about_the_landing_point():
