@@ -27,6 +27,7 @@ BENCHES: dict[str, str] = {
     "ultrasound": "sonobot.bench.ultrasound",
     "env": "sonobot.bench.env",
     "sr": "sonobot.bench.sr",
+    "safety": "sonobot.bench.safety",
 }
 EXPERIMENTS: dict[str, str] = {
     "force-tracking": "sonobot.experiments.force_tracking",

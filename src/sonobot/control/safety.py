@@ -45,6 +45,26 @@ class SafetyConfig:
     retract_speed: float = 0.03
     """Speed (m/s) of the retraction along world +z, > 0."""
 
+    press_stop_force: float = 17.0
+    """|F| (N) above which the controller stops moving the probe further along the measured
+    force (into what it presses), in (0, force_limit]: the controller's own force peaks stay
+    under the limit, whatever the action. The privileged controller, which presses at ~12 N
+    (at most 15.6 N in any control cycle, seeds 0-7 on every phantom set), never reaches it."""
+
+    floor_tolerance: float = 0.002
+    """Depth (m) below workspace_low's z that the measured probe face may reach without a
+    workspace trip, >= 0: workspace_low's z is the table top, and a probe that only touches
+    the table sinks up to ~1 mm into the simulated rigid contact. The command itself never
+    goes below the table top; pressing on the table trips the force limit instead."""
+
+    floor_slowdown: float = 0.01
+    """Height (m) above workspace_low's z within which the commanded downward speed falls in
+    proportion to the height (to floor_min_speed at the table top), >= 0 (0: no slowdown): a probe
+    that reaches the table meets it slowly instead of at the speed limit."""
+
+    floor_min_speed: float = 0.003
+    """Downward speed (m/s) still allowed at the table top, > 0."""
+
     def __post_init__(self) -> None:
         low = float_tuple(self.workspace_low, "workspace_low", 3)
         high = float_tuple(self.workspace_high, "workspace_high", 3)
@@ -53,8 +73,11 @@ class SafetyConfig:
         object.__setattr__(self, "workspace_low", low)
         object.__setattr__(self, "workspace_high", high)
         for name, strict in (("force_limit", True), ("max_speed", True), ("retract_distance", False),
-                             ("retract_speed", True)):
-            object.__setattr__(self, name, finite_scalar(getattr(self, name), name, low=0.0, strict=strict))
+                             ("retract_speed", True), ("press_stop_force", True), ("floor_tolerance", False),
+                             ("floor_slowdown", False), ("floor_min_speed", True)):
+            object.__setattr__(self, name, finite_scalar(getattr(self, name), f"SafetyConfig.{name}", low=0.0, strict=strict))
+        if self.press_stop_force > self.force_limit:
+            raise ValueError(f"SafetyConfig.press_stop_force must not exceed force_limit ({self.force_limit} N), got {self.press_stop_force}")
 
 
 class SafetyReason(str, enum.Enum):
@@ -95,15 +118,21 @@ def validate_action(action: object, low: object, high: object) -> np.ndarray:
         The clipped action as a new float64 array.
 
     Raises:
-        ValueError: if the action has a wrong shape, is not numeric, or holds NaN/inf
+        ValueError: if the action has a wrong shape, is not numeric (complex numbers
+            included: their imaginary part would be dropped), or holds NaN/inf
             (the robot must then not be moved), or if ``low > high`` anywhere.
     """
     lo, hi = np.asarray(low, dtype=np.float64), np.asarray(high, dtype=np.float64)
     if np.isnan(lo).any() or np.isnan(hi).any() or (lo > hi).any():
         raise ValueError(f"action bounds must satisfy low <= high, got low={lo.tolist()}, high={hi.tolist()}")
     try:
-        a = np.asarray(action, dtype=np.float64)
+        raw = np.asarray(action)
+        if np.iscomplexobj(raw):
+            raise ValueError(f"action must be real numbers, got the complex {raw.tolist()!r}; refused, robot not moved")
+        a = np.asarray(raw, dtype=np.float64)
     except (TypeError, ValueError) as exc:
+        if "complex" in str(exc):
+            raise
         raise ValueError(f"action must be numeric, got {action!r}; refused, robot not moved") from exc
     expected = np.broadcast_shapes(lo.shape, hi.shape)
     if expected != () and a.shape != expected:
@@ -147,7 +176,7 @@ class SafetyMonitor:
 
     def __init__(self, config: SafetyConfig | None = None) -> None:
         self.config = config if config is not None else SafetyConfig()
-        self._low = np.asarray(self.config.workspace_low)
+        self._low = np.asarray(self.config.workspace_low) - np.array([0.0, 0.0, self.config.floor_tolerance])
         self._high = np.asarray(self.config.workspace_high)
         self.reset()
 
@@ -204,7 +233,7 @@ class SafetyMonitor:
         if magnitude > cfg.force_limit:
             reason = SafetyReason.FORCE_LIMIT
             message = f"contact force |F| = {magnitude:.3g} N exceeds the {cfg.force_limit:g} N limit"
-        elif (position < self._low).any() or (position > self._high).any():
+        elif (position < self._low).any() or (position > self._high).any():  # floor_tolerance below the table top
             reason = SafetyReason.WORKSPACE
             message = (
                 f"probe at {np.round(position, 4).tolist()} m left the workspace box "

@@ -8,8 +8,11 @@ a probe displacement increment (D2F), world frame. Reward: Eq. 6-9 with a safety
 and contact state, probe and target positions (m, world), the US similarity, the reward
 terms, path length and time; for analysis and privileged controllers also the phantom's
 pose (``phantom_pose``: x, y in m, yaw in rad), whether a camera can see its yaw
-(``phantom_yaw_visible``: false on the rotationally symmetric dome) and the action applied
-last (``last_action``, env units; zeros after a reset). From the US image alone: where the
+(``phantom_yaw_visible``: false on the rotationally symmetric dome), the action applied
+last (``last_action``, env units, clipped to the action space; zeros after a reset) and the
+highest F/T force magnitude over the step's control cycles (``force_peak``, N; the force
+read at reset after a reset). ``safety_violation`` flags every step with a control cycle
+above the force limit. From the US image alone: where the
 probe sits along its array relative to the template's view (``us_lateral_offset``, a world
 vector in m along the array, zeros without an image) and how far to trust it
 (``us_lateral_match``, the profiles' correlation, 0 without an image;
@@ -245,6 +248,7 @@ class UltrasoundScanEnv(gym.Env):
             "phantom_pose": np.array([*self.world.phantom_position[:2], self.world.phantom_yaw]),
             "phantom_yaw_visible": self._yaw_visible,
             "last_action": self._last_action,  # replaced, never changed in place
+            "force_peak": self._force_peak,
             "us_similarity": m["similarity"],
             "us_mi": m["mi"],
             "us_lateral_offset": m["lateral"],
@@ -273,6 +277,7 @@ class UltrasoundScanEnv(gym.Env):
         self._succeeded = False
         self._path_length = 0.0
         self._last_action = np.zeros(3)
+        self._force_peak = float(np.linalg.norm(self.arm.force))
         self._force_trace = []
         m = self._measure()
         self._initial_distance = m["distance"]
@@ -282,8 +287,9 @@ class UltrasoundScanEnv(gym.Env):
     def step(self, action):
         if self.world is None:
             raise RuntimeError("call reset() before step()")
-        report = self.arm.apply(action)  # raises ValueError on a non-finite action, before moving
-        self._last_action = np.array(action, dtype=float).reshape(3)
+        report = self.arm.apply(action)  # raises ValueError on a non-finite or complex action, before moving
+        self._last_action = report.action  # the action applied, clipped to the action space
+        self._force_peak = report.max_force
         self._steps += 1
         self._path_length += report.path_length
         m = self._measure()
@@ -294,7 +300,8 @@ class UltrasoundScanEnv(gym.Env):
         if m["coupled"]:
             self._us_sum += self.cfg.reward.w_us
         distance = m["distance"]
-        violation = report.safety_event
+        # a trip, or a cycle above the force limit while the retraction is latched: every such step is flagged
+        violation = report.safety_event or ("force_limit" if report.cycles_over_limit else None)
         terms = reward_terms(self.cfg.reward, distance, m["coupled"], m["similarity"], self._us_sum, violation is not None)
         reward = float(sum(terms.values()))
         self._force_trace.append(m["normal"])

@@ -128,15 +128,23 @@ class StepReport:
     """What happened during one agent step."""
 
     safety_event: str | None = None
-    """None, or the reason the safety layer tripped ("force_limit", "workspace")."""
+    """None, or the reason the safety layer tripped during the step ("force_limit", "workspace")."""
     max_force: float = 0.0
-    """Largest measured contact-force magnitude (N) during the step."""
+    """Largest measured F/T force magnitude (N) over the step's control cycles (the env's
+    ``info["force_peak"]``)."""
+    cycles_over_limit: int = 0
+    """Control cycles (physics substeps) of the step whose measured |F| exceeded the force limit."""
+    cycle_forces: list[float] = field(default_factory=list)
+    """Measured |F| (N) of each control cycle of the step, in order (with the force read at
+    reset first on an episode's first step)."""
     path_length: float = 0.0
     """Distance (m) the probe face travelled during the step."""
     torque_clamped: bool = False
     """Whether any joint torque hit the UR3 limit during the step."""
     ik_failed: bool = False
     """Whether a desired pose was out of reach (the previous joint target was held)."""
+    action: np.ndarray | None = None
+    """The action applied: the agent's, clipped to the action space (env units, world frame)."""
 
 
 class ArmController:
@@ -155,7 +163,10 @@ class ArmController:
         self._torque_limits = np.asarray(UR3_LIMITS.torque)
         self._ws_low = np.asarray(self.config.safety.workspace_low)
         self._ws_high = np.asarray(self.config.safety.workspace_high)
-        self._ws_low_t, self._ws_high_t = tuple(self.config.safety.workspace_low), tuple(self.config.safety.workspace_high)
+        sc = self.config.safety
+        # the trip box: floor_tolerance below the table top (the command's box stays the workspace)
+        self._ws_low_t = (sc.workspace_low[0], sc.workspace_low[1], sc.workspace_low[2] - sc.floor_tolerance)
+        self._ws_high_t = tuple(sc.workspace_high)
         self._alpha = 1.0 - math.exp(-2.0 * math.pi * self.config.force_filter_hz * self.dt)
         self._surface = self.config.force_frame == "surface"
         self._max_tilt = math.radians(self.config.surface_max_tilt_deg)
@@ -173,6 +184,8 @@ class ArmController:
         self.safety.reset()
         self.force, _, self.position, _ = self.world.sense()
         self.force_filtered = self.force.copy()
+        self._checked = False
+        self.last_report: StepReport | None = None
 
     def apply(self, action: np.ndarray) -> StepReport:
         """Run one agent step with `action` (force mode: desired contact force F_c, N,
@@ -184,20 +197,17 @@ class ArmController:
         """
         a = validate_action(action, self.action_low, self.action_high)
         force_mode = self.config.action_mode == "force"
-        report = StepReport()
+        report = StepReport(action=a)
+        self.last_report = report
         step_target = a / self.n_sub  # position mode: spread the increment over the substeps
         self._linearize(report)
         safety, world, alpha = self.safety, self.world, self._alpha
         force_limit = safety.config.force_limit
         f = self.force
-        magnitude = math.sqrt(float(f @ f))
+        if not self._checked:  # the force and pose read at reset: checked before the first command
+            self._check(report, f, self.position, force_limit)
         for _ in range(self.n_sub):
             self.force_filtered = self.force_filtered + alpha * (f - self.force_filtered)
-            # the monitor only has news when it is latched or a limit is crossed
-            if safety.tripped or magnitude > force_limit or not self._in_box(self.position, self._ws_low_t, self._ws_high_t):
-                event = safety.check(f, self.position, validate=False)
-                if event is not None and report.safety_event is None:
-                    report.safety_event = event.reason.value
             if safety.retracting:
                 v = safety.retract_velocity()
                 self.admittance.reset()
@@ -210,23 +220,77 @@ class ArmController:
                 p_new = self.anchor + self.admittance.advance(desired - self.force_filtered, self.dt)
             else:
                 p_new = self.p_des + safety.clamp_step(step_target, self.dt)
-            p_new = self._keep_in_workspace(self._limit_acceleration(p_new))
+            if not safety.tripped:
+                p_new = self._stop_pressing(self._limit_acceleration(self._slow_near_floor(p_new)), f)
+            p_new = self._keep_in_workspace(p_new)
             self._track(p_new, report)
             f, pos = world.sense_force()
             self.force = f
-            magnitude = math.sqrt(float(f @ f))
-            if magnitude > report.max_force:
-                report.max_force = magnitude
             d = pos - self.position
             report.path_length += math.sqrt(float(d @ d))
             self.position = pos
+            # the safety check of this control cycle, on the force just measured: a trip acts
+            # from the next command on (the retraction), within this agent step
+            self._check(report, f, pos, force_limit)
         return report
+
+    def _check(self, report: StepReport, f: np.ndarray, pos: np.ndarray, force_limit: float) -> None:
+        """One control cycle's safety check on the measured force `f` (N, world) and probe-face
+        position `pos` (m, world): the step's peak, its cycles above the limit, and a trip."""
+        self._checked = True
+        magnitude = math.sqrt(float(f @ f))
+        report.cycle_forces.append(magnitude)
+        if magnitude > report.max_force:
+            report.max_force = magnitude
+        over = magnitude > force_limit
+        if over:
+            report.cycles_over_limit += 1
+        # the monitor only has news when it is latched or a limit is crossed
+        if over or self.safety.tripped or not self._in_box(pos, self._ws_low_t, self._ws_high_t):
+            event = self.safety.check(f, pos, validate=False)
+            if event is not None and report.safety_event is None:
+                report.safety_event = event.reason.value
 
     @staticmethod
     def _in_box(p: np.ndarray, low: tuple, high: tuple) -> bool:
         """Whether all of low <= p <= high (False for NaN), in plain float comparisons."""
         x, y, z = p.tolist()
         return low[0] <= x <= high[0] and low[1] <= y <= high[1] and low[2] <= z <= high[2]
+
+    def _shift(self, p_new: np.ndarray, limited: np.ndarray) -> np.ndarray:
+        """Command `limited` instead of `p_new`, the admittance anchor shifted with it (no wind-up)."""
+        self.anchor = self.anchor + (limited - p_new)
+        return limited
+
+    def _slow_near_floor(self, p_new: np.ndarray) -> np.ndarray:
+        """Within floor_slowdown of the table top, bound the downward command speed by the height
+        (floor_min_speed at the top): an approach speed limit near the one obstacle whose place is known."""
+        sc = self.config.safety
+        height = float(self.p_des[2]) - sc.workspace_low[2]
+        if sc.floor_slowdown <= 0 or height >= sc.floor_slowdown:
+            return p_new
+        down = float(self.p_des[2] - p_new[2])
+        allowed = max(sc.floor_min_speed, sc.max_speed * height / sc.floor_slowdown) * self.dt
+        if down <= allowed:
+            return p_new
+        limited = p_new.copy()
+        limited[2] = self.p_des[2] - allowed
+        return self._shift(p_new, limited)
+
+    def _stop_pressing(self, p_new: np.ndarray, f: np.ndarray) -> np.ndarray:
+        """Above press_stop_force, drop the command's motion along the measured force `f` (N, world:
+        the force the probe applies), so the probe presses no further into what it touches: its
+        own force peaks stay under the limit. Motion away from it and across it is kept."""
+        magnitude = math.sqrt(float(f @ f))
+        if magnitude <= self.config.safety.press_stop_force:
+            return p_new
+        n = f / magnitude
+        along = float((p_new - self.p_des) @ n)
+        if along <= 0.0:
+            return p_new
+        limited = p_new - along * n
+        self.v_des = (limited - self.p_des) / self.dt
+        return self._shift(p_new, limited)
 
     def _limit_acceleration(self, p_new: np.ndarray) -> np.ndarray:
         """Bound the change of the commanded velocity to max_acceleration·dt (the admittance

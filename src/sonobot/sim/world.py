@@ -20,6 +20,7 @@ import numpy as np
 import pybullet as p
 from pybullet_utils import bullet_client
 
+from sonobot.control._validate import float_tuple
 from sonobot.sim import urdf
 from sonobot.sim.motion import MotionConfig, PhantomMotion
 from sonobot.sim.phantoms import PHANTOM_SETS, PHANTOMS, PhantomSpec, get_phantom
@@ -74,6 +75,8 @@ class CameraConfig:
         _check_range("CameraConfig.far", self.far, self.near + 1e-3, 100.0)
         _check_range("CameraConfig.jitter_position", self.jitter_position, 0.0, 0.5)
         _check_range("CameraConfig.jitter_target", self.jitter_target, 0.0, 0.5)
+        object.__setattr__(self, "eye", float_tuple(self.eye, "CameraConfig.eye (x, y, z m)", 3))
+        object.__setattr__(self, "target", float_tuple(self.target, "CameraConfig.target (x, y, z m)", 3))
         if np.allclose(self.eye, self.target):
             raise ValueError("CameraConfig.eye and CameraConfig.target must differ")
 
@@ -154,8 +157,19 @@ class WorldConfig:
     """Phantom motion."""
     interference: InterferenceConfig = field(default_factory=InterferenceConfig)
     """Occlusion and push disturbances."""
+    split_stiffness_before_step: bool = True
+    """Split the phantom's contact stiffness over the probe's contact points as the step's
+    collision detection finds them, before the step is solved (True), or after the step, as
+    found at its end (False: the behaviour before issue 49). After the step, a step whose
+    contact points change (1 to 4 as the face lands flat) is solved with the last step's
+    split, and its force jumps for one physics step: measured up to 31 N from 11 N under
+    random pressing actions, the F/T sensor reading the jump (``sonobot bench safety``).
+    Before costs one more collision detection per physics step and changes a seeded
+    episode in the steps whose contact points change."""
 
     def __post_init__(self) -> None:
+        if not isinstance(self.split_stiffness_before_step, bool):
+            raise ValueError(f"WorldConfig.split_stiffness_before_step must be True or False, got {self.split_stiffness_before_step!r}")
         if isinstance(self.phantom, str):
             if self.phantom not in PHANTOMS and self.phantom not in PHANTOM_SETS:
                 raise ValueError(f"WorldConfig.phantom must be one of {sorted(PHANTOMS)}, one of {sorted(PHANTOM_SETS)} or a PhantomSpec, got {self.phantom!r}")
@@ -166,7 +180,7 @@ class WorldConfig:
         if not isinstance(self.solver_iterations, (int, np.integer)) or not (1 <= self.solver_iterations <= 500):
             raise ValueError(f"WorldConfig.solver_iterations must be in [1, 500], got {self.solver_iterations!r}")
         if self.stiffness_range is not None:
-            lo, hi = self.stiffness_range
+            lo, hi = float_tuple(self.stiffness_range, "WorldConfig.stiffness_range (lo, hi N/mm)", 2)
             if not (0.2 <= lo <= hi <= 50.0):
                 raise ValueError(f"WorldConfig.stiffness_range must satisfy 0.2 <= lo <= hi <= 50 N/mm, got {self.stiffness_range!r}")
         _check_range("WorldConfig.yaw_range_deg", self.yaw_range_deg, 0.0, 180.0)
@@ -400,9 +414,18 @@ class World:
             self.motion.t += self.dt
         if self._disturbances or self.pushing:
             self._disturb()
+        split_before = self.config.split_stiffness_before_step
+        if split_before:  # the contact manifold this step will solve with, found first
+            p.performCollisionDetection(physicsClientId=cid)
+            self._split_for_contacts()
         p.stepSimulation(physicsClientId=cid)
         self.t += self.dt
-        n = len(p.getContactPoints(self.robot, self.phantom_id, self.probe_link, -1, physicsClientId=cid))
+        if not split_before:
+            self._split_for_contacts()
+
+    def _split_for_contacts(self) -> None:
+        """Split the phantom's stiffness over the probe's current contact points (see _split_stiffness)."""
+        n = len(p.getContactPoints(self.robot, self.phantom_id, self.probe_link, -1, physicsClientId=self._cid))
         if n and n != self._contact_points:
             self._split_stiffness(n)
 

@@ -71,6 +71,31 @@ def write_json(path: str | Path | None, data: dict) -> None:
         tmp.unlink(missing_ok=True)
 
 
+def check_writable(path: str | Path | None, option: str) -> None:
+    """ValueError naming `option` unless `path` (None: nothing to check) can be written: not a
+    folder, an existing file writable, else its nearest existing parent a writable folder
+    (the folders between are created when it is written). Writes nothing: commands call it
+    before their first episode, so that a bad output path costs no work and loses no results."""
+    if path is None:
+        return
+    path = Path(path)
+    if str(path).strip() == "":
+        raise ValueError(f"{option}: an empty path")
+    if path.is_dir():
+        raise ValueError(f"{option} {path} is a folder, not a file")
+    if path.exists():
+        if not os.access(path, os.W_OK):
+            raise ValueError(f"{option} {path}: the file is not writable")
+        return
+    parent = path.absolute().parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise ValueError(f"{option} {path}: {parent} is a file, not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ValueError(f"{option} {path}: the folder {parent} is not writable")
+
+
 def write_csv(path: str | Path, rows: list[dict], fields: list[str] | tuple[str, ...] | None = None) -> None:
     """Write `rows` as CSV to `path` (parent folders created); columns `fields` (default: the
     keys of the first row), keys outside them ignored."""
