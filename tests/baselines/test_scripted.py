@@ -80,7 +80,10 @@ def test_proportional_boost_is_a_function_of_the_current_step_alone():
 
 
 @pytest.mark.parametrize("kwargs", [{"max_press_boost": -1.0}, {"max_press_boost": 4.0}, {"similarity_goal": float("nan")}, {"boost_delay_steps": 1.5},
-                                    {"boost_mode": "derivative"}, {"proportional_gain": -2.0}])
+                                    {"boost_mode": "derivative"}, {"proportional_gain": -2.0}, {"press_force": float("nan")},
+                                    {"press_force": -float("inf")}, {"press_force": 0.0}, {"press_force": -5.0}, {"approach_speed": 0.0},
+                                    {"lateral_gain": float("inf")}, {"aim_below": -0.001}, {"admittance_damping": (500.0, 500.0)},
+                                    {"admittance_damping": (500.0, float("nan"), 60.0)}, {"max_force": True}, {"press_distance": -1.0}])
 def test_bad_image_feedback_settings_are_refused(kwargs):
     with pytest.raises(ValueError, match=next(iter(kwargs))):
         ScriptedConfig(**kwargs)

@@ -86,6 +86,12 @@ def test_nan_action_is_refused_and_the_robot_untouched():
         (dict(yaw_range_deg=float("nan")), "yaw_range_deg"),
         (dict(force_frame="tool"), "force_frame"),
         (dict(force_frame="surface", action_mode="position"), "action_mode 'force'"),
+        (dict(camera_pose=((0.6, -0.3, float("nan")), (0.3, 0.0, 0.07))), "camera_pose eye"),
+        (dict(camera_pose=((0.6, -0.3, 0.4), (0.3, 0.0, 0.07), (1, 2, 3))), "camera_pose must be"),
+        (dict(camera_pose=((0.6, -0.3), (0.3, 0.0, 0.07))), r"camera_pose eye .*shape \(3,\)"),
+        (dict(stiffness_range=(1.0, 2.0, 3.0)), r"stiffness_range .*shape \(2,\)"),
+        (dict(stiffness_range=(1.0, float("inf"))), "stiffness_range"),
+        (dict(force_noise_std=float("nan")), "force_noise_std"),
     ],
 )
 def test_bad_options_fail_at_construction(kwargs, match):
@@ -146,4 +152,22 @@ def test_info_reports_the_applied_action_and_whether_the_yaw_can_be_seen():
         assert info["phantom_yaw_visible"] is visible and info["last_action"].tolist() == [0.0, 0.0, 0.0]
         _, _, _, _, info = env.step(np.array([1.0, -2.0, 3.0], dtype=np.float32))
         assert info["last_action"].tolist() == [1.0, -2.0, 3.0]
+        _, _, _, _, info = env.step(np.array([1e300, -1e300, 3.0]))
+        assert info["last_action"].tolist() == [15.0, -15.0, 3.0]  # the action applied, clipped
         env.close()
+
+
+def test_complex_action_is_refused_and_force_peak_is_the_steps_highest_cycle():
+    env = gym.make("sonobot/UltrasoundScan-v0", image_size=16)
+    _, info = env.reset(seed=0)
+    assert info["force_peak"] == pytest.approx(np.linalg.norm(info["contact_force"]))
+    with pytest.raises(ValueError, match="real numbers"):
+        env.step(np.array([1 + 1j, 0, 0]))
+    assert env.unwrapped.world.t == 0.0
+    arm = env.unwrapped.arm
+    for _ in range(80):  # down onto the phantom and press
+        _, _, _, _, info = env.step(np.array([0.0, 0.0, -12.0], np.float32))
+        cycles = arm.last_report.cycle_forces
+        assert info["force_peak"] == max(cycles) >= np.linalg.norm(info["contact_force"]) - 1e-12
+    assert info["force_peak"] > 11.0
+    env.close()

@@ -48,7 +48,8 @@ def test_free_space_speed_never_exceeds_3_cm_per_s():
 
 
 def test_force_limit_triggers_retraction_and_is_reported():
-    world, arm = make(force_limit=8.0, retract_distance=0.03)
+    # press_stop_fraction 1: no press stop below the limit, so a 12 N press crosses 8 N
+    world, arm = make(force_limit=8.0, retract_distance=0.03, press_stop_fraction=1.0)
     events = []
     for _ in range(120):
         r = arm.apply(np.array([0.0, 0.0, -12.0]))
@@ -64,6 +65,47 @@ def test_force_limit_triggers_retraction_and_is_reported():
     world.close()
 
 
+def test_press_stop_keeps_the_controllers_own_peak_under_the_limit():
+    # a 15 N press against an 8 N limit: the controller stops pressing at 0.85 x 8 = 6.8 N
+    world, arm = make(force_limit=8.0)
+    peaks = [arm.apply(np.array([0.0, 0.0, -15.0])) for _ in range(120)]
+    assert all(r.safety_event is None and r.cycles_over_limit == 0 for r in peaks)
+    assert 6.8 < max(r.max_force for r in peaks) < 8.0 * 1.1  # it does press up to the stop
+    lateral = arm.apply(np.array([10.0, 0.0, -15.0]))  # motion across the force is kept
+    assert lateral.path_length > 0 and lateral.max_force < 8.8
+    world.close()
+
+
+def test_every_control_cycle_is_checked_and_reported():
+    world, arm = make(force_limit=8.0, press_stop_fraction=1.0)
+    for _ in range(120):
+        r = arm.apply(np.array([0.0, 0.0, -12.0]))
+        assert len(r.cycle_forces) == arm.n_sub + (1 if _ == 0 else 0)  # the reset read, checked before the first command
+        assert r.max_force == max(r.cycle_forces)
+        if r.cycles_over_limit:
+            # the step with the first cycle above the limit is the step that trips
+            assert r.safety_event == "force_limit" and r.cycles_over_limit == sum(f > 8.0 for f in r.cycle_forces)
+            break
+    else:
+        pytest.fail("the press never crossed the limit")
+    world.close()
+
+
+@pytest.mark.parametrize("safety, trip", [({}, None), ({"floor_tolerance": 0.0}, "workspace"), ({"floor_slowdown": 0.0}, "force_limit")])
+def test_a_probe_that_touches_the_table_top_is_no_workspace_violation(safety, trip):
+    # a light press where the table top is under the probe: with the defaults it lands and
+    # stays; with no tolerance below the top it leaves the box, and without the slowdown it
+    # hits the table at the speed limit (measured 29.7 N for a one-cycle impact)
+    world = World(WorldConfig(phantom="phantom1"), seed=0)
+    world.reset(pose=(0.45, 0.15, 0.0))  # the phantom away from the probe
+    arm = ArmController(world, ControllerConfig(safety=SafetyConfig(**safety)))
+    events = {r.safety_event for r in (arm.apply(np.array([0.0, 0.0, -2.0])) for _ in range(140))} - {None}
+    assert events == ({trip} if trip else set())
+    if trip is None:
+        assert world.probe_pose()[0][2] < 0.002  # it did reach the table top
+    world.close()
+
+
 def test_non_finite_action_is_refused_and_the_robot_untouched():
     world, arm = make()
     q0, t0 = world.joint_state()[0], world.t
@@ -72,6 +114,8 @@ def test_non_finite_action_is_refused_and_the_robot_untouched():
             arm.apply(np.array(bad))
     with pytest.raises(ValueError, match="shape"):
         arm.apply(np.zeros(4))
+    with pytest.raises(ValueError, match="real numbers"):
+        arm.apply(np.array([1j, 0, 0]))
     assert world.t == t0 and np.array_equal(world.joint_state()[0], q0)
     world.close()
 

@@ -14,6 +14,7 @@ the states its own mistakes lead to. PPO then fine-tunes on the environment rewa
 from __future__ import annotations
 
 import json
+import math
 import os
 import pickle
 import shutil
@@ -71,13 +72,24 @@ class BCConfig:
     target's arc while blind to the yaw (0: none)."""
 
     def __post_init__(self) -> None:
+        for name in ("episodes", "epochs", "batch_size", "dagger_rounds", "dagger_episodes"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+                raise ValueError(f"BCConfig.{name} must be an integer, got {v!r}")
+        for name in ("noise_std", "learning_rate", "dagger_noise_std"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v)):
+                raise ValueError(f"BCConfig.{name} must be a finite number, got {v!r}")
         if self.episodes < 0 or self.epochs < 1 or self.batch_size < 1 or not (0 <= self.noise_std <= 15) or not self.learning_rate > 0:
             raise ValueError(f"BCConfig needs episodes >= 0, epochs >= 1, batch_size >= 1, 0 <= noise_std <= 15 N, learning_rate > 0, got {self}")
         if self.dagger_rounds < 0 or self.dagger_episodes < 1 or not (0 <= self.dagger_noise_std <= 15):
             raise ValueError(f"BCConfig needs dagger_rounds >= 0, dagger_episodes >= 1, 0 <= dagger_noise_std <= 15 N, got {self}")
         if self.expert_boost not in BOOST_MODES:
             raise ValueError(f"BCConfig.expert_boost must be one of {BOOST_MODES}, got {self.expert_boost!r}")
-        self.expert_config()  # refuses a press force and boost beyond the controller's limit
+        try:
+            self.expert_config()  # refuses a bad press force, or a boost beyond the controller's limit
+        except ValueError as exc:  # named as the options that set it (--expert-press-force: expert_press_force)
+            raise ValueError(f"the labelling controller (BCConfig.expert_*, --expert-* options): {exc}") from None
 
     @property
     def active(self) -> bool:

@@ -147,6 +147,17 @@ class ScriptedConfig:
     def __post_init__(self) -> None:
         if self.boost_mode not in BOOST_MODES:
             raise ValueError(f"ScriptedConfig.boost_mode must be one of {BOOST_MODES}, got {self.boost_mode!r}")
+        for name, lo, hi in _POSITIVE_RANGES:  # finite, > lo and <= hi
+            v = getattr(self, name)
+            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and lo < v <= hi):
+                raise ValueError(f"ScriptedConfig.{name} must be a finite value in ({lo}, {hi}], got {v!r}")
+        if not (isinstance(self.aim_below, (int, float)) and not isinstance(self.aim_below, bool) and math.isfinite(self.aim_below)
+                and 0 <= self.aim_below <= 0.02):
+            raise ValueError(f"ScriptedConfig.aim_below must be in [0, 0.02] m, got {self.aim_below!r}")
+        d = self.admittance_damping
+        if not (isinstance(d, (tuple, list)) and len(d) == 3 and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                                      and math.isfinite(v) and v > 0 for v in d)):
+            raise ValueError(f"ScriptedConfig.admittance_damping must be three finite dampings > 0 (N·s/m, x y z), got {d!r}")
         for name in ("similarity_goal", "press_boost_gain", "max_press_boost", "boost_radius", "boost_force_band", "still_target_step",
                      "proportional_gain"):
             v = getattr(self, name)
@@ -178,6 +189,9 @@ class ScriptedConfig:
 
 YAW_BLIND_MODES = ("never", "always", "unseen")
 """ScriptedConfig.yaw_blind values."""
+_POSITIVE_RANGES = (("press_force", 0.0, 100.0), ("approach_speed", 0.0, 0.1), ("approach_gain", 0.0, 100.0),
+                    ("press_distance", 0.0, 0.2), ("lateral_gain", 0.0, 1e5), ("max_force", 0.0, 100.0))
+"""(field, low, high) of the ScriptedConfig fields that must be finite, > low and <= high (N, m, m/s, 1/s, N/m)."""
 
 
 def _finite_pair(value) -> bool:

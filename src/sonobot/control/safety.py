@@ -45,11 +45,12 @@ class SafetyConfig:
     retract_speed: float = 0.03
     """Speed (m/s) of the retraction along world +z, > 0."""
 
-    press_stop_force: float = 17.0
-    """|F| (N) above which the controller stops moving the probe further along the measured
-    force (into what it presses), in (0, force_limit]: the controller's own force peaks stay
-    under the limit, whatever the action. The privileged controller, which presses at ~12 N
-    (at most 15.6 N in any control cycle, seeds 0-7 on every phantom set), never reaches it."""
+    press_stop_fraction: float = 0.85
+    """Fraction of force_limit, in (0, 1], above which the controller stops moving the probe
+    further along the measured force (into what it presses): 17 N of the 20 N limit, so the
+    controller's own force peaks stay under the limit whatever the action. The privileged
+    controller, which presses at ~12 N (at most 15.6 N in any control cycle, seeds 0-7 on
+    every phantom set), never reaches it."""
 
     floor_tolerance: float = 0.002
     """Depth (m) below workspace_low's z that the measured probe face may reach without a
@@ -69,15 +70,15 @@ class SafetyConfig:
         low = float_tuple(self.workspace_low, "workspace_low", 3)
         high = float_tuple(self.workspace_high, "workspace_high", 3)
         if not all(lo < hi for lo, hi in zip(low, high)):
-            raise ValueError(f"workspace_high must exceed workspace_low on every axis, got low={low}, high={high}")
+            raise ValueError(f"SafetyConfig.workspace_high must exceed workspace_low on every axis, got low={low}, high={high}")
         object.__setattr__(self, "workspace_low", low)
         object.__setattr__(self, "workspace_high", high)
         for name, strict in (("force_limit", True), ("max_speed", True), ("retract_distance", False),
-                             ("retract_speed", True), ("press_stop_force", True), ("floor_tolerance", False),
+                             ("retract_speed", True), ("press_stop_fraction", True), ("floor_tolerance", False),
                              ("floor_slowdown", False), ("floor_min_speed", True)):
             object.__setattr__(self, name, finite_scalar(getattr(self, name), f"SafetyConfig.{name}", low=0.0, strict=strict))
-        if self.press_stop_force > self.force_limit:
-            raise ValueError(f"SafetyConfig.press_stop_force must not exceed force_limit ({self.force_limit} N), got {self.press_stop_force}")
+        if self.press_stop_fraction > 1.0:
+            raise ValueError(f"SafetyConfig.press_stop_fraction must be in (0, 1], got {self.press_stop_fraction}")
 
 
 class SafetyReason(str, enum.Enum):
@@ -185,6 +186,11 @@ class SafetyMonitor:
         self._event: SafetyEvent | None = None
         self._trip_height = 0.0
         self._done = False
+
+    @property
+    def press_stop_force(self) -> float:
+        """|F| (N) above which the controller presses no further: press_stop_fraction of force_limit."""
+        return self.config.press_stop_fraction * self.config.force_limit
 
     @property
     def event(self) -> SafetyEvent | None:

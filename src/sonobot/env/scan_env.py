@@ -37,6 +37,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from sonobot.control._validate import float_tuple
 from sonobot.control.surface import FORCE_FRAMES
 from sonobot.env.task import RewardConfig, SuccessConfig, contact_ok, reward_terms, stable_image
 from sonobot.sim.arm import ArmController, ControllerConfig
@@ -111,6 +112,18 @@ class ScanConfig:
             raise ValueError(f"yaw_range_deg must be in [0, 180] degrees, got {y!r}")
         if not isinstance(self.phantom, (str, PhantomSpec)):
             raise ValueError(f"phantom must be a name, one of {sorted(PHANTOM_SETS)} or a PhantomSpec, got {type(self.phantom).__name__}")
+        if self.camera_pose is not None:
+            pose = self.camera_pose
+            if not (isinstance(pose, (tuple, list)) and len(pose) == 2):
+                raise ValueError(f"camera_pose must be (eye, target), two (x, y, z) points in m, got {pose!r}")
+            object.__setattr__(self, "camera_pose", tuple(float_tuple(v, f"camera_pose {part} (x, y, z m)", 3) for part, v in zip(("eye", "target"), pose)))
+        if self.stiffness_range is not None:
+            object.__setattr__(self, "stiffness_range", float_tuple(self.stiffness_range, "stiffness_range (lo, hi N/mm)", 2))
+        n = self.force_noise_std
+        if isinstance(n, bool) or not (isinstance(n, (int, float)) and math.isfinite(n) and 0 <= n <= 10):
+            raise ValueError(f"force_noise_std must be in [0, 10] N, got {n!r}")
+        if not isinstance(self.terminate_on_success, bool):
+            raise ValueError(f"terminate_on_success must be True or False, got {self.terminate_on_success!r}")
 
 
 class UltrasoundScanEnv(gym.Env):

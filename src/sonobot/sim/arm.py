@@ -278,11 +278,11 @@ class ArmController:
         return self._shift(p_new, limited)
 
     def _stop_pressing(self, p_new: np.ndarray, f: np.ndarray) -> np.ndarray:
-        """Above press_stop_force, drop the command's motion along the measured force `f` (N, world:
+        """Above the monitor's press_stop_force, drop the command's motion along the measured force `f` (N, world:
         the force the probe applies), so the probe presses no further into what it touches: its
         own force peaks stay under the limit. Motion away from it and across it is kept."""
         magnitude = math.sqrt(float(f @ f))
-        if magnitude <= self.config.safety.press_stop_force:
+        if magnitude <= self.safety.press_stop_force:
             return p_new
         n = f / magnitude
         along = float((p_new - self.p_des) @ n)
