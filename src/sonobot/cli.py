@@ -28,6 +28,7 @@ BENCHES: dict[str, str] = {
     "env": "sonobot.bench.env",
     "sr": "sonobot.bench.sr",
     "safety": "sonobot.bench.safety",
+    "resume": "sonobot.bench.resume",
 }
 EXPERIMENTS: dict[str, str] = {
     "force-tracking": "sonobot.experiments.force_tracking",

@@ -20,15 +20,18 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import shutil
 import time
 from dataclasses import asdict, replace
 from pathlib import Path
 
 
+from sonobot.agents import rundir
 from sonobot.agents.bc import BCConfig, WarmStartState, warm_start
 from sonobot.agents.config import RUN_FORMAT, PPOConfig, TrainConfig, config_dict, config_from_dict
 from sonobot.agents.pipelines import FORCE_SCALE, PIPELINES, make_env, needs_sr, single_threaded_workers
+from sonobot.agents.rundir import atomic_write_text, write_checkpoint
 from sonobot.baselines.scripted import BOOST_MODES, YAW_BLIND_MODES
 from sonobot.control.surface import FORCE_FRAMES
 
@@ -78,26 +81,28 @@ def _normalize(venv, cfg: TrainConfig, path: Path | None = None):
     return VecNormalize(venv, norm_obs=cfg.pipeline != "p1", norm_reward=True, gamma=cfg.ppo.gamma)
 
 
-def save_checkpoint(model, venv, cfg: TrainConfig, run_dir: Path) -> Path:
-    """Write model, normalization and run metadata; point checkpoints/latest at it."""
-    ckpt = run_dir / "checkpoints" / f"step_{model.num_timesteps}"
-    ckpt.mkdir(parents=True, exist_ok=True)
-    model.save(ckpt / "model.zip")
-    venv.save(str(ckpt / "vecnormalize.pkl"))
-    if needs_sr(cfg.pipeline):
-        shutil.copy2(run_dir / "sr.pt", ckpt / "sr.pt")
-    meta = {"format": RUN_FORMAT, "timesteps": model.num_timesteps, "config": config_dict(cfg),
-            "action_low": -1.0, "action_high": 1.0}
-    (ckpt / "run.json").write_text(json.dumps(meta, indent=2))
-    (run_dir / "checkpoints" / "latest").write_text(ckpt.name)
-    return ckpt
+def save_checkpoint(model, venv, cfg: TrainConfig, run_dir: Path, wall_s: float = 0.0) -> Path:
+    """Write model, normalization and run metadata whole (sonobot.agents.rundir.write_checkpoint),
+    then point checkpoints/latest at it; `wall_s`: the run's PPO wall time so far (s, all segments)."""
+
+    def write(folder: Path) -> None:
+        model.save(folder / "model.zip")
+        venv.save(str(folder / "vecnormalize.pkl"))
+        if needs_sr(cfg.pipeline):
+            shutil.copy2(run_dir / "sr.pt", folder / "sr.pt")
+        meta = {"format": RUN_FORMAT, "timesteps": model.num_timesteps, "config": config_dict(cfg),
+                "action_low": -1.0, "action_high": 1.0, "train_wall_s": round(float(wall_s), 3)}
+        (folder / "run.json").write_text(json.dumps(meta, indent=2))
+
+    return write_checkpoint(run_dir, model.num_timesteps, write)
 
 
 class _Callbacks:
-    """Builds the SB3 callback: episode curve CSV, periodic checkpoints."""
+    """Builds the SB3 callback: episode curve CSV (appended), periodic checkpoints."""
 
     @staticmethod
-    def make(cfg: TrainConfig, run_dir: Path, venv):
+    def make(cfg: TrainConfig, run_dir: Path, venv, clock):
+        """`clock()`: the run's PPO wall time so far (s), saved with each checkpoint."""
         from stable_baselines3.common.callbacks import BaseCallback
 
         class Curves(BaseCallback):
@@ -105,9 +110,9 @@ class _Callbacks:
                 path = run_dir / "curves.csv"
                 new = not path.exists()
                 self._fh = open(path, "a", newline="")
-                self._w = csv.writer(self._fh)
+                self._w = csv.writer(self._fh, lineterminator="\n")
                 if new:
-                    self._w.writerow(["timesteps", "episode_reward", "episode_length", "success", "force_mean_n"])
+                    self._w.writerow(CURVES_HEADER)
                 self._next_ckpt = (self.model.num_timesteps // cfg.checkpoint_every + 1) * cfg.checkpoint_every
 
             def _on_step(self) -> bool:
@@ -118,9 +123,9 @@ class _Callbacks:
                                           int(info.get("episode_success", 0)), round(float(info.get("episode_force_mean", 0.0)), 3)])
                         self.logger.record_mean("rollout/force_mean_n", float(info.get("episode_force_mean", 0.0)))
                 if self.model.num_timesteps >= self._next_ckpt:
-                    self._fh.flush()
-                    save_checkpoint(self.model, venv, cfg, run_dir)
-                    self._next_ckpt += cfg.checkpoint_every
+                    self._fh.flush()  # every row up to the checkpoint is on disk before it
+                    save_checkpoint(self.model, venv, cfg, run_dir, clock())
+                    self._next_ckpt = (self.model.num_timesteps // cfg.checkpoint_every + 1) * cfg.checkpoint_every
                 return True
 
             def _on_training_end(self) -> None:
@@ -129,11 +134,15 @@ class _Callbacks:
         return Curves()
 
 
+CURVES_HEADER = ("timesteps", "episode_reward", "episode_length", "success", "force_mean_n")
+"""Columns of curves.csv."""
+
+
 def _warm_start(model, venv, cfg: TrainConfig, progress: bool) -> None:
     """Behaviour cloning + DAgger from the privileged controller before PPO (sonobot.agents.bc),
     on the training envs themselves (so the observation normalization sees the same data)."""
     summary = warm_start(model, venv, cfg.bc, FORCE_SCALE, cfg.seed + 100_000, progress, warm_state(Path(cfg.run_dir)))
-    Path(cfg.run_dir, "bc.json").write_text(json.dumps({**summary, **asdict(cfg.bc)}, indent=2))
+    atomic_write_text(Path(cfg.run_dir, "bc.json"), json.dumps({**summary, **asdict(cfg.bc)}, indent=2))
 
 
 def warm_state(run_dir: Path) -> WarmStartState:
@@ -144,19 +153,18 @@ def warm_state(run_dir: Path) -> WarmStartState:
 def _resume_view(cfg: TrainConfig) -> dict:
     """What must match for a resume: the config without the step budget, the SR checkpoint
     as a resolved path (the same file named relatively or absolutely is the same run)."""
-    d = config_dict(cfg) | {"steps": 0}
+    d = config_dict(cfg)
+    for name in RESUME_APPLIES:
+        d.pop(name)
     if d.get("sr_checkpoint"):
         d["sr_checkpoint"] = str(Path(d["sr_checkpoint"]).resolve())
     return d
 
 
-def latest_checkpoint(run_dir: Path) -> Path | None:
-    """The newest checkpoint folder of a run, or None."""
-    marker = run_dir / "checkpoints" / "latest"
-    if not marker.exists():
-        return None
-    path = run_dir / "checkpoints" / marker.read_text().strip()
-    return path if path.exists() else None
+def latest_checkpoint(run_dir: Path, warn: bool = True) -> Path | None:
+    """The newest whole checkpoint folder of a run, or None (sonobot.agents.rundir.latest_checkpoint:
+    a corrupt latest one is fallen back from, with a warning)."""
+    return rundir.latest_checkpoint(Path(run_dir), needs_sr=(Path(run_dir) / "sr.pt").exists(), warn=warn)
 
 
 def _init_policy(cfg: TrainConfig):
@@ -184,7 +192,7 @@ def _init_policy(cfg: TrainConfig):
 def can_resume(run_dir: Path) -> bool:
     """Whether `run_dir` holds a run that ``--resume`` continues: a checkpoint, or a warm start
     stopped after one of its rounds."""
-    return latest_checkpoint(Path(run_dir)) is not None or warm_state(Path(run_dir)).exists()
+    return latest_checkpoint(Path(run_dir), warn=False) is not None or warm_state(Path(run_dir)).exists()
 
 
 def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path:
@@ -195,31 +203,30 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
     # one thread: the env processes need the cores; a 3x256 MLP update gains nothing from more
     # (measured 77 steps/s with torch's default 2 threads against the env workers)
     torch.set_num_threads(1)
-    from stable_baselines3.common.logger import configure
 
     run_dir = Path(cfg.run_dir)
     ckpt = latest_checkpoint(run_dir) if resume else None
     warm = warm_state(run_dir).exists()  # a warm start stopped before its policy was saved
     if resume and ckpt is None and not warm:
-        raise ValueError(f"--resume: no checkpoint in {run_dir / 'checkpoints'} and no warm start in progress in {run_dir / 'warm_start'}")
-    if not resume and ((run_dir / "checkpoints").exists() or warm):
+        raise ValueError(f"--resume: no whole checkpoint in {run_dir / 'checkpoints'} and no warm start in progress in {run_dir / 'warm_start'}")
+    if not resume and (latest_checkpoint(run_dir, warn=False) is not None or warm):
         raise ValueError(f"{run_dir} already holds a run; use --resume to continue it or another --run-dir")
     init = _init_policy(cfg) if cfg.init_from and ckpt is None else None  # a checkpoint holds what it brought
     sr_source = cfg.sr_checkpoint or (init.sr_path if init else None)
-    run_dir.mkdir(parents=True, exist_ok=True)
     if resume:
-        saved = config_from_dict(json.loads((run_dir / "config.json").read_text()))
-        ours, theirs = _resume_view(cfg), _resume_view(saved)
-        if ours != theirs:
-            differ = sorted(k for k in ours if ours[k] != theirs.get(k))
-            raise ValueError(f"--resume: the options differ from the run's config.json in {run_dir} (only --steps may change): {differ}")
-    else:
-        if needs_sr(cfg.pipeline):
-            from sonobot.representation.checkpoint import load_sr_checkpoint
+        cfg = resumable(cfg, config_from_dict(json.loads((run_dir / "config.json").read_text())), run_dir)
+    elif needs_sr(cfg.pipeline):
+        from sonobot.representation.checkpoint import load_sr_checkpoint
 
-            load_sr_checkpoint(sr_source, image_size=int(cfg.env_options.get("image_size", 128)))  # refuse a bad one now
-            shutil.copy2(sr_source, run_dir / "sr.pt")
-        (run_dir / "config.json").write_text(json.dumps(config_dict(cfg), indent=2))
+        load_sr_checkpoint(sr_source, image_size=int(cfg.env_options.get("image_size", 128)))  # refuse a bad one now
+    run_dir.mkdir(parents=True, exist_ok=True)
+    if not resume and needs_sr(cfg.pipeline):
+        tmp = run_dir / ".sr.pt.tmp"
+        shutil.copy2(sr_source, tmp)
+        os.replace(tmp, run_dir / "sr.pt")
+    atomic_write_text(run_dir / "config.json", json.dumps(config_dict(cfg), indent=2))  # the options this segment runs with
+    rundir.remove_partial(run_dir)
+    done, wall_base = _trim_logs(run_dir, ckpt)
     sr_path = str(run_dir / "sr.pt") if needs_sr(cfg.pipeline) else None
     start = ckpt or (init.path if init else None)  # where the normalization (and, below, the weights) come from
     venv = _normalize(_vec_env(cfg, sr_path, cfg.envs, cfg.seed), cfg, start / "vecnormalize.pkl" if start else None)
@@ -239,16 +246,65 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
             _warm_start(model, venv, cfg, progress)
             save_checkpoint(model, venv, cfg, run_dir)  # step_0: the warm-started policy before PPO
             warm_state(run_dir).remove()  # step_0 holds it now; the rounds' data can be large
-    model.set_logger(configure(str(run_dir), ["csv", "tensorboard"]))
+    model.set_logger(_logger(run_dir))
     remaining = cfg.steps - model.num_timesteps
     t0 = time.perf_counter()
+
+    def clock() -> float:
+        return wall_base + time.perf_counter() - t0
+
     if remaining > 0:
-        model.learn(remaining, callback=_Callbacks.make(cfg, run_dir, venv), reset_num_timesteps=False, progress_bar=progress)
-    final = save_checkpoint(model, venv, cfg, run_dir)
-    with open(run_dir / "wall_time.csv", "a") as fh:
-        fh.write(f"{model.num_timesteps},{time.perf_counter() - t0:.1f}\n")
+        model.learn(remaining, callback=_Callbacks.make(cfg, run_dir, venv, clock), reset_num_timesteps=False, progress_bar=progress)
+    total = clock()
+    final = save_checkpoint(model, venv, cfg, run_dir, total)
+    with open(run_dir / "wall_time.csv", "a") as fh:  # this segment's share: the sum of the rows is the run's PPO wall time
+        fh.write(f"{model.num_timesteps},{total - done:.1f}\n")
     venv.close()
     return final
+
+
+RESUME_APPLIES = ("steps", "envs", "checkpoint_every", "run_dir")
+"""TrainConfig fields a resume may change: the budget, the number of env processes, the
+checkpoint period and the folder (a moved or copied run resumes where it is)."""
+
+
+def resumable(cfg: TrainConfig, saved: TrainConfig, run_dir: Path) -> TrainConfig:
+    """`cfg` if it may continue the run whose config.json says `saved`: every field but
+    RESUME_APPLIES must match (the SR checkpoint compared as a resolved path); ValueError
+    naming the fields that differ otherwise."""
+    ours, theirs = _resume_view(cfg), _resume_view(saved)
+    differ = sorted(k for k in ours if ours[k] != theirs.get(k))
+    if differ:
+        raise ValueError(f"--resume: {', '.join(differ)} differ(s) from the run's config.json in {run_dir} "
+                         f"(a resume may change only {', '.join(RESUME_APPLIES)}); leave those options out to continue the run")
+    return replace(cfg, run_dir=str(run_dir))
+
+
+def _trim_logs(run_dir: Path, ckpt: Path | None) -> tuple[float, float]:
+    """Drop the log rows past the checkpoint a run resumes from (all rows without one), so that
+    the segments append each update and episode once. Returns the wall time (s) the kept
+    wall_time.csv rows sum to and the PPO wall time of the run up to the checkpoint."""
+    steps = -1
+    wall_base = None
+    if ckpt is not None:
+        meta = json.loads((ckpt / "run.json").read_text())
+        steps, wall_base = int(meta["timesteps"]), meta.get("train_wall_s")
+    rundir.trim_log(run_dir / "progress.csv", "time/total_timesteps", steps)
+    rundir.trim_log(run_dir / "curves.csv", "timesteps", steps)
+    rundir.trim_log(run_dir / "wall_time.csv", 0, steps)
+    wall = run_dir / "wall_time.csv"
+    done = sum(float(line.split(",")[1]) for line in wall.read_text().split()) if wall.exists() else 0.0
+    # a checkpoint of a segment that was stopped holds the wall time up to it; older ones do not
+    return done, float(wall_base) if wall_base is not None else done
+
+
+def _logger(run_dir: Path):
+    """SB3's logger of a run: progress.csv appended across resumes, TensorBoard under run_dir."""
+    from stable_baselines3.common.logger import configure
+
+    logger = configure(str(run_dir), ["tensorboard"])
+    logger.output_formats.append(rundir.appending_csv_format(run_dir / "progress.csv"))
+    return logger
 
 
 def add_arguments(parser) -> None:
@@ -349,21 +405,90 @@ def env_options_from_args(args) -> dict:
     return opts
 
 
+def config_from_args(args) -> TrainConfig:
+    """The TrainConfig of `sonobot train`'s options."""
+    return TrainConfig(pipeline=args.pipeline, action_mode=args.action_mode, steps=args.steps, seed=args.seed, envs=args.envs,
+                       run_dir=args.run_dir, sr_checkpoint=args.sr, checkpoint_every=args.checkpoint_every,
+                       env_options=env_options_from_args(args),
+                       env_variants=tuple(parse_env_variant(v) for v in args.env_variant or ()),
+                       ppo=ppo_config_from_args(args),
+                       bc=BCConfig(episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds,
+                                   dagger_episodes=args.dagger_episodes, epochs=args.bc_epochs, learning_rate=args.bc_learning_rate,
+                                   **expert_options_from_args(args)),
+                       history=args.history, init_from=args.init_from)
+
+
+def given_options(args, add=None) -> list[str]:
+    """The option names (``--envs``) of `args` whose values differ from the defaults of the
+    parser that `add(parser)` builds (default: this command's), i.e. the options given."""
+    import argparse
+
+    parser = argparse.ArgumentParser()
+    (add or add_arguments)(parser)
+    defaults = {a.dest: a.default for a in parser._actions if a.dest != "help"}
+    flags = {a.dest: a.option_strings[0] for a in parser._actions if a.option_strings}
+    return [flags[d] for d, v in defaults.items() if d in vars(args) and getattr(args, d) != v and d in flags]
+
+
+def _resumed_config(args) -> TrainConfig:
+    """The saved config of the run in --run-dir, with the options given on this command line
+    applied where a resume may change them (RESUME_APPLIES); ValueError naming any other
+    option given with a value that differs from the run's."""
+    run_dir = Path(args.run_dir)
+    try:
+        saved = config_from_dict(json.loads((run_dir / "config.json").read_text()))
+    except (OSError, ValueError, TypeError) as exc:
+        raise ValueError(f"--resume: {run_dir / 'config.json'} cannot be read: {exc}") from None
+    changes = {"run_dir": str(run_dir), "steps": args.steps}
+    given = [o for o in given_options(args) if o not in ("--run-dir", "--resume", "--steps")]
+    applies = {"--envs": "envs", "--checkpoint-every": "checkpoint_every"}
+    changes.update({field: getattr(args, field) for o, field in applies.items() if o in given})
+    others = [o for o in given if o not in applies]
+    refused = _options_that_change(args, others, saved)
+    if refused:
+        raise ValueError(f"--resume: {'; '.join(refused)} (config.json in {run_dir}); a resume may change only --steps, --envs "
+                         f"and --checkpoint-every: leave the others out to continue the run")
+    return replace(saved, **changes)
+
+
+def _options_that_change(args, options: list[str], saved: TrainConfig) -> list[str]:
+    """For each of `options` (given on the command line) that sets a field of the run to a value
+    other than `saved`'s: "--opt sets FIELD to V, the run's is W"."""
+    import argparse
+    import copy
+
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    dests = {a.option_strings[0]: (a.dest, a.default) for a in parser._actions if a.option_strings}
+
+    def view(a) -> dict:
+        a = copy.copy(a)
+        a.sr = a.sr or saved.sr_checkpoint or "sr.pt"  # not given: the run's (a config needs one to be built)
+        return _resume_view(replace(config_from_args(a), **{k: getattr(saved, k) for k in RESUME_APPLIES}))
+
+    out = []
+    for option in options:
+        dest, default = dests[option]
+        try:
+            with_it = view(args)
+            without = view(argparse.Namespace(**{**vars(args), dest: default}))
+        except ValueError as exc:
+            out.append(f"{option} {getattr(args, dest)!r} is refused ({exc})")
+            continue
+        theirs = _resume_view(saved)
+        fields = sorted(k for k in with_it if with_it[k] != without.get(k))
+        changed = [k for k in fields if with_it[k] != theirs.get(k)]
+        if changed:
+            out.append(f"{option} {getattr(args, dest)!r} would change the run's {', '.join(changed)}")
+    return out
+
+
 def run(args) -> int:
     run_dir = Path(args.run_dir)
     if args.resume and (run_dir / "config.json").exists():
-        saved = config_from_dict(json.loads((run_dir / "config.json").read_text()))
-        cfg = replace(saved, steps=args.steps)
+        cfg = _resumed_config(args)
     else:
-        cfg = TrainConfig(pipeline=args.pipeline, action_mode=args.action_mode, steps=args.steps, seed=args.seed, envs=args.envs,
-                          run_dir=args.run_dir, sr_checkpoint=args.sr, checkpoint_every=args.checkpoint_every,
-                          env_options=env_options_from_args(args),
-                          env_variants=tuple(parse_env_variant(v) for v in args.env_variant or ()),
-                          ppo=ppo_config_from_args(args),
-                          bc=BCConfig(episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds,
-                                       dagger_episodes=args.dagger_episodes, epochs=args.bc_epochs, learning_rate=args.bc_learning_rate,
-                                       **expert_options_from_args(args)),
-                          history=args.history, init_from=args.init_from)
+        cfg = config_from_args(args)
     final = train(cfg, resume=args.resume)
     print(f"trained {cfg.pipeline} ({cfg.action_mode}) to {final}")
     return 0
