@@ -43,6 +43,30 @@ EXPERIMENTS: dict[str, str] = {
 }
 
 
+OUTPUT_FILES = ("json",)
+"""Options (argparse dests) that name a file a command writes, in every command."""
+OUTPUT_FOLDERS = ("out_dir", "root", "run_dir", "work_dir")
+"""Options that name a folder a command writes into, in every command."""
+OUT_IS_FILE: dict[str, bool] = {"sonobot.demo": False, "sonobot.representation.collect": False, "sonobot.agents.ensemble": False,
+                                "sonobot.representation.train": True, "sonobot.experiments.us_gallery": True,
+                                "sonobot.experiments.sr_offset": True}
+"""Whether ``--out`` names a file (True) or a folder (False), by the command's module."""
+
+
+def check_outputs(args) -> None:
+    """ValueError naming the option unless every path the command will write can be written
+    (sonobot.utils.timing.check_writable / check_writable_folder): checked before any work."""
+    from sonobot.utils.timing import check_writable, check_writable_folder
+
+    for dest in OUTPUT_FILES:
+        check_writable(getattr(args, dest, None), "--" + dest.replace("_", "-"))
+    for dest in OUTPUT_FOLDERS:
+        check_writable_folder(getattr(args, dest, None), "--" + dest.replace("_", "-"))
+    out = getattr(args, "out", None)
+    if out is not None and args._module in OUT_IS_FILE:
+        (check_writable if OUT_IS_FILE[args._module] else check_writable_folder)(out, "--out")
+
+
 def _lazy_group(sub, name: str, help_: str, table: dict[str, str]) -> None:
     group = sub.add_parser(name, help=help_)
     group_sub = group.add_subparsers(dest="target", required=True, metavar="NAME")
@@ -92,10 +116,15 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"'{args.command}' is not available in this version ({missing} is not built yet)")
     mod = importlib.import_module(args._module)
     try:
+        check_outputs(args)
         return int(mod.run(args) or 0)
     except ValueError as exc:  # bad input: a clear message, no traceback
         print(f"sonobot {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # a file that cannot be read or written: the same, with what the system said
+        where = f" ({exc.filename})" if getattr(exc, "filename", None) and str(exc.filename) not in str(exc) else ""
+        print(f"sonobot {args.command}: error: {exc}{where}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

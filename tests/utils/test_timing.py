@@ -35,3 +35,18 @@ def test_write_json_replaces_the_file_whole_and_leaves_nothing_beside_it(tmp_pat
         write_json(path, {"c": 3})
     assert json.loads(path.read_text()) == {"b": [1.5, None]}  # the old file as it was, nothing left beside it
     assert [p.name for p in path.parent.iterdir()] == ["out.json"]
+
+
+def test_check_writable_refuses_what_cannot_be_written_and_writes_nothing(tmp_path):
+    from sonobot.utils.timing import check_writable, check_writable_folder
+
+    (tmp_path / "file").write_text("x")
+    check_writable(tmp_path / "new" / "deeper" / "out.json", "--json")  # creatable: fine, nothing made
+    check_writable(tmp_path / "file", "--json")
+    check_writable_folder(tmp_path / "runs" / "a", "--run-dir")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file"] and (tmp_path / "file").read_text() == "x"
+    for call, path, match in ((check_writable, tmp_path, "is a folder"), (check_writable, tmp_path / "file" / "x.json", "is a file"),
+                              (check_writable_folder, tmp_path / "file", "is a file"), (check_writable, "", "empty")):
+        with pytest.raises(ValueError, match=match):
+            call(path, "--opt")
+    check_writable(None, "--json")

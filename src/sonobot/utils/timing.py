@@ -78,22 +78,51 @@ def check_writable(path: str | Path | None, option: str) -> None:
     before their first episode, so that a bad output path costs no work and loses no results."""
     if path is None:
         return
-    path = Path(path)
-    if str(path).strip() == "":
+    if not str(path).strip():
         raise ValueError(f"{option}: an empty path")
+    path = Path(path)
     if path.is_dir():
         raise ValueError(f"{option} {path} is a folder, not a file")
     if path.exists():
-        if not os.access(path, os.W_OK):
-            raise ValueError(f"{option} {path}: the file is not writable")
+        try:
+            open(path, "a").close()  # opened to append, nothing written: its content and times stay
+        except OSError as exc:
+            raise ValueError(f"{option} {path}: the file is not writable ({exc.strerror})") from None
         return
     parent = path.absolute().parent
     while not parent.exists():
         parent = parent.parent
     if not parent.is_dir():
         raise ValueError(f"{option} {path}: {parent} is a file, not a folder")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise ValueError(f"{option} {path}: the folder {parent} is not writable")
+    _probe_folder(parent, f"{option} {path}")
+
+
+def check_writable_folder(path: str | Path | None, option: str) -> None:
+    """ValueError naming `option` unless the folder `path` (None: nothing to check) exists as a
+    writable folder or can be created (its nearest existing parent a writable folder). Writes nothing."""
+    if path is None:
+        return
+    if not str(path).strip():
+        raise ValueError(f"{option}: an empty path")
+    path = Path(path)
+    if path.exists():
+        if not path.is_dir():
+            raise ValueError(f"{option} {path} is a file, not a folder")
+        _probe_folder(path, f"{option} {path}")
+        return
+    check_writable(path, option)  # a folder to create: the same test as for a new file
+
+
+def _probe_folder(folder: Path, what: str) -> None:
+    """ValueError starting with `what` unless a file can be created in `folder` (a probe file,
+    removed at once: permission bits do not tell for root or a read-only file system)."""
+    import tempfile
+
+    try:
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".sonobot_probe_"):
+            pass
+    except OSError as exc:
+        raise ValueError(f"{what}: cannot write in the folder {folder} ({exc.strerror})") from None
 
 
 def write_csv(path: str | Path, rows: list[dict], fields: list[str] | tuple[str, ...] | None = None) -> None:
