@@ -115,6 +115,7 @@ def main(argv: list[str] | None = None) -> int:
     if missing:
         parser.error(f"'{args.command}' is not available in this version ({missing} is not built yet)")
     mod = importlib.import_module(args._module)
+    args._argv = list(argv)  # the words given, for a command that must tell a given option from a default
     try:
         check_outputs(args)
         return int(mod.run(args) or 0)

@@ -419,15 +419,24 @@ def config_from_args(args) -> TrainConfig:
 
 
 def given_options(args, add=None) -> list[str]:
-    """The option names (``--envs``) of `args` whose values differ from the defaults of the
-    parser that `add(parser)` builds (default: this command's), i.e. the options given."""
+    """The options (``--envs``) given on the command line that made `args`: its words
+    (``args._argv``, set by sonobot.cli.main) parsed again by the parser that `add(parser)`
+    builds (default: this command's) with every default suppressed. Without the words,
+    the options whose values differ from the defaults."""
     import argparse
 
-    parser = argparse.ArgumentParser()
+    parser = argparse.ArgumentParser(add_help=False)
     (add or add_arguments)(parser)
-    defaults = {a.dest: a.default for a in parser._actions if a.dest != "help"}
     flags = {a.dest: a.option_strings[0] for a in parser._actions if a.option_strings}
-    return [flags[d] for d, v in defaults.items() if d in vars(args) and getattr(args, d) != v and d in flags]
+    argv = getattr(args, "_argv", None)
+    if argv is None:
+        return [flags[a.dest] for a in parser._actions if a.option_strings and getattr(args, a.dest, a.default) != a.default]
+    for action in parser._actions:
+        action.default, action.required = argparse.SUPPRESS, False
+    words = list(argv)
+    words = words[words.index(args.command) + 1:] if getattr(args, "command", None) in words else words
+    given, _ = parser.parse_known_args(words)
+    return [flags[d] for d in vars(given) if d in flags]
 
 
 def _resumed_config(args) -> TrainConfig:
@@ -451,33 +460,43 @@ def _resumed_config(args) -> TrainConfig:
     return replace(saved, **changes)
 
 
+def args_from_config(cfg: TrainConfig) -> dict:
+    """The values of `sonobot train`'s options (by argparse dest) that make `cfg`, as far as
+    options can set it: the inverse of :func:`config_from_args`."""
+    p, bc, env = cfg.ppo, cfg.bc, cfg.env_options
+    out = {"pipeline": cfg.pipeline, "action_mode": cfg.action_mode, "steps": cfg.steps, "seed": cfg.seed, "envs": cfg.envs,
+           "run_dir": cfg.run_dir, "sr": cfg.sr_checkpoint, "init_from": cfg.init_from, "checkpoint_every": cfg.checkpoint_every,
+           "n_steps": p.n_steps, "batch_size": p.batch_size, "log_std_init": p.log_std_init, "learning_rate": p.learning_rate,
+           "target_kl": p.target_kl, "bc_episodes": bc.episodes, "dagger_rounds": bc.dagger_rounds, "dagger_episodes": bc.dagger_episodes,
+           "bc_epochs": bc.epochs, "bc_learning_rate": bc.learning_rate, "expert_boost": bc.expert_boost,
+           "expert_press_force": bc.expert_press_force, "expert_max_boost": bc.expert_max_boost,
+           "expert_recover_force": bc.expert_recover_force, "expert_yaw_blind": bc.expert_yaw_blind,
+           "expert_sweep_mm": 1000.0 * bc.expert_sweep, "history": cfg.history,
+           "env_variant": [",".join(f"{k}={v}" for k, v in variant.items()) for variant in cfg.env_variants] or None,
+           "stiffness_range": list(env["stiffness_range"]) if env.get("stiffness_range") else None}
+    out.update({k: env.get(k) for k in ("phantom", "motion", "interference", "image_size", "agent_hz", "max_episode_seconds", "force_frame")})
+    return out
+
+
 def _options_that_change(args, options: list[str], saved: TrainConfig) -> list[str]:
-    """For each of `options` (given on the command line) that sets a field of the run to a value
-    other than `saved`'s: "--opt sets FIELD to V, the run's is W"."""
+    """For each of `options` (given on the command line) that, set on top of the run's own
+    options, changes a field of the run: "--opt V would change the run's FIELD"."""
     import argparse
-    import copy
 
     parser = argparse.ArgumentParser()
     add_arguments(parser)
-    dests = {a.option_strings[0]: (a.dest, a.default) for a in parser._actions if a.option_strings}
-
-    def view(a) -> dict:
-        a = copy.copy(a)
-        a.sr = a.sr or saved.sr_checkpoint or "sr.pt"  # not given: the run's (a config needs one to be built)
-        return _resume_view(replace(config_from_args(a), **{k: getattr(saved, k) for k in RESUME_APPLIES}))
-
+    dests = {a.option_strings[0]: a.dest for a in parser._actions if a.option_strings}
+    own = {**vars(args), **args_from_config(saved)}
+    base = _resume_view(config_from_args(argparse.Namespace(**own)))
     out = []
     for option in options:
-        dest, default = dests[option]
+        dest = dests[option]
         try:
-            with_it = view(args)
-            without = view(argparse.Namespace(**{**vars(args), dest: default}))
+            view = _resume_view(config_from_args(argparse.Namespace(**{**own, dest: getattr(args, dest)})))
         except ValueError as exc:
             out.append(f"{option} {getattr(args, dest)!r} is refused ({exc})")
             continue
-        theirs = _resume_view(saved)
-        fields = sorted(k for k in with_it if with_it[k] != without.get(k))
-        changed = [k for k in fields if with_it[k] != theirs.get(k)]
+        changed = sorted(k for k in base if view.get(k) != base[k])
         if changed:
             out.append(f"{option} {getattr(args, dest)!r} would change the run's {', '.join(changed)}")
     return out
