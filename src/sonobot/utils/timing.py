@@ -100,17 +100,12 @@ def check_writable(path: str | Path | None, option: str) -> None:
 def check_writable_folder(path: str | Path | None, option: str) -> None:
     """ValueError naming `option` unless the folder `path` (None: nothing to check) exists as a
     writable folder or can be created (its nearest existing parent a writable folder). Writes nothing."""
-    if path is None:
-        return
-    if not str(path).strip():
-        raise ValueError(f"{option}: an empty path")
-    path = Path(path)
-    if path.exists():
-        if not path.is_dir():
+    if path is not None and str(path).strip() and Path(path).exists():
+        if not Path(path).is_dir():
             raise ValueError(f"{option} {path} is a file, not a folder")
-        _probe_folder(path, f"{option} {path}")
+        _probe_folder(Path(path), f"{option} {path}")
         return
-    check_writable(path, option)  # a folder to create: the same test as for a new file
+    check_writable(path, option)  # None, empty, or a folder to create: the same test as for a new file
 
 
 def _probe_folder(folder: Path, what: str) -> None:
