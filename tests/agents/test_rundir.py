@@ -85,3 +85,12 @@ def test_the_appending_progress_writer_keeps_earlier_rows_and_adds_columns(tmp_p
     writer.write({"a": 3, "time/total_timesteps": 96, "b": 7}, {"a": None, "time/total_timesteps": None, "b": None})
     writer.close()
     assert path.read_text() == "a,time/total_timesteps,b\n1,32,\n2,64,\n3,96,7\n"
+
+
+@pytest.mark.parametrize("field, value", [("learning_rate", float("nan")), ("n_steps", 0), ("gamma", 1.5), ("target_kl", -1.0),
+                                          ("net_arch", (256, 0)), ("batch_size", 2.5), ("clip_range", float("inf"))])
+def test_ppo_config_fields_are_range_checked(field, value):
+    from sonobot.agents.config import PPOConfig
+
+    with pytest.raises(ValueError, match=f"PPOConfig.{field}"):
+        PPOConfig(**{field: value})

@@ -4,6 +4,7 @@ reads, so neither imports the other for it."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field
 
 from sonobot.agents.bc import BCConfig
@@ -42,6 +43,28 @@ class PPOConfig:
     """Stop an update's epochs early when the KL to the old policy exceeds this (None: never).
     With a warm start, 0.01-0.02 keeps PPO from undoing the cloned policy (measured: without
     it the first update had KL 0.17 and the success rate fell from 0.5 to 0.23 in 12k steps)."""
+
+    def __post_init__(self) -> None:
+        for name in ("n_steps", "batch_size", "n_epochs"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ValueError(f"PPOConfig.{name} must be an integer >= 1, got {v!r}")
+        for name, lo, hi, lo_open in (("learning_rate", 0.0, 1.0, True), ("gamma", 0.0, 1.0, True), ("gae_lambda", 0.0, 1.0, False),
+                                      ("clip_range", 0.0, 10.0, True), ("ent_coef", 0.0, 10.0, False), ("vf_coef", 0.0, 10.0, False),
+                                      ("log_std_init", -20.0, 5.0, False)):
+            _check_number(f"PPOConfig.{name}", getattr(self, name), lo, hi, lo_open)
+        if self.target_kl is not None:
+            _check_number("PPOConfig.target_kl", self.target_kl, 0.0, 10.0, True)
+        arch = self.net_arch
+        if not (isinstance(arch, tuple) and arch and all(isinstance(n, int) and not isinstance(n, bool) and 1 <= n <= 65536 for n in arch)):
+            raise ValueError(f"PPOConfig.net_arch must be a non-empty tuple of layer widths (integers >= 1), got {arch!r}")
+
+
+def _check_number(name: str, v, lo: float, hi: float, lo_open: bool) -> None:
+    """ValueError naming `name` unless `v` is a finite real number in (lo, hi] (`lo_open`) or [lo, hi]."""
+    ok = not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v) and (lo < v if lo_open else lo <= v) and v <= hi
+    if not ok:
+        raise ValueError(f"{name} must be a finite number in {'(' if lo_open else '['}{lo}, {hi}], got {v!r}")
 
 
 @dataclass(frozen=True)
@@ -89,8 +112,11 @@ class TrainConfig:
             raise ValueError(f"pipeline must be one of {sorted(PIPELINES)}, got {self.pipeline!r}")
         if self.action_mode not in ("force", "position"):
             raise ValueError(f"action_mode must be 'force' or 'position', got {self.action_mode!r}")
-        for name, lo in (("steps", 0 if self.bc.active else 1), ("envs", 1), ("checkpoint_every", 1)):
-            if int(getattr(self, name)) < lo:
+        for name, lo in (("steps", 0 if self.bc.active else 1), ("envs", 1), ("checkpoint_every", 1), ("seed", 0)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int):
+                raise ValueError(f"TrainConfig.{name} must be an integer, got {v!r}")
+            if v < lo:
                 raise ValueError(f"{name} must be >= {lo}, got {getattr(self, name)!r}")
         if needs_sr(self.pipeline) and not self.sr_checkpoint and not self.init_from:
             raise ValueError(f"pipeline {self.pipeline!r} needs --sr CKPT (a state-representation checkpoint)")
