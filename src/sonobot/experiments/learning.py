@@ -7,7 +7,11 @@ seeded episodes, and draws the learning curves (mean and spread over seeds).
 Every run lives in ``ROOT/{arm}__s{seed}/`` (a ``sonobot train`` run directory). Re-running
 the experiment command skips finished runs, resumes interrupted ones from their last
 checkpoint (``sonobot train --resume``) and reuses cached evaluations, so a study longer than
-a session is finished by running the same command again.
+a session is finished by running the same command again. A resume goes through
+:func:`sonobot.agents.train.train`: the run's logs are appended (rows past the checkpoint
+dropped), its wall time sums the segments (wall_time.csv, summed by :func:`train_and_evaluate`),
+a corrupt latest checkpoint is fallen back from, and a study re-run with other options than a
+run's applies ``--envs`` and ``--checkpoint-every`` and refuses the rest, naming them.
 """
 
 from __future__ import annotations
