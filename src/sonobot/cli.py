@@ -24,10 +24,12 @@ COMMANDS: dict[str, tuple[str, str]] = {
 
 # `sonobot bench NAME` -> module; `sonobot experiment NAME` -> module
 BENCHES: dict[str, str] = {
-    "sim": "sonobot.sim.bench",
-    "ultrasound": "sonobot.ultrasound.bench",
-    "env": "sonobot.env.bench",
-    "sr": "sonobot.representation.bench",
+    "sim": "sonobot.bench.sim",
+    "ultrasound": "sonobot.bench.ultrasound",
+    "env": "sonobot.bench.env",
+    "sr": "sonobot.bench.sr",
+    "safety": "sonobot.bench.safety",
+    "resume": "sonobot.bench.resume",
 }
 EXPERIMENTS: dict[str, str] = {
     "force-tracking": "sonobot.experiments.force_tracking",
@@ -40,6 +42,30 @@ EXPERIMENTS: dict[str, str] = {
     "spine": "sonobot.experiments.spine",
     "sr-offset": "sonobot.experiments.sr_offset",
 }
+
+
+OUTPUT_FILES = ("json",)
+"""Options (argparse dests) that name a file a command writes, in every command."""
+OUTPUT_FOLDERS = ("out_dir", "root", "run_dir", "work_dir")
+"""Options that name a folder a command writes into, in every command."""
+OUT_IS_FILE: dict[str, bool] = {"sonobot.demo": False, "sonobot.representation.collect": False, "sonobot.agents.ensemble": False,
+                                "sonobot.representation.train": True, "sonobot.experiments.us_gallery": True,
+                                "sonobot.experiments.sr_offset": True}
+"""Whether ``--out`` names a file (True) or a folder (False), by the command's module."""
+
+
+def check_outputs(args) -> None:
+    """ValueError naming the option unless every path the command will write can be written
+    (sonobot.utils.timing.check_writable / check_writable_folder): checked before any work."""
+    from sonobot.utils.timing import check_writable, check_writable_folder
+
+    for dest in OUTPUT_FILES:
+        check_writable(getattr(args, dest, None), "--" + dest.replace("_", "-"))
+    for dest in OUTPUT_FOLDERS:
+        check_writable_folder(getattr(args, dest, None), "--" + dest.replace("_", "-"))
+    out = getattr(args, "out", None)
+    if out is not None and args._module in OUT_IS_FILE:
+        (check_writable if OUT_IS_FILE[args._module] else check_writable_folder)(out, "--out")
 
 
 def _lazy_group(sub, name: str, help_: str, table: dict[str, str]) -> None:
@@ -90,11 +116,17 @@ def main(argv: list[str] | None = None) -> int:
     if missing:
         parser.error(f"'{args.command}' is not available in this version ({missing} is not built yet)")
     mod = importlib.import_module(args._module)
+    args._argv = list(argv)  # the words given, for a command that must tell a given option from a default
     try:
+        check_outputs(args)
         return int(mod.run(args) or 0)
     except ValueError as exc:  # bad input: a clear message, no traceback
         print(f"sonobot {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # a file that cannot be read or written: the same, with what the system said
+        where = f" ({exc.filename})" if getattr(exc, "filename", None) and str(exc.filename) not in str(exc) else ""
+        print(f"sonobot {args.command}: error: {exc}{where}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

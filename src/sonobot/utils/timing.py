@@ -71,6 +71,55 @@ def write_json(path: str | Path | None, data: dict) -> None:
         tmp.unlink(missing_ok=True)
 
 
+def check_writable(path: str | Path | None, option: str) -> None:
+    """ValueError naming `option` unless `path` (None: nothing to check) can be written: not a
+    folder, an existing file writable, else its nearest existing parent a writable folder
+    (the folders between are created when it is written). Writes nothing: commands call it
+    before their first episode, so that a bad output path costs no work and loses no results."""
+    if path is None:
+        return
+    if not str(path).strip():
+        raise ValueError(f"{option}: an empty path")
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{option} {path} is a folder, not a file")
+    if path.exists():
+        try:
+            open(path, "a").close()  # opened to append, nothing written: its content and times stay
+        except OSError as exc:
+            raise ValueError(f"{option} {path}: the file is not writable ({exc.strerror})") from None
+        return
+    parent = path.absolute().parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise ValueError(f"{option} {path}: {parent} is a file, not a folder")
+    _probe_folder(parent, f"{option} {path}")
+
+
+def check_writable_folder(path: str | Path | None, option: str) -> None:
+    """ValueError naming `option` unless the folder `path` (None: nothing to check) exists as a
+    writable folder or can be created (its nearest existing parent a writable folder). Writes nothing."""
+    if path is not None and str(path).strip() and Path(path).exists():
+        if not Path(path).is_dir():
+            raise ValueError(f"{option} {path} is a file, not a folder")
+        _probe_folder(Path(path), f"{option} {path}")
+        return
+    check_writable(path, option)  # None, empty, or a folder to create: the same test as for a new file
+
+
+def _probe_folder(folder: Path, what: str) -> None:
+    """ValueError starting with `what` unless a file can be created in `folder` (a probe file,
+    removed at once: permission bits do not tell for root or a read-only file system)."""
+    import tempfile
+
+    try:
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".sonobot_probe_"):
+            pass
+    except OSError as exc:
+        raise ValueError(f"{what}: cannot write in the folder {folder} ({exc.strerror})") from None
+
+
 def write_csv(path: str | Path, rows: list[dict], fields: list[str] | tuple[str, ...] | None = None) -> None:
     """Write `rows` as CSV to `path` (parent folders created); columns `fields` (default: the
     keys of the first row), keys outside them ignored."""
