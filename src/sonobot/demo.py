@@ -1,11 +1,14 @@
-"""``sonobot demo``: a few seeded episodes on the default world, a video and a force plot each.
+"""``sonobot demo``: a few seeded episodes on the default world, a labelled video and a force plot each.
 
 Runs the shipped trained policy when the package carries one (``sonobot/pretrained``),
 otherwise the privileged scripted scan (the probe driven to the phantom with knowledge
 of the true target). ``--us-search`` finishes the policy's command with the search on the
 US similarity (:mod:`sonobot.agents.search`; e.g. ``--phantom spine``, a phantom the shipped
-phantom-1 policy was not trained on). Writes ``episode_<k>.gif`` (camera view | US image | force trace)
-and ``force_<k>.png`` into the output folder, and prints a success summary.
+phantom-1 policy was not trained on). Writes ``episode_<k>.mp4`` (:mod:`sonobot.viz.video`:
+policy camera, third-person view, US image, force trace, with time, force and phase) and
+``force_<k>.png`` into the output folder, with ``summary.json``, ``episodes.csv`` and
+``traces.csv`` for ``sonobot report`` (:mod:`sonobot.viz.record`), and prints a success summary
+naming the policy by how it was made (:mod:`sonobot.agents.provenance`).
 """
 
 from __future__ import annotations
@@ -35,13 +38,15 @@ def add_arguments(parser) -> None:
 
 
 def _setup(args):
-    """(env, act(obs, info) -> action, description) for the chosen controller."""
+    """(env, act(obs, info) -> action, what acts and how it was made, report label) for the chosen controller."""
     import gymnasium as gym
 
     import sonobot.env  # noqa: F401  (registers the ids)
     from sonobot.agents.policy import load_shipped_policy, names_shipped_policy, policy_or_shipped
     from sonobot.agents.finishers import BY_NAME
+    from sonobot.agents.provenance import describe_policy
     from sonobot.agents.search import search_for, searching_act
+    from sonobot.viz.record import run_label
 
     config = BY_NAME["us_search"].config_from_args(args)
     if args.us_search and args.controller == "scripted":
@@ -55,75 +60,52 @@ def _setup(args):
         # auto falls back to the scripted scan only where a shipped policy is missing; a folder must load
         policy = load_shipped_policy(args.policy) if shipped else policy_or_shipped(args.policy)
     if policy is not None:
-        what = f"shipped PPO policy {args.policy!r}" if shipped else f"PPO policy {args.policy}"
+        what = f"shipped policy {args.policy!r}" if shipped else f"policy {args.policy}"
+        what += f" ({describe_policy(policy)})"
         search = search_for(policy, config) if args.us_search else None
         what += " and the US search" if search is not None else ""
-        return policy.make_env(render_mode="rgb_array", **options), searching_act(policy.act, search), what
+        label = run_label(False, ["us_search"] if search is not None else [])
+        return policy.make_env(**options), searching_act(policy.act, search), what, label
     if args.us_search:
         raise ValueError(f"--us-search finishes a policy's command, and this installation does not ship the policy {args.policy!r}")
     if args.controller == "policy":
         raise ValueError(f"this installation does not ship the policy {args.policy!r}; use --controller scripted")
     from sonobot.baselines.scripted import PrivilegedController
 
-    env = gym.make("sonobot/UltrasoundScan-v0", render_mode="rgb_array", **options)
+    env = gym.make("sonobot/UltrasoundScan-v0", **options)
     ctrl = PrivilegedController(env.unwrapped, rng=np.random.default_rng(args.seed))
-    return env, (lambda obs, info: ctrl.act(info)), "privileged scripted scan"
-
-
-def _force_plot(times, forces, band, path: Path, title: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6, 3))
-    ax.axhspan(band.min_force, band.max_force, color="g", alpha=0.12, label="safe band")
-    ax.axhline(20.0, color="r", lw=0.8, label="hard limit")
-    ax.plot(times, forces, lw=1.2, label="normal force")
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("force (N)")
-    ax.set_ylim(-0.5, 22)
-    ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=7, loc="upper left")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    return env, (lambda obs, info: ctrl.act(info)), "privileged scripted scan (knows the target)", run_label(True, [])
 
 
 def run(args) -> int:
-    import imageio.v2 as imageio
+    from sonobot.evaluation import run_episode, summarize
+    from sonobot.viz.plots import force_plot
+    from sonobot.viz.record import write_run
+    from sonobot.viz.video import EpisodeRecorder, mp4_available
 
     if args.episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
     out = Path(args.out)
-    env, act, name = _setup(args)  # bad input is refused before anything is written
+    env, act, name, label = _setup(args)  # bad input is refused before anything is written
     out.mkdir(parents=True, exist_ok=True)
-    band = env.unwrapped.cfg.success
     print(f"sonobot demo: {args.episodes} episode(s) with the {name}")
-    successes = 0
+    if not mp4_available():
+        print("  imageio-ffmpeg is not installed: writing GIFs (half size, every other frame) instead of MP4")
+    recorder = EpisodeRecorder(env, out, videos=args.episodes, heading=name)
+    results = []
     t_wall = time.perf_counter()
     for k in range(args.episodes):
-        obs, info = env.reset(seed=args.seed + k)
-        frames, times, forces = [env.render()], [0.0], [info["normal_force"]]
-        first_success = None
-        done = False
-        while not done:
-            obs, reward, terminated, truncated, info = env.step(act(obs, info))
-            done = terminated or truncated
-            frames.append(env.render())
-            times.append(info["time_s"])
-            forces.append(info["normal_force"])
-            if info["is_success"] and first_success is None:
-                first_success = info["time_s"]
-        successes += first_success is not None
-        imageio.mimsave(out / f"episode_{k}.gif", frames[::2], duration=0.2, loop=0)
-        phantom = env.unwrapped.world.phantom.name
-        status = f"success at {first_success:.1f} s" if first_success is not None else "no success"
-        _force_plot(times, forces, band, out / f"force_{k}.png", f"episode {k} ({phantom}, seed {args.seed + k}): {status}")
-        imaging = np.array(forces)[np.array(times) >= (first_success or np.inf)]
-        extra = f", force while imaging {imaging.mean():.1f} ± {imaging.std():.1f} N" if imaging.size else ""
-        print(f"  episode {k}: {phantom:<9} {status}{extra}, safety: {info['safety_violation'] or 'ok'}")
-    env.close()
-    print(f"success {successes}/{args.episodes} ({time.perf_counter() - t_wall:.0f} s wall)")
-    print(f"wrote videos and force plots to {out.resolve()}")
+        result = run_episode(recorder, act, args.seed + k)
+        results.append(result)
+        trace = recorder.traces[-1]
+        status = f"success at {result.time_to_image_s:.1f} s" if result.success else "no success"
+        force_plot(out / f"force_{k}.png", [trace.time_s], [trace.normal_force], [trace.desired_force],
+                   f"episode {k} ({result.phantom}, seed {result.seed}): {status}")
+        extra = f", force while imaging {result.force_mean:.1f} ± {result.force_std:.1f} N" if np.isfinite(result.force_mean) else ""
+        print(f"  episode {k}: {result.phantom:<9} {status}{extra}, safety: {result.safety_violation or 'ok'}")
+    recorder.close()
+    summary = summarize(results)
+    write_run(out, summary, results, recorder.traces, label=label, made=name)
+    print(f"success {sum(r.success for r in results)}/{args.episodes} ({time.perf_counter() - t_wall:.0f} s wall)")
+    print(f"wrote videos ({', '.join(t.video for t in recorder.traces)}), force plots and summary.json to {out.resolve()}")
     return 0

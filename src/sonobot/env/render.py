@@ -1,6 +1,9 @@
-"""The human view of an episode: camera image | US image | force trace, side by side (uint8 RGB)."""
+"""The human view of an episode: camera image | US image | force trace, side by side (uint8 RGB),
+and a third-person view of arm, probe and phantom (:func:`scene_view`, display only)."""
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -42,3 +45,46 @@ def compose_frame(camera: np.ndarray, us_image: np.ndarray, force_trace, band: S
     us = _resize_nearest(us_image, h, h)
     us_rgb = np.repeat(us[:, :, None], 3, axis=2)
     return np.concatenate([camera, us_rgb, force_panel(force_trace, h, band)], axis=1)
+
+
+@dataclass(frozen=True)
+class SceneViewConfig:
+    """A third-person camera on arm, probe and phantom, for display only: its images are never
+    fed to a policy (the policy's camera is :class:`sonobot.sim.world.CameraConfig`)."""
+
+    width: int = 480
+    """Image width in pixels, in [320, 2048]."""
+    height: int = 360
+    """Image height in pixels, in [240, 2048]."""
+    eye: tuple[float, float, float] = (0.34, -0.78, 0.34)
+    """Camera position (m, world frame): beside the table, level with the probe, so that the
+    press into the phantom is seen from the side."""
+    target: tuple[float, float, float] = (0.24, 0.0, 0.16)
+    """Point the camera looks at (m, world frame): between the arm's base and the phantom."""
+    fov_deg: float = 50.0
+    """Vertical field of view (degrees), in (10, 120)."""
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.width, int) and 320 <= self.width <= 2048 and isinstance(self.height, int) and 240 <= self.height <= 2048):
+            raise ValueError(f"SceneViewConfig size must be whole pixels, width in [320, 2048] and height in [240, 2048], "
+                             f"got {self.width!r} x {self.height!r}")
+        if not 10 < self.fov_deg < 120:
+            raise ValueError(f"SceneViewConfig.fov_deg must be in (10, 120) degrees, got {self.fov_deg!r}")
+
+
+def scene_view(world, view: SceneViewConfig = SceneViewConfig()) -> np.ndarray:
+    """The third-person view of `world` (a :class:`sonobot.sim.world.World`, rendered with its
+    own client) as uint8 RGB (height, width, 3): display only.
+
+    It renders with the policy camera's settings (TinyRenderer, no shadow, the default light):
+    PyBullet keeps a light direction or shadow passed to one getCameraImage for the client's
+    later images, so a view lit otherwise would change what the policy sees next (measured:
+    the shipped policy then failed an episode it images at 5.9 s)."""
+    import pybullet as p
+
+    c = world.client
+    matrix = c.computeViewMatrix(list(view.eye), list(view.target), [0.0, 0.0, 1.0])
+    proj = c.computeProjectionMatrixFOV(view.fov_deg, view.width / view.height, 0.05, 5.0)
+    _, _, rgba, _, _ = c.getCameraImage(view.width, view.height, matrix, proj, renderer=p.ER_TINY_RENDERER,
+                                        flags=p.ER_NO_SEGMENTATION_MASK, shadow=0)
+    return np.asarray(rgba, dtype=np.uint8).reshape(view.height, view.width, 4)[:, :, :3].copy()

@@ -1,0 +1,55 @@
+"""How a trained policy was made, read from its checkpoint's ``run.json``, in words.
+
+A policy is named by how it was made, never by the algorithm it was set up for: the shipped
+policies are behaviour cloning + DAgger of the privileged controller with 0 PPO steps
+(``"timesteps": 0``), and calling them "PPO policies" would mislead.
+
+>>> made = {"timesteps": 0, "config": {"bc": {"episodes": 60, "dagger_rounds": 8}}}
+>>> describe_run(made)
+'imitation of the privileged controller (behaviour cloning on 60 demonstrations + 8 DAgger rounds), 0 PPO steps'
+>>> describe_run({"timesteps": 30000, "config": {"bc": {"episodes": 0, "dagger_rounds": 0}}})
+'PPO, 30000 steps'
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+
+def describe_run(meta: dict) -> str:
+    """Words for a checkpoint's run metadata (``run.json``): PPO steps, imitation warm start, fine-tuning."""
+    if not isinstance(meta, dict) or not isinstance(meta.get("timesteps"), int) or not isinstance(meta.get("config"), dict):
+        raise ValueError(f"run metadata needs an integer 'timesteps' and a 'config', got {meta!r}")
+    ppo = meta["timesteps"]
+    cfg = meta["config"]
+    bc = cfg.get("bc") or {}
+    demos, rounds = int(bc.get("episodes", 0) or 0), int(bc.get("dagger_rounds", 0) or 0)
+    parts = [f"behaviour cloning on {demos} demonstrations"] if demos else []
+    parts += [f"{rounds} DAgger rounds"] if rounds else []
+    imitation = f"imitation of the privileged controller ({' + '.join(parts)})" if parts else ""
+    if imitation:
+        text = f"{imitation}, {ppo} PPO steps" if ppo == 0 else f"{imitation} + {ppo} PPO steps"
+    else:
+        text = f"PPO, {ppo} steps"
+    if cfg.get("init_from"):
+        text += f", fine-tuned from {cfg['init_from']}"
+    return text
+
+
+def describe_policy(policy) -> str:
+    """How a loaded policy (:class:`~sonobot.agents.policy.TrainedPolicy` or
+    :class:`~sonobot.agents.policy.EnsemblePolicy`) was made; an ensemble names its members'."""
+    members = getattr(policy, "members", None)
+    if members:
+        made = [describe_policy(m) for m in members]
+        if len(set(made)) == 1:
+            return f"mean action of {len(made)} policies, each {made[0]}"
+        return f"mean action of {len(made)} policies: " + "; ".join(made)
+    path = Path(policy.path) / "run.json"
+    try:
+        meta = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise ValueError(f"policy {policy.path}: cannot read {path.name}: {exc}") from None
+    return describe_run(meta)
+
