@@ -19,6 +19,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "train": ("sonobot.agents.train", "Train a PPO agent for one pipeline."),
     "evaluate": ("sonobot.agents.evaluate", "Evaluate a policy over seeded episodes."),
     "ensemble": ("sonobot.agents.ensemble", "Combine trained policies into one that acts with their mean action."),
+    "report": ("sonobot.report", "Write one static HTML page of a run folder (evaluate --out, demo, experiment, training run)."),
 }
 
 # `sonobot bench NAME` -> module; `sonobot experiment NAME` -> module

@@ -14,6 +14,7 @@ from sonobot.agents.search import searching_act
 from sonobot.agents.train import add_env_arguments, env_options_from_args
 from sonobot.evaluation import evaluate
 from sonobot.utils.timing import machine, write_json
+from sonobot.viz.record import recording, write_run
 
 
 def add_arguments(parser) -> None:
@@ -21,6 +22,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--seed", type=int, default=1000, help="seed of the first episode (training uses 0..)")
     parser.add_argument("--json", metavar="FILE", default=None)
+    parser.add_argument("--out", metavar="DIR", default=None,
+                        help="write summary.json, episodes.csv, traces.csv (and the --video episodes) here, for `sonobot report DIR`")
+    parser.add_argument("--video", type=int, default=0, metavar="K", help="record the first K episodes as MP4 into --out (default 0)")
     add_finisher_arguments(parser)
     add_env_arguments(parser)
 
@@ -31,7 +35,8 @@ def run(args) -> int:
     finishers = make_finishers(policy, configs)
     env_options = env_options_from_args(args)
     env = policy.make_env(**env_options, terminate_on_success=True)
-    summary, _ = evaluate(env, searching_act(policy.act, *finishers), args.episodes, args.seed)
+    recorder = recording(env, args, policy, list(configs))
+    summary, results = evaluate(recorder or env, searching_act(policy.act, *finishers), args.episodes, args.seed)
     env.close()
     summary.update(policy=str(policy.path), seed=args.seed, env_options=env_options, **{f.name: None for f in FINISHERS})
     summary.update(finisher_settings(configs))
@@ -39,4 +44,6 @@ def run(args) -> int:
     for k, v in summary.items():
         print(f"{k:<20} {v}")
     write_json(args.json, summary)
+    if recorder is not None:
+        write_run(args.out, summary, results, recorder.traces, label=recorder.label, made=recorder.heading)
     return 0

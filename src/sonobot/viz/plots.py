@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from sonobot.control.safety import SafetyConfig
@@ -19,16 +17,17 @@ def _figure(size=(7.5, 3.0)):
     return plt, *plt.subplots(figsize=size)
 
 
-def _save(plt, fig, path: Path) -> Path:
+def _save(plt, fig, path):
+    """Save the figure as PNG to `path` (a file name or a binary buffer) and return `path`."""
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    fig.savefig(path, dpi=100, format="png")
     plt.close(fig)
-    return Path(path)
+    return path
 
 
-def force_plot(path: str | Path, times, forces, desired=None, title: str = "",
+def force_plot(path, times, forces, desired=None, title: str = "",
                band: tuple[float, float] = (SuccessConfig.min_force, SuccessConfig.max_force),
-               limit: float = SafetyConfig.force_limit) -> Path:
+               limit: float = SafetyConfig.force_limit):
     """Normal force (N) over time (s) of one or more episodes (`times`, `forces`: one array per
     episode; `desired`: the desired normal force of each, or None) with the safe band and the
     hard limit."""
@@ -48,7 +47,7 @@ def force_plot(path: str | Path, times, forces, desired=None, title: str = "",
     return _save(plt, fig, path)
 
 
-def success_plot(path: str | Path, success, title: str = "") -> Path:
+def success_plot(path, success, title: str = ""):
     """Each episode's success (1/0 markers) and the running success rate, over the episodes."""
     s = np.asarray(success, dtype=float)
     if s.size == 0:
@@ -65,8 +64,8 @@ def success_plot(path: str | Path, success, title: str = "") -> Path:
     return _save(plt, fig, path)
 
 
-def learning_curve_plot(path: str | Path, curves: dict[str, tuple[np.ndarray, np.ndarray]], title: str = "",
-                        ylabel: str = "") -> Path:
+def learning_curve_plot(path, curves: dict[str, tuple[np.ndarray, np.ndarray]], title: str = "",
+                        ylabel: str = ""):
     """Curves over training steps: {name: (timesteps, values)}, each on the shared axes."""
     if not curves:
         raise ValueError("learning_curve_plot needs at least one curve")

@@ -64,3 +64,21 @@ def write_run(out: str | Path, summary: dict, results, traces, *, label: str, ma
     videos = [t.video for t in traces if t.video]
     path.write_text(json.dumps({**summary, "label": label, "made": made, "videos": videos}, indent=2, default=str))
     return path
+
+
+def recording(env, args, policy, assists):
+    """The :class:`~sonobot.viz.video.EpisodeRecorder` around `env` that ``sonobot evaluate
+    --out DIR --video K`` records with (None without ``--out``); its ``label`` says what acts:
+    `policy` alone or with the `assists` (finisher names). ValueError for a bad ``--video``."""
+    if not isinstance(args.video, int) or args.video < 0:
+        raise ValueError(f"--video must be a whole number of episodes >= 0, got {args.video!r}")
+    if args.out is None:
+        if args.video:
+            raise ValueError("--video K records into a run folder: give --out DIR too")
+        return None
+    from sonobot.agents.provenance import describe_policy
+    from sonobot.viz.video import EpisodeRecorder
+
+    recorder = EpisodeRecorder(env, args.out, videos=args.video, heading=f"policy {policy.path} ({describe_policy(policy)})")
+    recorder.label = run_label(False, assists)
+    return recorder
