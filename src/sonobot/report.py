@@ -22,6 +22,7 @@ import csv
 import html
 import io
 import json
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -180,10 +181,7 @@ class Media:
         uri = self.uri(path.read_bytes(), self.TYPES[path.suffix.lower()])
         if uri is not None:
             return uri, True
-        try:
-            return path.resolve().relative_to(self.page.parent.resolve()).as_posix(), False
-        except ValueError:
-            return path.resolve().as_uri(), False
+        return Path(os.path.relpath(path.resolve(), self.page.parent.resolve())).as_posix(), False
 
     def plot(self, draw, *args, **kwargs) -> str:
         """An <img> of a plot drawn by `draw(buffer, *args, **kwargs)` (sonobot.viz.plots)."""
