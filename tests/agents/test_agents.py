@@ -133,16 +133,20 @@ def test_corrupt_or_mismatched_checkpoint_is_refused(trained_run, tmp_path):
 def test_demo_runs_end_to_end_and_writes_its_files(tmp_path):
     proc = sonobot("demo", "--episodes", "1", "--seconds", "3", "--out", str(tmp_path / "demo"), "--controller", "scripted")
     assert proc.returncode == 0, proc.stderr[-2000:]
-    assert (tmp_path / "demo" / "episode_0.gif").stat().st_size > 1000
+    assert 1000 < (tmp_path / "demo" / "episode_0.mp4").stat().st_size <= 5_000_000
     assert (tmp_path / "demo" / "force_0.png").exists()
     assert "success" in proc.stdout and str((tmp_path / "demo").resolve()) in proc.stdout
+    summary = json.loads((tmp_path / "demo" / "summary.json").read_text())
+    assert summary["label"] == "privileged controller" and summary["videos"] == ["episode_0.mp4"] and summary["episodes"] == 1
 
 
 def test_demo_with_the_us_search_and_its_bad_input(tmp_path):
     proc = sonobot("demo", "--episodes", "1", "--seconds", "2", "--phantom", "spine", "--us-search", "--out", str(tmp_path / "demo"))
     assert proc.returncode == 0, proc.stderr[-2000:]
-    assert "shipped PPO policy 'phantom1' and the US search" in proc.stdout and "spine" in proc.stdout
-    assert (tmp_path / "demo" / "episode_0.gif").exists()
+    # named by how it was made: imitation with 0 PPO steps, never "PPO policy"
+    assert "shipped policy 'phantom1' (imitation of the privileged controller" in proc.stdout and "PPO policy" not in proc.stdout
+    assert "0 PPO steps) and the US search" in proc.stdout and "spine" in proc.stdout
+    assert (tmp_path / "demo" / "episode_0.mp4").exists()
     proc = sonobot("demo", "--controller", "scripted", "--us-search", "--out", str(tmp_path / "bad"))
     assert proc.returncode == 2 and "--controller scripted" in proc.stderr and not (tmp_path / "bad").exists()
     proc = sonobot("demo", "--us-search-settings", '{"max_growth": 1}', "--out", str(tmp_path / "bad"))
@@ -169,7 +173,7 @@ def test_policy_names_resolve_to_the_shipped_policies_and_refuse_ambiguity(train
     proc = sonobot("demo", "--episodes", "1", "--seconds", "1", "--out", str(tmp_path / "demo"),
                    "--policy", str(trained_run / "checkpoints" / "step_128"), cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    assert "PPO policy" in proc.stdout and (tmp_path / "demo" / "episode_0.gif").exists()
+    assert "+ 128 PPO steps" in proc.stdout and (tmp_path / "demo" / "episode_0.mp4").exists()  # warm start, then PPO
     proc = sonobot("demo", "--policy", "general", "--out", str(tmp_path / "demo"), cwd=tmp_path)
     assert proc.returncode == 2 and "./general" in proc.stderr  # nothing ran
     monkeypatch.setitem(policy_module.SHIPPED_POLICIES, "general", tmp_path / "not_installed")
