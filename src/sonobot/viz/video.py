@@ -158,7 +158,7 @@ class FrameDrawer:
                              f"camera {camera_shape[:2]}, US {us_shape}")
         title(draw, scene_box, f"third-person view ({scene.width}x{scene.height}, display only)")
         title(draw, cam_box, f"policy camera {camera_shape[1]}x{camera_shape[0]} px (x{self.cam_scale})")
-        title(draw, us_box, f"US image {us_shape[1]}x{us_shape[0]} px (x{self.us_scale})")
+        title(draw, us_box, f"US image {us_shape[1]}x{us_shape[0]} px (x{self.us_scale}), depth in mm")
         self._depth_scale(draw, us_box, us_depth_mm, us_width_mm)
         self.status_xy = (cam_box[0], max(cam_box[3], us_box[3]) + 34)
         self.seconds = float(seconds)
@@ -182,14 +182,14 @@ class FrameDrawer:
             x += 96
 
     def _depth_scale(self, draw: ImageDraw.ImageDraw, box, depth_mm: float, width_mm: float) -> None:
-        """Depth ticks (mm) left of the US image, its width below it."""
+        """Depth ticks (mm, "mm" above them) left of the US image, its width below it."""
         x0, y0, x1, y1 = box
         step = 10.0 if depth_mm > 30 else 5.0
         for d in np.arange(0.0, depth_mm + 1e-6, step):
             v = y0 + d / depth_mm * (y1 - y0)
             draw.line([(x0 - 8, v), (x0 - 1, v)], fill=MUTED, width=1)
             draw.text((x0 - 11, v), f"{d:g}", font=font(12), fill=MUTED, anchor="rm")
-        draw.text((x0 - 11, y1 + 4), "depth (mm)", font=font(12), fill=MUTED, anchor="rt")
+        draw.text((x0 - 11, y0 - 4), "mm", font=font(12), fill=MUTED, anchor="rb")
         draw.line([(x0, y1 + 10), (x1, y1 + 10)], fill=MUTED, width=1)
         draw.text(((x0 + x1) / 2, y1 + 14), f"{width_mm:g} mm across the array", font=font(12), fill=MUTED, anchor="mt")
 
