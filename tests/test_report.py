@@ -84,6 +84,18 @@ def test_videos_past_the_media_budget_are_linked_not_embedded(tmp_path):
     assert text.count("data:video/mp4;base64,") == 1 and 'src="../episode_1.mp4"' in text and "past the page" in text
 
 
+def test_a_large_folder_draws_a_few_sections_of_each_kind_and_names_the_rest(tmp_path, monkeypatch):
+    import sonobot.report as report
+
+    monkeypatch.setattr(report, "MAX_SECTIONS", 2)
+    for k in range(4):
+        _run_folder(tmp_path / f"cell_{k}", episodes=3, videos=0)
+    text = write_report(tmp_path).read_text()
+    assert text.count("<h2>Episodes: ") == 2 and text.count('<img class="plot"') == 4  # 2 force traces, 2 success plots
+    assert "2 more episode files not drawn: cell_2/episodes.csv, cell_3/episodes.csv" in text
+    assert text.count("<td>cell_") == 4  # every summary is a row of the table of figures, drawn or not
+
+
 def test_a_hundred_episode_evaluation_makes_a_small_page_quickly(tmp_path):
     _run_folder(tmp_path, episodes=100, videos=3, steps=200)
     t0 = time.perf_counter()

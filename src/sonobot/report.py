@@ -37,6 +37,10 @@ MAX_FIGURE_ROWS = 300
 """Rows of the table of figures, at most (the rest are counted, not shown)."""
 MAX_EPISODE_ROWS = 500
 """Per-episode rows shown per CSV, at most."""
+MAX_SECTIONS = 20
+"""Sections of one kind (force traces, episode files, training logs) drawn, at most; the rest are named."""
+PLOT_BYTES = 150_000
+"""Budget a plot needs left before it is drawn (a plot is 30-60 kB as base64)."""
 ASSISTS = ("us_search", "us_centre", "ease_press", "across_gain")
 """Summary keys naming the assists that finished a policy's command (set: the assist was on)."""
 
@@ -167,6 +171,12 @@ class Media:
 
     def __init__(self, page: Path, max_bytes: int) -> None:
         self.page, self.left = page, max_bytes
+        self.parts: list[str] = []
+
+    def add(self, *parts: str) -> None:
+        """Append parts of the page (their size counts against the budget too)."""
+        self.parts += parts
+        self.left -= sum(len(p) for p in parts)
 
     def uri(self, data: bytes, kind: str) -> str | None:
         """A data URI of `data` (a MIME type `kind`), or None past the budget."""
@@ -184,7 +194,10 @@ class Media:
         return Path(os.path.relpath(path.resolve(), self.page.parent.resolve())).as_posix(), False
 
     def plot(self, draw, *args, **kwargs) -> str:
-        """An <img> of a plot drawn by `draw(buffer, *args, **kwargs)` (sonobot.viz.plots)."""
+        """An <img> of a plot drawn by `draw(buffer, *args, **kwargs)` (sonobot.viz.plots); nothing
+        (and no time spent drawing) once the budget is too low for one."""
+        if self.left < PLOT_BYTES:
+            return ""
         buf = io.BytesIO()
         draw(buf, *args, **kwargs)
         uri = self.uri(buf.getvalue(), "image/png")
@@ -290,6 +303,15 @@ window.addEventListener('load', function () {
 </script>"""
 
 
+def _capped(add, items: list, what: str, root: Path) -> list:
+    """The first MAX_SECTIONS of `items` (paths in `root`, or tuples starting with one); a note
+    naming the rest is added to the page."""
+    if len(items) > MAX_SECTIONS:
+        rest = ", ".join(html.escape(str((i[0] if isinstance(i, tuple) else i).relative_to(root))) for i in items[MAX_SECTIONS:])
+        add(f'<p class="note">{len(items) - MAX_SECTIONS} more {what} not drawn: {rest}</p>')
+    return items[:MAX_SECTIONS]
+
+
 def write_report(folder: str | Path, out: str | Path | None = None, max_bytes: int = 20_000_000) -> Path:
     """Write the report of `folder` (to `out`, default folder/report.html); returns its path."""
     from sonobot.viz.plots import learning_curve_plot, success_plot
@@ -302,50 +324,48 @@ def write_report(folder: str | Path, out: str | Path | None = None, max_bytes: i
     page = Path(out) if out else root / "report.html"
     media = Media(page, max_bytes)
     figures = find_figures(root)
-    parts = [f"<h1>sonobot report: {html.escape(root.resolve().name)}</h1>",
-             f'<p class="note">{html.escape(str(root.resolve()))}, written {time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime())}'
-             " by <code>sonobot report</code>; the paper's figures are from its Tables I-II, Section III-B and Fig. 7.</p>",
-             "<h2>Figures</h2>", _figures_table(figures) if figures else "<p>No summaries (JSON with a success_rate) found.</p>"]
+    add = media.add
+    add(f"<h1>sonobot report: {html.escape(root.resolve().name)}</h1>",
+        f'<p class="note">{html.escape(str(root.resolve()))}, written {time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime())}'
+        " by <code>sonobot report</code>; the paper's figures are from its Tables I-II, Section III-B and Fig. 7.</p>",
+        "<h2>Figures</h2>", _figures_table(figures) if figures else "<p>No summaries (JSON with a success_rate) found.</p>")
     videos = {p: f"video-{k}" for k, p in enumerate(_files(root, "*.mp4") + _files(root, "*.gif"))}
     names = {p.name: vid for p, vid in videos.items()}
-    for path in _files(root, TRACES_FILE):
-        parts += [f"<h2>Force over time: {html.escape(str(path.relative_to(root)))}</h2>",
-                  _trace_plot(media, path, f"normal force of every episode ({path.relative_to(root)})")]
-    for path in _files(root, "*.csv"):
-        if path.name in (TRACES_FILE, "curves.csv", "progress.csv"):
-            continue
-        rows = _read_csv(path)
-        if not rows or "success" not in rows[0]:
-            continue
+    for path in _capped(add, _files(root, TRACES_FILE), "force traces", root):
+        add(f"<h2>Force over time: {html.escape(str(path.relative_to(root)))}</h2>",
+            _trace_plot(media, path, f"normal force of every episode ({path.relative_to(root)})"))
+    episode_files = [(p, rows) for p in _files(root, "*.csv") if p.name not in (TRACES_FILE, "curves.csv", "progress.csv")
+                     for rows in [_read_csv(p)] if rows and "success" in rows[0]]
+    for path, rows in _capped(add, episode_files, "episode files", root):
         where = html.escape(str(path.relative_to(root)))
         ok = [_true(r["success"]) for r in rows]
-        parts += [f"<h2>Episodes: {where}</h2>", media.plot(success_plot, ok, title=f"success over episodes ({where})"),
-                  f"<details open><summary>{len(rows)} episodes, {sum(ok)} successes"
-                  f"{f', the first {MAX_EPISODE_ROWS} shown' if len(rows) > MAX_EPISODE_ROWS else ''}</summary>",
-                  _episodes_table(rows, names if (path.parent / SUMMARY_FILE).exists() else {}), "</details>"]
-    for path in _files(root, "curves.csv") + _files(root, "progress.csv"):
+        add(f"<h2>Episodes: {where}</h2>", media.plot(success_plot, ok, title=f"success over episodes ({where})"),
+            f"<details open><summary>{len(rows)} episodes, {sum(ok)} successes"
+            f"{f', the first {MAX_EPISODE_ROWS} shown' if len(rows) > MAX_EPISODE_ROWS else ''}</summary>",
+            _episodes_table(rows, names if (path.parent / SUMMARY_FILE).exists() else {}), "</details>")
+    for path in _capped(add, _files(root, "curves.csv") + _files(root, "progress.csv"), "training logs", root):
         reward, success = _curves(path)
         where = str(path.relative_to(root))
         if reward or success:
-            parts.append(f"<h2>Learning curves: {html.escape(where)}</h2>")
+            add(f"<h2>Learning curves: {html.escape(where)}</h2>")
         for curves, ylabel in ((reward, "episode reward"), (success, "success rate")):
             if curves:
-                parts.append(media.plot(learning_curve_plot, curves, title=where, ylabel=ylabel))
+                add(media.plot(learning_curve_plot, curves, title=where, ylabel=ylabel))
     if videos:
-        parts.append("<h2>Videos</h2>")
+        add("<h2>Videos</h2>")
     for path, vid in videos.items():
         src, embedded = media.file(path)
         note = "" if embedded else ' <span class="note">(linked: past the page\'s media budget)</span>'
         tag = (f'<video id="{vid}" controls muted preload="metadata" src="{src}"></video>' if path.suffix == ".mp4"
                else f'<img id="{vid}" class="media" alt="{html.escape(path.name)}" src="{src}">')
-        parts += [f"<h3>{html.escape(str(path.relative_to(root)))}{note}</h3>", tag]
-    pngs = [p for p in _files(root, "*.png")]
+        add(f"<h3>{html.escape(str(path.relative_to(root)))}{note}</h3>", tag)
+    pngs = _files(root, "*.png")
     if pngs:
-        parts.append("<h2>Plots in the folder</h2>")
+        add("<h2>Plots in the folder</h2>")
     for path in pngs:
         src, _ = media.file(path)
-        parts += [f"<h3>{html.escape(str(path.relative_to(root)))}</h3>", f'<img class="media" alt="{html.escape(path.name)}" src="{src}">']
+        add(f"<h3>{html.escape(str(path.relative_to(root)))}</h3>", f'<img class="media" alt="{html.escape(path.name)}" src="{src}">')
     page.parent.mkdir(parents=True, exist_ok=True)
     page.write_text(f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>sonobot report: {html.escape(root.name)}</title>'
-                    f"<style>{STYLE}</style>{CHECK}</head><body>\n" + "\n".join(parts) + "\n</body></html>\n")
+                    f"<style>{STYLE}</style>{CHECK}</head><body>\n" + "\n".join(media.parts) + "\n</body></html>\n")
     return page
