@@ -1,4 +1,4 @@
-"""Command line: ``sonobot demo | bench | experiment | collect | train-sr | train | evaluate | ensemble``.
+"""Command line: ``sonobot demo | bench | experiment | collect | train-sr | train | evaluate | ensemble | report``.
 
 Each subcommand lives in its own module and is imported only when used, so that
 ``sonobot --help`` is fast. A module registered here provides ``add_arguments(parser)``

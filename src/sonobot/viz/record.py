@@ -76,9 +76,12 @@ def recording(env, args, policy, assists):
         if args.video:
             raise ValueError("--video K records into a run folder: give --out DIR too")
         return None
+    from sonobot.agents.policy import SHIPPED_POLICIES
     from sonobot.agents.provenance import describe_policy
     from sonobot.viz.video import EpisodeRecorder
 
-    recorder = EpisodeRecorder(env, args.out, videos=args.video, heading=f"policy {policy.path} ({describe_policy(policy)})")
+    shipped = next((name for name, folder in SHIPPED_POLICIES.items() if Path(folder) == Path(policy.path)), None)
+    what = f"shipped policy {shipped!r}" if shipped else f"policy {policy.path}"
+    recorder = EpisodeRecorder(env, args.out, videos=args.video, heading=f"{what} ({describe_policy(policy)})")
     recorder.label = run_label(False, assists)
     return recorder

@@ -144,6 +144,8 @@ class FrameDrawer:
         w, h = FRAME_SIZE
         self.base = Image.new("RGB", FRAME_SIZE, BACKGROUND)
         draw = ImageDraw.Draw(self.base)
+        while draw.textlength(heading, font=font(14)) > w - 32 and len(heading) > 1:  # a long checkpoint path
+            heading = heading[:-2] + "…"
         draw.text((16, 40), heading, font=font(14), fill=MUTED)
         self.scene_xy = (16, 96)
         self.cam_scale = max(1, PANEL_PIXELS // max(camera_shape[:2]))
