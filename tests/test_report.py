@@ -46,7 +46,10 @@ def _experiment(root):
     """An experiment's folder: Table I cells of ours and the baseline, and a training run's curves."""
     cells = {"phantom1/static": {"ours": {"success_rate": 0.97, "episodes": 30}, "baseline": {"success_rate": 0.6, "episodes": 30}},
              "phantom3/interference-moved": {"ours": {"success_rate": 0.77, "episodes": 30}}}
-    (root / "robustness.json").write_text(json.dumps({"cells": cells}))
+    from sonobot.agents.policy import SHIPPED_POLICIES
+
+    settings = {"policy": str(SHIPPED_POLICIES["ensemble"]), "us_search": {"max_growth": 1.0}}  # as an experiment writes them
+    (root / "robustness.json").write_text(json.dumps({"cells": cells, **settings}))
     run = root / "runs" / "ours"
     run.mkdir(parents=True)
     lines = ["timesteps,episode_reward,episode_length,success,force_mean_n"]
@@ -62,7 +65,11 @@ def test_the_page_holds_the_figures_their_labels_the_papers_numbers_and_every_ep
     figures = {f.source: f for f in find_figures(tmp_path)}
     assert figures["summary.json"].label == POLICY_ALONE and figures["summary.json"].paper["success_rate"] == "93% (Table II)"
     assert figures["robustness.json › cells › phantom1/static › ours"].paper["success_rate"] == f"{PAPER_TABLE_I['ours', 'static'][0]:.0%} (Table I)"
+    ours = figures["robustness.json › cells › phantom1/static › ours"]
+    assert ours.label == "policy + assists (us_search)" and ours.made.endswith("(mean action of 3 policies, each imitation of the "
+                                                                              "privileged controller (behaviour cloning on 80 demonstrations + 30 DAgger rounds), 0 PPO steps)")
     assert figures["robustness.json › cells › phantom1/static › baseline"].label == "scene-reconstruction baseline"
+    assert figures["robustness.json › cells › phantom1/static › baseline"].made == ""
     assert figures["robustness.json › cells › phantom1/static › baseline"].paper["success_rate"] == "80% (Table I)"
     assert figures["robustness.json › cells › phantom3/interference-moved › ours"].paper["success_rate"] == "60% (Table I)"
     assert 'id="figures"' in text and "0 PPO steps" in text

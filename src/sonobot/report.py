@@ -26,6 +26,7 @@ import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -124,24 +125,44 @@ def _paper(label: str, keys: list[str]) -> dict:
             "force": f"{PAPER_FORCE_N[0]} ± {PAPER_FORCE_N[1]} N (real)"}
 
 
+def _made(policy) -> str:
+    """'policy PATH (how it was made)' of a policy folder a results file names ('' for none); how
+    it was made where its run.json is still at PATH (relative paths: from the working directory)."""
+    if not policy:
+        return ""
+    from sonobot.agents.policy import ENSEMBLE_FILE
+    from sonobot.agents.provenance import describe_policy
+
+    folder = Path(policy)
+    try:  # the folders' run.json only: no model is loaded
+        spec = folder / ENSEMBLE_FILE
+        members = [SimpleNamespace(path=folder / m) for m in json.loads(spec.read_text())["members"]] if spec.exists() else None
+        return f"policy {policy} ({describe_policy(SimpleNamespace(path=folder, members=members))})"
+    except (OSError, ValueError, KeyError, TypeError):  # moved, deleted or of another format
+        return f"policy {policy}"
+
+
 def find_figures(root: Path) -> list[Figure]:
-    """Every summary (a JSON object with a ``success_rate``) in the folder's JSON files."""
+    """Every summary (a JSON object with a ``success_rate``) in the folder's JSON files; the
+    policy and assists an enclosing object names (an experiment's settings) go with the summaries inside it."""
     figures: list[Figure] = []
 
-    def walk(obj, keys: list[str], file: Path) -> None:
+    def walk(obj, keys: list[str], file: Path, context: dict) -> None:
         if not isinstance(obj, dict):
             return
+        context = {**context, **{k: obj[k] for k in (*ASSISTS, "policy", "made") if k in obj}}  # an experiment's settings
         if isinstance(obj.get("success_rate"), (int, float)):
-            label = _label(obj, keys, file)
+            label = _label(context | obj, keys, file)
+            made = (context.get("made") or _made(context.get("policy"))) if label.startswith("policy") else ""
             source = str(file.relative_to(root)) + "".join(f" › {k}" for k in keys)
-            figures.append(Figure(source, label, str(obj.get("made", "")), obj, _paper(label, keys)))
+            figures.append(Figure(source, label, str(made), obj, _paper(label, keys)))
             return
         for k, v in obj.items():
-            walk(v, keys + [str(k)], file)
+            walk(v, keys + [str(k)], file, context)
 
     for file in _files(root, "*.json"):
         try:
-            walk(json.loads(file.read_text()), [], file)
+            walk(json.loads(file.read_text()), [], file, {})
         except (OSError, UnicodeDecodeError, json.JSONDecodeError):
             continue  # not a results file
     return figures
