@@ -74,6 +74,7 @@ def test_an_evaluation_that_images_logs_its_efficiency_and_force(tmp_path):
     watch = Privileged(WatchConfig(eval_every=16, eval_episodes=1, video=False), make_eval_env=env)
     watch.init_callback(model)
     summary = watch.run_evaluation()
+    watch.on_training_end()  # closes its env
     logged = (tmp_path / "progress.csv").read_text().splitlines()
     row = dict(zip(logged[0].split(","), logged[1].split(",")))
     assert summary["success_rate"] == 1.0 and float(row["eval/success_rate"]) == 1.0

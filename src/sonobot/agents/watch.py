@@ -130,10 +130,10 @@ class WatchCallback(BaseCallback):
         if self._env is None:
             self._env = self.make_eval_env()
         step = self.num_timesteps
-        env, out = self._env, None
+        env, out, what = self._env, None, f"policy in training after {step} PPO steps"
         if c.video and self.run_dir is not None:
             out = self.run_dir / "eval" / f"step_{step}"
-            env = EpisodeRecorder(self._env, out, videos=1, heading=f"policy in training after {step} steps")
+            env = EpisodeRecorder(self._env, out, videos=1, heading=what)
         summary, results = evaluate(env, self.act, c.eval_episodes, c.eval_seed, progress=False)
         summary["timesteps"] = step
         for key, name in (("success_rate", "success_rate"), ("efficiency_mean", "efficiency"),
@@ -141,7 +141,7 @@ class WatchCallback(BaseCallback):
             if summary.get(key) is not None:
                 self.logger.record(f"eval/{name}", summary[key])
         if out is not None:
-            write_run(out, summary, results, env.traces, label=run_label(False, []), made=f"training run after {step} steps")
+            write_run(out, summary, results, env.traces, label=run_label(False, []), made=what)
             video = out / env.traces[0].video
             if video.suffix == ".mp4":
                 self._log_animation(video, step)
