@@ -69,7 +69,7 @@ def test_an_evaluation_that_images_logs_its_efficiency_and_force(tmp_path):
     def env():
         return gym.make("sonobot/UltrasoundScan-v0", image_size=64, max_episode_seconds=8.0, terminate_on_success=True)
 
-    model = PPO("MlpPolicy", DummyVecEnv([lambda: gym.make("Pendulum-v1")]), n_steps=16, device="cpu")
+    model = PPO("MlpPolicy", DummyVecEnv([lambda: gym.make("Pendulum-v1")]), n_steps=16, batch_size=16, device="cpu")
     model.set_logger(configure(str(tmp_path), ["csv"]))
     watch = Privileged(WatchConfig(eval_every=16, eval_episodes=1, video=False), make_eval_env=env)
     watch.init_callback(model)
