@@ -33,7 +33,7 @@ def _run_folder(root, episodes: int, videos: int, steps: int = 60, noisy: bool =
                        "contact_ok": s > 40, "is_success": ok and s > 50, "safety_violation": None, "in_contact": s > 30}, "force")
         if k < videos:
             writer = VideoWriter(root / f"episode_{k}", VideoConfig())
-            for s in range(20):
+            for s in range(4 if noisy else 20):
                 frame = rng.integers(0, 255, (720, 1280, 3), dtype=np.uint8) if noisy else np.full((720, 1280, 3), (10 * s, 80, 160), np.uint8)
                 writer.append(frame)
             trace.video = writer.close().name

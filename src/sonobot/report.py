@@ -26,7 +26,6 @@ import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 
@@ -130,15 +129,11 @@ def _made(policy) -> str:
     it was made where its run.json is still at PATH (relative paths: from the working directory)."""
     if not policy:
         return ""
-    from sonobot.agents.policy import ENSEMBLE_FILE
-    from sonobot.agents.provenance import describe_policy
+    from sonobot.agents.provenance import describe_folder
 
-    folder = Path(policy)
-    try:  # the folders' run.json only: no model is loaded
-        spec = folder / ENSEMBLE_FILE
-        members = [SimpleNamespace(path=folder / m) for m in json.loads(spec.read_text())["members"]] if spec.exists() else None
-        return f"policy {policy} ({describe_policy(SimpleNamespace(path=folder, members=members))})"
-    except (OSError, ValueError, KeyError, TypeError):  # moved, deleted or of another format
+    try:
+        return f"policy {policy} ({describe_folder(policy)})"
+    except ValueError:  # moved, deleted or of another format
         return f"policy {policy}"
 
 

@@ -8,6 +8,7 @@ from argparse import Namespace
 
 import pytest
 
+from sonobot.cli import main
 from sonobot.viz.record import recording
 
 
@@ -28,8 +29,7 @@ def test_evaluate_records_the_first_k_episodes_and_the_report_reads_its_folder(t
     with open(out / "traces.csv") as fh:
         steps = list(csv.DictReader(fh))
     assert {r["episode"] for r in steps} == {"0", "1"} and steps[0]["phase"] == "approach"
-    proc = sonobot("report", str(out))
-    assert proc.returncode == 0 and (out / "report.html").exists() and "MB" in proc.stdout
+    assert main(["report", str(out)]) == 0 and "episode_0.mp4" in (out / "report.html").read_text()
 
 
 def test_video_without_a_folder_or_below_zero_is_refused():

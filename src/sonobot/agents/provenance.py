@@ -37,19 +37,30 @@ def describe_run(meta: dict) -> str:
     return text
 
 
-def describe_policy(policy) -> str:
-    """How a loaded policy (:class:`~sonobot.agents.policy.TrainedPolicy` or
-    :class:`~sonobot.agents.policy.EnsemblePolicy`) was made; an ensemble names its members'."""
-    members = getattr(policy, "members", None)
-    if members:
-        made = [describe_policy(m) for m in members]
+def describe_folder(folder: str | Path) -> str:
+    """How the policy in a checkpoint or ensemble folder was made, from its ``run.json`` files
+    alone (no model is loaded); an ensemble names its members'. ValueError naming the file
+    that is missing or unreadable."""
+    folder = Path(folder)
+    spec = folder / "ensemble.json"  # sonobot.agents.policy.ENSEMBLE_FILE
+    if spec.exists():
+        try:
+            members = [folder / m for m in json.loads(spec.read_text())["members"]]
+        except (OSError, json.JSONDecodeError, KeyError, TypeError) as exc:
+            raise ValueError(f"policy ensemble {folder}: cannot read {spec.name}: {exc}") from None
+        made = [describe_folder(m) for m in members]
         if len(set(made)) == 1:
             return f"mean action of {len(made)} policies, each {made[0]}"
         return f"mean action of {len(made)} policies: " + "; ".join(made)
-    path = Path(policy.path) / "run.json"
+    path = folder / "run.json"
     try:
         meta = json.loads(path.read_text())
     except (OSError, json.JSONDecodeError) as exc:
-        raise ValueError(f"policy {policy.path}: cannot read {path.name}: {exc}") from None
+        raise ValueError(f"policy {folder}: cannot read {path.name}: {exc}") from None
     return describe_run(meta)
 
+
+def describe_policy(policy) -> str:
+    """How a loaded policy (:class:`~sonobot.agents.policy.TrainedPolicy` or
+    :class:`~sonobot.agents.policy.EnsemblePolicy`) was made: :func:`describe_folder` of its folder."""
+    return describe_folder(policy.path)
