@@ -4,7 +4,8 @@ Runs the shipped trained policy when the package carries one (``sonobot/pretrain
 otherwise the privileged scripted scan (the probe driven to the phantom with knowledge
 of the true target). ``--us-search`` finishes the policy's command with the search on the
 US similarity (:mod:`sonobot.agents.search`; e.g. ``--phantom spine``, a phantom the shipped
-phantom-1 policy was not trained on). Writes ``episode_<k>.mp4`` (:mod:`sonobot.viz.video`:
+phantom-1 policy was not trained on). An episode ends ``--after-success`` seconds (3) after its
+first success, or at the time limit. Writes ``episode_<k>.mp4`` (:mod:`sonobot.viz.video`:
 policy camera, third-person view, US image, force trace, with time, force and phase) and
 ``force_<k>.png`` into the output folder, with ``summary.json``, ``episodes.csv`` and
 ``traces.csv`` for ``sonobot report`` (:mod:`sonobot.viz.record`), and prints a success summary
@@ -16,9 +17,35 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 
 DEFAULT_OUT = "demo_output"
+AFTER_SUCCESS_S = 3.0
+"""Simulated seconds an episode goes on imaging after its first success: enough to see the image
+held, without the rest of the 20 s budget (which would more than double the demo's time)."""
+
+
+class EndAfterSuccess(gym.Wrapper):
+    """Truncates an episode `seconds` of simulated time after its first success (``info["is_success"]``)."""
+
+    def __init__(self, env: gym.Env, seconds: float) -> None:
+        super().__init__(env)
+        if not seconds >= 0:
+            raise ValueError(f"--after-success must be >= 0 s (inf: never), got {seconds!r}")
+        self.seconds = float(seconds)
+        self._success_at = None
+
+    def reset(self, **kwargs):
+        self._success_at = None
+        return self.env.reset(**kwargs)
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        if info["is_success"] and self._success_at is None:
+            self._success_at = info["time_s"]
+        truncated = truncated or (self._success_at is not None and info["time_s"] - self._success_at >= self.seconds - 1e-9)
+        return obs, reward, terminated, truncated, info
 
 
 def add_arguments(parser) -> None:
@@ -27,6 +54,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--out", default=DEFAULT_OUT, help="output folder")
     parser.add_argument("--phantom", default=None, help="phantom name, 'random' or 'any' (default: the policy's training world)")
     parser.add_argument("--seconds", type=float, default=20.0, help="episode time limit (simulated s)")
+    parser.add_argument("--after-success", type=float, default=AFTER_SUCCESS_S, metavar="S",
+                        help=f"end an episode S simulated seconds after its first success (default {AFTER_SUCCESS_S:g}; inf: at --seconds)")
     parser.add_argument("--controller", choices=("auto", "policy", "scripted"), default="auto",
                         help="auto: the policy if present, else the scripted scan")
     parser.add_argument("--policy", default="phantom1",
@@ -87,6 +116,7 @@ def run(args) -> int:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
     out = Path(args.out)
     env, act, name, label = _setup(args)  # bad input is refused before anything is written
+    env = EndAfterSuccess(env, args.after_success)
     out.mkdir(parents=True, exist_ok=True)
     print(f"sonobot demo: {args.episodes} episode(s) with the {name}")
     if not mp4_available():
