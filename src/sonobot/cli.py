@@ -1,4 +1,4 @@
-"""Command line: ``sonobot demo | bench | experiment | collect | train-sr | train | evaluate | ensemble``.
+"""Command line: ``sonobot demo | bench | experiment | collect | train-sr | train | evaluate | ensemble | report``.
 
 Each subcommand lives in its own module and is imported only when used, so that
 ``sonobot --help`` is fast. A module registered here provides ``add_arguments(parser)``
@@ -20,6 +20,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "evaluate": ("sonobot.agents.evaluate", "Evaluate a policy over seeded episodes."),
     "ensemble": ("sonobot.agents.ensemble", "Combine trained policies into one that acts with their mean action."),
     "real": ("sonobot.real.cli", "The real system: run a policy on a UR (or its stand-in), check the path, replay a recording."),
+    "report": ("sonobot.report", "Write one static HTML page of a run folder (evaluate --out, demo, experiment, training run)."),
 }
 
 # `sonobot bench NAME` -> module; `sonobot experiment NAME` -> module
