@@ -27,6 +27,7 @@ BENCHES: dict[str, str] = {
     "ultrasound": "sonobot.ultrasound.bench",
     "env": "sonobot.env.bench",
     "sr": "sonobot.representation.bench",
+    "ray": "sonobot.distributed_bench",
 }
 EXPERIMENTS: dict[str, str] = {
     "force-tracking": "sonobot.experiments.force_tracking",

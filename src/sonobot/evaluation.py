@@ -101,11 +101,17 @@ def run_episode(env, act: Policy, seed: int) -> EpisodeResult:
     )
 
 
-def evaluate(env, act: Policy, episodes: int, seed: int, progress: bool = True, desc: str = "evaluate") -> tuple[dict, list[EpisodeResult]]:
-    """`episodes` seeded episodes (seeds seed, seed+1, ...); the summary the CLI writes."""
+def evaluate(env, act: Policy, episodes: int, seed: int, progress: bool = True, desc: str = "evaluate",
+             runner: Callable | None = None) -> tuple[dict, list[EpisodeResult]]:
+    """`episodes` seeded episodes (seeds seed, seed+1, ...); the summary the CLI writes. `runner`
+    (``runner(seeds, progress, desc) -> results``, e.g. :func:`sonobot.distributed.map_episodes`
+    with its recipe and workers bound) runs the episodes elsewhere instead: env and act are then unused."""
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
-    results = [run_episode(env, act, seed + k) for k in tqdm(range(episodes), desc=desc, disable=not progress, leave=False)]
+    if runner is not None:
+        results = runner(list(range(seed, seed + episodes)), progress, desc)
+    else:
+        results = [run_episode(env, act, seed + k) for k in tqdm(range(episodes), desc=desc, disable=not progress, leave=False)]
     return summarize(results), results
 
 

@@ -8,10 +8,13 @@ surface`` takes the desired force in the surface's frame (:mod:`sonobot.control.
 
 from __future__ import annotations
 
+from functools import partial
+
 from sonobot.agents.finishers import FINISHERS, add_finisher_arguments, finisher_configs, finisher_settings, make_finishers
 from sonobot.agents.policy import POLICY_HELP, policy_or_shipped
 from sonobot.agents.search import searching_act
 from sonobot.agents.train import add_env_arguments, env_options_from_args
+from sonobot.distributed import add_spread_arguments, episode_runner, spread_from_args
 from sonobot.evaluation import evaluate
 from sonobot.utils.timing import machine, write_json
 
@@ -23,16 +26,25 @@ def add_arguments(parser) -> None:
     parser.add_argument("--json", metavar="FILE", default=None)
     add_finisher_arguments(parser)
     add_env_arguments(parser)
+    add_spread_arguments(parser)
+
+
+def policy_episodes(policy_name, configs: dict, env_options: dict) -> tuple:
+    """The env and ``act`` of an evaluation: the policy `policy_name` (a folder, a shipped name or
+    None: the default) with the finishers of `configs`, success ending the episode; a recipe
+    that pickles, so that Ray workers build their own (:mod:`sonobot.distributed`)."""
+    policy = policy_or_shipped(policy_name)
+    env = policy.make_env(**env_options, terminate_on_success=True)
+    return env, searching_act(policy.act, *make_finishers(policy, configs))
 
 
 def run(args) -> int:
     configs = finisher_configs(args)
     policy = policy_or_shipped(args.policy)
-    finishers = make_finishers(policy, configs)
+    make_finishers(policy, configs)  # refuses finishers that do not fit the policy before any episode runs
     env_options = env_options_from_args(args)
-    env = policy.make_env(**env_options, terminate_on_success=True)
-    summary, _ = evaluate(env, searching_act(policy.act, *finishers), args.episodes, args.seed)
-    env.close()
+    make = partial(policy_episodes, args.policy, configs, env_options)
+    summary, _ = evaluate(None, None, args.episodes, args.seed, runner=episode_runner(make, spread_from_args(args)))
     summary.update(policy=str(policy.path), seed=args.seed, env_options=env_options, **{f.name: None for f in FINISHERS})
     summary.update(finisher_settings(configs))
     summary["machine"] = machine()
