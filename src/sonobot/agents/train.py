@@ -416,6 +416,10 @@ def add_arguments(parser) -> None:
                         help="options of one env on top of the others (repeat: env k gets variant k mod count), "
                              "e.g. --env-variant motion=static --env-variant motion=moving,interference=occlusion")
     add_env_arguments(parser)
+    parser.add_argument("--engine", choices=("sb3", "rllib"), default="sb3", help="PPO of Stable-Baselines3 (default) or RLlib (sonobot.agents.rllib)")
+    from sonobot.agents.rllib import add_rllib_arguments  # here: sonobot.agents.rllib imports this module
+
+    add_rllib_arguments(parser)
 
 
 def add_expert_arguments(parser) -> None:
@@ -503,7 +507,12 @@ def run(args) -> int:
                                        dagger_episodes=args.dagger_episodes, epochs=args.bc_epochs, learning_rate=args.bc_learning_rate,
                                        **expert_options_from_args(args)),
                           history=args.history, init_from=args.init_from)
-    final = train(cfg, resume=args.resume)
+    if args.engine == "rllib":
+        from sonobot.agents.rllib import run as run_rllib
+
+        final = run_rllib(args, cfg)
+    else:
+        final = train(cfg, resume=args.resume)
     print(f"trained {cfg.pipeline} ({cfg.action_mode}) to {final}")
     return 0
 
