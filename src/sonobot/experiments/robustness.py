@@ -23,12 +23,15 @@ phantom moves are keyed by the motion model's version too (:data:`sonobot.sim.mo
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import time
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from sonobot.agents.train import add_force_frame_argument
+from sonobot.distributed import add_spread_arguments, fan_out, spread_from_args
 from sonobot.evaluation import success_by_yaw
 from sonobot.experiments.scripted import add_yaw_range_argument
 from sonobot.utils.timing import machine, write_csv, write_json
@@ -62,6 +65,7 @@ def add_arguments(parser) -> None:
     add_yaw_range_argument(parser)
     parser.add_argument("--out-dir", default="results")
     parser.add_argument("--cache-dir", default="runs/robustness", help="per-cell results (re-run to resume)")
+    add_spread_arguments(parser)  # whole cells as Ray tasks (their cache dir on a disk every node sees)
 
 
 def run_cell(method: str, phantom: str, options: dict, trials: int, seed: int, policy, finishers: tuple = ()) -> tuple[dict, list]:
@@ -86,6 +90,42 @@ def run_cell(method: str, phantom: str, options: dict, trials: int, seed: int, p
     return summary, results
 
 
+@dataclass(frozen=True)
+class CellJob:
+    """Runs one cell ``(phantom, condition, method, env options, cache file)`` and writes its
+    cache entry; it pickles, so that cells can run as Ray tasks (:func:`sonobot.distributed.fan_out`)."""
+
+    policy: str | None
+    """Ours' policy as --policy names it (None: the default shipped one)."""
+    configs: dict
+    """The finishers of ours' command (:func:`sonobot.agents.finishers.finisher_configs`)."""
+    trials: int
+    """Trials of the cell."""
+    seed: int
+    """Seed of its first trial."""
+    who: dict
+    """Per method, what the cache entry names as its policy."""
+    machine: dict
+    """The machine the entry names (the driver's)."""
+
+    def __call__(self, cell: tuple) -> None:
+        from sonobot.agents.finishers import make_finishers
+
+        phantom, _, method, options, key = cell
+        policy = _loaded_policy(self.policy) if method == "ours" else None
+        finishers = make_finishers(policy, self.configs) if policy else ()
+        summary, results = run_cell(method, phantom, options, self.trials, self.seed, policy, finishers)
+        write_json(key, {"summary": summary, "episodes": [asdict(r) for r in results], "policy": self.who[method], "machine": self.machine})
+
+
+@functools.lru_cache(maxsize=2)
+def _loaded_policy(name: str | None):
+    """The policy --policy names, loaded once per process."""
+    from sonobot.agents.policy import policy_or_shipped
+
+    return policy_or_shipped(name)
+
+
 def markdown_table(rows: list[dict]) -> str:
     """Table I as markdown: one line per phantom, success (time to image) per condition and method."""
     conds = list(dict.fromkeys(r["condition"] for r in rows))
@@ -105,8 +145,6 @@ def markdown_table(rows: list[dict]) -> str:
 
 
 def run(args) -> int:
-    from dataclasses import asdict
-
     from sonobot.agents.finishers import finisher_configs, finisher_settings, make_finishers
     from sonobot.env.scan_env import ScanConfig
     from sonobot.sim.motion import MOTION_VERSION
@@ -134,11 +172,11 @@ def run(args) -> int:
         if surface:  # so is one on another force control
             check_acts_by_force(policy.config.action_mode, f"--force-frame {args.force_frame} sets the frame of a desired force (policy {policy.path})")
             identity["ours"] += f":force_frame={args.force_frame}"
-    finishers = make_finishers(policy, configs)  # none without ours: refused above
+    make_finishers(policy, configs)  # refuses finishers that do not fit the policy (none without ours: refused above)
     tags = {m: hashlib.sha1(i.encode()).hexdigest()[:8] for m, i in identity.items()}  # one cache entry per policy
     cache = Path(args.cache_dir)
     cache.mkdir(parents=True, exist_ok=True)
-    rows, episodes, by_yaw, t0, here, from_cache = [], [], {}, time.perf_counter(), machine(), 0
+    rows, episodes, by_yaw, t0, here, cells = [], [], {}, time.perf_counter(), machine(), []
     yaw_tag = "" if default_yaw else f"__yaw{args.yaw_range_deg:g}"
     for phantom in args.phantoms:
         for cond in args.conditions:
@@ -150,19 +188,19 @@ def run(args) -> int:
             motion_tag = "" if options["motion"] == "static" else f"__motion{MOTION_VERSION}"
             for method in args.methods:
                 key = cache / f"{method}__{phantom}__{cond}__{options['interference']}__{args.seed}_{args.trials}__{tags[method]}{yaw_tag}{motion_tag}.json"
-                cached = json.loads(key.read_text()) if key.exists() else None
-                from_cache += cached is not None
-                if cached is None:
-                    cell_options = dict(options, force_frame=args.force_frame) if method == "ours" and surface else options
-                    summary, results = run_cell(method, phantom, cell_options, args.trials, args.seed, policy, finishers)
-                    cached = {"summary": summary, "episodes": [asdict(r) for r in results], "policy": who[method], "machine": here}
-                    write_json(key, cached)
-                s = cached["summary"]
-                rows.append({"phantom": phantom, "condition": cond, "method": method, **{k: s[k] for k in (
-                    "success_rate", "time_to_image_s", "efficiency_mean", "force_mean", "safety_violations", "episodes")}})
-                episodes += [{"condition": cond, "method": method, **e} for e in cached["episodes"]]
-                by_yaw[(phantom, cond, method)] = success_by_yaw(cached["episodes"])
-                print(f"{phantom:<9} {cond:<20} {method:<8} success {100 * s['success_rate']:5.1f}%  time {s['time_to_image_s']} s")
+                cell_options = dict(options, force_frame=args.force_frame) if method == "ours" and surface else options
+                cells.append((phantom, cond, method, cell_options, key))
+    from_cache = sum(key.exists() for *_, key in cells)
+    job = CellJob(args.policy, configs, args.trials, args.seed, who, here)
+    fan_out(job, [c for c in cells if not c[-1].exists()], spread_from_args(args))  # each cell writes its cache entry
+    for phantom, cond, method, _, key in cells:
+        cached = json.loads(key.read_text())
+        s = cached["summary"]
+        rows.append({"phantom": phantom, "condition": cond, "method": method, **{k: s[k] for k in (
+            "success_rate", "time_to_image_s", "efficiency_mean", "force_mean", "safety_violations", "episodes")}})
+        episodes += [{"condition": cond, "method": method, **e} for e in cached["episodes"]]
+        by_yaw[(phantom, cond, method)] = success_by_yaw(cached["episodes"])
+        print(f"{phantom:<9} {cond:<20} {method:<8} success {100 * s['success_rate']:5.1f}%  time {s['time_to_image_s']} s")
     out = Path(args.out_dir)
     write_csv(out / "robustness.csv", rows)
     write_csv(out / "robustness_episodes.csv", episodes)
