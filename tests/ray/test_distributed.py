@@ -42,3 +42,16 @@ def test_fan_out_keeps_the_order_and_raises_a_task_error(local_ray):
     assert fan_out(square, range(6), Spread(workers=2)) == [0, 1, 4, 9, 16, 25]
     with pytest.raises(Exception, match="multiply sequence"):
         fan_out(square, [1, "a"], Spread(workers=2))
+
+
+@pytest.mark.expensive
+def test_table_one_cells_as_ray_tasks_equal_the_serial_ones(local_ray, tmp_path):
+    from sonobot.cli import main
+
+    out = {}
+    for workers in ("1", "2"):
+        assert main(["experiment", "robustness", "--trials", "2", "--phantoms", "phantom1", "--conditions", "static", "moved",
+                     "--methods", "baseline", "--workers", workers, "--out-dir", str(tmp_path / workers),
+                     "--cache-dir", str(tmp_path / f"cache{workers}")]) == 0
+        out[workers] = (tmp_path / workers / "robustness_episodes.csv").read_text()
+    assert out["1"] == out["2"] and out["1"].count("\n") == 5  # header and 2 cells x 2 trials

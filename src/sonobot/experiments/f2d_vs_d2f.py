@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from sonobot.agents.bc import BCConfig
+from sonobot.distributed import spread_from_args
 from sonobot.experiments.learning import (Arm, add_study_arguments, aggregate, plot_curves, run_study, seed_mean, seed_std,
                                           study_checkpoint_rewards, study_curves, study_from_args)
 from sonobot.utils.timing import machine, write_csv, write_json
@@ -67,7 +68,7 @@ def run(args) -> int:
     if args.budget_episodes < 0:
         raise ValueError(f"--budget-episodes must be >= 0, got {args.budget_episodes}")
     study = replace(study_from_args(args, stiffness_range=SOFT_STIFFNESS), bc=BCConfig())
-    rows = run_study(study, ARMS)
+    rows = run_study(study, ARMS, spread_from_args(args))
     out = Path(args.out_dir)
     write_csv(out / "f2d_vs_d2f.csv", rows, ("arm", "action_mode", "seed", "success_rate", "efficiency_mean", "force_mean",
                                               "force_std", "safety_violations", "episodes", "train_wall_s"))

@@ -16,6 +16,7 @@ import csv
 import json
 import warnings
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +24,7 @@ import numpy as np
 from sonobot.agents.bc import BCConfig
 from sonobot.agents.train import (PPOConfig, TrainConfig, add_env_arguments, add_expert_arguments, add_ppo_arguments, can_resume, env_options_from_args,
                                   expert_options_from_args, latest_checkpoint, ppo_config_from_args, train)
+from sonobot.distributed import Spread, add_spread_arguments, fan_out
 from sonobot.utils.timing import write_json
 
 
@@ -86,6 +88,7 @@ def add_study_arguments(parser, root: str) -> None:
     parser.add_argument("--dagger-rounds", type=int, default=0)
     add_expert_arguments(parser)
     add_env_arguments(parser)
+    add_spread_arguments(parser)
 
 
 def study_from_args(args, **env_defaults) -> StudyConfig:
@@ -284,9 +287,15 @@ def plot_curves(centres: np.ndarray, curves: dict, path: Path, title: str, panel
     plt.close(fig)
 
 
-def run_study(study: StudyConfig, arms: list[Arm]) -> list[dict]:
-    """Every arm x seed, trained and evaluated; the per-run rows."""
-    return [train_and_evaluate(study, arm, seed) for arm in arms for seed in range(study.seeds)]
+def run_study(study: StudyConfig, arms: list[Arm], spread: Spread = Spread()) -> list[dict]:
+    """Every arm x seed, trained and evaluated; the per-run rows. `spread`: the runs as Ray tasks
+    of ``study.envs`` CPUs each (their run folders on a disk every node sees), rows in the same order."""
+    return fan_out(partial(_train_and_evaluate_run, study), [(arm, seed) for arm in arms for seed in range(study.seeds)], spread,
+                   cpus=study.envs)
+
+
+def _train_and_evaluate_run(study: StudyConfig, run: tuple[Arm, int]) -> dict:
+    return train_and_evaluate(study, *run)
 
 
 def aggregate(rows: list[dict], arms: list[Arm]) -> dict:

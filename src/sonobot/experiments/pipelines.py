@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import asdict
 from pathlib import Path
 
+from sonobot.distributed import spread_from_args
 from sonobot.experiments.learning import (Arm, add_study_arguments, aggregate, plot_curves, run_study, study_curves,
                                           study_from_args)
 from sonobot.utils.timing import machine, write_csv, write_json
@@ -28,7 +29,7 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     study = study_from_args(args)
     arms = [Arm(name=p, pipeline=p) for p in args.pipelines]
-    rows = run_study(study, arms)
+    rows = run_study(study, arms, spread_from_args(args))
     out = Path(args.out_dir)
     write_csv(out / "pipelines.csv", rows, ("pipeline", "seed", "success_rate", "efficiency_mean", "efficiency_std",
                                              "time_to_image_s", "force_mean", "safety_violations", "episodes", "train_wall_s"))
