@@ -28,6 +28,7 @@ BENCHES: dict[str, str] = {
     "env": "sonobot.env.bench",
     "sr": "sonobot.representation.bench",
     "ray": "sonobot.distributed_bench",
+    "rllib": "sonobot.agents.rllib_bench",
 }
 EXPERIMENTS: dict[str, str] = {
     "force-tracking": "sonobot.experiments.force_tracking",
