@@ -88,7 +88,8 @@ def ray_session(spread: Spread) -> Iterator[Any]:
     if ray.is_initialized():
         yield ray
         return
-    runtime_env = {"env_vars": dict(WORKER_ENV, PYTHONPATH=os.environ.get("PYTHONPATH", ""))}
+    path = {"PYTHONPATH": os.environ["PYTHONPATH"]} if os.environ.get("PYTHONPATH") else {}  # a source checkout's
+    runtime_env = {"env_vars": dict(WORKER_ENV, **path)}
     if spread.address is not None:
         ray.init(address=spread.address, runtime_env=runtime_env, log_to_driver=False)
     else:
@@ -134,9 +135,6 @@ class _EpisodeActor:
 
         return run_episode(self.env, self.act, seed)
 
-    def close(self) -> None:
-        self.env.close()
-
 
 def map_episodes(make: Callable[[], tuple], seeds: Sequence[int], spread: Spread, progress: bool = False,
                  desc: str = "episodes") -> list:
@@ -166,8 +164,7 @@ def map_episodes(make: Callable[[], tuple], seeds: Sequence[int], spread: Spread
             runs = pool.map(lambda a, s: a.run.remote(s), seeds)  # in the order of the seeds
             return list(tqdm(runs, total=len(seeds), desc=desc, disable=not progress, leave=False))
         finally:
-            ray.get([a.close.remote() for a in actors])
-            for a in actors:
+            for a in actors:  # ends the actor's process, and with it its env
                 ray.kill(a)
 
 

@@ -235,8 +235,8 @@ def export_checkpoint(algo, cfg: TrainConfig, run_dir: Path, timesteps: int, spa
         if stats is None:
             raise ValueError("the RLlib run has no observation filter to export")
         mean, std, clip = stats
-        # TrainedPolicy divides by sqrt(var + epsilon); the filter by std + FILTER_EPSILON
-        venv.obs_rms.mean, venv.obs_rms.var = mean, (std + FILTER_EPSILON) ** 2 - venv.epsilon
+        # TrainedPolicy divides by sqrt(var + epsilon), the filter by std + FILTER_EPSILON: the same with these
+        venv.obs_rms.mean, venv.obs_rms.var, venv.epsilon = mean, (std + FILTER_EPSILON) ** 2, 0.0
         venv.clip_obs = clip
     model.num_timesteps = int(timesteps)
     return save_checkpoint(model, venv, cfg, run_dir)
