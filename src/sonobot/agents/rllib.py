@@ -44,7 +44,7 @@ import csv
 import json
 import shutil
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import gymnasium as gym
@@ -260,6 +260,7 @@ def train_rllib(cfg: TrainConfig, rl: RLlibConfig, resume: bool = False) -> Path
     from sonobot.distributed import Spread, ray_session
 
     check_supported(cfg, resume)
+    cfg = replace(cfg, envs=rl.total_envs)  # what the run's files say: the envs that sampled (SB3's --envs is not read)
     run_dir = Path(cfg.run_dir)
     if (run_dir / "checkpoints").exists():
         raise ValueError(f"{run_dir} already holds a run; give another --run-dir")
