@@ -37,7 +37,7 @@ def test_train_export_and_evaluate_round_trip(local_ray, sr_checkpoint, tmp_path
     assert json.loads((run / "rllib.json").read_text())["env_runners"] == 1
     assert (run / "progress.csv").read_text().splitlines()[-1].startswith("64,")
     policy = TrainedPolicy(run / "checkpoints" / "step_64")
-    assert policy.config.seed == 5 and policy.model.num_timesteps == 64
+    assert policy.config.seed == 5 and policy.config.envs == 1 and policy.model.num_timesteps == 64
     # the filter's statistics after 64 steps, from the remote sampler: not the empty ones of the driver's
     assert policy.norm_obs and np.all(policy.obs_rms.var > 0) and np.any(policy.obs_rms.mean != 0)
     capsys.readouterr()
