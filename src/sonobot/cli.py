@@ -31,6 +31,8 @@ BENCHES: dict[str, str] = {
     "sr": "sonobot.bench.sr",
     "safety": "sonobot.bench.safety",
     "resume": "sonobot.bench.resume",
+    "ray": "sonobot.bench.ray",
+    "rllib": "sonobot.bench.rllib",
 }
 EXPERIMENTS: dict[str, str] = {
     "force-tracking": "sonobot.experiments.force_tracking",
