@@ -3,7 +3,7 @@
 Runs the shipped trained policy when the package carries one (``sonobot/pretrained``),
 otherwise the privileged scripted scan (the probe driven to the phantom with knowledge
 of the true target). ``--us-search`` finishes the policy's command with the search on the
-US similarity (:mod:`sonobot.agents.search`; e.g. ``--phantom spine``, a phantom the shipped
+US similarity (the assist :mod:`sonobot.env.assists.search`; e.g. ``--phantom spine``, a phantom the shipped
 phantom-1 policy was not trained on). Writes ``episode_<k>.gif`` (camera view | US image | force trace)
 and ``force_<k>.png`` into the output folder, and prints a success summary.
 """
@@ -41,7 +41,7 @@ def _setup(args):
     import sonobot.env  # noqa: F401  (registers the ids)
     from sonobot.agents.policy import load_shipped_policy, names_shipped_policy, policy_or_shipped
     from sonobot.agents.finishers import BY_NAME
-    from sonobot.agents.search import search_for, searching_act
+    from sonobot.env.assists import USSearch
 
     config = BY_NAME["us_search"].config_from_args(args)
     if args.us_search and args.controller == "scripted":
@@ -56,9 +56,11 @@ def _setup(args):
         policy = load_shipped_policy(args.policy) if shipped else policy_or_shipped(args.policy)
     if policy is not None:
         what = f"shipped PPO policy {args.policy!r}" if shipped else f"PPO policy {args.policy}"
-        search = search_for(policy, config) if args.us_search else None
-        what += " and the US search" if search is not None else ""
-        return policy.make_env(render_mode="rgb_array", **options), searching_act(policy.act, search), what
+        env = policy.make_env(render_mode="rgb_array", **options)
+        if args.us_search:
+            env = USSearch(env, config)  # ValueError for a policy that does not act by force
+            what += " and the US search"
+        return env, policy.act, what
     if args.us_search:
         raise ValueError(f"--us-search finishes a policy's command, and this installation does not ship the policy {args.policy!r}")
     if args.controller == "policy":

@@ -1,5 +1,9 @@
 """Seeded evaluation episodes and the paper's figures: success rate, efficiency index,
-time to image, force while imaging, safety violations (Section III-A/B)."""
+time to image, force while imaging, safety violations (Section III-A/B).
+
+The evaluation is the referee's side: besides the sensor part of the env's info it reads
+``info["privileged"]`` (the phantom's yaw, the distance to the true target at the reset) and
+the world's true poses for its figures; what it hands the policy is the env's info as is."""
 
 from __future__ import annotations
 
@@ -67,7 +71,7 @@ def success_by_yaw(results: list[dict]) -> dict[str, float | int | None]:
 def run_episode(env, act: Policy, seed: int) -> EpisodeResult:
     """Run one episode from ``env.reset(seed=seed)`` to termination or truncation."""
     obs, info = env.reset(seed=seed)
-    yaw = float(np.degrees(info["phantom_pose"][2])) if "phantom_pose" in info else float("nan")
+    yaw = float(np.degrees(info["privileged"]["phantom_pose"][2]))
     forces, violation, t_success, eff = [], None, float("nan"), float("nan")
     steps, done = 0, False
     while not done:
@@ -78,7 +82,7 @@ def run_episode(env, act: Policy, seed: int) -> EpisodeResult:
             forces.append(info["normal_force"])
         if info["is_success"] and np.isnan(t_success):
             t_success = info["time_s"]
-            eff = info["initial_distance"] / max(info["path_length"], 1e-9)
+            eff = info["privileged"]["initial_distance"] / max(info["path_length"], 1e-9)
         violation = violation or info["safety_violation"]
     f = np.asarray(forces)
     world = env.unwrapped.world

@@ -49,8 +49,7 @@ class StubCameraEnv(gym.Env):
             "us_coupled": coupled,
             "us_similarity": max(0.0, 0.5 - d) if coupled else 0.0,
             "probe_position": self.probe.copy(),
-            "target_position": self.target.copy(),
-            "phantom_pose": np.array([0.5, 0.5, self.yaw]),
+            "privileged": {"target_position": self.target.copy(), "phantom_pose": np.array([0.5, 0.5, self.yaw])},
         }
 
     def reset(self, *, seed=None, options=None):

@@ -1,17 +1,16 @@
 """``sonobot evaluate``: a policy over seeded episodes → success rate, efficiency, time to
 image, force while imaging, safety violations (JSON). Without --policy: the shipped one.
-``--us-search`` finishes the policy's command with the search of :mod:`sonobot.agents.search`,
-``--us-centre`` with the centring by the US image of :mod:`sonobot.agents.centre`, ``--ease-press``
-with the easing of :mod:`sonobot.agents.ease`, ``--across-gain`` with the gain across the array of
-:mod:`sonobot.agents.across` (in that order: :mod:`sonobot.agents.finishers`). ``--force-frame
-surface`` takes the desired force in the surface's frame (:mod:`sonobot.control.surface`)."""
+The assists' switches (:mod:`sonobot.agents.finishers`: ``--sweep``, ``--us-search``,
+``--us-centre``, ``--ease-press``, ``--across-gain``, in that order) wrap the policy's env stack
+in those assists (:mod:`sonobot.env.assists`). ``--force-frame surface`` takes the desired
+force in the surface's frame (:mod:`sonobot.control.surface`)."""
 
 from __future__ import annotations
 
-from sonobot.agents.finishers import FINISHERS, add_finisher_arguments, finisher_configs, finisher_settings, make_finishers
+from sonobot.agents.finishers import FINISHERS, add_finisher_arguments, assist_list, finisher_configs, finisher_settings
 from sonobot.agents.policy import POLICY_HELP, policy_or_shipped
-from sonobot.agents.search import searching_act
 from sonobot.agents.train import add_env_arguments, env_options_from_args
+from sonobot.env.assists import apply_assists
 from sonobot.evaluation import evaluate
 from sonobot.utils.timing import machine, write_json
 
@@ -28,11 +27,13 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     configs = finisher_configs(args)
     policy = policy_or_shipped(args.policy)
-    finishers = make_finishers(policy, configs)
     env_options = env_options_from_args(args)
     env = policy.make_env(**env_options, terminate_on_success=True)
-    summary, _ = evaluate(env, searching_act(policy.act, *finishers), args.episodes, args.seed)
-    env.close()
+    try:
+        env = apply_assists(env, assist_list(configs))  # ValueError for a policy that does not act by force
+        summary, _ = evaluate(env, policy.act, args.episodes, args.seed)
+    finally:
+        env.close()
     summary.update(policy=str(policy.path), seed=args.seed, env_options=env_options, **{f.name: None for f in FINISHERS})
     summary.update(finisher_settings(configs))
     summary["machine"] = machine()

@@ -4,9 +4,10 @@ A checkpoint folder holds ``model.zip`` (SB3 PPO), ``vecnormalize.pkl`` (observa
 normalization), ``run.json`` (pipeline, env options, action scaling, format) and, for the
 SR pipelines, ``sr.pt``. An ensemble folder (``sonobot ensemble``) holds ``ensemble.json``,
 one such folder per member and the members' shared ``sr.pt``; it acts with the mean of its
-members' actions. Either may hold ``sweep.json`` (:mod:`sonobot.agents.sweep`): a fixed
-lateral scanning force added to the command while the probe touches. Anything missing,
-corrupt or mismatched is refused with a ValueError that names the file.
+members' actions. A folder holds the policy only: what finishes its command at test time is
+an assist (:mod:`sonobot.env.assists`), never part of a checkpoint, and a folder that still
+holds a ``sweep.json`` from an earlier version is refused. Anything missing, corrupt or
+mismatched is refused with a ValueError that names the file.
 """
 
 from __future__ import annotations
@@ -18,8 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sonobot.agents.pipelines import FORCE_SCALE, make_env, needs_sr
-from sonobot.agents.sweep import SweepConfig, Sweeper, read_sweep, write_sweep
+from sonobot.agents.pipelines import make_env, needs_sr
 from sonobot.agents.train import RUN_FORMAT, config_from_dict
 
 PRETRAINED_DIR = Path(__file__).resolve().parent.parent / "pretrained"
@@ -56,7 +56,7 @@ class TrainedPolicy:
             raise ValueError(f"policy checkpoint {path}: {self.sr_path} is missing (pipeline {self.config.pipeline} needs it)")
         self._load_model(path / "model.zip")
         self._load_normalization(path / "vecnormalize.pkl")
-        self.sweep, self._sweeper = load_sweep(path, self.config.action_mode)
+        refuse_sweep(path)
 
     def _load_model(self, model_path: Path) -> None:
         from stable_baselines3 import PPO
@@ -101,43 +101,39 @@ class TrainedPolicy:
         return env
 
     def act(self, obs, info=None) -> np.ndarray:
-        """Deterministic action (in the env stack's [-1, 1] scaling), with the folder's sweep if it has one."""
-        return swept(self, self.predict(obs), info)
+        """Deterministic action (in the env stack's [-1, 1] scaling) for `obs`; `info` is not read."""
+        return self.predict(obs)
 
     def predict(self, obs) -> np.ndarray:
-        """The model's deterministic action for `obs` (no sweep)."""
+        """The model's deterministic action for `obs`."""
         if self.norm_obs:
             obs = np.clip((obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon), -self.clip_obs, self.clip_obs).astype(np.float32)
         action, _ = self.model.predict(obs, deterministic=True)
         return action
 
 
-def swept(policy, action: np.ndarray, info) -> np.ndarray:
-    """`action` of `policy` with the policy's sweep (``policy.sweep``, None: none) added by its
-    Sweeper; a sweep needs F2D, which :func:`check_sweep_fits` made sure of when the policy loaded."""
-    return action if policy._sweeper is None else policy._sweeper(action, info)
-
-
 def check_acts_by_force(action_mode: str, what: str) -> None:
     """ValueError starting with `what` (what needs it) unless a policy's `action_mode` is force
-    (F2D): the sweep and the US search (:mod:`sonobot.agents.search`) set forces."""
+    (F2D): the assists (:mod:`sonobot.env.assists`) set forces."""
     if action_mode != "force":
         raise ValueError(f"{what}, but the policy's action mode is {action_mode!r}, not 'force'")
 
 
-def check_sweep_fits(sweep: SweepConfig | None, action_mode: str, what: str) -> None:
-    """ValueError naming `what` unless a sweep (None: none) goes with a policy that acts by
-    force (F2D), `action_mode`: the sweep is a force."""
-    if sweep is not None:
-        check_acts_by_force(action_mode, f"{what}: a sweep adds a force")
+SWEEP_FILE = "sweep.json"
+"""What an earlier version kept a policy folder's sweep in."""
 
 
-def load_sweep(path: Path, action_mode: str) -> tuple[SweepConfig | None, Sweeper | None]:
-    """The sweep of the policy folder `path` (None: none) and the Sweeper that applies it,
-    checked to fit a policy acting by `action_mode`."""
-    sweep = read_sweep(path)
-    check_sweep_fits(sweep, action_mode, f"policy {path}")
-    return sweep, (Sweeper(sweep, FORCE_SCALE) if sweep else None)
+def refuse_sweep(path: Path) -> None:
+    """ValueError naming the file if the policy folder `path` holds a sweep.json: a checkpoint
+    holds the policy only, and the sweep is an assist (:mod:`sonobot.env.assists.sweep`)."""
+    file = path / SWEEP_FILE
+    if file.exists():
+        try:
+            settings = {k: v for k, v in json.loads(file.read_text()).items() if k != "format"}
+        except (OSError, ValueError, AttributeError):
+            settings = "its settings"
+        raise ValueError(f"policy folder {path} holds {file.name}: a policy folder holds the policy only; remove the file and "
+                         f"give the sweep as an assist instead: --sweep --sweep-settings '{json.dumps(settings)}'")
 
 
 ENSEMBLE_FILE = "ensemble.json"
@@ -180,15 +176,15 @@ class EnsemblePolicy:
         check_members_fit(self.members)
         self.config = self.members[0].config
         self.sr_path = self.members[0].sr_path
-        self.sweep, self._sweeper = load_sweep(path, self.config.action_mode)
+        refuse_sweep(path)
 
     def make_env(self, render_mode: str | None = None, **overrides):
         """The first member's env stack (see TrainedPolicy.make_env)."""
         return self.members[0].make_env(render_mode=render_mode, **overrides)
 
     def act(self, obs, info=None) -> np.ndarray:
-        """The mean of the members' deterministic actions, with the folder's sweep if it has one."""
-        return swept(self, np.mean([m.predict(obs) for m in self.members], axis=0).astype(np.float32), info)
+        """The mean of the members' deterministic actions; `info` is not read."""
+        return np.mean([m.predict(obs) for m in self.members], axis=0).astype(np.float32)
 
 
 def same_file(a: str | Path | None, b: str | Path | None) -> bool:
@@ -216,10 +212,9 @@ def check_members_fit(members: list[TrainedPolicy]) -> None:
             raise ValueError(f"ensemble member {m.path} does not fit {first.path}: its {', '.join(differ)} differ")
 
 
-def write_ensemble(out: str | Path, members: list[str | Path], sweep: SweepConfig | None = None) -> Path:
+def write_ensemble(out: str | Path, members: list[str | Path]) -> Path:
     """Write the ensemble folder `out` of the checkpoints (or shipped policy names) `members`:
-    each member's model, normalization and run.json in member_K/, their one SR model beside,
-    and `sweep` as its sweep.json if given (a member's own sweep is not carried over).
+    each member's model, normalization and run.json in member_K/, their one SR model beside.
     An ensemble among `members` adds its own members (so a shipped ensemble can be extended).
     Refuses a folder that exists, and members that do not fit, before writing anything."""
     import shutil
@@ -231,7 +226,6 @@ def write_ensemble(out: str | Path, members: list[str | Path], sweep: SweepConfi
     if len(policies) < 2:
         raise ValueError(f"an ensemble needs at least two members, got {len(policies)}")
     check_members_fit(policies)
-    check_sweep_fits(sweep, policies[0].config.action_mode, f"ensemble {out}")
     names = [f"member_{k}" for k in range(len(policies))]
     tmp = out.with_name(out.name + ".partial")
     shutil.rmtree(tmp, ignore_errors=True)
@@ -243,8 +237,6 @@ def write_ensemble(out: str | Path, members: list[str | Path], sweep: SweepConfi
         shutil.copy2(policies[0].sr_path, tmp / "sr.pt")
     (tmp / ENSEMBLE_FILE).write_text(json.dumps({"format": ENSEMBLE_FORMAT, "members": names,
                                                  "made_from": [str(m) for m in members]}, indent=2))
-    if sweep is not None:
-        write_sweep(tmp, sweep)
     tmp.rename(out)
     return out
 

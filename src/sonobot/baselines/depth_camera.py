@@ -220,7 +220,7 @@ class DepthBaselineConfig:
     backoff_margin: float = 2.0
     """Above force_limit + this (N) the probe backs off upward at press_speed."""
     contact_force: float = 0.5
-    """Normal force (N) above which the probe counts as touching (as does the env's in_contact)."""
+    """Normal force (N) above which the probe counts as touching (as does the env's in_contact, read from the F/T force)."""
     servo_gain: float = 0.5
     """Fraction of the remaining position error (measured probe position) commanded per step,
     before the speed bound: the increments fade out near a goal instead of overshooting."""
@@ -571,11 +571,13 @@ class DepthCameraBaseline:
     env's World from the scene camera's pose; the observation itself is ignored. Inputs:
     depth measurements, the known phantom model, and from `info` the robot's own probe
     position (``probe_position``, m, world frame), the F/T reading (``normal_force``, N) and
-    ``in_contact``; never the true target or phantom pose.
+    ``in_contact`` (read from the F/T sensor), all in the sensor part of `info`; never
+    ``info["privileged"]`` (the true target, the phantom's pose).
 
-    The phantom model is `phantom` if given, else the spec of the phantom the World placed
-    (the operator tells the system which phantom is on the table, e.g. for
-    ``phantom="random"``; its pose is unknown and reconstructed).
+    The phantom model is `phantom` if given, else the nominal spec of the phantom the World
+    placed (:meth:`~sonobot.env.scan_env.UltrasoundScanEnv.known_phantom`: the operator tells
+    the system which phantom is on the table, e.g. for ``phantom="random"``; its pose is
+    unknown and reconstructed).
 
     One instance serves many episodes: it restarts when ``info["time_s"]`` does not increase
     (an env reset) or on :meth:`reset`. Sensor noise comes from one generator seeded with
@@ -624,7 +626,7 @@ class DepthCameraBaseline:
         if world is None:
             raise RuntimeError("the env has no world yet: reset it before acting")
         depth, calib = self.camera.capture(world)
-        spec = self.phantom or world.phantom
+        spec = self.phantom or self.env.known_phantom()  # which phantom, not its drawn yaw or stiffness
         rec = reconstruct(calib.back_project(depth), spec, self.config.reconstruction, probe_position)
         self.scans += 1
         self.last_scan = rec

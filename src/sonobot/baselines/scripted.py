@@ -1,5 +1,9 @@
 """A privileged scripted controller: it reads the true target position (no learning).
 
+It is the one thing that acts and reads ``info["privileged"]`` (the true target, the phantom's
+pose, PyBullet's contact and the similarity to the true-pose template: the simulator's state,
+:data:`sonobot.env.scan_env.PRIVILEGED_INFO`); the rest it reads from the sensor part of info.
+
 It drives the same F2D action interface as the agent (a desired contact force, N, world
 frame), so it proves that the task and its success criterion are reachable and bounds
 what a learned policy can do. Phases: fly in a straight line to the surface point above
@@ -8,7 +12,7 @@ surface on, press with the imaging force while servoing laterally onto the targe
 
 The imaging force has integral action on the image: once the probe has sat on a still
 target for ``boost_delay_steps`` with the force settled, a similarity
-(``info["us_similarity"]``) below ``similarity_goal`` raises the normal force step by
+(``info["privileged"]["us_similarity"]``) below ``similarity_goal`` raises the normal force step by
 step, up to ``max_press_boost`` above ``press_force``, and a similarity above it lowers
 it again. On a curved surface (the dome) the flat face, held vertical, couples only
 partly at the nominal force and the image can stay below the success threshold with the
@@ -115,9 +119,9 @@ class ScriptedConfig:
     precisely a policy must place the probe to image (docs/results.md, Table I)."""
     yaw_blind: str = "never"
     """When to steer to where the target would lie were the phantom at yaw 0 (its position,
-    motion and surface otherwise true; ``info["phantom_pose"]`` gives the yaw to undo):
+    motion and surface otherwise true; ``info["privileged"]["phantom_pose"]`` gives the yaw to undo):
     "never" (default), "always", or "unseen", only on phantoms whose yaw no camera can see
-    (``info["phantom_yaw_visible"]`` false: the dome). The dome looks the same at every yaw,
+    (``info["privileged"]["phantom_yaw_visible"]`` false: the dome). The dome looks the same at every yaw,
     so a policy that sees only the camera image cannot tell where its off-centre lesion lies
     better than this controller does: blind, it measures what any RGB-only policy can reach
     there, and "unseen" labels for a learner only what the camera can show
@@ -186,18 +190,28 @@ def _finite_pair(value) -> bool:
             and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value))
 
 
-def _at_yaw_zero(point: np.ndarray, info: dict) -> np.ndarray:
-    """`point` (world) turned about the phantom's vertical axis by minus its yaw."""
-    if "phantom_pose" not in info:
-        raise ValueError("ScriptedConfig.yaw_blind needs info['phantom_pose'] (x, y, yaw) from the env")
-    x, y, yaw = (float(v) for v in info["phantom_pose"])
+def privileged_part(info) -> dict:
+    """``info["privileged"]``; ValueError unless `info` is an env info that holds it."""
+    priv = info.get("privileged") if isinstance(info, dict) else None
+    if not isinstance(priv, dict):
+        raise ValueError("PrivilegedController acts on the simulator's state: act(info) with the env's info, "
+                         "which holds info['privileged'] (the true target and the phantom's pose)")
+    return priv
+
+
+def _at_yaw_zero(point: np.ndarray, priv: dict) -> np.ndarray:
+    """`point` (world) turned about the phantom's vertical axis by minus its yaw (``priv``: info["privileged"])."""
+    if "phantom_pose" not in priv:
+        raise ValueError("ScriptedConfig.yaw_blind needs info['privileged']['phantom_pose'] (x, y, yaw) from the env")
+    x, y, yaw = (float(v) for v in priv["phantom_pose"])
     dx, dy = point[0] - x, point[1] - y
     c, s = math.cos(yaw), math.sin(yaw)
     return np.array([x + c * dx + s * dy, y - s * dx + c * dy, point[2]])
 
 
 class PrivilegedController:
-    """``act(info) -> action``: F2D commands from the env's info (true target position).
+    """``act(info) -> action``: F2D commands from the env's info, its privileged part
+    included (true target position, PyBullet's contact, the true-pose similarity).
 
     One controller follows one env's episodes in order: its only state, the extra
     imaging force, restarts when ``info["time_s"]`` does not increase (a reset) and
@@ -223,11 +237,12 @@ class PrivilegedController:
     def act(self, info: dict) -> np.ndarray:
         """The desired contact force (N, world frame) for the state described by `info`."""
         c = self.config
+        priv = privileged_part(info)
         probe = np.asarray(info["probe_position"], dtype=float)
-        target = np.asarray(info["target_position"], dtype=float) + self._aim
-        blind = c.yaw_blind == "always" or (c.yaw_blind == "unseen" and not info.get("phantom_yaw_visible", True))
+        target = np.asarray(priv["target_position"], dtype=float) + self._aim
+        blind = c.yaw_blind == "always" or (c.yaw_blind == "unseen" and not priv.get("phantom_yaw_visible", True))
         if blind:
-            target = _at_yaw_zero(target, info)
+            target = _at_yaw_zero(target, priv)
         force = np.asarray(info["contact_force"], dtype=float)
         a = np.zeros(3)
         t = info.get("time_s")
@@ -242,13 +257,13 @@ class PrivilegedController:
         self._last_target = target
         e = target - probe
         near = float(np.linalg.norm(e + np.array([0.0, 0.0, -c.aim_below]))) < c.press_distance
-        if info.get("in_contact") or near:
+        if priv.get("in_contact") or near:
             if c.sweep_amplitude and blind and still:
-                e = self._sweep(info, target, force, e)
+                e = self._sweep(info, priv, target, force, e)
             # on the surface: hold the normal force, servo laterally against the measured
             # lateral force (friction, slope of the surface) so the probe goes where it is told
             a[:2] = force[:2] + c.lateral_gain * e[:2]
-            a[2] = -self._normal_force(c.press_force + self._update_boost(info, e, -float(force[2]), still), e)
+            a[2] = -self._normal_force(c.press_force + self._update_boost(info, priv, e, -float(force[2]), still), e)
         else:
             self._restart_boost()
             e = e + np.array([0.0, 0.0, -c.aim_below])
@@ -259,11 +274,11 @@ class PrivilegedController:
             a = a + self.rng.normal(0.0, self.noise_std, 3)
         return np.clip(a, -c.max_force, c.max_force).astype(np.float32)
 
-    def _sweep(self, info: dict, target: np.ndarray, force: np.ndarray, e: np.ndarray) -> np.ndarray:
+    def _sweep(self, info: dict, priv: dict, target: np.ndarray, force: np.ndarray, e: np.ndarray) -> np.ndarray:
         """The lateral error (m, world) the search steers by (see ScriptedConfig.sweep_amplitude):
         onto the target's arc across, sweep_lead along it in the search's direction."""
         c = self.config
-        radial = target[:2] - np.asarray(info["phantom_pose"], dtype=float)[:2]  # blind: the pose is there
+        radial = target[:2] - np.asarray(priv["phantom_pose"], dtype=float)[:2]  # blind: the pose is there
         r = float(np.hypot(*radial))
         tangent = np.array([-radial[1], radial[0]]) / r if r > 1e-3 else np.array([1.0, 0.0])  # world x at the centre
         along = float(-e[:2] @ tangent)  # the probe's place on the arc, from the target
@@ -290,16 +305,17 @@ class PrivilegedController:
         self.press_boost = 0.0
         self._steps_on_target = 0
 
-    def _update_boost(self, info: dict, e: np.ndarray, normal_force: float, still: bool) -> float:
+    def _update_boost(self, info: dict, priv: dict, e: np.ndarray, normal_force: float, still: bool) -> float:
         """Integral action of the image on the normal force (N). Off a still target it
-        restarts; with the force not settled, no image or no similarity in `info` it holds."""
+        restarts; with the force not settled, no image or no similarity in `priv` (the
+        true-pose one) it holds."""
         c = self.config
         if c.boost_mode == "proportional":
-            return self._proportional_boost(info, e)
+            return self._proportional_boost(info, priv, e)
         if not still or float(np.hypot(e[0], e[1])) > c.boost_radius:
             self._restart_boost()
             return 0.0
-        similarity = info.get("us_similarity")
+        similarity = priv.get("us_similarity")
         settled = abs(normal_force - (c.press_force + self.press_boost)) <= c.boost_force_band
         if similarity is None or not info.get("us_coupled", True) or not settled:
             return self.press_boost
@@ -309,10 +325,10 @@ class PrivilegedController:
             self.press_boost = min(c.max_press_boost, max(0.0, self.press_boost + step))
         return self.press_boost
 
-    def _proportional_boost(self, info: dict, e: np.ndarray) -> float:
+    def _proportional_boost(self, info: dict, priv: dict, e: np.ndarray) -> float:
         """boost_mode "proportional": the extra normal force (N) from the current image alone."""
         c = self.config
-        similarity = info.get("us_similarity")
+        similarity = priv.get("us_similarity")
         if similarity is None or not info.get("us_coupled", True) or float(np.hypot(e[0], e[1])) > c.boost_radius:
             return 0.0
         return float(min(c.max_press_boost, max(0.0, c.proportional_gain * (c.similarity_goal - float(similarity)))))

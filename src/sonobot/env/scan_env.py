@@ -4,22 +4,28 @@ Observation: the scene camera's RGB image (uint8, HWC) — the paper's single ob
 or, with ``obs_mode="rgb_force_us"``, a Dict that adds the measured force and the US
 state (Pipeline 2). Action: a desired contact force F_c in [−15, 15]³ N (F2D, default) or
 a probe displacement increment (D2F), world frame. Reward: Eq. 6-9 with a safety penalty
-(:mod:`sonobot.env.task`). Info (every step): the success and safety flags, the force
-and contact state, probe and target positions (m, world), the US similarity, the reward
-terms, path length and time; for analysis and privileged controllers also the phantom's
-pose (``phantom_pose``: x, y in m, yaw in rad), whether a camera can see its yaw
-(``phantom_yaw_visible``: false on the rotationally symmetric dome) and the action applied
-last (``last_action``, env units; zeros after a reset). From the US image alone: where the
-probe sits along its array relative to the template's view (``us_lateral_offset``, a world
-vector in m along the array, zeros without an image) and how far to trust it
-(``us_lateral_match``, the profiles' correlation, 0 without an image;
-:meth:`sonobot.ultrasound.TemplateMatcher.lateral_shift`).
+(:mod:`sonobot.env.task`).
+
+Info, every step: at its top level only what a real system measures or keeps
+(:data:`SENSOR_INFO`: the F/T force, the joint state and the forward-kinematics pose, values
+derived from the US image, time, the safety layer's event, the agent's last action and the
+episode's bookkeeping); everything else under ``info["privileged"]`` (:data:`PRIVILEGED_INFO`:
+the true target, the phantom's pose, PyBullet's contact, the occlusion and push flags, the
+inputs of the reward and of success). Reward and success use privileged state (the
+simulator is the referee); nothing that acts at test time may read it — only the privileged
+controller, named as such (:class:`sonobot.baselines.scripted.PrivilegedController`), and
+training-time targets. Two templates stand behind the US similarity
+(:mod:`sonobot.ultrasound.templates`): the view at the phantom's true yaw and stiffness for
+the reward and success (``info["privileged"]["us_similarity"]``), and a bank over the yaws the
+phantom may lie at, at its nominal stiffness, for what acts (``info["us_similarity"]``,
+``info["us_lateral_offset"]``): the phantom's identity is known, its drawn yaw and stiffness
+are not.
 
 >>> import gymnasium as gym, sonobot.env
 >>> env = gym.make("sonobot/UltrasoundScan-v0")
 >>> obs, info = env.reset(seed=0)
->>> obs.shape, sorted(info)[:4]
-((128, 128, 3), ['contact_force', 'contact_ok', 'imaging', 'in_contact'])
+>>> obs.shape, sorted(info)[:4], "target_position" in info, "target_position" in info["privileged"]
+((128, 128, 3), ['contact_force', 'contact_ok', 'in_contact', 'is_success'], False, True)
 >>> env.close()
 """
 
@@ -35,12 +41,14 @@ import numpy as np
 from gymnasium import spaces
 
 from sonobot.control.surface import FORCE_FRAMES
+from sonobot.env.contact import ContactConfig, ForceContact
 from sonobot.env.task import RewardConfig, SuccessConfig, contact_ok, reward_terms, stable_image
 from sonobot.sim.arm import ArmController, ControllerConfig
 from sonobot.sim.motion import MOTION_KINDS, MotionConfig
 from sonobot.sim.phantoms import PHANTOM_SETS, PhantomSpec, yaw_symmetry
-from sonobot.sim.world import CameraConfig, InterferenceConfig, World, WorldConfig, face_points
-from sonobot.ultrasound import TemplateMatcher, UltrasoundConfig, UltrasoundSimulator, probe_pose_on_surface
+from sonobot.sim.world import CameraConfig, InterferenceConfig, World, WorldConfig
+from sonobot.ultrasound import TEMPLATE_FORCE_N, TemplateBank, TemplateMatcher, UltrasoundConfig, UltrasoundSimulator
+from sonobot.ultrasound.templates import pressed_view, yaw_bank
 from sonobot.utils.blas import single_blas_thread
 
 OBS_MODES: tuple[str, ...] = ("rgb", "rgb_force_us")
@@ -48,10 +56,49 @@ INTERFERENCES: tuple[str, ...] = ("none", "occlusion", "push", "both")
 N_CONTACT_RAYS = 16
 MAX_TEMPLATES = 256
 """Templates kept per env (one per phantom, stiffness and yaw degree seen)."""
-TEMPLATE_FORCE_N = 12.0
-"""Normal force (N) of the template view: the paper's imaging force."""
 US_STATE = ("coupled", "similarity", "coupled_fraction")
-"""Components of the US state vector of obs_mode="rgb_force_us"."""
+"""Components of the US state vector of obs_mode="rgb_force_us" (the similarity: the test-time one, info["us_similarity"])."""
+
+SENSING_VERSION = 2
+"""Version of what the env's info and observation give the acting side; cached results of
+policies and controllers are keyed by it (2: the contact read from the F/T sensor, the US
+similarity and lateral offset against the yaw bank at the nominal stiffness)."""
+
+SENSOR_INFO: dict[str, str] = {
+    "contact_force": "F/T force (N, world frame, 3-vector) the probe applies on the tissue, with the sensor's noise",
+    "normal_force": "the pressing force, minus the F/T force's z component (N, >= 0)",
+    "in_contact": "contact read from the F/T force with hysteresis (sonobot.env.contact.ForceContact)",
+    "joint_positions": "the arm's joint angles (rad, 6)",
+    "probe_position": "probe-face centre (m, world frame) from the arm's forward kinematics",
+    "path_length": "probe path length (m) so far this episode, from the forward kinematics",
+    "us_coupled": "whether the US image shows tissue (coupled contact)",
+    "us_similarity": "relative MI of the US image with the best template of the yaw bank (0 without an image, at most 1)",
+    "us_mi": "MI (nats) of the US image with that template",
+    "us_lateral_offset": "where the probe sits along its array from that template's view (m, world 3-vector; zeros without an image)",
+    "us_lateral_match": "the column profiles' correlation behind us_lateral_offset: how far to trust it (0 without an image)",
+    "contact_ok": "a coupled US image with the measured normal force in the success band",
+    "time_s": "simulated time (s) since the reset",
+    "safety_violation": "the safety layer's stop this step (None: none)",
+    "last_action": "the action applied last (env units; zeros after a reset)",
+    "is_success": "the episode's success so far (bookkeeping for wrappers and Monitor; decided by the referee)",
+    "privileged": "simulator state for the referee and the privileged controller only (PRIVILEGED_INFO)",
+}
+"""The top-level keys of the env's info and what each is: what a real system measures or keeps."""
+
+PRIVILEGED_INFO: dict[str, str] = {
+    "target_position": "the true target surface point (m, world frame)",
+    "phantom_pose": "the phantom's pose: x, y (m, world) and yaw (rad)",
+    "phantom_yaw_visible": "whether a camera can see the phantom's yaw (false on the rotationally symmetric dome)",
+    "in_contact": "PyBullet's noise-free contact of probe and phantom",
+    "occluded": "whether the scene camera's view is blocked now (interference)",
+    "pushing": "whether the robot is being pushed now (interference)",
+    "us_similarity": "relative MI of the US image with the template at the true yaw and stiffness: the success and reward input",
+    "us_mi": "MI (nats) of the US image with that template",
+    "imaging": "the success criterion holds at this step",
+    "reward_terms": "the reward's terms of this step (Eq. 6-9 and the safety penalty)",
+    "initial_distance": "distance (m) from the probe to the true target at the reset",
+}
+"""The keys of ``info["privileged"]`` and what each is."""
 
 
 @dataclass(frozen=True)
@@ -90,6 +137,8 @@ class ScanConfig:
     force_frame: str = "world"
     """Frame of the desired force (F2D): "world" (the paper's) or "surface" (the press along the
     contact normal estimated from the measured force, :class:`~sonobot.sim.arm.ControllerConfig`)."""
+    contact: ContactConfig = field(default_factory=ContactConfig)
+    """Thresholds of the contact read from the F/T force (info["in_contact"])."""
     yaw_range_deg: float = 20.0
     """The phantom's yaw is drawn uniformly in ±yaw_range_deg (degrees) at every reset. 0 places
     every phantom square to the table with the same draws otherwise (its position is
@@ -159,6 +208,8 @@ class UltrasoundScanEnv(gym.Env):
         self.arm: ArmController | None = None
         self._us_sims: dict[tuple, UltrasoundSimulator] = {}
         self._matchers: dict[tuple, TemplateMatcher] = {}
+        self._banks: dict[tuple, TemplateBank] = {}
+        self._contact = ForceContact(c.contact)
         self.us_image = np.zeros(self.us_config.image_shape, dtype=np.uint8)
         self._force_trace: list[float] = []
 
@@ -177,7 +228,7 @@ class UltrasoundScanEnv(gym.Env):
         return self._us_sims[key]
 
     def _matcher(self) -> TemplateMatcher:
-        """The template of this episode.
+        """The referee's template of this episode (privileged: it needs the true pose).
 
         The template is the view a probe with the env's orientation (lateral axis along
         world x, i.e. at minus the phantom's yaw in the phantom frame) gets when it presses
@@ -190,17 +241,30 @@ class UltrasoundScanEnv(gym.Env):
         if key not in self._matchers:
             if len(self._matchers) >= MAX_TEMPLATES:  # random stiffness/yaw: bound the cache
                 self._matchers.pop(next(iter(self._matchers)))
-            sim = self._us_sim()
-            c = spec.target_center
-            indent = TEMPLATE_FORCE_N / spec.stiffness_n_per_m
-            pose = probe_pose_on_surface(spec, float(c[0]), float(c[1]), yaw=math.radians(yaw_deg), indent_m=indent)
-            contact = spec.face_contact(face_points(pose[:3, 3], pose[:3, :3], N_CONTACT_RAYS))
-            tmpl = sim.image(pose, contact, TEMPLATE_FORCE_N)
-            self._matchers[key] = TemplateMatcher(tmpl)
+            self._matchers[key] = TemplateMatcher(pressed_view(self._us_sim(), yaw_deg, TEMPLATE_FORCE_N, N_CONTACT_RAYS, spec))
         return self._matchers[key]
 
+    def known_phantom(self) -> PhantomSpec:
+        """The spec of the phantom on the table as a real system knows it: which phantom it is
+        (its geometry and interior), at the stiffness it is made with; not its drawn yaw or
+        stiffness (``stiffness_range``)."""
+        name = self.world.phantom.name
+        for spec in self.world_config.candidate_phantoms():
+            if spec.name == name:
+                return spec
+        raise RuntimeError(f"the phantom {name!r} on the table is none of the env's candidates")  # World.reset draws from them
+
+    def _bank(self) -> TemplateBank:
+        """The test-time templates of this phantom: views over ±yaw_range_deg at its nominal
+        stiffness (:func:`sonobot.ultrasound.templates.yaw_bank`); no true pose enters them."""
+        spec = self.known_phantom()
+        key = (spec.name, spec.shape, spec.size, spec.regions, spec.stiffness)
+        if key not in self._banks:
+            self._banks[key] = yaw_bank(self._us_sim(), spec, self.cfg.yaw_range_deg, TEMPLATE_FORCE_N, N_CONTACT_RAYS)
+        return self._banks[key]
+
     def _measure(self) -> dict[str, Any]:
-        """Contact, US image, similarity from the current simulator state."""
+        """Contact, US image, similarities from the current simulator state."""
         w = self.world
         force = self.arm.force
         normal = max(0.0, -float(force[2]))
@@ -212,17 +276,20 @@ class UltrasoundScanEnv(gym.Env):
                 sim.image(T_probe, contact, normal, out=self.us_image, validate=False)
                 matcher = self._matcher()
                 mi = float(matcher.similarity(self.us_image))
-                shift, match = matcher.lateral_shift(self.us_image)
+                seen = self._bank().match(self.us_image)
             similarity = min(1.0, mi / matcher.self_similarity) if matcher.self_similarity > 0 else 0.0
             # the target's view lies `shift` columns over, so the probe sits -shift columns along its array
-            lateral = (-shift * self.us_config.pixel_spacing_m[1]) * T_probe[:3, 0]
+            lateral = (-seen.shift * self.us_config.pixel_spacing_m[1]) * T_probe[:3, 0]
+            seen_similarity, seen_mi, match = seen.similarity, seen.mi, seen.correlation
         else:
             self.us_image[...] = 0
-            mi = similarity = match = 0.0
+            mi = similarity = seen_similarity = seen_mi = match = 0.0
             lateral = np.zeros(3)  # not NaN: the env checkers compare infos for equality
         probe, target = self.arm.position.copy(), w.target_position()  # read once per step
         return {"force": force, "normal": normal, "contact": contact, "coupled": coupled, "similarity": similarity, "mi": mi,
-                "lateral": lateral, "match": match, "probe": probe, "target": target, "distance": float(np.linalg.norm(probe - target))}
+                "seen_similarity": seen_similarity, "seen_mi": seen_mi, "lateral": lateral, "match": match,
+                "in_contact": self._contact.update(force), "probe": probe, "target": target,
+                "distance": float(np.linalg.norm(probe - target))}
 
     def _observation(self, m: dict[str, Any]):
         # the render is a view into the RGBA buffer; a contiguous copy (~10 us) pickles ~10x
@@ -230,32 +297,43 @@ class UltrasoundScanEnv(gym.Env):
         self._frame = np.ascontiguousarray(self.world.render())
         if self.cfg.obs_mode == "rgb":
             return self._frame
-        us = np.array([float(m["coupled"]), m["similarity"], float(np.mean(m["contact"]))], dtype=np.float32)
+        us = np.array([float(m["coupled"]), m["seen_similarity"], float(np.mean(m["contact"]))], dtype=np.float32)
         return {"image": self._frame, "force": np.clip(m["force"], -100, 100).astype(np.float32), "us": np.clip(us, 0, 10)}
 
     def _info(self, m: dict[str, Any], terms: dict[str, float], violation: str | None) -> dict[str, Any]:
-        return {
-            "is_success": self._succeeded,
-            "contact_force": np.asarray(m["force"], dtype=float).copy(),
-            "normal_force": m["normal"],
-            "in_contact": self.world.in_contact(),
-            "us_coupled": m["coupled"],
-            "probe_position": m["probe"],
+        """The step's info: :data:`SENSOR_INFO` at the top, :data:`PRIVILEGED_INFO` under "privileged"."""
+        w = self.world
+        privileged = {
             "target_position": m["target"],
-            "phantom_pose": np.array([*self.world.phantom_position[:2], self.world.phantom_yaw]),
+            "phantom_pose": np.array([*w.phantom_position[:2], w.phantom_yaw]),
             "phantom_yaw_visible": self._yaw_visible,
-            "last_action": self._last_action,  # replaced, never changed in place
+            "in_contact": w.in_contact(),
+            "occluded": bool(w.occluded),
+            "pushing": bool(w.pushing),
             "us_similarity": m["similarity"],
             "us_mi": m["mi"],
+            "imaging": self._imaging,
+            "reward_terms": terms,
+            "initial_distance": self._initial_distance,
+        }
+        return {
+            "contact_force": np.asarray(m["force"], dtype=float).copy(),
+            "normal_force": m["normal"],
+            "in_contact": m["in_contact"],
+            "joint_positions": w.joint_state()[0],
+            "probe_position": m["probe"],
+            "path_length": self._path_length,
+            "us_coupled": m["coupled"],
+            "us_similarity": m["seen_similarity"],
+            "us_mi": m["seen_mi"],
             "us_lateral_offset": m["lateral"],
             "us_lateral_match": m["match"],
-            "reward_terms": terms,
-            "path_length": self._path_length,
-            "initial_distance": self._initial_distance,
-            "safety_violation": violation,
-            "time_s": self._steps / self.cfg.agent_hz,
-            "imaging": self._imaging,
             "contact_ok": bool(self._window_ok[-1]) if self._window_ok else False,
+            "time_s": self._steps / self.cfg.agent_hz,
+            "safety_violation": violation,
+            "last_action": self._last_action,  # replaced, never changed in place
+            "is_success": self._succeeded,
+            "privileged": privileged,
         }
 
     # ------------------------------------------------------------------ gym API
@@ -274,6 +352,7 @@ class UltrasoundScanEnv(gym.Env):
         self._path_length = 0.0
         self._last_action = np.zeros(3)
         self._force_trace = []
+        self._contact.reset()
         m = self._measure()
         self._initial_distance = m["distance"]
         terms = reward_terms(self.cfg.reward, self._initial_distance, False, 0.0, 0.0, False)

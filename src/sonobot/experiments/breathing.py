@@ -42,7 +42,7 @@ def run_traces(policy, motion: str, seed: int, seconds: float) -> list[dict]:
         done = terminated or truncated
         success |= bool(info["is_success"])
         rows.append({"case": motion, "seed": seed, "t": info["time_s"], "normal_force": info["normal_force"],
-                     "probe_z": float(info["probe_position"][2]), "surface_z": float(info["target_position"][2]),
+                     "probe_z": float(info["probe_position"][2]), "surface_z": float(info["privileged"]["target_position"][2]),
                      "imaging": int(success and info["contact_ok"]), "safety": info["safety_violation"] or ""})
     env.close()
     return rows

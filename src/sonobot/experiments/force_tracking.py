@@ -63,9 +63,9 @@ def run_case(motion: MotionConfig, seed: int, seconds: float, controller: Contro
         trace.append((world.t, -float(arm.force[2]), float(arm.position[2]), float(world.target_position()[2]), float(world.in_contact())))
 
     world.step = recording_step
-    info = {"in_contact": False}
-    for _ in range(int(round(seconds * arm.config.agent_hz))):
-        info.update(probe_position=arm.position, target_position=world.target_position(), contact_force=arm.force, in_contact=world.in_contact())
+    for _ in range(int(round(seconds * arm.config.agent_hz))):  # the info the privileged controller reads, in the env's layout
+        info = {"probe_position": arm.position, "contact_force": arm.force,
+                "privileged": {"target_position": world.target_position(), "in_contact": world.in_contact()}}
         arm.apply(policy.act(info))
     world.close()
     t, f, z, zs, contact = (np.array(v) for v in zip(*trace))

@@ -4,11 +4,10 @@ Cells: phantoms 1-3 and the spine, each under Static, Interference-Static, Moved
 Interference-Moved. "Moved" is the env's ``motion="moving"`` (drift and shifts by hand);
 "Interference" is the paper's anthropogenic camera occlusion (``interference="occlusion"``;
 ``--interference both`` adds pushes on the robot). Ours is the trained policy (default: the
-shipped one) on F2D, its command finished by the search on the US similarity with
-``--us-search`` (:mod:`sonobot.agents.search`), centred by the US image with ``--us-centre``
-(:mod:`sonobot.agents.centre`), eased on a slope with ``--ease-press``
-(:mod:`sonobot.agents.ease`) and scaled up across the array with ``--across-gain``
-(:mod:`sonobot.agents.across`), and its force command taken in the surface's frame with
+shipped one) on F2D, its command finished by the assists (:mod:`sonobot.env.assists`): a
+sweep with ``--sweep``, the search on the US similarity with ``--us-search``, centred by the US
+image with ``--us-centre``, eased on a slope with ``--ease-press`` and scaled up across the
+array with ``--across-gain``, and its force command taken in the surface's frame with
 ``--force-frame surface`` (:mod:`sonobot.control.surface`); the baseline is
 :class:`sonobot.baselines.depth_camera.DepthCameraBaseline` (calibrated depth camera, model
 fit, D2F approach and press). Every cell runs the same seeded trials (seeds seed .. seed+N-1)
@@ -18,7 +17,8 @@ and ``results/robustness_episodes.csv``. Per-cell results are cached in ``--cach
 interrupted run resumes; the cache is keyed by the policy's path and the digest of its files, so a
 policy retrained or replaced at the same path runs again (and by the settings of what finishes
 its command, so ours with the eased press, the centring or the search is cached apart); cells whose
-phantom moves are keyed by the motion model's version too (:data:`sonobot.sim.motion.MOTION_VERSION`).
+phantom moves are keyed by the motion model's version too (:data:`sonobot.sim.motion.MOTION_VERSION`), and every
+cell by the version of what the env's sensors give the acting side (:data:`sonobot.env.scan_env.SENSING_VERSION`).
 """
 
 from __future__ import annotations
@@ -45,9 +45,8 @@ PAPER_TABLE_I = "ours 60-100%, baseline (Ensenso N35) 50-80% per cell (paper Tab
 
 
 def add_arguments(parser) -> None:
-    from sonobot.agents.finishers import add_finisher_arguments
+    from sonobot.agents.finishers import SEARCH_HELP, add_finisher_arguments
     from sonobot.agents.policy import POLICY_HELP
-    from sonobot.agents.search import SEARCH_HELP
 
     parser.add_argument("--trials", type=int, default=30, help="trials per cell and method (paper: >= 30 asked)")
     parser.add_argument("--seed", type=int, default=5000, help="seed of the first trial of every cell")
@@ -64,17 +63,17 @@ def add_arguments(parser) -> None:
     parser.add_argument("--cache-dir", default="runs/robustness", help="per-cell results (re-run to resume)")
 
 
-def run_cell(method: str, phantom: str, options: dict, trials: int, seed: int, policy, finishers: tuple = ()) -> tuple[dict, list]:
-    """One cell: the summary and the episode results. `finishers`: what finishes ours' command
-    (:func:`sonobot.agents.search.searching_act`)."""
+def run_cell(method: str, phantom: str, options: dict, trials: int, seed: int, policy, assists: list = ()) -> tuple[dict, list]:
+    """One cell: the summary and the episode results. `assists`: the list of assists that
+    finish ours' command (:func:`sonobot.env.assists.apply_assists`)."""
     import gymnasium as gym
 
-    from sonobot.agents.search import searching_act
+    from sonobot.env.assists import apply_assists
     from sonobot.evaluation import evaluate
 
     if method == "ours":
-        env = policy.make_env(phantom=phantom, terminate_on_success=True, **options)
-        act = searching_act(policy.act, *finishers)
+        env = apply_assists(policy.make_env(phantom=phantom, terminate_on_success=True, **options), list(assists))
+        act = policy.act
     else:
         import sonobot.env  # noqa: F401
         from sonobot.baselines.depth_camera import DepthCameraBaseline
@@ -107,8 +106,8 @@ def markdown_table(rows: list[dict]) -> str:
 def run(args) -> int:
     from dataclasses import asdict
 
-    from sonobot.agents.finishers import finisher_configs, finisher_settings, make_finishers
-    from sonobot.env.scan_env import ScanConfig
+    from sonobot.agents.finishers import assist_list, finisher_configs, finisher_settings
+    from sonobot.env.scan_env import SENSING_VERSION, ScanConfig
     from sonobot.sim.motion import MOTION_VERSION
 
     if args.trials < 1:
@@ -122,19 +121,19 @@ def run(args) -> int:
         raise ValueError(f"--force-frame {args.force_frame} sets ours' force control (the baseline is D2F): add ours to --methods")
     default_yaw = args.yaw_range_deg == ScanConfig().yaw_range_deg
     ScanConfig(yaw_range_deg=args.yaw_range_deg)  # refuses a bad range before any policy loads
-    policy, who, identity = None, {"baseline": "depth-camera"}, {"baseline": "depth-camera"}
+    policy, who, identity = None, {"baseline": "depth-camera"}, {"baseline": f"depth-camera:sensing{SENSING_VERSION}"}
     if "ours" in args.methods:
         from sonobot.agents.policy import check_acts_by_force, policy_digest, policy_or_shipped
 
         policy = policy_or_shipped(args.policy)
         who["ours"] = str(policy.path)
-        identity["ours"] = f"{policy.path}:{policy_digest(policy)}"  # a policy replaced at its path runs again
+        identity["ours"] = f"{policy.path}:{policy_digest(policy)}:sensing{SENSING_VERSION}"  # a policy replaced at its path runs again
         if finish:  # and one finished otherwise is another method
             identity["ours"] += ":" + json.dumps(finish, sort_keys=True)
         if surface:  # so is one on another force control
             check_acts_by_force(policy.config.action_mode, f"--force-frame {args.force_frame} sets the frame of a desired force (policy {policy.path})")
             identity["ours"] += f":force_frame={args.force_frame}"
-    finishers = make_finishers(policy, configs)  # none without ours: refused above
+    assists = assist_list(configs)  # none without ours: refused above
     tags = {m: hashlib.sha1(i.encode()).hexdigest()[:8] for m, i in identity.items()}  # one cache entry per policy
     cache = Path(args.cache_dir)
     cache.mkdir(parents=True, exist_ok=True)
@@ -154,7 +153,7 @@ def run(args) -> int:
                 from_cache += cached is not None
                 if cached is None:
                     cell_options = dict(options, force_frame=args.force_frame) if method == "ours" and surface else options
-                    summary, results = run_cell(method, phantom, cell_options, args.trials, args.seed, policy, finishers)
+                    summary, results = run_cell(method, phantom, cell_options, args.trials, args.seed, policy, assists)
                     cached = {"summary": summary, "episodes": [asdict(r) for r in results], "policy": who[method], "machine": here}
                     write_json(key, cached)
                 s = cached["summary"]

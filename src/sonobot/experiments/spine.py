@@ -5,7 +5,7 @@ builds it from the phantom, as for the lesions). The trained policy is evaluated
 retraining (default: the shipped one, trained on phantom 1), and optionally a policy
 retrained on the spine (``--retrained CKPT`` from ``sonobot train --phantom spine``).
 ``--us-search`` adds the policy not retrained with the search on the US similarity of
-:mod:`sonobot.agents.search` finishing its command. Writes ``results/spine.json`` (success
+:mod:`sonobot.env.assists.search` finishing its command. Writes ``results/spine.json`` (success
 rate etc. per policy), ``results/spine_episodes.csv`` (one row per policy and episode) and
 ``results/spine.png`` (the US image at the first success of a few episodes, beside the
 template).
@@ -39,9 +39,8 @@ def on_target_radius_mm() -> float:
 
 
 def add_arguments(parser) -> None:
+    from sonobot.agents.finishers import BY_NAME, SEARCH_HELP
     from sonobot.agents.policy import POLICY_HELP
-    from sonobot.agents.finishers import BY_NAME
-    from sonobot.agents.search import SEARCH_HELP
 
     parser.add_argument("--policy", default=None, help=f"the policy not retrained on the spine: a {POLICY_HELP}")
     parser.add_argument("--retrained", default=None, help="a policy trained on the spine phantom (optional)")
@@ -54,13 +53,15 @@ def add_arguments(parser) -> None:
 
 def evaluate_on_spine(policy, episodes: int, seed: int, examples: int, search=None) -> tuple[dict, list, list[np.ndarray], np.ndarray]:
     """Summary over seeded episodes, their results (``EpisodeResult``), the US image at the
-    first success of the first `examples` successful episodes, and the template. `search`: a
-    :class:`sonobot.agents.search.USSearch` applied to the policy's actions (None: none)."""
-    from sonobot.agents.search import searching_act
+    first success of the first `examples` successful episodes, and the template. `search`: the
+    :class:`sonobot.env.assists.SearchConfig` of a search finishing the policy's command (None: none)."""
+    from sonobot.env.assists import USSearch
     from sonobot.evaluation import EpisodeResult, run_episode, summarize
 
     env = policy.make_env(phantom=PHANTOM, terminate_on_success=True)
-    act = searching_act(policy.act, search)
+    if search is not None:
+        env = USSearch(env, search)
+    act = policy.act
     images: list[np.ndarray] = []
     results: list[EpisodeResult] = []
     for k in range(episodes):
@@ -110,7 +111,6 @@ def plot(panels: dict[str, list[np.ndarray]], template: np.ndarray, path: Path) 
 def run(args) -> int:
     from sonobot.agents.policy import load_policy, policy_or_shipped
     from sonobot.agents.finishers import BY_NAME
-    from sonobot.agents.search import search_for
     from sonobot.evaluation import results_rows
 
     if args.episodes < 1 or args.examples < 0:
@@ -119,7 +119,7 @@ def run(args) -> int:
     base = policy_or_shipped(args.policy)
     runs = {"not retrained": (base, None)}
     if args.us_search:
-        runs["not retrained + US search"] = (base, search_for(base, config))
+        runs["not retrained + US search"] = (base, config)
     if args.retrained:
         runs["retrained"] = (load_policy(args.retrained), None)
     summary, panels, template, episodes = {}, {}, None, []
@@ -128,7 +128,7 @@ def run(args) -> int:
         episodes += [{"policy": name, **row} for row in results_rows(results)]
         summary[name] = {**s, "policy": str(policy.path), "trained_on": policy.config.env_options.get("phantom", "phantom1")}
         if search is not None:
-            summary[name]["us_search"] = asdict(search.config)
+            summary[name]["us_search"] = asdict(search)
         panels[name] = images
         print(f"{name:<26} success {100 * s['success_rate']:5.1f}% (on the target vertebra {100 * s['on_target_rate']:5.1f}%)  "
               f"efficiency {s['efficiency_mean']}  violations {s['safety_violations']}  "

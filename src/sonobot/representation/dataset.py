@@ -17,21 +17,24 @@ frame_episode       (F,) int64      episode id of the frame
 frame_step          (F,) int32      agent step of the frame (0 = the reset frame)
 force               (F, 3) f4       measured contact force (N, world frame) at the frame
 normal_force        (F,) f4         normal (pressing) force (N, >= 0) at the frame
-in_contact          (F,) bool       probe touches the phantom
+in_contact          (F,) bool       probe touches the phantom (as the F/T sensor reads it)
 us_coupled          (F,) bool       a US image exists (acoustic coupling)
-us_similarity       (F,) f4         mutual information (nats) of US image and template
-probe_offset        (F, 3) f4       probe position minus target position (m, world frame);
+us_similarity       (F,) f4         relative MI of the US image with the env's test-time
+                                    template (info["us_similarity"])
+probe_offset        (F, 3) f4       probe position minus the true target position (m, world
+                                    frame; info["privileged"], a training-time target);
                                     NaN if the env gave no positions or the chunk predates
                                     the key (read as NaN then)
 yaw_feature         (F, 3) f4       the phantom's yaw ψ as (sin kψ, cos kψ, k), k its order of
-                                    symmetry about z (2 for the boxes); (0, 0, 0) where every
+                                    symmetry about z (2 for the boxes; info["privileged"]);
+                                    (0, 0, 0) where every
                                     yaw looks the same (the dome: nothing to see); NaN if the
                                     env gave no phantom pose or the chunk predates the key
 t_frame             (N,) int64      index (in this chunk) of I_t; I_{t+1} is t_frame + 1
 action              (N, 3) f4       action taken at t (env units: desired force, N)
 reward              (N,) f4         reward R_t of the step t -> t+1
-reward_safety       (N,) f4         its safety-penalty term (<= 0; info["reward_terms"]
-                                    ["safety"], 0 if the env reports no terms)
+reward_safety       (N,) f4         its safety-penalty term (<= 0; info["privileged"]
+                                    ["reward_terms"]["safety"], 0 if the env reports none)
 terminated          (N,) bool       the step ended the episode (safety stop or success)
 episode_id          (E,) int64      ids of the chunk's episodes, in order
 episode_policy      (E,) str        behaviour policy kind of each episode
@@ -63,10 +66,11 @@ EPISODE_KEYS: tuple[str, ...] = ("episode_id", "episode_policy")
 CHUNK_KEYS: tuple[str, ...] = FRAME_KEYS + TRANSITION_KEYS + EPISODE_KEYS
 
 INFO_KEYS: tuple[str, ...] = ("contact_force", "normal_force", "in_contact", "us_coupled", "us_similarity")
-"""Keys every env ``info`` must carry for collection."""
+"""Keys every env ``info`` must carry at its top level for collection."""
 
 OFFSET_INFO_KEYS: tuple[str, str] = ("probe_position", "target_position")
-"""Info keys of the probe-target offset a frame records when the env gives both (NaN otherwise)."""
+"""Info keys of the probe-target offset a frame records when the env gives both (NaN otherwise):
+the probe's at the top level, the target's under ``info["privileged"]``."""
 
 ADDED_KEYS: dict[str, int] = {"probe_offset": 3, "yaw_feature": 3}
 """Frame keys added after the first datasets were collected, with their widths: a chunk
@@ -119,12 +123,14 @@ class EpisodeRecorder:
         f["in_contact"].append(bool(info["in_contact"]))
         f["us_coupled"].append(bool(info["us_coupled"]))
         f["us_similarity"].append(float(info["us_similarity"]))
-        if all(k in info for k in OFFSET_INFO_KEYS):
-            offset = np.asarray(info["probe_position"], dtype=np.float64).reshape(3) - np.asarray(info["target_position"], dtype=np.float64).reshape(3)
+        privileged = info.get("privileged", {})  # training-time targets: the simulator's state
+        probe_key, target_key = OFFSET_INFO_KEYS
+        if probe_key in info and target_key in privileged:
+            offset = np.asarray(info[probe_key], dtype=np.float64).reshape(3) - np.asarray(privileged[target_key], dtype=np.float64).reshape(3)
         else:
             offset = np.full(3, np.nan)
         f["probe_offset"].append(offset.astype(np.float32))
-        f["yaw_feature"].append(yaw_feature(info.get("phantom_pose"), self.yaw_order))
+        f["yaw_feature"].append(yaw_feature(privileged.get("phantom_pose"), self.yaw_order))
 
     def start(self, obs: Any, info: dict[str, Any]) -> None:
         """Record the reset frame."""
@@ -138,7 +144,7 @@ class EpisodeRecorder:
             raise RuntimeError("EpisodeRecorder.step called before start")
         self._transitions["action"].append(np.asarray(action, dtype=np.float32).reshape(-1))
         self._transitions["reward"].append(float(reward))
-        self._transitions["reward_safety"].append(float(info.get("reward_terms", {}).get("safety", 0.0)))
+        self._transitions["reward_safety"].append(float(info.get("privileged", {}).get("reward_terms", {}).get("safety", 0.0)))
         self._transitions["terminated"].append(bool(terminated))
         self._frame(obs, info)
 

@@ -40,6 +40,7 @@ force the controller holds and with the phantom's actual stiffness
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -269,6 +270,58 @@ class TemplateMatcher:
         template itself (below 1: the interpolated histogram spreads even a perfect match)."""
         h_i, h_t, h_j = self.entropies(image)
         return 2.0 * _mi(h_i, h_t, h_j) / (h_i + h_t) if h_i + h_t > 0 else 0.0
+
+
+class BankMatch(NamedTuple):
+    """The best match of an image in a :class:`TemplateBank`."""
+
+    similarity: float
+    """MI with the best template relative to that template's MI with itself, at most 1 (0 for a black frame)."""
+    mi: float
+    """MI (nats) with the best template."""
+    shift: int
+    """:meth:`TemplateMatcher.lateral_shift` against the best template (columns)."""
+    correlation: float
+    """The correlation of that shift (in [-1, 1]; 0: no reading)."""
+    yaw_deg: float
+    """The yaw (degrees) of the best template."""
+
+
+class TemplateBank:
+    """Several templates of one target (e.g. over the yaws a phantom may lie at): an image
+    matches the one it is most similar to, relative to each template's MI with itself.
+
+    matchers: one :class:`TemplateMatcher` per template, all of one image shape; yaws_deg: the
+    yaw (degrees) of each, reported with the match.
+
+    >>> t = np.repeat(np.arange(0, 256, 2, dtype=np.uint8)[:, None], 128, 1)
+    >>> lesion = t.copy(); lesion[40:80, 30:90] = 0
+    >>> bank = TemplateBank([TemplateMatcher(t), TemplateMatcher(lesion)], [-5.0, 5.0])
+    >>> m = bank.match(lesion)
+    >>> round(m.similarity, 3), m.yaw_deg
+    (1.0, 5.0)
+    """
+
+    def __init__(self, matchers, yaws_deg) -> None:
+        self.matchers = list(matchers)
+        self.yaws_deg = [float(y) for y in yaws_deg]
+        if not self.matchers or len(self.matchers) != len(self.yaws_deg):
+            raise ValueError(f"a TemplateBank needs one yaw per template and at least one template, got {len(self.matchers)} and {len(self.yaws_deg)}")
+        if any(not isinstance(m, TemplateMatcher) or m.shape != self.matchers[0].shape for m in self.matchers):
+            raise ValueError("a TemplateBank's templates must be TemplateMatchers of one image shape")
+        self.shape = self.matchers[0].shape
+
+    def match(self, image: np.ndarray) -> BankMatch:
+        """The template `image` is most similar to (relative MI; the first of equals), and the
+        image's lateral shift against it."""
+        best, best_rel, best_mi = 0, -1.0, 0.0
+        for k, m in enumerate(self.matchers):
+            mi = m.similarity(image)
+            rel = mi / m.self_similarity if m.self_similarity > 0 else 0.0
+            if rel > best_rel:
+                best, best_rel, best_mi = k, rel, mi
+        shift, corr = self.matchers[best].lateral_shift(image)
+        return BankMatch(min(1.0, best_rel), best_mi, shift, corr, self.yaws_deg[best])
 
 
 COUPLED_NEAR_FIELD = 0.125

@@ -5,6 +5,15 @@ default template is the simulator's own image at the target view (:func:`templat
 vertical above the target centre, lateral axis along phantom x, pressed in by the indentation
 of `TEMPLATE_FORCE_N`), the same tissue the agent will scan, as a reference scan of the
 patient would be; a user can load their own image with :func:`load_template`.
+
+Two templates serve the environment (:class:`sonobot.env.scan_env.UltrasoundScanEnv`):
+
+* :func:`pressed_view` at the phantom's true yaw and stiffness: the referee's template, behind
+  the reward and the success criterion (privileged: it needs the true pose);
+* :func:`yaw_bank`, the views over a grid of yaws at the phantom's nominal stiffness: what a
+  real system that knows which phantom lies on the table, but neither how it was turned nor
+  how stiff it is today, can compare its image with (behind everything that acts at test time;
+  :class:`sonobot.ultrasound.similarity.TemplateBank`).
 """
 
 from __future__ import annotations
@@ -16,10 +25,15 @@ import numpy as np
 
 from sonobot.sim.phantoms import PhantomSpec, get_phantom
 from sonobot.ultrasound.config import UltrasoundConfig
+from sonobot.ultrasound.similarity import TemplateBank, TemplateMatcher
 from sonobot.ultrasound.simulator import UltrasoundSimulator, probe_pose_on_surface
 
-TEMPLATE_FORCE_N = 8.0
-"""Normal force (N) of the template view: well inside the saturated coupling range."""
+TEMPLATE_FORCE_N = 12.0
+"""Normal force (N) of every template view: the paper's imaging force (~12 N), the force the
+privileged controller holds; well inside the saturated coupling range. The one place it is set."""
+BANK_STEP_DEG = 5.0
+"""Spacing (degrees) of the yaws of :func:`yaw_bank`: the view of a bank entry is at most
+2.5° off the probe's true yaw."""
 
 
 def pressed_pose(
@@ -68,6 +82,42 @@ def template(
     sim = UltrasoundSimulator(phantom, config, seed=seed)
     contact = np.ones(sim.config.contact_rays, dtype=bool)
     return sim.image(template_pose(sim.phantom, normal_force, yaw=yaw), contact, normal_force)
+
+
+def pressed_view(sim: UltrasoundSimulator, yaw_deg: float, normal_force: float = TEMPLATE_FORCE_N, rays: int = 16,
+                 spec: PhantomSpec | None = None) -> np.ndarray:
+    """The image (H, W) uint8 that the env's probe gets pressing the phantom `spec` (default:
+    `sim`'s; its stiffness sets the indentation) on the target with `normal_force` N, its
+    lateral axis at `yaw_deg` degrees in the phantom frame (minus the phantom's yaw for the
+    env's probe, whose array lies along world x): vertical above the target centre, pressed in
+    by normal_force / stiffness, the face's coupling read at `rays` points across it as the env
+    reads it."""
+    from sonobot.sim.world import face_points
+
+    spec = spec or sim.phantom
+    c = spec.target_center
+    pose = probe_pose_on_surface(spec, float(c[0]), float(c[1]), yaw=math.radians(yaw_deg), indent_m=normal_force / spec.stiffness_n_per_m)
+    contact = spec.face_contact(face_points(pose[:3, 3], pose[:3, :3], rays))
+    return sim.image(pose, contact, normal_force)
+
+
+def bank_yaws(yaw_range_deg: float, step_deg: float = BANK_STEP_DEG) -> np.ndarray:
+    """The yaws (degrees) of a bank over ±`yaw_range_deg`: evenly spaced at most `step_deg`
+    apart, both ends included (one yaw, 0, for a range of 0)."""
+    if not (math.isfinite(yaw_range_deg) and 0 <= yaw_range_deg <= 180 and math.isfinite(step_deg) and step_deg > 0):
+        raise ValueError(f"a yaw bank needs yaw_range_deg in [0, 180] and step_deg > 0 degrees, got {yaw_range_deg!r}, {step_deg!r}")
+    n = int(math.ceil(2 * yaw_range_deg / step_deg - 1e-9))
+    return np.linspace(-yaw_range_deg, yaw_range_deg, n + 1)
+
+
+def yaw_bank(sim: UltrasoundSimulator, spec: PhantomSpec, yaw_range_deg: float, normal_force: float = TEMPLATE_FORCE_N,
+             rays: int = 16, step_deg: float = BANK_STEP_DEG) -> TemplateBank:
+    """The :class:`TemplateBank` of :func:`pressed_view` at every yaw of :func:`bank_yaws`
+    over ±`yaw_range_deg` (the range the phantom may be turned by, a prior a real system
+    knows, not the yaw drawn), on the phantom `spec`: pass its nominal spec (the stiffness it
+    is made with, not the one drawn for the episode), and no true pose enters the bank."""
+    yaws = bank_yaws(yaw_range_deg, step_deg)
+    return TemplateBank([TemplateMatcher(pressed_view(sim, float(y), normal_force, rays, spec)) for y in yaws], yaws)
 
 
 def load_template(path: str | Path, config: UltrasoundConfig | None = None) -> np.ndarray:

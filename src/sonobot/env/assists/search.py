@@ -37,18 +37,16 @@ This search reads the one number of it that the env reports, the similarity to t
   the probe slides at most ~25 mm/s under the lateral bound, and at the ungrown rate it
   swung ±8-9 mm however far the set-point swung (a tuning trace, session 21).
 
-It reads neither the target nor the phantom's pose: only the contact, the probe's position
-(the arm's forward kinematics), the time and the similarity, all in ``info``. Every setting
+It reads neither the target nor the phantom's pose: only the contact (read from the F/T
+sensor), the probe's position (the arm's forward kinematics), the time and the similarity
+(to the env's test-time yaw bank), all in the sensor part of ``info``. Every setting
 was chosen on tuning seeds 9000-9099 of the spine (``results/us_search_s20/tuning/``,
 ``results/us_search_s21/tuning/``), not on the seeds it is reported on (docs/results.md, "A
 search on the US similarity"). On a moving
 phantom it would hold the centre still while the phantom moves: it is meant for still ones.
 
->>> import numpy as np
->>> search = USSearch(SearchConfig(), force_scale=15.0)
->>> info = {"in_contact": False, "time_s": 0.1, "probe_position": np.zeros(3), "us_similarity": 0.0}
->>> search(np.array([0.1, 0.2, -0.8], np.float32), info).tolist() == np.float32([0.1, 0.2, -0.8]).tolist()
-True
+>>> SearchConfig(max_growth=1.0).amplitude_mm
+(10.0, 8.0)
 """
 
 from __future__ import annotations
@@ -59,10 +57,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sonobot.agents.sweep import StillGate, check_info, check_number
-
-INFO_KEYS = ("in_contact", "time_s", "probe_position", "us_similarity")
-"""What the search reads from the env's info each step."""
+from sonobot.env.assists.base import Assist, StillGate, check_number
 
 
 @dataclass(frozen=True)
@@ -142,26 +137,18 @@ class SearchConfig:
             check_number("SearchConfig", "amplitude_mm", value, 0, 50, open_low=True)
 
 
-class USSearch:
-    """``search(action, info)``: the policy's F2D `action` with its lateral command replaced by
-    the search's while it searches (see the module). One per policy; it drives one env at a
-    time (a step whose ``info["time_s"]`` is not later than the last one's starts a new
-    episode). Deterministic: no randomness."""
+class USSearch(Assist):
+    """The search as an assist: the policy's F2D action with its lateral command replaced by
+    the search's while it searches (see the module). Deterministic: no randomness."""
 
-    def __init__(self, config: SearchConfig | None = None, force_scale: float = 15.0, bound: float = 1.0, agent_hz: float = 10.0) -> None:
-        """`force_scale`: N per action unit (15 in the env stack's [-1, 1] scaling, 1 in the raw
-        env's newtons); `bound`: the action space's bound in those units; `agent_hz`: the env's
-        agent rate (the window is `period_s` of its steps)."""
-        self.config = config or SearchConfig()
-        if not (math.isfinite(force_scale) and force_scale > 0 and math.isfinite(bound) and bound > 0 and math.isfinite(agent_hz) and agent_hz > 0):
-            raise ValueError(f"USSearch needs force_scale, bound and agent_hz > 0, got {force_scale!r}, {bound!r}, {agent_hz!r}")
-        self.force_scale, self.bound, self.dt = float(force_scale), float(bound), 1.0 / float(agent_hz)
-        self._window_len = max(3, int(round(self.config.period_s * agent_hz)))
-        self._t_last = -math.inf
-        self._restart()
+    name = "us_search"
+    config_class = SearchConfig
+    info_keys = ("in_contact", "time_s", "probe_position", "us_similarity")
 
-    def _restart(self) -> None:
+    def restart(self) -> None:
         c = self.config
+        self.dt = 1.0 / self.agent_hz
+        self._window_len = max(3, int(round(c.period_s * self.agent_hz)))
         self._gate = StillGate(c.still_speed_mm_s, c.still_window_s)
         self.centre: np.ndarray | None = None
         """Where the scan is centred (m, world x and y); None while not searching."""
@@ -178,15 +165,11 @@ class USSearch:
         """Whether the search holds the lateral command now."""
         return self.centre is not None
 
-    def __call__(self, action: np.ndarray, info: dict | None) -> np.ndarray:
-        check_info(info, INFO_KEYS, "the US search")
+    def assist(self, action: np.ndarray, info: dict) -> np.ndarray:
         t = float(info["time_s"])
-        if t <= self._t_last:
-            self._restart()  # a new episode
-        self._t_last = t
         if not info["in_contact"]:
             if self.searching:
-                self._restart()
+                self.restart()
             return action
         xy = np.asarray(info["probe_position"], dtype=float)[:2]
         if not self.searching:
@@ -258,36 +241,3 @@ class USSearch:
         phase = 2.0 * math.pi * (t - self._t0) / c.period_s
         scan = np.array([c.amplitude_mm[0] * along * math.sin(phase), self.growth(t) * c.amplitude_mm[1] * amp * math.sin(self._phase_y)])
         return self.centre + 1e-3 * scan
-
-
-def searching_act(act, *finishers):
-    """``act(obs, info)`` of a policy with each of `finishers` (``finisher(action, info)``: a
-    :class:`USSearch`, a :class:`sonobot.agents.centre.USCentrer`, a
-    :class:`sonobot.agents.ease.PressEaser`; None: left out) applied to its actions in turn
-    (`act` itself when none is given)."""
-    finishers = [f for f in finishers if f is not None]
-    if not finishers:
-        return act
-
-    def searched(obs, info=None):
-        action = act(obs, info)
-        for finish in finishers:
-            action = finish(action, info)
-        return action
-
-    return searched
-
-
-SEARCH_HELP = "finish the policy's command with the search on the US similarity (sonobot.agents.search; for still phantoms)"
-SETTINGS_HELP = "SearchConfig fields of --us-search as a JSON object, e.g. '{\"max_growth\": 1, \"hold_press\": false}' (default: SearchConfig's defaults)"
-
-
-def search_for(policy, config: SearchConfig | None = None) -> USSearch:
-    """A :class:`USSearch` for a loaded policy (its action scaling and agent rate); ValueError
-    naming the policy unless it acts by force (F2D): the search sets a lateral force."""
-    from sonobot.agents.pipelines import FORCE_SCALE
-    from sonobot.agents.policy import check_acts_by_force
-    from sonobot.env.scan_env import ScanConfig
-
-    check_acts_by_force(policy.config.action_mode, f"--us-search sets a force (policy {policy.path})")
-    return USSearch(config, FORCE_SCALE, agent_hz=policy.config.env_options.get("agent_hz", ScanConfig.agent_hz))

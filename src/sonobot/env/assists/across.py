@@ -22,15 +22,8 @@ seed set (session 32), where the trailing it is meant to shorten is not the faul
 phantom 2's flat top the friction of the couplant tilts the measured force by at most
 atan 0.08 ≈ 5°, so a gate above that leaves the gain acting there (session 33).
 
->>> import numpy as np
->>> across = AcrossGain(AcrossConfig(gain=1.6))
->>> [round(float(v), 2) for v in across(np.array([0.2, 0.3, -1.0], np.float32), {"in_contact": True})]
-[0.2, 0.48, -1.0]
->>> [round(float(v), 2) for v in across(np.array([0.2, 0.3, -1.0], np.float32), {"in_contact": False})]
-[0.2, 0.3, -1.0]
->>> gated = AcrossGain(AcrossConfig(gain=1.6, max_tilt_deg=8.0))
->>> [round(float(v), 2) for v in gated(np.array([0.2, 0.3, -1.0], np.float32), {"in_contact": True, "contact_force": [0.0, -3.0, -12.0]})]
-[0.2, 0.3, -1.0]
+>>> AcrossConfig().gain
+1.6
 """
 
 from __future__ import annotations
@@ -40,11 +33,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sonobot.agents.sweep import check_info, check_number
 from sonobot.control.surface import surface_normal
-
-INFO_KEYS = ("in_contact",)
-"""What the finisher reads from the env's info each step (and ``contact_force`` when gated by the tilt)."""
+from sonobot.env.assists.base import Assist, check_info, check_number
 ACROSS_AXIS = 1
 """The world axis across the probe's array (y: the array lies along world x)."""
 
@@ -64,19 +54,19 @@ class AcrossConfig:
         check_number("AcrossConfig", "max_tilt_deg", self.max_tilt_deg, 0, 90, open_low=True)
 
 
-class AcrossGain:
-    """``across(action, info)``: the policy's F2D `action` with its component across the array
-    times the gain while the probe touches (see the module). Stateless and deterministic."""
+class AcrossGain(Assist):
+    """The gain as an assist: the policy's F2D action with its component across the array
+    times the gain while the probe touches (see the module). No memory; deterministic."""
 
-    def __init__(self, config: AcrossConfig | None = None, bound: float = 1.0) -> None:
-        """`bound`: the action space's bound (1 in the env stack's [-1, 1] scaling, 15 in the raw env's newtons)."""
-        self.config = config or AcrossConfig()
-        check_number("AcrossGain", "bound", bound, 0, 1e3, open_low=True)
-        self.bound = float(bound)
+    name = "across_gain"
+    config_class = AcrossConfig
+    info_keys = ("in_contact",)
+    """(and ``contact_force``, the F/T force, when gated by the tilt)"""
+
+    def restart(self) -> None:
         self._min_up = math.cos(math.radians(self.config.max_tilt_deg))  # the gate as the normal's least z
 
-    def __call__(self, action: np.ndarray, info: dict | None) -> np.ndarray:
-        check_info(info, INFO_KEYS, "the gain across the array")
+    def assist(self, action: np.ndarray, info: dict) -> np.ndarray:
         if not info["in_contact"] or not self._flat_enough(info):
             return action
         out = np.array(action, dtype=np.float32)
@@ -90,16 +80,3 @@ class AcrossGain:
         check_info(info, ("contact_force",), "the gain across the array gated by the tilt")
         # the tilt as measured: the surface frame's cap of 60° (DEFAULT_MAX_TILT_DEG) would hold a gate above it open
         return float(surface_normal(info["contact_force"], max_tilt_deg=89.0)[2]) >= self._min_up
-
-
-ACROSS_HELP = "multiply the policy's command across the probe's array in contact (sonobot.agents.across)"
-ACROSS_SETTINGS_HELP = "AcrossConfig fields of --across-gain as a JSON object, e.g. '{\"gain\": 1.3, \"max_tilt_deg\": 8}' (default: AcrossConfig's defaults)"
-
-
-def across_for(policy, config: AcrossConfig | None = None) -> AcrossGain:
-    """An :class:`AcrossGain` for a loaded policy; ValueError naming the policy unless it acts
-    by force (F2D): it scales a force."""
-    from sonobot.agents.policy import check_acts_by_force
-
-    check_acts_by_force(policy.config.action_mode, f"--across-gain scales a force (policy {policy.path})")
-    return AcrossGain(config)

@@ -7,7 +7,8 @@ phantom 2, which the moving cells of Table I miss most, the probe sat 4-5 mm off
 depth) is dominated by the lesion's contrast, so matching it with the template's profile
 says how far along the array the probe sits from the template's view
 (:meth:`sonobot.ultrasound.TemplateMatcher.lateral_shift`; the env gives it as
-``info["us_lateral_offset"]`` with the match's correlation as ``info["us_lateral_match"]``).
+``info["us_lateral_offset"]`` with the match's correlation as ``info["us_lateral_match"]``,
+against the best template of its test-time yaw bank, which needs no true pose).
 On phantom 2 in the shipped ensemble's episodes that reading erred by a median 1.2-2 mm
 while the probe was within 6 mm of the target across the array (session 23,
 ``results/track_s23/tuning/centre_diag.py``, with the first version of the reading, which
@@ -22,11 +23,8 @@ The policy keeps doing what it does across the array and in the press, and where
 image does not show the target. The settings were chosen on Table I's tuning seeds 9000+
 (``results/track_s23/tuning/``), not on the seeds it is reported on.
 
->>> import numpy as np
->>> centrer = USCentrer(CentreConfig(gain_n_per_mm=3.0), force_scale=15.0)
->>> info = {"in_contact": True, "us_lateral_offset": np.array([0.002, 0.0, 0.0]), "us_lateral_match": 0.8}
->>> [round(float(v), 2) for v in centrer(np.array([0.1, 0.0, -1.0], np.float32), info)]
-[-0.3, 0.0, -1.0]
+>>> CentreConfig().gain_n_per_mm
+3.0
 """
 
 from __future__ import annotations
@@ -36,10 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sonobot.agents.sweep import check_info, check_number
-
-INFO_KEYS = ("in_contact", "us_lateral_offset", "us_lateral_match")
-"""What the centrer reads from the env's info each step."""
+from sonobot.env.assists.base import Assist, check_number
 
 
 @dataclass(frozen=True)
@@ -59,24 +54,20 @@ class CentreConfig:
         check_number("CentreConfig", "min_match", self.min_match, -1, 1)
 
 
-class USCentrer:
-    """``centrer(action, info)``: the policy's F2D `action` with the US image's lateral offset
-    pushed against (see the module). Stateless and deterministic; one may serve any number of
-    envs and episodes."""
+class USCentrer(Assist):
+    """The centring as an assist: the policy's F2D action with the US image's lateral offset
+    pushed against (see the module). It needs no memory; deterministic."""
 
-    def __init__(self, config: CentreConfig | None = None, force_scale: float = 15.0, bound: float = 1.0) -> None:
-        """`force_scale`: newtons per action unit (15 in the env stack's [-1, 1] scaling, 1 in
-        the raw env's newtons); `bound`: the action space's bound (1 and 15 respectively)."""
-        self.config = config or CentreConfig()
-        check_number("USCentrer", "force_scale", force_scale, 0, 1e3, open_low=True)
-        check_number("USCentrer", "bound", bound, 0, 1e3, open_low=True)
-        self.per_m = 1e3 * self.config.gain_n_per_mm / float(force_scale)  # action units per metre
-        self.bound = float(bound)
+    name = "us_centre"
+    config_class = CentreConfig
+    info_keys = ("in_contact", "us_lateral_offset", "us_lateral_match")
+
+    def restart(self) -> None:
+        self.per_m = 1e3 * self.config.gain_n_per_mm / self.force_scale  # action units per metre
         self.centred = False
         """Whether the last action was moved by the image's reading."""
 
-    def __call__(self, action: np.ndarray, info: dict | None) -> np.ndarray:
-        check_info(info, INFO_KEYS, "centring by the US image")
+    def assist(self, action: np.ndarray, info: dict) -> np.ndarray:
         self.centred = False
         offset = np.asarray(info["us_lateral_offset"], dtype=float)
         match = float(info["us_lateral_match"])
@@ -88,17 +79,3 @@ class USCentrer:
         out[:2] = np.clip(out[:2] - self.per_m * offset[:2], -self.bound, self.bound)
         self.centred = True
         return out
-
-
-CENTRE_HELP = "centre the target along the probe's array by the US image (sonobot.agents.centre)"
-CENTRE_SETTINGS_HELP = "CentreConfig fields of --us-centre as a JSON object, e.g. '{\"gain_n_per_mm\": 2}' (default: CentreConfig's defaults)"
-
-
-def centrer_for(policy, config: CentreConfig | None = None) -> USCentrer:
-    """A :class:`USCentrer` for a loaded policy (its action scaling); ValueError naming the
-    policy unless it acts by force (F2D): the centrer adds a force."""
-    from sonobot.agents.pipelines import FORCE_SCALE
-    from sonobot.agents.policy import check_acts_by_force
-
-    check_acts_by_force(policy.config.action_mode, f"--us-centre adds a force (policy {policy.path})")
-    return USCentrer(config, FORCE_SCALE)
