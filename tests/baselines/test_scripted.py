@@ -10,8 +10,38 @@ import pytest
 import sonobot.env  # noqa: F401  (registers the env ids)
 from sonobot.baselines.scripted import PrivilegedController, ScriptedConfig
 from sonobot.cli import main
+from sonobot.env.scan_env import PRIVILEGED_INFO, SENSOR_INFO
 
 TARGET = np.array([0.33, 0.0, 0.05])
+
+
+def env_layout(flat: dict) -> dict:
+    """A flat info (as these tests write them) laid out as the env lays it out: the keys of
+    PRIVILEGED_INFO under "privileged" (in_contact and the similarity in both places); an info
+    that has its privileged part already is returned as is."""
+    if "privileged" in flat:
+        return flat
+    info = {k: v for k, v in flat.items() if k in SENSOR_INFO or k not in PRIVILEGED_INFO}
+    info["privileged"] = {k: v for k, v in flat.items() if k in PRIVILEGED_INFO}
+    return info
+
+
+class Flat(PrivilegedController):
+    """The privileged controller acting on flat infos (:func:`env_layout`)."""
+
+    def act(self, info: dict) -> np.ndarray:
+        return super().act(env_layout(info))
+
+
+def test_the_controller_reads_the_privileged_part_and_refuses_an_info_without_it():
+    flat = {"probe_position": TARGET.copy(), "target_position": TARGET, "contact_force": np.array([0.0, 0.0, -12.0]),
+            "in_contact": True, "us_coupled": True, "time_s": 0.0}
+    with pytest.raises(ValueError, match=r"info\['privileged'\]"):
+        PrivilegedController().act(flat)
+    sensed = env_layout(flat)
+    elsewhere = {**sensed, "privileged": {**sensed["privileged"], "target_position": TARGET + [0.01, 0.0, 0.0]}}
+    assert PrivilegedController().act(elsewhere)[0] > 1.0  # it steers by the privileged target
+    assert -PrivilegedController().act({**sensed, "in_contact": False})[2] == pytest.approx(12.0)  # and presses by PyBullet's contact
 
 
 def pressing(t: float, similarity: float | None, target=TARGET, normal=12.0) -> dict:
@@ -38,7 +68,7 @@ def following(ctrl, similarity: float, steps: int, t0: float = 0.0) -> list[floa
 
 def test_a_poor_image_on_a_still_target_raises_the_force_after_the_hold_window():
     c = ScriptedConfig()
-    ctrl = PrivilegedController()
+    ctrl = Flat()
     forces = following(ctrl, 0.5, 40)
     n = c.boost_delay_steps + 1  # the first step has no previous target to call it still
     assert forces[:n] == [c.press_force] * n and forces[n] > c.press_force
@@ -49,14 +79,14 @@ def test_a_poor_image_on_a_still_target_raises_the_force_after_the_hold_window()
 
 def test_a_good_image_a_moving_target_or_no_similarity_keep_the_nominal_force():
     c = ScriptedConfig()
-    good = normal_commands(PrivilegedController(), [pressing(0.1 * k, 0.8) for k in range(30)])
-    moving = normal_commands(PrivilegedController(), [pressing(0.1 * k, 0.5, TARGET + [0.001 * k, 0, 0]) for k in range(30)])
-    blind = normal_commands(PrivilegedController(), [pressing(0.1 * k, None) for k in range(30)])  # e.g. force tracking
+    good = normal_commands(Flat(), [pressing(0.1 * k, 0.8) for k in range(30)])
+    moving = normal_commands(Flat(), [pressing(0.1 * k, 0.5, TARGET + [0.001 * k, 0, 0]) for k in range(30)])
+    blind = normal_commands(Flat(), [pressing(0.1 * k, None) for k in range(30)])  # e.g. force tracking
     assert good == moving == blind == [c.press_force] * 30
 
 
 def test_the_force_comes_down_when_the_image_recovers():
-    ctrl = PrivilegedController()
+    ctrl = Flat()
     following(ctrl, 0.5, 20)
     boosted = ctrl.press_boost
     assert boosted > 0
@@ -66,7 +96,7 @@ def test_the_force_comes_down_when_the_image_recovers():
 
 def test_proportional_boost_is_a_function_of_the_current_step_alone():
     c = ScriptedConfig(boost_mode="proportional")
-    ctrl = PrivilegedController(config=c)
+    ctrl = Flat(config=c)
     first = normal_commands(ctrl, [pressing(0.0, 0.6)])  # no hold window, no history
     assert first == [pytest.approx(c.press_force + c.proportional_gain * (c.similarity_goal - 0.6))]
     # the same state gives the same command whatever came before, moving target included
@@ -94,13 +124,13 @@ def test_far_from_the_target_the_probe_slides_back_with_a_light_touch():
         info = pressing(0.0, 0.5, normal=15.0)
         info["probe_position"] = TARGET + [0.0, offset, 0.0]
         info["contact_force"] = np.array([0.0, -6.0, -15.0])  # a slope's push towards the centre
-        return PrivilegedController(config=c).act(info)
+        return Flat(config=c).act(info)
 
     near, mid, far = command(lo / 2), command((lo + hi) / 2), command(2 * hi)
     assert -near[2] == pytest.approx(15.0) and -mid[2] == pytest.approx(9.5) and -far[2] == pytest.approx(4.0)
     assert far[1] == -c.max_force  # the lateral servo still slides it back at full force
     # off (the default), the imaging force everywhere
-    assert -PrivilegedController(config=ScriptedConfig(press_force=15.0, max_press_boost=0.0)).act(
+    assert -Flat(config=ScriptedConfig(press_force=15.0, max_press_boost=0.0)).act(
         {**pressing(0.0, 0.5), "probe_position": TARGET + [0.0, 2 * hi, 0.0]})[2] == pytest.approx(15.0)
 
 
@@ -116,12 +146,12 @@ def test_bad_recovery_settings_are_refused(kwargs):
 def test_an_aim_offset_steers_to_a_point_beside_the_target():
     c = ScriptedConfig(press_force=15.0, max_press_boost=0.0, aim_offset=(0.006, -0.003))
     info = {**pressing(0.0, 0.5), "probe_position": TARGET + [0.006, -0.003, 0.0], "contact_force": np.array([0.0, 0.0, -15.0])}
-    held = PrivilegedController(config=c).act(info)
+    held = Flat(config=c).act(info)
     assert held[:2] == pytest.approx([0.0, 0.0], abs=1e-6)  # on the aimed point: no lateral command
-    plain = PrivilegedController(config=ScriptedConfig(press_force=15.0, max_press_boost=0.0)).act(info)
+    plain = Flat(config=ScriptedConfig(press_force=15.0, max_press_boost=0.0)).act(info)
     assert plain[0] < -5 and plain[1] > 2  # the default steers back to the true target
     shifted = {**info, "target_position": TARGET + [0.006, -0.003, 0.0]}
-    np.testing.assert_allclose(held, PrivilegedController(config=ScriptedConfig(press_force=15.0, max_press_boost=0.0)).act(shifted))
+    np.testing.assert_allclose(held, Flat(config=ScriptedConfig(press_force=15.0, max_press_boost=0.0)).act(shifted))
 
 
 @pytest.mark.parametrize("bad", [(0.2, 0.0), (float("nan"), 0.0), 0.005, (0.001, True), (0.001,)])
@@ -139,15 +169,15 @@ def test_a_yaw_blind_controller_steers_to_the_target_turned_back_to_yaw_zero():
     at_zero = np.array([*(centre + lesion), 0.05])
     info = {**pressing(0.0, 0.5, target=true), "probe_position": at_zero, "contact_force": np.array([0.0, 0.0, -15.0]),
             "phantom_pose": np.array([*centre, yaw])}
-    blind = PrivilegedController(config=ScriptedConfig(press_force=15.0, max_press_boost=0.0, yaw_blind="always")).act(info)
+    blind = Flat(config=ScriptedConfig(press_force=15.0, max_press_boost=0.0, yaw_blind="always")).act(info)
     assert blind[:2] == pytest.approx([0.0, 0.0], abs=1e-9)  # already where the yaw-0 target lies
-    assert abs(PrivilegedController(config=c).act(info)[0]) > 1.0  # the sighted one moves to the true target (5 mm off in x)
+    assert abs(Flat(config=c).act(info)[0]) > 1.0  # the sighted one moves to the true target (5 mm off in x)
     square = {**info, "phantom_pose": np.array([*centre, 0.0])}
-    np.testing.assert_allclose(PrivilegedController(config=ScriptedConfig(press_force=15.0, max_press_boost=0.0, yaw_blind="always")).act(square),
-                               PrivilegedController(config=c).act(square))  # at yaw 0 the two agree
+    np.testing.assert_allclose(Flat(config=ScriptedConfig(press_force=15.0, max_press_boost=0.0, yaw_blind="always")).act(square),
+                               Flat(config=c).act(square))  # at yaw 0 the two agree
     without_pose = {k: v for k, v in info.items() if k != "phantom_pose"}
     with pytest.raises(ValueError, match="phantom_pose"):
-        PrivilegedController(config=ScriptedConfig(yaw_blind="always")).act(without_pose)
+        Flat(config=ScriptedConfig(yaw_blind="always")).act(without_pose)
     with pytest.raises(ValueError, match="yaw_blind"):
         ScriptedConfig(yaw_blind="sometimes")
 
@@ -166,7 +196,7 @@ def test_a_blind_search_runs_along_the_targets_arc_and_turns_back_at_its_ends():
     def command(dx: float, last_x: float, visible: bool = False) -> np.ndarray:
         info = {**pressing(0.0, 0.5), "probe_position": TARGET + [dx, 0.0, 0.0], "contact_force": np.array([0.0, 0.0, -15.0]),
                 "phantom_pose": np.array([*centre, 0.0]), "last_action": np.array([last_x, 0.0, -15.0]), "phantom_yaw_visible": visible}
-        return settled(PrivilegedController(config=c), info)
+        return settled(Flat(config=c), info)
 
     assert command(0.0, +2.0)[:2] == pytest.approx([lead, 0.0], abs=1e-6)  # keeps going +x
     assert command(0.002, -2.0)[:2] == pytest.approx([-lead, 0.0], abs=1e-6)  # keeps going -x
@@ -175,9 +205,9 @@ def test_a_blind_search_runs_along_the_targets_arc_and_turns_back_at_its_ends():
     unseen = replace(c, yaw_blind="unseen")
     info = {**pressing(0.0, 0.5), "contact_force": np.array([0.0, 0.0, -15.0]), "phantom_pose": np.array([*centre, 0.0]),
             "last_action": np.array([2.0, 0.0, -15.0]), "phantom_yaw_visible": True}
-    np.testing.assert_allclose(settled(PrivilegedController(config=unseen), info), settled(PrivilegedController(config=replace(c, yaw_blind="never")), info))
-    assert settled(PrivilegedController(config=unseen), {**info, "phantom_yaw_visible": False})[0] == pytest.approx(lead, abs=1e-6)
-    moving = PrivilegedController(config=unseen)
+    np.testing.assert_allclose(settled(Flat(config=unseen), info), settled(Flat(config=replace(c, yaw_blind="never")), info))
+    assert settled(Flat(config=unseen), {**info, "phantom_yaw_visible": False})[0] == pytest.approx(lead, abs=1e-6)
+    moving = Flat(config=unseen)
     moving.act({**info, "phantom_yaw_visible": False})
     shifted = {**info, "phantom_yaw_visible": False, "time_s": 0.1, "target_position": TARGET + [0.0, 0.003, 0.0]}
     assert moving.act(shifted)[0] == pytest.approx(0.0, abs=1e-6)  # no search while the target moves
@@ -188,12 +218,12 @@ def test_a_blind_search_runs_along_the_targets_arc_and_turns_back_at_its_ends():
 
 def test_no_feedback_without_boost():
     c = ScriptedConfig(max_press_boost=0.0)
-    assert following(PrivilegedController(config=c), 0.3, 40) == [c.press_force] * 40
+    assert following(Flat(config=c), 0.3, 40) == [c.press_force] * 40
 
 
 @pytest.mark.parametrize("kwargs", [{}, {"noise_std": 1.0, "rng": np.random.default_rng(1)}])
 def test_commands_stay_in_the_action_space(kwargs):
-    ctrl = PrivilegedController(**kwargs)
+    ctrl = Flat(**kwargs)
     far = {"probe_position": np.array([0.3, 0.0, 0.17]), "target_position": TARGET, "contact_force": np.zeros(3), "in_contact": False, "time_s": 0.0}
     for info in [far] + [pressing(0.1 * k, 0.3) for k in range(1, 60)]:
         assert np.all(np.abs(ctrl.act(info)) <= ScriptedConfig().max_force)
@@ -232,13 +262,14 @@ def test_the_labeller_comes_back_from_the_dome_rim_only_with_a_light_touch():
 
     def outcome(recover_force):
         env = gym.make("sonobot/UltrasoundScan-v0", phantom="phantom3", motion="static", terminate_on_success=True)
-        ctrl = PrivilegedController(env.unwrapped, ScriptedConfig(press_force=15.0, max_press_boost=0.0, recover_force=recover_force))
+        ctrl = Flat(env.unwrapped, ScriptedConfig(press_force=15.0, max_press_boost=0.0, recover_force=recover_force))
         _, info = env.reset(seed=1)
         for t in range(200):
-            shifted = {**info, "target_position": np.asarray(info["target_position"]) + [0.0, 0.03 if t < 80 else 0.0, 0.0]}
+            priv = info["privileged"]
+            shifted = {**info, "privileged": {**priv, "target_position": np.asarray(priv["target_position"]) + [0.0, 0.03 if t < 80 else 0.0, 0.0]}}
             _, _, terminated, truncated, info = env.step(ctrl.act(shifted))
             if t == 79:
-                past = float(info["probe_position"][1] - info["target_position"][1])
+                past = float(info["probe_position"][1] - info["privileged"]["target_position"][1])
             if terminated or truncated:
                 break
         env.close()
@@ -253,8 +284,8 @@ def test_a_camera_blind_controller_holds_the_target_where_it_was_last_seen_while
     from types import SimpleNamespace
 
     env = SimpleNamespace(world=SimpleNamespace(occluded=False))
-    blind = PrivilegedController(env, ScriptedConfig(camera_blind=True))
-    sighted = PrivilegedController(env, ScriptedConfig())
+    blind = Flat(env, ScriptedConfig(camera_blind=True))
+    sighted = Flat(env, ScriptedConfig())
     moved = TARGET + np.array([0.01, 0.0, 0.0])
 
     def lateral(ctrl, target, t):
@@ -268,6 +299,6 @@ def test_a_camera_blind_controller_holds_the_target_where_it_was_last_seen_while
     env.world.occluded = False  # seen again
     assert lateral(blind, moved, 0.2)[0] > 1.0
     with pytest.raises(ValueError, match="needs the env"):
-        PrivilegedController(None, ScriptedConfig(camera_blind=True))
+        Flat(None, ScriptedConfig(camera_blind=True))
     with pytest.raises(ValueError, match="camera_blind"):
         ScriptedConfig(camera_blind=1)

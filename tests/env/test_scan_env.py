@@ -9,10 +9,9 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 import sonobot
 from sonobot.baselines.scripted import PrivilegedController
 from sonobot.env import ENV_IDS
+from sonobot.env.contact import ForceContact
+from sonobot.env.scan_env import PRIVILEGED_INFO, SENSOR_INFO
 from sonobot.sim.phantoms import PhantomSpec
-
-INFO_KEYS = {"is_success", "contact_force", "in_contact", "probe_position", "target_position", "us_similarity",
-             "reward_terms", "path_length", "safety_violation", "contact_ok", "normal_force"}
 
 
 def test_ids_are_registered_on_import():
@@ -33,7 +32,7 @@ def test_observation_modes(obs_mode):
     gym_check_env(env.unwrapped, skip_render_check=True)
     obs, info = env.reset(seed=0)
     assert env.observation_space.contains(obs)
-    assert INFO_KEYS <= set(info)
+    assert set(info) == set(SENSOR_INFO) and set(info["privileged"]) == set(PRIVILEGED_INFO)  # every key documented
     image = obs if obs_mode == "rgb" else obs["image"]
     assert image.flags.c_contiguous  # pickles fast to a SubprocVecEnv parent
     env.close()
@@ -99,8 +98,9 @@ def test_a_zero_yaw_range_squares_the_phantom_and_keeps_every_other_draw():
         env = gym.make("sonobot/UltrasoundScan-v0", image_size=64, phantom="random", yaw_range_deg=yaw_range)
         _, info = env.reset(seed=3)
         w = env.unwrapped.world
-        np.testing.assert_allclose(info["phantom_pose"], [*w.phantom_position[:2], w.phantom_yaw])
-        poses.append((info["phantom_pose"], w.phantom.name))
+        pose = info["privileged"]["phantom_pose"]
+        np.testing.assert_allclose(pose, [*w.phantom_position[:2], w.phantom_yaw])
+        poses.append((pose, w.phantom.name))
         env.close()
     (tilted, name20), (square, name0) = poses
     assert abs(tilted[2]) > 1e-3 and square[2] == 0.0
@@ -128,14 +128,21 @@ def test_privileged_controller_reaches_a_stable_image_of_the_target():
     env = gym.make("sonobot/UltrasoundScan-v0", terminate_on_success=True, image_size=64)
     obs, info = env.reset(seed=0)
     ctrl = PrivilegedController(env.unwrapped)
-    d0 = np.linalg.norm(info["probe_position"] - info["target_position"])
+    d0 = np.linalg.norm(info["probe_position"] - info["privileged"]["target_position"])
+    assert d0 == pytest.approx(info["privileged"]["initial_distance"])
+    sensed, truth, contact = [], [], ForceContact()
     for _ in range(env.unwrapped.max_steps):
         obs, r, term, trunc, info = env.step(ctrl.act(info))
+        sensed.append(info["in_contact"])
+        truth.append(info["privileged"]["in_contact"])
+        assert info["in_contact"] == contact.update(info["contact_force"])  # read from the F/T force alone
         if term or trunc:
             break
     assert info["is_success"] and info["safety_violation"] is None
-    assert info["us_similarity"] >= env.unwrapped.cfg.success.similarity_threshold
+    assert info["privileged"]["us_similarity"] >= env.unwrapped.cfg.success.similarity_threshold
+    assert info["us_similarity"] > 0.5  # the test-time template (a yaw bank) sees the target too
     assert 0.5 < d0 / info["path_length"] <= 1.0  # efficiency index, paper Section III-B
+    assert any(sensed) and np.mean(np.equal(sensed, truth)) >= 0.95  # the sensor's contact agrees with PyBullet's
     env.close()
 
 
@@ -143,7 +150,29 @@ def test_info_reports_the_applied_action_and_whether_the_yaw_can_be_seen():
     for phantom, visible in (("phantom1", True), ("phantom3", False)):
         env = gym.make("sonobot/UltrasoundScan-v0", image_size=64, phantom=phantom)
         _, info = env.reset(seed=0)
-        assert info["phantom_yaw_visible"] is visible and info["last_action"].tolist() == [0.0, 0.0, 0.0]
+        assert info["privileged"]["phantom_yaw_visible"] is visible and info["last_action"].tolist() == [0.0, 0.0, 0.0]
         _, _, _, _, info = env.step(np.array([1.0, -2.0, 3.0], dtype=np.float32))
         assert info["last_action"].tolist() == [1.0, -2.0, 3.0]
         env.close()
+
+
+def test_the_test_time_template_needs_no_true_pose():
+    """The same US image reads the same test-time similarity and lateral offset whatever the
+    phantom's drawn yaw and stiffness; the referee's true-pose similarity does not."""
+    from sonobot.ultrasound.templates import pressed_view
+
+    env = gym.make("sonobot/UltrasoundScan-v0", image_size=64, stiffness_range=(1.0, 6.0)).unwrapped
+    readings, referee, draws, images = [], [], [], None
+    for seed in (0, 1, 2):
+        env.reset(seed=seed)
+        draws.append((env.world.phantom_yaw, env.world.phantom.stiffness))
+        assert env.known_phantom() == env.world_config.candidate_phantoms()[0]  # the nominal spec, not the drawn one
+        if images is None:  # views of the target at three yaws, the same images in every episode
+            images = [pressed_view(env._us_sim(), yaw, spec=env.known_phantom()) for yaw in (-12.0, 0.0, 7.0)]
+        readings.append([tuple(env._bank().match(image)) for image in images])
+        referee.append([env._matcher().relative(image) for image in images])
+    env.close()
+    assert len({round(y, 6) for y, _ in draws}) == 3 and len({round(k, 6) for _, k in draws}) == 3
+    assert readings[0] == readings[1] == readings[2]
+    assert readings[0][1][0] == pytest.approx(1.0) and readings[0][1][4] == 0.0  # the yaw-0 view matches the yaw-0 template
+    assert not np.allclose(referee[0], referee[1])  # the true-pose template moves with the draw

@@ -3,18 +3,19 @@ import numpy as np
 import pytest
 
 from sonobot.sim.phantoms import get_phantom
-from sonobot.ultrasound import UltrasoundConfig, load_template, target_pose, template, template_pose
+from sonobot.ultrasound import (TEMPLATE_FORCE_N, TemplateBank, TemplateMatcher, UltrasoundConfig, bank_yaws, load_template, pressed_view,
+                                target_pose, template, template_pose, yaw_bank)
 
 from .conftest import FULL, simulator
 
 
 def test_template_is_the_simulated_target_view():
     t = template("phantom1")
-    np.testing.assert_array_equal(t, simulator("phantom1").image(template_pose("phantom1"), FULL, 8.0))
+    np.testing.assert_array_equal(t, simulator("phantom1").image(template_pose("phantom1"), FULL, TEMPLATE_FORCE_N))
     spec = get_phantom("phantom1")
     pose = template_pose(spec)
     np.testing.assert_allclose(pose[:3, :3], np.eye(3))  # vertical, lateral along phantom x
-    np.testing.assert_allclose(pose[:3, 3], spec.target_surface_point - (0, 0, 8.0 / spec.stiffness_n_per_m))
+    np.testing.assert_allclose(pose[:3, 3], spec.target_surface_point - (0, 0, TEMPLATE_FORCE_N / spec.stiffness_n_per_m))
     np.testing.assert_allclose(target_pose(spec)[:3, 3], spec.target_surface_point)
 
 
@@ -48,3 +49,25 @@ def test_load_template_errors_name_the_file(tmp_path):
     np.save(bad, np.full((32, 32), np.nan))
     with pytest.raises(ValueError, match="nan.npy.*finite"):
         load_template(bad)
+
+
+def test_bank_yaws_span_the_range_at_most_a_step_apart():
+    yaws = bank_yaws(20.0)
+    assert yaws[0] == -20.0 and yaws[-1] == 20.0 and np.all(np.diff(yaws) <= 5.0 + 1e-9) and len(yaws) == 9
+    assert bank_yaws(0.0).tolist() == [0.0] and len(bank_yaws(7.0)) == 4
+    with pytest.raises(ValueError, match="yaw_range_deg"):
+        bank_yaws(-1.0)
+
+
+def test_a_bank_matches_the_template_an_image_is_most_like():
+    sim = simulator("phantom1")
+    bank = yaw_bank(sim, get_phantom("phantom1"), 10.0)
+    assert bank.yaws_deg == [-10.0, -5.0, 0.0, 5.0, 10.0]
+    view = pressed_view(sim, 5.0)
+    best = bank.match(view)
+    assert best.yaw_deg == 5.0 and best.similarity == pytest.approx(1.0) and best.shift == 0
+    assert bank.match(np.zeros_like(view)).similarity == 0.0
+    with pytest.raises(ValueError, match="one yaw per template"):
+        TemplateBank([TemplateMatcher(view)], [0.0, 5.0])
+    with pytest.raises(ValueError, match="one image shape"):
+        TemplateBank([TemplateMatcher(view), TemplateMatcher(view[:64])], [0.0, 5.0])

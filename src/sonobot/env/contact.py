@@ -54,7 +54,10 @@ class ForceContact:
     def update(self, force: np.ndarray) -> bool:
         """The contact state after the reading `force` (N, 3-vector, any frame); ValueError
         for anything but three finite numbers, the state unchanged."""
-        f = np.asarray(force, dtype=float)
+        try:
+            f = np.asarray(force, dtype=float)
+        except (TypeError, ValueError):
+            f = np.full(1, np.nan)
         if f.shape != (3,) or not np.all(np.isfinite(f)):
             raise ValueError(f"ForceContact needs a force reading of three finite numbers (N), got {force!r}")
         magnitude = float(np.linalg.norm(f))
