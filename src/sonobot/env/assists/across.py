@@ -66,7 +66,7 @@ class AcrossGain(Assist):
     def restart(self) -> None:
         self._min_up = math.cos(math.radians(self.config.max_tilt_deg))  # the gate as the normal's least z
 
-    def assist(self, action: np.ndarray, info: dict) -> np.ndarray:
+    def _finish(self, action: np.ndarray, info: dict) -> np.ndarray:
         if not info["in_contact"] or not self._flat_enough(info):
             return action
         out = np.array(action, dtype=np.float32)

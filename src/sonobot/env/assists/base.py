@@ -60,7 +60,7 @@ class StillGate:
 
 class Assist(gym.ActionWrapper):
     """An assist (see the module): subclasses set `name`, `config_class` and `info_keys`, and
-    implement :meth:`assist` (and :meth:`restart` if they keep an episode's memory).
+    implement :meth:`_finish` (and :meth:`restart` if they keep an episode's memory).
 
     ``self.bound`` is the wrapped action space's bound, ``self.force_scale`` the newtons per
     action unit (the raw env's bound over the wrapped one's: 15 on a policy's [-1, 1] stack,
@@ -95,8 +95,16 @@ class Assist(gym.ActionWrapper):
     def restart(self) -> None:
         """Forget the episode (called by :meth:`reset`); nothing to forget by default."""
 
-    def assist(self, action: np.ndarray, info: dict) -> np.ndarray:
-        """The action to apply instead of `action`, from the sensor part of `info`."""
+    def finish(self, action: np.ndarray, info: dict) -> np.ndarray:
+        """The action to pass on instead of `action` (in the wrapped stack's units), `info`
+        being the info of the last step; ValueError unless `info` holds :attr:`info_keys`.
+        :meth:`action` calls it with the info the wrapper kept; the same array comes back
+        where the assist leaves the action alone."""
+        check_info(info, self.info_keys, f"the assist {self.name}")
+        return self._finish(action, info)
+
+    def _finish(self, action: np.ndarray, info: dict) -> np.ndarray:
+        """:meth:`finish` after the check of `info`."""
         raise NotImplementedError
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[Any, dict]:
@@ -113,5 +121,4 @@ class Assist(gym.ActionWrapper):
     def action(self, action):
         if self.info is None:
             raise RuntimeError(f"the assist {self.name}: call reset() before step()")
-        check_info(self.info, self.info_keys, f"the assist {self.name}")
-        return self.assist(action, self.info)
+        return self.finish(action, self.info)

@@ -67,7 +67,7 @@ class USCentrer(Assist):
         self.centred = False
         """Whether the last action was moved by the image's reading."""
 
-    def assist(self, action: np.ndarray, info: dict) -> np.ndarray:
+    def _finish(self, action: np.ndarray, info: dict) -> np.ndarray:
         self.centred = False
         offset = np.asarray(info["us_lateral_offset"], dtype=float)
         match = float(info["us_lateral_match"])

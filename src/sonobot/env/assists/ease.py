@@ -65,7 +65,7 @@ class PressEaser(Assist):
         self.eased = False
         """Whether the last action had its press eased."""
 
-    def assist(self, action: np.ndarray, info: dict) -> np.ndarray:
+    def _finish(self, action: np.ndarray, info: dict) -> np.ndarray:
         self.eased = False
         if not info["in_contact"]:
             self._gate = None  # free air: the next contact starts a new track

@@ -165,7 +165,7 @@ class USSearch(Assist):
         """Whether the search holds the lateral command now."""
         return self.centre is not None
 
-    def assist(self, action: np.ndarray, info: dict) -> np.ndarray:
+    def _finish(self, action: np.ndarray, info: dict) -> np.ndarray:
         t = float(info["time_s"])
         if not info["in_contact"]:
             if self.searching:

@@ -83,7 +83,7 @@ class Sweep(Assist):
         speed over the gate's window (True without a gate)."""
         return True if self._gate is None else self._gate(info, "the sweep gated on stillness")
 
-    def assist(self, action: np.ndarray, info: dict) -> np.ndarray:
+    def _finish(self, action: np.ndarray, info: dict) -> np.ndarray:
         if not self.still(info) or not info["in_contact"]:
             return action
         out = np.array(action, dtype=np.float32)

@@ -2,12 +2,21 @@
 
 from argparse import Namespace
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
-from sonobot.agents.centre import CentreConfig, USCentrer
 from sonobot.agents.finishers import BY_NAME, finisher_configs
-from sonobot.agents.search import searching_act
+from sonobot.env.assists import CentreConfig, USCentrer
+
+from .stub import stub
+
+
+def centrer_on_stub(config=None, raw: bool = False) -> USCentrer:
+    """A centrer on a stand-in env ([-1, 1] scaling, or newtons with `raw`), reset."""
+    centrer = USCentrer(stub(raw=raw), config)
+    centrer.reset()
+    return centrer
 
 PRESS = np.array([0.1, -0.2, -0.95], np.float32)
 
@@ -17,37 +26,39 @@ def info(offset_mm=(2.0, 0.0), match=0.8, contact=True):
 
 
 def test_the_command_is_pushed_against_the_offset_the_image_reads():
-    centrer = USCentrer()  # 3 N per mm, in the env stack's [-1, 1] scaling of 15 N
-    out = centrer(PRESS, info((2.0, 0.0)))
+    centrer = centrer_on_stub()  # 3 N per mm, in the env stack's [-1, 1] scaling of 15 N
+    out = centrer.finish(PRESS, info((2.0, 0.0)))
     assert np.allclose(out, [0.1 - 0.4, -0.2, -0.95]) and centrer.centred
-    assert np.allclose(centrer(PRESS, info((-1.0, 0.5))), [0.1 + 0.2, -0.2 - 0.1, -0.95])  # any direction in x-y
-    assert np.allclose(USCentrer(CentreConfig(gain_n_per_mm=1.5))(PRESS, info((2.0, 0.0))), [-0.1, -0.2, -0.95])
-    assert np.allclose(centrer(PRESS, info((10.0, 0.0))), [-1.0, -0.2, -0.95])  # clipped to the bound
-    raw = USCentrer(force_scale=1.0, bound=15.0)  # the raw env's newtons
-    assert np.allclose(raw(np.float32([1.0, 0.0, -12.0]), info((2.0, 0.0))), [-5.0, 0.0, -12.0])
+    assert np.allclose(centrer.finish(PRESS, info((-1.0, 0.5))), [0.1 + 0.2, -0.2 - 0.1, -0.95])  # any direction in x-y
+    assert np.allclose(centrer_on_stub(CentreConfig(gain_n_per_mm=1.5)).finish(PRESS, info((2.0, 0.0))), [-0.1, -0.2, -0.95])
+    assert np.allclose(centrer.finish(PRESS, info((10.0, 0.0))), [-1.0, -0.2, -0.95])  # clipped to the bound
+    raw = centrer_on_stub(raw=True)  # the raw env's newtons
+    assert np.allclose(raw.finish(np.float32([1.0, 0.0, -12.0]), info((2.0, 0.0))), [-5.0, 0.0, -12.0])
 
 
 def test_nothing_changes_in_free_air_without_an_image_or_on_a_poor_match():
     for i in (info(contact=False), info(match=0.3), info(offset_mm=(np.nan, np.nan)), info(match=float("nan"))):
-        centrer = USCentrer()
-        assert centrer(PRESS, i) is PRESS and not centrer.centred  # the same array, untouched
-    assert USCentrer(CentreConfig(min_match=0.2))(PRESS, info(match=0.3)) is not PRESS
+        centrer = centrer_on_stub()
+        assert centrer.finish(PRESS, i) is PRESS and not centrer.centred  # the same array, untouched
+    assert centrer_on_stub(CentreConfig(min_match=0.2)).finish(PRESS, info(match=0.3)) is not PRESS
 
 
-def test_after_the_policy_and_refusing_bad_settings_and_info():
-    act = searching_act(lambda obs, i: PRESS, USCentrer())
-    assert np.allclose(act(None, info((1.0, 0.0))), [-0.1, -0.2, -0.95])
+def test_the_wrapper_centres_by_the_last_steps_image_and_refuses_bad_settings_and_info():
+    env = USCentrer(stub([info((1.0, 0.0))]))
+    env.reset(seed=0)
+    env.step(PRESS)
+    np.testing.assert_allclose(env.unwrapped.actions[0], 15.0 * np.array([-0.1, -0.2, -0.95]), rtol=1e-5)  # newtons at the env
     with pytest.raises(ValueError, match="us_lateral_match"):
-        USCentrer()(PRESS, {"in_contact": True, "us_lateral_offset": np.zeros(3)})
-    with pytest.raises(ValueError, match="act\\(obs, info\\)"):
-        USCentrer()(PRESS, None)
+        centrer_on_stub().finish(PRESS, {"in_contact": True, "us_lateral_offset": np.zeros(3)})
+    with pytest.raises(ValueError, match="info of the last step"):
+        centrer_on_stub().finish(PRESS, None)
     with pytest.raises(ValueError, match="world 3-vector"):
-        USCentrer()(PRESS, {**info(), "us_lateral_offset": np.zeros(2)})
+        centrer_on_stub().finish(PRESS, {**info(), "us_lateral_offset": np.zeros(2)})
     for field, value in (("gain_n_per_mm", 0), ("gain_n_per_mm", 101), ("min_match", 1.5), ("min_match", float("nan"))):
         with pytest.raises(ValueError, match=f"CentreConfig.{field}"):
             CentreConfig(**{field: value})
-    with pytest.raises(ValueError, match="USCentrer.force_scale"):
-        USCentrer(force_scale=-1)
+    with pytest.raises(ValueError, match="UltrasoundScanEnv"):
+        USCentrer(gym.make("CartPole-v1"))
 
 
 def test_centre_settings_from_the_command_line():
@@ -60,42 +71,44 @@ def test_centre_settings_from_the_command_line():
                               (True, '{"nope": 1}', "CentreConfig fields"), (True, '{"min_match": 2}', "CentreConfig.min_match")):
         with pytest.raises(ValueError, match=message):
             centre_config_from_args(Namespace(us_centre=on, us_centre_settings=text))
-    off = dict(us_search=False, us_search_settings=None, ease_press=False, ease_settings=None, across_gain=False, across_settings=None)
+    off = dict(sweep=False, sweep_settings=None, us_search=False, us_search_settings=None, ease_press=False, ease_settings=None,
+               across_gain=False, across_settings=None)
     assert finisher_configs(Namespace(**off, us_centre=True, us_centre_settings=None)) == {"us_centre": CentreConfig()}
     assert finisher_configs(Namespace(**off, us_centre=False, us_centre_settings=None)) == {}
 
 
 def test_in_pybullet_the_image_reads_the_offset_and_centring_pulls_the_probe_onto_the_target():
-    import gymnasium as gym
-
     import sonobot.env  # noqa: F401
     from sonobot.baselines.scripted import PrivilegedController
 
-    def hold(centrer, aside_mm=4.0):
+    def hold(centre: bool, aside_mm=4.0):
         """The privileged controller, aiming `aside_mm` beside phantom 2's target along the array
-        (world x), presses for 6 s, then 3 s more with `centrer` (None: none) on its commands:
+        (world x), presses for 6 s, then 3 s more with the centring (if `centre`) on its commands:
         the probe's true offsets along x (mm) and the image's readings over the last second."""
         env = gym.make("sonobot/UltrasoundScan-v0", phantom="phantom2", max_episode_seconds=20.0)
-        obs, info = env.reset(seed=3)
+        centrer = USCentrer(env) if centre else None  # in newtons, on the raw env
+        obs, info = (centrer or env).reset(seed=3)
         ctrl = PrivilegedController(env.unwrapped)
         true_mm, read_mm, matches = [], [], []
         while info["time_s"] < 9.0:
-            beside = {**info, "target_position": info["target_position"] + np.array([aside_mm * 1e-3, 0.0, 0.0])}
+            priv = info["privileged"]
+            target = priv["target_position"]
+            beside = {**info, "privileged": {**priv, "target_position": target + np.array([aside_mm * 1e-3, 0.0, 0.0])}}
             action = ctrl.act(beside)
             if centrer is not None and info["time_s"] >= 6.0:
-                action = centrer(action, info)
+                action = centrer.finish(action, info)
             obs, _, terminated, truncated, info = env.step(action)
             assert not terminated
             if info["time_s"] > 8.0:
-                true_mm.append(1e3 * (info["probe_position"][0] - info["target_position"][0]))
+                true_mm.append(1e3 * (info["probe_position"][0] - info["privileged"]["target_position"][0]))
                 read_mm.append(1e3 * info["us_lateral_offset"][0])
                 matches.append(info["us_lateral_match"])
         env.close()
         return np.array(true_mm), np.array(read_mm), np.array(matches)
 
-    true_mm, read_mm, matches = hold(None)
+    true_mm, read_mm, matches = hold(False)
     assert np.all((true_mm > 3.0) & (true_mm < 5.0))  # held 4 mm beside the target
     assert np.all(matches > 0.45) and np.median(np.abs(read_mm - true_mm)) < 1.0  # the image reads it
     assert np.mean(read_mm > 1.5) >= 0.7  # most frames on the right side (speckle moves the profile's peak)
-    centred, _, _ = hold(USCentrer(force_scale=1.0, bound=15.0))
+    centred, _, _ = hold(True)
     assert np.all(np.abs(centred) < 2.0)  # 1.5 N/mm towards 4 mm against 3 N/mm towards 0: ~1.3 mm
