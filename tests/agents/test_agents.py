@@ -87,12 +87,13 @@ def test_evaluate_command_writes_the_figures(trained_run, tmp_path):
         assert key in res
     assert res["episodes"] == 2 and res["us_search"] is None
     searched = tmp_path / "searched.json"
-    proc = sonobot("evaluate", "--policy", str(latest), "--episodes", "1", "--seed", "5", "--us-search", "--ease-press",
+    proc = sonobot("evaluate", "--policy", str(latest), "--episodes", "1", "--seed", "5", "--sweep", "--us-search", "--ease-press",
                    "--ease-settings", '{"factor": 0.3}', "--us-centre", "--us-centre-settings", '{"gain_n_per_mm": 2}',
                    "--force-frame", "surface", "--across-gain", "--json", str(searched))
     assert proc.returncode == 0, proc.stderr[-2000:]
     recorded = json.loads(searched.read_text())
-    assert recorded["us_search"]["amplitude_mm"] == [10.0, 8.0]  # the finishers' settings are recorded
+    assert recorded["us_search"]["amplitude_mm"] == [10.0, 8.0]  # the assists' settings are recorded
+    assert recorded["sweep"]["force_n"] == 3.0 and res["sweep"] is None
     assert recorded["ease_press"]["factor"] == 0.3 and res["ease_press"] is None
     assert recorded["us_centre"] == {"gain_n_per_mm": 2, "min_match": 0.5} and res["us_centre"] is None
     assert recorded["env_options"] == {"force_frame": "surface"} and res["env_options"] == {}
@@ -449,38 +450,33 @@ def test_an_ensemble_acts_with_its_members_mean_action_and_refuses_members_that_
         policy_or_shipped(str(out))
 
 
-def test_an_ensemble_made_to_sweep_adds_the_sweep_in_contact_only_and_a_sweep_needs_a_force_action(trained_run, tmp_path):
-    from sonobot.agents.policy import EnsemblePolicy, policy_digest
-    from sonobot.agents.sweep import SWEEP_FILE, SweepConfig, write_sweep
+def test_a_policy_folder_holds_the_policy_only_and_the_sweep_is_an_assist(trained_run, tmp_path):
+    from sonobot.agents.policy import EnsemblePolicy
+    from sonobot.env.assists import apply_assists
 
     members = [str(trained_run / "checkpoints" / n) for n in ("step_64", "step_128")]
     made = sonobot("ensemble", *members, "--out", str(tmp_path / "plain"))
-    swept = sonobot("ensemble", *members, "--out", str(tmp_path / "swept"), "--sweep-force", "3", "--sweep-period", "8")
-    assert made.returncode == 0 and swept.returncode == 0 and "sweeping 3 N every 8 s" in swept.stdout, swept.stderr[-2000:]
-    plain, sweeping = EnsemblePolicy(tmp_path / "plain"), EnsemblePolicy(tmp_path / "swept")
-    assert plain.sweep is None and sweeping.sweep == SweepConfig(force_n=3.0, period_s=8.0)
-    assert policy_digest(plain) != policy_digest(sweeping)  # the robustness cache keeps them apart
-    env = plain.make_env()
+    assert made.returncode == 0, made.stderr[-2000:]
+    old = sonobot("ensemble", *members, "--out", str(tmp_path / "swept"), "--sweep-force", "3")
+    assert old.returncode == 2 and "--sweep-force" in old.stderr and not (tmp_path / "swept").exists()
+    plain = EnsemblePolicy(tmp_path / "plain")
+    env = apply_assists(plain.make_env(), [{"name": "sweep", "force_n": 3.0, "period_s": 8.0}])
     obs, info = env.reset(seed=7)
-    np.testing.assert_array_equal(sweeping.act(obs, info), plain.act(obs, info))  # after a reset: free air
+    np.testing.assert_array_equal(env.finish(plain.act(obs, info), info), plain.act(obs, info))  # after a reset: free air
     touching = dict(info, in_contact=True, time_s=2.0)  # a quarter turn: +3 N along x
     expected = np.clip(plain.act(obs, touching) + np.array([3.0, 0.0, 0.0]) / 15.0, -1, 1)
-    np.testing.assert_allclose(sweeping.act(obs, touching), expected, rtol=1e-6)
+    np.testing.assert_allclose(env.finish(plain.act(obs, touching), touching), expected, rtol=1e-6)
     env.close()
-    alone = sonobot("ensemble", *members, "--out", str(tmp_path / "no"), "--sweep-period", "8")
-    assert alone.returncode == 2 and "give --sweep-force too" in alone.stderr and not (tmp_path / "no").exists()
-    bad = sonobot("ensemble", *members, "--out", str(tmp_path / "bad"), "--sweep-force", "40")
-    assert bad.returncode == 2 and "force_n" in bad.stderr and not (tmp_path / "bad").exists()
-    single = tmp_path / "single"  # a checkpoint folder sweeps too, with a sweep.json of its own
+    (tmp_path / "plain" / "sweep.json").write_text(json.dumps({"format": 1, "force_n": 3.0, "period_s": 8.0}))  # an earlier version's
+    with pytest.raises(ValueError, match="holds sweep.json.*--sweep --sweep-settings '{\"force_n\": 3.0, \"period_s\": 8.0}'"):
+        EnsemblePolicy(tmp_path / "plain")
+    single = tmp_path / "single"
     shutil.copytree(members[0], single)
-    write_sweep(single, SweepConfig(force_n=2.0))
-    one = TrainedPolicy(single)
-    np.testing.assert_allclose(one.act(obs, touching), np.clip(TrainedPolicy(members[0]).act(obs, touching) + [2 / 15, 0, 0], -1, 1), rtol=1e-6)
     meta = json.loads((single / "run.json").read_text())
     meta["config"]["action_mode"] = "position"
     meta["config"]["bc"].update(episodes=0, dagger_rounds=0)  # D2F runs have no warm start
     (single / "run.json").write_text(json.dumps(meta))
-    with pytest.raises(ValueError, match="a sweep adds a force, but the policy's action mode is 'position'"):
-        TrainedPolicy(single)
-    (single / SWEEP_FILE).unlink()
-    TrainedPolicy(single)  # without the sweep it loads
+    d2f = TrainedPolicy(single).make_env()
+    with pytest.raises(ValueError, match="action mode is 'position', not 'force'"):
+        apply_assists(d2f, [{"name": "sweep"}])
+    d2f.close()

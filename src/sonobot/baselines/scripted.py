@@ -32,6 +32,7 @@ down it (the moving dome: 83% → 97%, ``sonobot experiment scripted --press-for
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -190,16 +191,16 @@ def _finite_pair(value) -> bool:
             and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value))
 
 
-def privileged_part(info) -> dict:
+def privileged_part(info) -> Mapping:
     """``info["privileged"]``; ValueError unless `info` is an env info that holds it."""
     priv = info.get("privileged") if isinstance(info, dict) else None
-    if not isinstance(priv, dict):
+    if not isinstance(priv, Mapping):
         raise ValueError("PrivilegedController acts on the simulator's state: act(info) with the env's info, "
                          "which holds info['privileged'] (the true target and the phantom's pose)")
     return priv
 
 
-def _at_yaw_zero(point: np.ndarray, priv: dict) -> np.ndarray:
+def _at_yaw_zero(point: np.ndarray, priv: Mapping) -> np.ndarray:
     """`point` (world) turned about the phantom's vertical axis by minus its yaw (``priv``: info["privileged"])."""
     if "phantom_pose" not in priv:
         raise ValueError("ScriptedConfig.yaw_blind needs info['privileged']['phantom_pose'] (x, y, yaw) from the env")
@@ -274,7 +275,7 @@ class PrivilegedController:
             a = a + self.rng.normal(0.0, self.noise_std, 3)
         return np.clip(a, -c.max_force, c.max_force).astype(np.float32)
 
-    def _sweep(self, info: dict, priv: dict, target: np.ndarray, force: np.ndarray, e: np.ndarray) -> np.ndarray:
+    def _sweep(self, info: dict, priv: Mapping, target: np.ndarray, force: np.ndarray, e: np.ndarray) -> np.ndarray:
         """The lateral error (m, world) the search steers by (see ScriptedConfig.sweep_amplitude):
         onto the target's arc across, sweep_lead along it in the search's direction."""
         c = self.config
@@ -305,7 +306,7 @@ class PrivilegedController:
         self.press_boost = 0.0
         self._steps_on_target = 0
 
-    def _update_boost(self, info: dict, priv: dict, e: np.ndarray, normal_force: float, still: bool) -> float:
+    def _update_boost(self, info: dict, priv: Mapping, e: np.ndarray, normal_force: float, still: bool) -> float:
         """Integral action of the image on the normal force (N). Off a still target it
         restarts; with the force not settled, no image or no similarity in `priv` (the
         true-pose one) it holds."""
@@ -325,7 +326,7 @@ class PrivilegedController:
             self.press_boost = min(c.max_press_boost, max(0.0, self.press_boost + step))
         return self.press_boost
 
-    def _proportional_boost(self, info: dict, priv: dict, e: np.ndarray) -> float:
+    def _proportional_boost(self, info: dict, priv: Mapping, e: np.ndarray) -> float:
         """boost_mode "proportional": the extra normal force (N) from the current image alone."""
         c = self.config
         similarity = priv.get("us_similarity")
