@@ -179,7 +179,7 @@ def test_episode_reaches_success_without_the_true_target():
     ctl = DepthCameraBaseline(env, seed=0)
 
     def act(obs, info):
-        blind = {k: v for k, v in info.items() if k != "target_position"}
+        blind = {k: v for k, v in info.items() if k != "privileged"}  # the sensor part alone
         action = ctl.act(obs, blind)
         assert env.action_space.contains(action)
         return action

@@ -125,7 +125,7 @@ def test_recorder_keeps_the_safety_penalty_apart():
     rec = EpisodeRecorder(episode_id=7, policy_kind="press")
     rec.start(frame, info)
     rec.step([0, 0, -15], 1.0, False, frame, info)
-    rec.step([0, 0, -15], -49.0, True, frame, {**info, "reward_terms": {"safety": -50.0, "us": 0.5}})
+    rec.step([0, 0, -15], -49.0, True, frame, {**info, "privileged": {"reward_terms": {"safety": -50.0, "us": 0.5}}})
     arrays = rec.arrays()
     np.testing.assert_array_equal(arrays["reward_safety"], [0.0, -50.0])
     assert arrays["frames"].shape == (3, 4, 4, 3) and arrays["terminated"].tolist() == [False, True]

@@ -27,7 +27,7 @@ INFO = {"contact_force": [0, 0, -5.0], "normal_force": 5.0, "in_contact": True, 
 def test_the_recorder_stores_probe_minus_target_and_nan_without_positions():
     frame = np.zeros((4, 4, 3), np.uint8)
     rec = EpisodeRecorder(episode_id=0, policy_kind="random")
-    rec.start(frame, {**INFO, "probe_position": [0.1, 0.2, 0.3], "target_position": [0.12, 0.15, 0.1]})
+    rec.start(frame, {**INFO, "probe_position": [0.1, 0.2, 0.3], "privileged": {"target_position": [0.12, 0.15, 0.1]}})
     rec.step([0, 0, 0], 0.0, False, frame, INFO)  # an env without positions
     offset = rec.arrays()["probe_offset"]
     np.testing.assert_allclose(offset[0], [-0.02, 0.05, 0.2], atol=1e-6)
@@ -129,7 +129,7 @@ def test_the_yaw_feature_is_the_same_for_yaws_that_look_the_same_and_empty_for_t
     assert yaw_feature(pose, 0).tolist() == [0, 0, 0]
     assert np.isnan(yaw_feature(None, 2)).all() and np.isnan(yaw_feature(pose, None)).all()
     rec = EpisodeRecorder(episode_id=0, policy_kind="random", yaw_order=2)
-    rec.start(np.zeros((4, 4, 3), np.uint8), {**INFO, "phantom_pose": pose})
+    rec.start(np.zeros((4, 4, 3), np.uint8), {**INFO, "privileged": {"phantom_pose": pose}})
     rec.step([0, 0, 0], 0.0, False, np.zeros((4, 4, 3), np.uint8), INFO)  # an env without a pose
     recorded = rec.arrays()["yaw_feature"]
     assert recorded.shape == (2, 3) and recorded[0, 2] == 2 and np.isnan(recorded[1]).all()
