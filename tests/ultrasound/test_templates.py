@@ -71,3 +71,8 @@ def test_a_bank_matches_the_template_an_image_is_most_like():
         TemplateBank([TemplateMatcher(view)], [0.0, 5.0])
     with pytest.raises(ValueError, match="one image shape"):
         TemplateBank([TemplateMatcher(view), TemplateMatcher(view[:64])], [0.0, 5.0])
+    with pytest.raises(ValueError, match="binning and smoothing"):
+        TemplateBank([TemplateMatcher(view), TemplateMatcher(view, bins=16)], [0.0, 5.0])
+    other = pressed_view(sim, -5.0)
+    seen = bank.match(other)
+    assert seen.yaw_deg == -5.0 and seen.mi == bank.matchers[1].similarity(other)  # shared weights, the same MI

@@ -242,7 +242,15 @@ class TemplateMatcher:
 
     def entropies(self, image: np.ndarray) -> tuple[float, float, float]:
         """(H(image), H(template), H(joint)) in nats of the smoothed images' interpolated histograms."""
-        low, frac = self._bin_weights(np.asarray(image))
+        return self._entropies_of(*self._bin_weights(np.asarray(image)))
+
+    def same_sampling(self, other: "TemplateMatcher") -> bool:
+        """Whether `other` smooths, samples and bins images as this one does (so that the
+        image's bin weights of one serve the other)."""
+        return (self.shape, self.bins, self.sigma_px, self.stride_px) == (other.shape, other.bins, other.sigma_px, other.stride_px)
+
+    def _entropies_of(self, low: np.ndarray, frac: np.ndarray) -> tuple[float, float, float]:
+        """:meth:`entropies` from the image's bin weights (:meth:`_bin_weights`, left unchanged)."""
         low, frac = low.reshape(1, -1), frac.reshape(-1)
         idx, w = self._idx, self._w
         np.add(self._joint_base, low, out=idx)
@@ -307,16 +315,18 @@ class TemplateBank:
         self.yaws_deg = [float(y) for y in yaws_deg]
         if not self.matchers or len(self.matchers) != len(self.yaws_deg):
             raise ValueError(f"a TemplateBank needs one yaw per template and at least one template, got {len(self.matchers)} and {len(self.yaws_deg)}")
-        if any(not isinstance(m, TemplateMatcher) or m.shape != self.matchers[0].shape for m in self.matchers):
-            raise ValueError("a TemplateBank's templates must be TemplateMatchers of one image shape")
-        self.shape = self.matchers[0].shape
+        first = self.matchers[0]
+        if any(not isinstance(m, TemplateMatcher) or not m.same_sampling(first) for m in self.matchers):
+            raise ValueError("a TemplateBank's templates must be TemplateMatchers of one image shape, binning and smoothing")
+        self.shape = first.shape
 
     def match(self, image: np.ndarray) -> BankMatch:
         """The template `image` is most similar to (relative MI; the first of equals), and the
-        image's lateral shift against it."""
+        image's lateral shift against it. The image is smoothed and binned once for all."""
+        weights = self.matchers[0]._bin_weights(np.asarray(image))
         best, best_rel, best_mi = 0, -1.0, 0.0
         for k, m in enumerate(self.matchers):
-            mi = m.similarity(image)
+            mi = _mi(*m._entropies_of(*weights))
             rel = mi / m.self_similarity if m.self_similarity > 0 else 0.0
             if rel > best_rel:
                 best, best_rel, best_mi = k, rel, mi

@@ -1,7 +1,7 @@
 """A higher gain across the probe's array while the probe touches.
 
 Across the array (world y: the probe face is held square to the table, its array along world
-x) the US image gives no sign of where the target lies (:mod:`sonobot.agents.centre`), so
+x) the US image gives no sign of where the target lies (:mod:`sonobot.env.assists.centre`), so
 there the policy's camera-based command is all the probe has. On the moving phantom 2 it
 acts like a proportional servo that trails a drifting target: in traced misses the probe
 followed the target 4-8 mm behind for seconds, its command across the array at 0.2-0.5 of

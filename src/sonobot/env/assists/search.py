@@ -8,7 +8,7 @@ This search reads the one number of it that the env reports, the similarity to t
 (``info["us_similarity"]``, relative MI), and climbs it:
 
 * It starts once the probe touches and the policy has settled (the probe moved less than
-  `still_speed_mm_s` over `still_window_s`, :class:`sonobot.agents.sweep.StillGate`): the
+  `still_speed_mm_s` over `still_window_s`, :class:`sonobot.env.assists.base.StillGate`): the
   approach, and wherever the policy chose to press, are the policy's own. It stops, handing
   the command back to the policy, when the contact is lost.
 * Searching, it takes over the lateral command: a proportional servo, `gain_n_per_m` N per
