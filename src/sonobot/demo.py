@@ -40,7 +40,7 @@ def _setup(args):
 
     import sonobot.env  # noqa: F401  (registers the ids)
     from sonobot.agents.policy import load_shipped_policy, names_shipped_policy, policy_or_shipped
-    from sonobot.agents.finishers import BY_NAME
+    from sonobot.agents.finishers import BY_NAME, check_fits
     from sonobot.env.assists import USSearch
 
     config = BY_NAME["us_search"].config_from_args(args)
@@ -56,9 +56,11 @@ def _setup(args):
         policy = load_shipped_policy(args.policy) if shipped else policy_or_shipped(args.policy)
     if policy is not None:
         what = f"shipped PPO policy {args.policy!r}" if shipped else f"PPO policy {args.policy}"
+        if args.us_search:
+            check_fits(policy, {"us_search": config})
         env = policy.make_env(render_mode="rgb_array", **options)
         if args.us_search:
-            env = USSearch(env, config)  # ValueError for a policy that does not act by force
+            env = USSearch(env, config)
             what += " and the US search"
         return env, policy.act, what
     if args.us_search:

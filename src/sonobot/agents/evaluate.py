@@ -7,7 +7,7 @@ force in the surface's frame (:mod:`sonobot.control.surface`)."""
 
 from __future__ import annotations
 
-from sonobot.agents.finishers import FINISHERS, add_finisher_arguments, assist_list, finisher_configs, finisher_settings
+from sonobot.agents.finishers import FINISHERS, add_finisher_arguments, assist_list, check_fits, finisher_configs, finisher_settings
 from sonobot.agents.policy import POLICY_HELP, policy_or_shipped
 from sonobot.agents.train import add_env_arguments, env_options_from_args
 from sonobot.env.assists import apply_assists
@@ -27,10 +27,11 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     configs = finisher_configs(args)
     policy = policy_or_shipped(args.policy)
+    check_fits(policy, configs)
     env_options = env_options_from_args(args)
     env = policy.make_env(**env_options, terminate_on_success=True)
     try:
-        env = apply_assists(env, assist_list(configs))  # ValueError for a policy that does not act by force
+        env = apply_assists(env, assist_list(configs))
         summary, _ = evaluate(env, policy.act, args.episodes, args.seed)
     finally:
         env.close()

@@ -82,6 +82,16 @@ def finisher_settings(configs: dict) -> dict:
     return {name: asdict(c) for name, c in configs.items()}
 
 
+def check_fits(policy, configs: dict) -> None:
+    """ValueError naming the switches and the policy unless the loaded `policy` acts by force
+    (F2D) where `configs` (:func:`finisher_configs`) switch any assist on: assists set forces."""
+    if configs:
+        from sonobot.agents.policy import check_acts_by_force
+
+        flags = ", ".join(BY_NAME[name].flag for name in configs)
+        check_acts_by_force(policy.config.action_mode, f"{flags} set a force (policy {policy.path})")
+
+
 def assist_list(configs: dict) -> list[dict]:
     """The list of assists (:func:`sonobot.env.assists.apply_assists`) of `configs`
     (:func:`finisher_configs`), in the order they apply."""

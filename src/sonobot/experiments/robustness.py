@@ -106,7 +106,7 @@ def markdown_table(rows: list[dict]) -> str:
 def run(args) -> int:
     from dataclasses import asdict
 
-    from sonobot.agents.finishers import assist_list, finisher_configs, finisher_settings
+    from sonobot.agents.finishers import assist_list, check_fits, finisher_configs, finisher_settings
     from sonobot.env.scan_env import SENSING_VERSION, ScanConfig
     from sonobot.sim.motion import MOTION_VERSION
 
@@ -133,6 +133,8 @@ def run(args) -> int:
         if surface:  # so is one on another force control
             check_acts_by_force(policy.config.action_mode, f"--force-frame {args.force_frame} sets the frame of a desired force (policy {policy.path})")
             identity["ours"] += f":force_frame={args.force_frame}"
+    if policy is not None:
+        check_fits(policy, configs)
     assists = assist_list(configs)  # none without ours: refused above
     tags = {m: hashlib.sha1(i.encode()).hexdigest()[:8] for m, i in identity.items()}  # one cache entry per policy
     cache = Path(args.cache_dir)

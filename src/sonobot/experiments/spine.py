@@ -110,7 +110,7 @@ def plot(panels: dict[str, list[np.ndarray]], template: np.ndarray, path: Path) 
 
 def run(args) -> int:
     from sonobot.agents.policy import load_policy, policy_or_shipped
-    from sonobot.agents.finishers import BY_NAME
+    from sonobot.agents.finishers import BY_NAME, check_fits
     from sonobot.evaluation import results_rows
 
     if args.episodes < 1 or args.examples < 0:
@@ -119,6 +119,7 @@ def run(args) -> int:
     base = policy_or_shipped(args.policy)
     runs = {"not retrained": (base, None)}
     if args.us_search:
+        check_fits(base, {"us_search": config})  # before any episode runs
         runs["not retrained + US search"] = (base, config)
     if args.retrained:
         runs["retrained"] = (load_policy(args.retrained), None)
