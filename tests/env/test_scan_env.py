@@ -33,6 +33,7 @@ def test_observation_modes(obs_mode):
     obs, info = env.reset(seed=0)
     assert env.observation_space.contains(obs)
     assert set(info) == set(SENSOR_INFO) and set(info["privileged"]) == set(PRIVILEGED_INFO)  # every key documented
+    assert info["joint_positions"].shape == (6,) and info["in_contact"] is False and info["privileged"]["in_contact"] is False
     image = obs if obs_mode == "rgb" else obs["image"]
     assert image.flags.c_contiguous  # pickles fast to a SubprocVecEnv parent
     env.close()
