@@ -86,6 +86,7 @@ def test_nan_action_is_refused_and_the_robot_untouched():
         (dict(yaw_range_deg=float("nan")), "yaw_range_deg"),
         (dict(force_frame="tool"), "force_frame"),
         (dict(force_frame="surface", action_mode="position"), "action_mode 'force'"),
+        (dict(contact={"on_n": 1.0}), "ContactConfig"),
     ],
 )
 def test_bad_options_fail_at_construction(kwargs, match):

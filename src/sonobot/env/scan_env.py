@@ -155,6 +155,8 @@ class ScanConfig:
         y = self.yaw_range_deg
         if isinstance(y, bool) or not (isinstance(y, (int, float)) and math.isfinite(y) and 0 <= y <= 180):
             raise ValueError(f"yaw_range_deg must be in [0, 180] degrees, got {y!r}")
+        if not isinstance(self.contact, ContactConfig):
+            raise ValueError(f"contact must be a ContactConfig (the F/T contact thresholds), got {type(self.contact).__name__}")
         if not isinstance(self.phantom, (str, PhantomSpec)):
             raise ValueError(f"phantom must be a name, one of {sorted(PHANTOM_SETS)} or a PhantomSpec, got {type(self.phantom).__name__}")
 
