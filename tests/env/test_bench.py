@@ -18,7 +18,7 @@ def test_every_timed_step_has_a_us_image():
     assert res["coupled_fraction"] == 1.0 and res["steps_per_s"] > 0 and res["cpu_ms"] > 0 and res["raw_in_contact_s"] > 0
     prof = res["profile_ms"]
     assert min(prof.values()) > -0.5 and prof["render"] > 0 and prof["us_image"] > 0 and prof["physics"] > 0
-    assert prof["lateral_shift"] > 0  # read in every coupled step
+    assert prof["yaw_bank"] > 0 and prof["similarity"] > 0  # both read in every coupled step
 
 
 def test_raw_step_times_physics_and_a_frame():

@@ -19,8 +19,9 @@ cannot fall to 1 on this workload even without any overhead.
 ``profile_cpu_ms_128`` splits one 128 px step (CPU ms): render, physics (joint reads, inverse
 dynamics, world steps: what the raw part times), sensor_reads (F/T and probe pose per
 substep), control_chain (admittance, IK/Jacobian, safety, PD law, the rest of the arm's
-loop), us_image, similarity (MI), lateral_shift (the image's offset along the array),
-contact_and_pose (contact rays, probe pose in the phantom),
+loop), us_image, similarity (the referee's MI against the true-pose template), yaw_bank (the
+test-time similarity over the template bank and the image's offset along the array,
+:class:`sonobot.ultrasound.TemplateBank`), contact_and_pose (contact rays, probe pose in the phantom),
 rest (observation, reward, info, bookkeeping).
 
 ``cpu_ms_per_step`` gives the CPU time behind the figures (all threads of a process,
@@ -135,18 +136,18 @@ PROFILE_PARTS = {
     "measure": ("env", ("_measure",)),
     "us_image": ("sim", ("image",)),
     "similarity": ("matcher", ("similarity",)),
-    "lateral_shift": ("matcher", ("lateral_shift",)),
+    "yaw_bank": ("bank", ("match",)),
 }
 """Profile entries: the objects and methods whose CPU time each one sums (``control_chain``
 is then reduced by the physics and sensor reads inside it, ``measure`` is reported less the
-US image, similarity and lateral shift, as ``contact_and_pose``)."""
+US image, similarity and yaw bank, as ``contact_and_pose``)."""
 
 
 def _profile(env, work: _Workload, steps: int) -> dict:
     """CPU ms per agent step of the parts of an env step, from timers wrapped around the
     methods of PROFILE_PARTS during `steps` more steps of the workload (the timers add a few
     microseconds per wrapped call, ~0.1 ms per step)."""
-    targets = {"world": env.world, "arm": env.arm, "env": env, "sim": env._us_sim(), "matcher": env._matcher()}
+    targets = {"world": env.world, "arm": env.arm, "env": env, "sim": env._us_sim(), "matcher": env._matcher(), "bank": env._bank()}
     totals = dict.fromkeys(PROFILE_PARTS, 0.0)
     clock = time.process_time
 
@@ -175,8 +176,8 @@ def _profile(env, work: _Workload, steps: int) -> dict:
     ms = {k: v / steps * 1e3 for k, v in totals.items()}
     out = {"env_step": total / steps * 1e3, "render": ms["render"], "physics": ms["physics"], "sensor_reads": ms["sensor_reads"],
            "control_chain": ms["control_chain"] - ms["physics"] - ms["sensor_reads"], "us_image": ms["us_image"],
-           "similarity": ms["similarity"], "lateral_shift": ms["lateral_shift"],
-           "contact_and_pose": ms["measure"] - ms["us_image"] - ms["similarity"] - ms["lateral_shift"]}
+           "similarity": ms["similarity"], "yaw_bank": ms["yaw_bank"],
+           "contact_and_pose": ms["measure"] - ms["us_image"] - ms["similarity"] - ms["yaw_bank"]}
     out["rest"] = out["env_step"] - ms["control_chain"] - ms["measure"] - ms["render"]
     return {k: round(v, 3) for k, v in out.items()}
 
