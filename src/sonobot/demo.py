@@ -3,7 +3,7 @@
 Runs the shipped trained policy when the package carries one (``sonobot/pretrained``),
 otherwise the privileged scripted scan (the probe driven to the phantom with knowledge
 of the true target). ``--us-search`` finishes the policy's command with the search on the
-US similarity (:mod:`sonobot.agents.search`; e.g. ``--phantom spine``, a phantom the shipped
+US similarity (the assist :mod:`sonobot.env.assists.search`; e.g. ``--phantom spine``, a phantom the shipped
 phantom-1 policy was not trained on). An episode ends ``--after-success`` seconds (3) after its
 first success, or at the time limit. Writes ``episode_<k>.mp4`` (:mod:`sonobot.viz.video`:
 policy camera, third-person view, US image, force trace, with time, force and phase) and
@@ -72,9 +72,9 @@ def _setup(args):
 
     import sonobot.env  # noqa: F401  (registers the ids)
     from sonobot.agents.policy import load_shipped_policy, names_shipped_policy, policy_or_shipped
-    from sonobot.agents.finishers import BY_NAME
+    from sonobot.agents.finishers import BY_NAME, check_fits
     from sonobot.agents.provenance import describe_policy
-    from sonobot.agents.search import search_for, searching_act
+    from sonobot.env.assists import USSearch
     from sonobot.viz.record import run_label
 
     config = BY_NAME["us_search"].config_from_args(args)
@@ -91,10 +91,14 @@ def _setup(args):
     if policy is not None:
         what = f"shipped policy {args.policy!r}" if shipped else f"policy {args.policy}"
         what += f" ({describe_policy(policy)})"
-        search = search_for(policy, config) if args.us_search else None
-        what += " and the US search" if search is not None else ""
-        label = run_label(False, ["us_search"] if search is not None else [])
-        return policy.make_env(**options), searching_act(policy.act, search), what, label
+        if args.us_search:
+            check_fits(policy, {"us_search": config})
+        env = policy.make_env(**options)
+        if args.us_search:
+            env = USSearch(env, config)
+            what += " and the US search"
+        label = run_label(False, ["us_search"] if args.us_search else [])
+        return env, policy.act, what, label
     if args.us_search:
         raise ValueError(f"--us-search finishes a policy's command, and this installation does not ship the policy {args.policy!r}")
     if args.controller == "policy":

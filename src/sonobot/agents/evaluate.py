@@ -1,20 +1,19 @@
 """``sonobot evaluate``: a policy over seeded episodes → success rate, efficiency, time to
 image, force while imaging, safety violations (JSON). Without --policy: the shipped one.
-``--us-search`` finishes the policy's command with the search of :mod:`sonobot.agents.search`,
-``--us-centre`` with the centring by the US image of :mod:`sonobot.agents.centre`, ``--ease-press``
-with the easing of :mod:`sonobot.agents.ease`, ``--across-gain`` with the gain across the array of
-:mod:`sonobot.agents.across` (in that order: :mod:`sonobot.agents.finishers`). ``--force-frame
-surface`` takes the desired force in the surface's frame (:mod:`sonobot.control.surface`)."""
+The assists' switches (:mod:`sonobot.agents.finishers`: ``--sweep``, ``--us-search``,
+``--us-centre``, ``--ease-press``, ``--across-gain``, in that order) wrap the policy's env stack
+in those assists (:mod:`sonobot.env.assists`). ``--force-frame surface`` takes the desired
+force in the surface's frame (:mod:`sonobot.control.surface`)."""
 
 from __future__ import annotations
 
 from functools import partial
 
-from sonobot.agents.finishers import FINISHERS, add_finisher_arguments, finisher_configs, finisher_settings, make_finishers
+from sonobot.agents.finishers import FINISHERS, add_finisher_arguments, assist_list, check_fits, finisher_configs, finisher_settings
 from sonobot.agents.policy import POLICY_HELP, policy_or_shipped
-from sonobot.agents.search import searching_act
 from sonobot.agents.train import add_env_arguments, env_options_from_args
 from sonobot.distributed import add_spread_arguments, episode_runner, spread_from_args
+from sonobot.env.assists import apply_assists
 from sonobot.evaluation import evaluate
 from sonobot.utils.timing import machine, write_json
 from sonobot.viz.record import recording, write_run
@@ -33,25 +32,26 @@ def add_arguments(parser) -> None:
     add_spread_arguments(parser)
 
 
-def policy_episodes(policy_name, configs: dict, env_options: dict) -> tuple:
+def policy_episodes(policy_name, configs: dict, env_options: dict, policy=None) -> tuple:
     """The env and ``act`` of an evaluation: the policy `policy_name` (a folder, a shipped name or
-    None: the default) with the finishers of `configs`, success ending the episode; a recipe
-    that pickles, so that Ray workers build their own (:mod:`sonobot.distributed`)."""
-    policy = policy_or_shipped(policy_name)
+    None: the default; `policy`: it loaded already) on its env stack wrapped in the assists of
+    `configs`, success ending the episode; a recipe that pickles, so that Ray workers build their
+    own (:mod:`sonobot.distributed`)."""
+    policy = policy or policy_or_shipped(policy_name)
     env = policy.make_env(**env_options, terminate_on_success=True)
-    return env, searching_act(policy.act, *make_finishers(policy, configs))
+    return apply_assists(env, assist_list(configs)), policy.act
 
 
 def run(args) -> int:
     configs = finisher_configs(args)
     policy = policy_or_shipped(args.policy)
-    make_finishers(policy, configs)  # refuses finishers that do not fit the policy before any episode runs
+    check_fits(policy, configs)  # refuses assists that do not fit the policy before any episode runs
     env_options = env_options_from_args(args)
     if args.out is not None:  # recorded episodes run here, in this process
-        env = policy.make_env(**env_options, terminate_on_success=True)
+        env, act = policy_episodes(args.policy, configs, env_options, policy)
         recorder = recording(env, args, policy, list(configs))
         try:
-            summary, results = evaluate(recorder, searching_act(policy.act, *make_finishers(policy, configs)), args.episodes, args.seed)
+            summary, results = evaluate(recorder, act, args.episodes, args.seed)
         finally:
             env.close()
     else:
