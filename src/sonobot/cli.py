@@ -1,4 +1,4 @@
-"""Command line: ``sonobot demo | bench | experiment | collect | train-sr | train | evaluate | ensemble``.
+"""Command line: ``sonobot demo | bench | experiment | reproduce | collect | train-sr | train | evaluate | ensemble``.
 
 Each subcommand lives in its own module and is imported only when used, so that
 ``sonobot --help`` is fast. A module registered here provides ``add_arguments(parser)``
@@ -19,6 +19,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "train": ("sonobot.agents.train", "Train a PPO agent for one pipeline."),
     "evaluate": ("sonobot.agents.evaluate", "Evaluate a policy over seeded episodes."),
     "ensemble": ("sonobot.agents.ensemble", "Combine trained policies into one that acts with their mean action."),
+    "reproduce": ("sonobot.reproduce", "Regenerate a reported figure or table from configs/NAME.toml into results/NAME/."),
 }
 
 # `sonobot bench NAME` -> module; `sonobot experiment NAME` -> module

@@ -412,7 +412,7 @@ def add_config_arguments(parser: argparse.ArgumentParser, cls, *, skip: tuple[st
                         help="override one setting, e.g. --set runs=2 (repeatable; VALUE read as TOML, else as text)")
     for action in extras.values():
         action.default, action.real_default = _UNSET, action.default
-    parser.set_defaults(_config_class=cls, _config_extras=extras)
+    parser.set_defaults(_config_class=cls, _config_extras=extras, _config=None)
 
 
 def _shown(default) -> str:
@@ -428,6 +428,8 @@ def config_from_args(args: argparse.Namespace, cls=None, table: str | None = Non
     `args` in place, from the file and ``--set`` where the command line did not give them.
     Every config value is also set on `args` (``args.out_dir``...) for code that reads them
     there. ValueError naming the key for anything wrong, or given twice."""
+    if getattr(args, "_config", None) is not None:  # resolved once: a second call returns the same
+        return args._config
     cls = cls or args._config_class
     extras: dict[str, argparse.Action] = getattr(args, "_config_extras", {})
     data: dict = {}
@@ -466,6 +468,7 @@ def config_from_args(args: argparse.Namespace, cls=None, table: str | None = Non
         raise ValueError(f"{args.config}: {exc}" if getattr(args, "config", None) else str(exc)) from None
     for f in dataclasses.fields(config):
         setattr(args, f.name, getattr(config, f.name))
+    args._config = config
     return config
 
 

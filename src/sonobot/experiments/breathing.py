@@ -12,24 +12,36 @@ force (paper: 11.3 ± 4.8 N breathing, 12.1 N lifting). Writes ``results/breathi
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from sonobot.config import add_config_arguments, config_from_args
 from sonobot.utils.timing import machine, write_csv, write_json
 
 CASES = ("breathing", "lifting")
 PAPER = {"breathing": "11.3 ± 4.8 N", "lifting": "12.1 N (mean)"}
 
 
-def add_arguments(parser) -> None:
-    from sonobot.agents.policy import POLICY_HELP
+@dataclass(frozen=True)
+class Config:
+    """Settings of ``sonobot experiment breathing``."""
 
-    parser.add_argument("--policy", default=None, help=POLICY_HELP)
-    parser.add_argument("--episodes", type=int, default=5, help="episodes per case")
-    parser.add_argument("--seconds", type=float, default=40.0, help="simulated seconds per episode")
-    parser.add_argument("--seed", type=int, default=2000)
-    parser.add_argument("--out-dir", default="results")
+    policy: str | None = None
+    """The policy: a shipped one's name (phantom1, general, ensemble) or a checkpoint folder; none: the default shipped one."""
+    episodes: int = 5
+    """Episodes per case."""
+    seconds: float = 40.0
+    """Simulated seconds per episode."""
+    seed: int = 2000
+    """Seed of the first episode of each case."""
+    out_dir: str = "results"
+    """Folder to write breathing.json, breathing_traces.csv and breathing.png into."""
+
+
+def add_arguments(parser) -> None:
+    add_config_arguments(parser, Config)
 
 
 def run_traces(policy, motion: str, seed: int, seconds: float) -> list[dict]:
@@ -86,6 +98,7 @@ def plot(rows: list[dict], path: Path) -> None:
 def run(args) -> int:
     from sonobot.agents.policy import policy_or_shipped
 
+    config_from_args(args, Config)
     if args.episodes < 1 or args.seconds <= 0:
         raise ValueError(f"--episodes must be >= 1 and --seconds > 0, got {args.episodes}, {args.seconds}")
     policy = policy_or_shipped(args.policy)

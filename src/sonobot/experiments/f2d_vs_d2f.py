@@ -13,13 +13,13 @@ the training curves' first bins average the still untrained policy. Re-run to re
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from sonobot.agents.bc import BCConfig
-from sonobot.experiments.learning import (Arm, add_study_arguments, aggregate, plot_curves, run_study, seed_mean, seed_std,
+from sonobot.experiments.learning import (Arm, StudyOptions, add_study_arguments, aggregate, plot_curves, run_study, seed_mean, seed_std,
                                           study_checkpoint_rewards, study_curves, study_from_args)
 from sonobot.utils.timing import machine, write_csv, write_json
 
@@ -33,11 +33,18 @@ def rounded(values) -> list:
     return [None if np.isnan(v) else round(float(v), 3) for v in values]
 
 
+@dataclass(frozen=True)
+class Config(StudyOptions):
+    """Settings of ``sonobot experiment f2d-vs-d2f``."""
+
+    root: str = "runs/f2d_vs_d2f"
+    """Folder of the run directories (re-run to resume)."""
+    budget_episodes: int = 0
+    """Also evaluate every run's checkpoint at each checkpoint budget on this many deterministic episodes (the reward reached at that budget; cached in the run dirs); 0: not."""
+
+
 def add_arguments(parser) -> None:
-    add_study_arguments(parser, root="runs/f2d_vs_d2f")
-    parser.add_argument("--budget-episodes", type=int, default=0, metavar="N",
-                        help="also evaluate every run's checkpoint at each checkpoint budget on N deterministic episodes "
-                             "(the reward reached at that budget; cached in the run dirs); default 0: not")
+    add_study_arguments(parser, options=Config)
 
 
 def higher_everywhere(f: np.ndarray, d: np.ndarray) -> bool:
@@ -64,6 +71,7 @@ def add_checkpoint_rewards(study, summary: dict, out: Path, episodes: int) -> No
 
 
 def run(args) -> int:
+    study_from_args(args)  # resolves the options first (--config, --set)
     if args.budget_episodes < 0:
         raise ValueError(f"--budget-episodes must be >= 0, got {args.budget_episodes}")
     study = replace(study_from_args(args, stiffness_range=SOFT_STIFFNESS), bc=BCConfig())

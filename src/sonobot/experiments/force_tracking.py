@@ -14,11 +14,12 @@ from __future__ import annotations
 
 import csv
 import math
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
+from sonobot.config import add_config_arguments, config_from_args
 from sonobot.baselines.scripted import PrivilegedController, ScriptedConfig
 from sonobot.sim.arm import ArmController, ControllerConfig
 from sonobot.sim.motion import MotionConfig
@@ -39,12 +40,28 @@ IMAGING_DELAY_S = 2.0
 PAPER = {"static": "11.9 ± 1.7 N", "breathing": "11.3 ± 4.8 N (volunteer)", "lifting": "12.1 N (mean)"}
 
 
+@dataclass(frozen=True)
+class Config:
+    """Settings of ``sonobot experiment force-tracking``."""
+
+    runs: int = 5
+    """Runs per case (the phantom's stiffness drawn per run)."""
+    seconds: float = 20.0
+    """Simulated seconds per run."""
+    seed: int = 0
+    """Base seed (run k of case i: seed + 1000 i + k)."""
+    json: str = "results/force_tracking.json"
+    """Summary JSON to write."""
+    out_dir: str = "results"
+    """Folder for the CSV traces and the PNG plot."""
+
+    def __post_init__(self) -> None:
+        if self.runs < 1 or not self.seconds > 0:
+            raise ValueError(f"runs must be >= 1 and seconds > 0, got {self.runs}, {self.seconds}")
+
+
 def add_arguments(parser) -> None:
-    parser.add_argument("--json", metavar="FILE", default="results/force_tracking.json", help="summary JSON")
-    parser.add_argument("--out-dir", default="results", help="folder for CSV traces and PNG plots")
-    parser.add_argument("--runs", type=int, default=5, help="runs per case (stiffness drawn per run)")
-    parser.add_argument("--seconds", type=float, default=20.0, help="simulated seconds per run")
-    parser.add_argument("--seed", type=int, default=0, help="base seed")
+    add_config_arguments(parser, Config)
 
 
 def run_case(motion: MotionConfig, seed: int, seconds: float, controller: ControllerConfig | None = None) -> dict:
@@ -107,6 +124,7 @@ def metrics(run: dict, breathing_period: float | None = None) -> dict:
 
 
 def run(args) -> int:
+    config_from_args(args, Config)
     out_dir = Path(args.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     summary: dict = {}

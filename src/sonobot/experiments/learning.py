@@ -15,7 +15,7 @@ from __future__ import annotations
 import csv
 import json
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field, make_dataclass
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +23,7 @@ import numpy as np
 from sonobot.agents.bc import BCConfig
 from sonobot.agents.train import (PPOConfig, TrainConfig, add_env_arguments, add_expert_arguments, add_ppo_arguments, can_resume, env_options_from_args,
                                   expert_options_from_args, latest_checkpoint, ppo_config_from_args, train)
+from sonobot.config import add_config_arguments, config_from_args
 from sonobot.utils.timing import write_json
 
 
@@ -70,25 +71,48 @@ class StudyConfig:
             raise ValueError(f"steps, seeds, episodes and envs must be >= 1, got {self.steps}, {self.seeds}, {self.episodes}, {self.envs}")
 
 
-def add_study_arguments(parser, root: str) -> None:
-    """Options shared by the learning experiments."""
-    parser.add_argument("--steps", type=int, default=1_000_000, help="PPO steps per run (paper: 1M)")
-    parser.add_argument("--seeds", type=int, default=3, help="training seeds per variant")
-    parser.add_argument("--episodes", type=int, default=100, help="evaluation episodes per policy")
-    parser.add_argument("--eval-seed", type=int, default=1000)
-    parser.add_argument("--envs", type=int, default=2)
-    parser.add_argument("--root", default=root, help="folder of the run directories (re-run to resume)")
-    parser.add_argument("--sr", default=None, metavar="CKPT", help="SR checkpoint (ours, p2, p3; default: the shipped policy's)")
-    parser.add_argument("--checkpoint-every", type=int, default=20_000)
-    parser.add_argument("--out-dir", default="results")
+@dataclass(frozen=True)
+class StudyOptions:
+    """Settings of a learning experiment (the PPO, expert and env options of ``sonobot train`` are set by their option
+    names: ``n_steps``, ``expert_press_force``, ``phantom``...)."""
+
+    steps: int = 1_000_000
+    """PPO steps per run (paper: 1M)."""
+    seeds: int = 3
+    """Training seeds per variant (0 .. seeds-1)."""
+    episodes: int = 100
+    """Evaluation episodes per trained policy."""
+    eval_seed: int = 1000
+    """Seed of the first evaluation episode (training uses seeds from 0)."""
+    envs: int = 2
+    """Environment processes per run."""
+    root: str = "runs/study"
+    """Folder of the run directories (re-run to resume)."""
+    sr: str | None = None
+    """SR checkpoint (ours, p2, p3); none: the shipped policy's."""
+    checkpoint_every: int = 20_000
+    """Checkpoint period (steps): what an interruption can lose."""
+    bc_episodes: int = 0
+    """Warm start: behaviour-cloning episodes of the privileged controller (F2D arms only; 0: none, as the paper)."""
+    dagger_rounds: int = 0
+    """Warm start: DAgger rounds after the behaviour cloning."""
+    out_dir: str = "results"
+    """Folder to write the study's CSV, JSON and PNG into."""
+
+
+def add_study_arguments(parser, root: str | None = None, options: type = StudyOptions) -> None:
+    """Options of a learning experiment: the hand-written ones of ``sonobot train`` (PPO, expert, env) and those
+    generated from `options` (a :class:`StudyOptions`; `root` replaces its default run folder)."""
     add_ppo_arguments(parser)
-    parser.add_argument("--bc-episodes", type=int, default=0, help="warm start (F2D arms only; default none, as the paper)")
-    parser.add_argument("--dagger-rounds", type=int, default=0)
     add_expert_arguments(parser)
     add_env_arguments(parser)
+    if root is not None:
+        options = make_dataclass(options.__name__, [("root", str, field(default=root))], bases=(options,), frozen=True)
+    add_config_arguments(parser, options)
 
 
 def study_from_args(args, **env_defaults) -> StudyConfig:
+    config_from_args(args)
     opts = {**env_defaults, **env_options_from_args(args)}
     if args.sr is None:
         from sonobot.agents.policy import PRETRAINED_DIR

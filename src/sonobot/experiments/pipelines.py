@@ -9,10 +9,11 @@ evaluates each on the same seeded trials with randomly placed targets, and write
 
 from __future__ import annotations
 
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Literal
 
-from sonobot.experiments.learning import (Arm, add_study_arguments, aggregate, plot_curves, run_study, study_curves,
+from sonobot.experiments.learning import (Arm, StudyOptions, add_study_arguments, aggregate, plot_curves, run_study, study_curves,
                                           study_from_args)
 from sonobot.utils.timing import machine, write_csv, write_json
 
@@ -20,9 +21,18 @@ PAPER_TABLE_II = {"p1": 0.63, "p2": 0.83, "p3": 0.85, "ours": 0.93}
 """Success rates of the paper's Table II."""
 
 
+@dataclass(frozen=True)
+class Config(StudyOptions):
+    """Settings of ``sonobot experiment pipelines``."""
+
+    root: str = "runs/pipelines"
+    """Folder of the run directories (re-run to resume)."""
+    pipelines: tuple[Literal["ours", "p1", "p2", "p3"], ...] = ("ours", "p1", "p2", "p3")
+    """Pipelines to train and evaluate (Table II's rows)."""
+
+
 def add_arguments(parser) -> None:
-    add_study_arguments(parser, root="runs/pipelines")
-    parser.add_argument("--pipelines", nargs="+", default=["ours", "p1", "p2", "p3"], choices=["ours", "p1", "p2", "p3"])
+    add_study_arguments(parser, options=Config)
 
 
 def run(args) -> int:

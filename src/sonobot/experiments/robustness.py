@@ -26,11 +26,14 @@ from __future__ import annotations
 import hashlib
 import json
 import time
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 from sonobot.agents.train import add_force_frame_argument
+from sonobot.config import add_config_arguments, config_from_args
+from sonobot.env.scan_env import ScanConfig
 from sonobot.evaluation import success_by_yaw
-from sonobot.experiments.scripted import add_yaw_range_argument
 from sonobot.utils.timing import machine, write_csv, write_json
 
 PHANTOMS = ("phantom1", "phantom2", "phantom3", "spine")
@@ -44,24 +47,40 @@ METHODS = ("ours", "baseline")
 PAPER_TABLE_I = "ours 60-100%, baseline (Ensenso N35) 50-80% per cell (paper Table I)"
 
 
+@dataclass(frozen=True)
+class Config:
+    """Settings of ``sonobot experiment robustness``. What finishes ours' command (``us_search``, ``us_centre``,
+    ``ease_press``, ``across_gain`` and their ``*_settings`` tables) and ``force_frame`` are set by their option names."""
+
+    trials: int = 30
+    """Trials per cell and method (paper: >= 30 asked)."""
+    seed: int = 5000
+    """Seed of the first trial of every cell."""
+    policy: str | None = None
+    """Ours: a shipped policy's name (phantom1, general, ensemble) or a checkpoint or ensemble folder; none: the default shipped one."""
+    phantoms: tuple[Literal[PHANTOMS], ...] = PHANTOMS
+    """Phantoms (rows of Table I)."""
+    conditions: tuple[Literal[tuple(CONDITIONS)], ...] = tuple(CONDITIONS)
+    """Conditions (columns of Table I)."""
+    methods: tuple[Literal[METHODS], ...] = METHODS
+    """Methods to run: ours (the policy) and the depth-camera baseline."""
+    interference: Literal["occlusion", "both"] = "occlusion"
+    """What 'Interference' means: camera occlusion, as in the paper, or both (occlusion and pushes on the robot)."""
+    yaw_range_deg: float = ScanConfig().yaw_range_deg
+    """Phantom yaw drawn in +- this many degrees per episode (ScanConfig.yaw_range_deg); 0 keeps every other draw the same."""
+    out_dir: str = "results"
+    """Folder to write robustness.csv, .json, .md and robustness_episodes.csv into."""
+    cache_dir: str = "runs/robustness"
+    """Per-cell results (re-run to resume)."""
+
+
 def add_arguments(parser) -> None:
     from sonobot.agents.finishers import add_finisher_arguments
-    from sonobot.agents.policy import POLICY_HELP
     from sonobot.agents.search import SEARCH_HELP
 
-    parser.add_argument("--trials", type=int, default=30, help="trials per cell and method (paper: >= 30 asked)")
-    parser.add_argument("--seed", type=int, default=5000, help="seed of the first trial of every cell")
-    parser.add_argument("--policy", default=None, help=POLICY_HELP)
-    parser.add_argument("--phantoms", nargs="+", default=list(PHANTOMS), choices=PHANTOMS)
-    parser.add_argument("--conditions", nargs="+", default=list(CONDITIONS), choices=list(CONDITIONS))
-    parser.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
-    parser.add_argument("--interference", dest="interference_kind", default="occlusion", choices=("occlusion", "both"),
-                        help="what 'Interference' means (default: camera occlusion, as in the paper)")
     add_finisher_arguments(parser, f"ours: {SEARCH_HELP}")
     add_force_frame_argument(parser, "ours: ")
-    add_yaw_range_argument(parser)
-    parser.add_argument("--out-dir", default="results")
-    parser.add_argument("--cache-dir", default="runs/robustness", help="per-cell results (re-run to resume)")
+    add_config_arguments(parser, Config)
 
 
 def run_cell(method: str, phantom: str, options: dict, trials: int, seed: int, policy, finishers: tuple = ()) -> tuple[dict, list]:
@@ -108,9 +127,10 @@ def run(args) -> int:
     from dataclasses import asdict
 
     from sonobot.agents.finishers import finisher_configs, finisher_settings, make_finishers
-    from sonobot.env.scan_env import ScanConfig
     from sonobot.sim.motion import MOTION_VERSION
 
+    config_from_args(args, Config)
+    args.interference_kind = args.interference
     if args.trials < 1:
         raise ValueError(f"--trials must be >= 1, got {args.trials}")
     configs = finisher_configs(args)

@@ -9,65 +9,71 @@ seeded episodes per phantom, static and moving, success terminating the episode
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 import gymnasium as gym
 
 from sonobot.agents.train import add_force_frame_argument
 from sonobot.baselines.scripted import BOOST_MODES, YAW_BLIND_MODES, PrivilegedController, ScriptedConfig
+from sonobot.config import add_config_arguments, config_from_args
 from sonobot.env.scan_env import ScanConfig
 from sonobot.evaluation import evaluate, results_rows
 from sonobot.utils.timing import machine, write_csv, write_json
 
 PHANTOM_NAMES = ("phantom1", "phantom2", "phantom3", "spine")
 MOTIONS = ("static", "moving")
+_SCRIPTED = ScriptedConfig()
+
+
+@dataclass(frozen=True)
+class Config:
+    """Settings of ``sonobot experiment scripted`` (``force_frame``: see ``--force-frame``)."""
+
+    episodes: int = 100
+    """Episodes per phantom and motion."""
+    phantoms: tuple[Literal[PHANTOM_NAMES], ...] = PHANTOM_NAMES
+    """Phantoms to run."""
+    motions: tuple[Literal[MOTIONS], ...] = MOTIONS
+    """Motions to run."""
+    press_force: float = _SCRIPTED.press_force
+    """Normal force (N) the controller presses with before any image feedback."""
+    max_press_boost: float = _SCRIPTED.max_press_boost
+    """Largest extra imaging force (N) of the controller's image feedback; 0 turns the feedback off (the controller before issue 5's fix)."""
+    boost_mode: Literal[BOOST_MODES] = _SCRIPTED.boost_mode
+    """Form of the image feedback (see ScriptedConfig.boost_mode)."""
+    recover_force: float | None = _SCRIPTED.recover_force
+    """Light normal force (N) to slide back with when the probe touches far from the target (ScriptedConfig.recover_force; none: the imaging force everywhere)."""
+    aim_offset_mm: tuple[float, float] = (0.0, 0.0)
+    """Steer to the true target plus this lateral offset (mm, world x and y): a controller that misjudges the target by a fixed amount (ScriptedConfig.aim_offset)."""
+    yaw_blind: Literal[YAW_BLIND_MODES] = _SCRIPTED.yaw_blind
+    """Steer to where the target would lie at phantom yaw 0: never, always, or only where no camera can see the yaw (unseen: the dome); see ScriptedConfig.yaw_blind."""
+    sweep_mm: float = 0.0
+    """Half width (mm) of a search along the target's arc while blind to the yaw (ScriptedConfig.sweep_amplitude; 0: none)."""
+    sweep_lead_mm: float = 1000 * _SCRIPTED.sweep_lead
+    """How far ahead (mm) the search steers."""
+    yaw_range_deg: float = ScanConfig().yaw_range_deg
+    """Phantom yaw drawn in +- this many degrees per episode (ScanConfig.yaw_range_deg); 0 keeps every other draw the same."""
+    interference: Literal["none", "occlusion"] = "none"
+    """Camera occlusion in every episode (the env's interference)."""
+    camera_blind: bool = False
+    """Hold the target where it was last seen while the camera is occluded (ScriptedConfig.camera_blind)."""
+    seed: int = 0
+    """Seed of the first episode."""
+    out_dir: str = "results"
+    """Folder to write scripted.json and scripted.csv into."""
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--episodes", type=int, default=100, help="episodes per phantom and motion")
-    parser.add_argument("--phantoms", nargs="+", choices=PHANTOM_NAMES, default=list(PHANTOM_NAMES), help="phantoms to run (default: all)")
-    parser.add_argument("--motions", nargs="+", choices=MOTIONS, default=list(MOTIONS), help="motions to run (default: all)")
-    parser.add_argument("--max-press-boost", type=float, default=ScriptedConfig().max_press_boost,
-                        help="largest extra imaging force (N) of the controller's image feedback; 0 turns the feedback off "
-                             f"(the controller before issue 5's fix; default {ScriptedConfig().max_press_boost})")
-    parser.add_argument("--press-force", type=float, default=ScriptedConfig().press_force,
-                        help=f"normal force (N) the controller presses with before any image feedback (default {ScriptedConfig().press_force})")
-    parser.add_argument("--boost-mode", choices=BOOST_MODES, default=ScriptedConfig().boost_mode,
-                        help="form of the image feedback (see ScriptedConfig.boost_mode; default integral)")
-    parser.add_argument("--recover-force", type=float, default=ScriptedConfig().recover_force,
-                        help="light normal force (N) to slide back with when the probe touches far from the target "
-                             "(see ScriptedConfig.recover_force; default: none, the imaging force everywhere)")
-    parser.add_argument("--aim-offset-mm", type=float, nargs=2, default=(0.0, 0.0), metavar=("DX", "DY"),
-                        help="steer to the true target plus this lateral offset (mm, world x and y): a controller that misjudges "
-                             "the target by a fixed amount (see ScriptedConfig.aim_offset; default 0 0)")
-    parser.add_argument("--yaw-blind", choices=YAW_BLIND_MODES, default=ScriptedConfig().yaw_blind,
-                        help="steer to where the target would lie at phantom yaw 0: never (default), always, or only where no camera "
-                             "can see the yaw (unseen: the dome); see ScriptedConfig.yaw_blind")
-    parser.add_argument("--sweep-mm", type=float, default=0.0,
-                        help="half width (mm) of a search along the target's arc while blind to the yaw (see ScriptedConfig.sweep_amplitude; "
-                             "default 0: none)")
-    parser.add_argument("--sweep-lead-mm", type=float, default=1000 * ScriptedConfig().sweep_lead,
-                        help=f"how far ahead (mm) the search steers (default {1000 * ScriptedConfig().sweep_lead:g}: 3 mm/s)")
-    add_yaw_range_argument(parser)
     add_force_frame_argument(parser)
-    parser.add_argument("--interference", default="none", choices=("none", "occlusion"),
-                        help="camera occlusion in every episode (the env's interference; default none)")
-    parser.add_argument("--camera-blind", action="store_true",
-                        help="hold the target where it was last seen while the camera is occluded (ScriptedConfig.camera_blind)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
-    parser.add_argument("--out-dir", default="results", help="output folder")
-
-
-def add_yaw_range_argument(parser) -> None:
-    """``--yaw-range-deg``: the env's ``yaw_range_deg`` (shared by the evaluation experiments)."""
-    parser.add_argument("--yaw-range-deg", type=float, default=ScanConfig().yaw_range_deg,
-                        help="phantom yaw drawn in ± this many degrees per episode (ScanConfig.yaw_range_deg; "
-                             f"default {ScanConfig().yaw_range_deg}); 0 keeps every other draw the same")
+    add_config_arguments(parser, Config)
 
 
 def run(args) -> int:
     import sonobot.env  # noqa: F401
 
+    config_from_args(args, Config)
     cfg = ScriptedConfig(press_force=args.press_force, max_press_boost=args.max_press_boost, boost_mode=args.boost_mode,
                          recover_force=args.recover_force, aim_offset=tuple(v / 1000.0 for v in args.aim_offset_mm),
                          yaw_blind=args.yaw_blind, sweep_amplitude=args.sweep_mm / 1000.0,

@@ -17,11 +17,12 @@ successes with the probe nearer the middle vertebra, the target, than either nei
 
 from __future__ import annotations
 
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
+from sonobot.config import add_config_arguments, config_from_args
 from sonobot.utils.timing import machine, write_csv, write_json
 
 PHANTOM = "spine"
@@ -38,18 +39,30 @@ def on_target_radius_mm() -> float:
     return 0.5 * 1e3 * min(float(np.hypot(r.center[0] - target.center[0], r.center[1] - target.center[1])) for r in twins)
 
 
+@dataclass(frozen=True)
+class Config:
+    """Settings of ``sonobot experiment spine`` (``us_search``/``us_search_settings``: the search's switch and settings)."""
+
+    policy: str | None = None
+    """The policy not retrained on the spine: a shipped one's name or a checkpoint folder; none: the default shipped one."""
+    retrained: str | None = None
+    """A policy trained on the spine phantom (optional)."""
+    episodes: int = 100
+    """Episodes per policy."""
+    seed: int = 3000
+    """Seed of the first episode."""
+    examples: int = 4
+    """Episodes whose US image goes into the PNG."""
+    out_dir: str = "results"
+    """Folder to write spine.json, spine_episodes.csv and spine.png into."""
+
+
 def add_arguments(parser) -> None:
-    from sonobot.agents.policy import POLICY_HELP
     from sonobot.agents.finishers import BY_NAME
     from sonobot.agents.search import SEARCH_HELP
 
-    parser.add_argument("--policy", default=None, help=f"the policy not retrained on the spine: a {POLICY_HELP}")
-    parser.add_argument("--retrained", default=None, help="a policy trained on the spine phantom (optional)")
     BY_NAME["us_search"].add_arguments(parser, f"also evaluate the policy not retrained with {SEARCH_HELP}")
-    parser.add_argument("--episodes", type=int, default=100)
-    parser.add_argument("--seed", type=int, default=3000)
-    parser.add_argument("--examples", type=int, default=4, help="episodes whose US image goes into the PNG")
-    parser.add_argument("--out-dir", default="results")
+    add_config_arguments(parser, Config)
 
 
 def evaluate_on_spine(policy, episodes: int, seed: int, examples: int, search=None) -> tuple[dict, list, list[np.ndarray], np.ndarray]:
@@ -113,6 +126,7 @@ def run(args) -> int:
     from sonobot.agents.search import search_for
     from sonobot.evaluation import results_rows
 
+    config_from_args(args, Config)
     if args.episodes < 1 or args.examples < 0:
         raise ValueError(f"--episodes must be >= 1 and --examples >= 0, got {args.episodes}, {args.examples}")
     config = BY_NAME["us_search"].config_from_args(args)

@@ -18,22 +18,38 @@ Example::
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from sonobot.config import add_config_arguments, config_from_args
 from sonobot.representation.report import OFFSET_NEAR_M
 from sonobot.utils.timing import write_json
 
 
+@dataclass(frozen=True)
+class Config:
+    """Settings of ``sonobot experiment sr-offset``."""
+
+    sr: tuple[str, ...] = ()
+    """SR checkpoint(s) to score (at least one)."""
+    data: tuple[str, ...] = ()
+    """Dataset folder(s) with the probe offset recorded (at least one)."""
+    near_mm: float = 1000 * OFFSET_NEAR_M
+    """Score frames with the probe within this lateral distance (mm) of the target."""
+    mlp: bool = False
+    """Also score an MLP probe of the offset from the full state (what a policy's network can read; slower)."""
+    out: str = "results/sr_offset.json"
+    """JSON file to write."""
+
+    def __post_init__(self) -> None:
+        if not self.sr or not self.data:
+            raise ValueError(f"give at least one SR checkpoint (sr) and one dataset folder (data), got sr={list(self.sr)}, data={list(self.data)}")
+
+
 def add_arguments(parser) -> None:
-    parser.add_argument("--sr", nargs="+", required=True, metavar="CKPT", help="SR checkpoint(s) to score")
-    parser.add_argument("--data", nargs="+", required=True, metavar="DIR", help="dataset folder(s) with the probe offset recorded")
-    parser.add_argument("--near-mm", type=float, default=1000 * OFFSET_NEAR_M,
-                        help=f"score frames with the probe within this lateral distance (mm) of the target (default {1000 * OFFSET_NEAR_M:g})")
-    parser.add_argument("--mlp", action="store_true",
-                        help="also score an MLP probe of the offset from the full state (what a policy's network can read; slower)")
-    parser.add_argument("--out", default="results/sr_offset.json", help="JSON file to write (default results/sr_offset.json)")
+    add_config_arguments(parser, Config)
 
 
 def score(checkpoint: str | Path, folders: list[str], near_mm: float = 1000 * OFFSET_NEAR_M, mlp: bool = False) -> dict:
@@ -58,6 +74,7 @@ def score(checkpoint: str | Path, folders: list[str], near_mm: float = 1000 * OF
 
 
 def run(args) -> int:
+    config_from_args(args, Config)
     if not (np.isfinite(args.near_mm) and args.near_mm > 0):
         raise ValueError(f"--near-mm must be a positive number of millimetres, got {args.near_mm!r}")
     t0 = time.perf_counter()

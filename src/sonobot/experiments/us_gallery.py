@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sonobot.config import add_config_arguments, config_from_args
 from sonobot.sim.phantoms import get_phantom
 from sonobot.ultrasound import (
     TEMPLATE_FORCE_N,
@@ -38,9 +39,18 @@ class Panel:
     """(H, W) uint8 B-mode image, rows = depth."""
 
 
+@dataclass(frozen=True)
+class Config:
+    """Settings of ``sonobot experiment us-gallery``."""
+
+    seed: int = 0
+    """Speckle seed of the simulated tissue."""
+    out: str = "results/us_gallery.png"
+    """PNG file to write."""
+
+
 def add_arguments(parser) -> None:
-    parser.add_argument("--out", default="results/us_gallery.png", help="PNG file to write")
-    parser.add_argument("--seed", type=int, default=0, help="speckle seed of the simulated tissue")
+    add_config_arguments(parser, Config)
 
 
 def panels(seed: int = 0, config: UltrasoundConfig | None = None) -> list[Panel]:
@@ -106,6 +116,7 @@ def render(items: list[Panel], path: Path, config: UltrasoundConfig) -> None:
 
 
 def run(args) -> int:
+    config_from_args(args, Config)
     cfg = UltrasoundConfig()
     path = Path(args.out)
     render(panels(seed=int(args.seed), config=cfg), path, cfg)
