@@ -24,6 +24,7 @@ import importlib
 import json
 import shlex
 import subprocess
+import tempfile
 import time
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -194,7 +195,15 @@ def reproduce(name: str, quick: bool = False, sets: list[str] | None = None, res
     results, runs = Path(results), Path(runs)
     meta, data, out = settings(name, quick, list(sets or []), results, runs)
     cfg_file = out / "config.toml"
-    write_config(meta.experiment, data, cfg_file)  # checks every key before anything runs
+    with tempfile.TemporaryDirectory() as tmp:  # every key and value checked before anything is written or run
+        checked = Path(tmp) / "config.toml"
+        write_config(meta.experiment, data, checked)
+        argv = ["experiment", meta.experiment, "--config", str(cfg_file)]
+        args = experiment_parser(meta.experiment).parse_args(["experiment", meta.experiment, "--config", str(checked)])
+        cf.config_from_args(args)
+        text = checked.read_text()
+    cfg_file.parent.mkdir(parents=True, exist_ok=True)
+    cfg_file.write_text(text)
     t0 = time.perf_counter()
     for step in meta.before:
         argv = [a.replace("{runs}", str(runs)) for a in step.command]
@@ -203,9 +212,6 @@ def reproduce(name: str, quick: bool = False, sets: list[str] | None = None, res
         print("sonobot " + shlex.join(argv))
         if main(argv) != 0:
             raise ValueError(f"{name}: `sonobot {shlex.join(argv)}` (reproduce.before) failed")
-    argv = ["experiment", meta.experiment, "--config", str(cfg_file)]
-    parser = experiment_parser(meta.experiment)
-    args = parser.parse_args(argv)
     code = int(importlib.import_module(args._module).run(args) or 0)
     if code != 0:
         raise ValueError(f"{name}: sonobot {shlex.join(argv)} returned {code}")

@@ -1,0 +1,97 @@
+"""sonobot reproduce: every named config runs on its tiny budget and writes results/NAME/ with its manifest."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from sonobot import config as cf
+from sonobot import reproduce as rp
+from sonobot.cli import main
+
+NAMES = rp.names()
+LEARNING = {n for n in NAMES if rp.read(rp.config_path(n))[0].experiment in ("pipelines", "f2d-vs-d2f")}
+"""Configs that train by PPO: even their --quick trains and evaluates a policy (expensive)."""
+SLOW = LEARNING | {"best", "spine"}
+"""Also build an ensemble (best) or run full-length failing episodes (spine)."""
+
+
+def test_there_is_a_config_for_every_reported_experiment_and_each_is_valid(tmp_path):
+    assert {"force_tracking", "us_gallery", "scripted", "paper", "table1", "best", "table2", "f2d_vs_d2f", "breathing", "spine"} <= set(NAMES)
+    for name in NAMES:
+        meta, data = rp.read(rp.config_path(name))
+        for quick in (False, True):
+            _, settings, out = rp.settings(name, quick, [], tmp_path / "results", tmp_path / "runs")
+            rp.write_config(meta.experiment, settings, tmp_path / f"{name}_{quick}.toml")  # every key checked
+            assert out == tmp_path / "results" / name
+        assert set(meta.quick) <= set(data) | set(meta.quick)
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.expensive) if n in SLOW else n for n in NAMES])
+def test_reproduce_quick_writes_the_figure_its_table_and_its_manifest(name, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["reproduce", name, "--quick"]) == 0
+    out = tmp_path / "results" / name
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["quick"] is True and manifest["command"] == f"sonobot reproduce {name} --quick"
+    assert {"commit", "config", "seeds", "machine", "produced_by", "wall_s"} <= set(manifest)
+    assert manifest["config"]["out_dir" if "out_dir" in manifest["config"] else "out"].startswith("results/")
+    made = {p.name for p in out.iterdir()} - {"manifest.json", "config.toml", "table.md"}
+    assert made and all((out / m).stat().st_size > 0 for m in made)  # the experiment's JSON, CSV and PNG
+    table = (out / "table.md").read_text()
+    assert manifest["produced_by"] in table and "Quick budget" in table
+    meta, _ = rp.read(rp.config_path(name))
+    if meta.experiment != "us-gallery":
+        assert "|---|" in table
+
+
+def test_the_written_config_runs_the_same_episodes_again(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["reproduce", "scripted", "--quick", "--set", "seed=7"]) == 0
+    first = json.loads((tmp_path / "results" / "scripted" / "scripted.json").read_text())
+    assert first["seed"] == 7 and json.loads((tmp_path / "results" / "scripted" / "manifest.json").read_text())["seeds"] == {"seed": 7}
+    assert main(["experiment", "scripted", "--config", "results/scripted/config.toml", "--out-dir", "again"]) == 0
+    again = json.loads((tmp_path / "again" / "scripted.json").read_text())
+    for s in (first, again):
+        s.pop("wall_s"), s.pop("machine")
+    assert again == first
+
+
+def test_bad_names_and_keys_are_refused_before_anything_runs(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["reproduce", "nope"]) == 2
+    assert "no config 'nope'" in capsys.readouterr().err
+    assert main(["reproduce", "scripted", "--quick", "--set", "episods=3"]) == 2
+    assert "episods" in capsys.readouterr().err
+    assert main(["reproduce", "table1", "--quick", "--set", "force_frame=tool"]) == 2
+    assert "force_frame" in capsys.readouterr().err
+    assert not (tmp_path / "results" / "scripted" / "scripted.json").exists() and not (tmp_path / "results" / "table1").exists()
+    bad = tmp_path / "bad.toml"
+    bad.write_text('episodes = 1\n[reproduce]\nexperiment = "scripted"\ntitle = "x"\nproduced_by = "reinforcement learning"\n')
+    assert main(["reproduce", str(bad)]) == 2
+    assert "produced_by" in capsys.readouterr().err
+
+
+def test_the_experiments_take_a_config_file_and_set(tmp_path, capsys):
+    cfg = tmp_path / "ft.toml"
+    cfg.write_text(cf.to_toml(cf.from_dict(__import__("sonobot.experiments.force_tracking", fromlist=["Config"]).Config,
+                                           {"runs": 1, "seconds": 9.0, "out_dir": str(tmp_path), "json": str(tmp_path / "ft.json")})))
+    assert main(["experiment", "force-tracking", "--config", str(cfg), "--set", "seed=3"]) == 0
+    summary = json.loads((tmp_path / "ft.json").read_text())
+    assert summary["seed"] == 3 and summary["seconds_per_run"] == 9.0 and summary["static"]["runs"] == 1
+    assert main(["experiment", "force-tracking", "--config", str(cfg), "--runs", "2", "--set", "runs=3"]) == 2
+    assert "runs is given twice" in capsys.readouterr().err
+
+
+def test_docs_are_generated_from_the_results_folders(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["reproduce", "scripted", "--quick"]) == 0
+    assert main(["reproduce", "--docs", str(tmp_path / "results.md")]) == 0
+    text = (tmp_path / "results.md").read_text()
+    assert len(text.splitlines()) <= 300
+    for name in NAMES:
+        assert f"`sonobot reproduce {name}`" in text
+    assert "privileged controller" in text and "imitation warm start" in text and "Tried and not adopted" in text
+    assert "| phantom1/static | 100% |" in text  # the scripted table, from results/scripted/
+    assert "Not run yet." in text  # the configs without results here
