@@ -5,8 +5,7 @@ the CPU they load on, AVX2 or AVX-512, and the last bit of a product depends on 
 contact-rich episode amplifies such a bit into another trajectory: on an AVX-512 machine, 45 of
 120 seeded Table I episodes recorded on an AVX2 machine ran to another outcome or length (and
 every one differed in some digit); with both libraries held to their AVX2 kernels, all 120
-repeated to the last digit (``results/kernels_s25``; docs/results.md, "Seeded episodes on
-another CPU").
+repeated to the last digit (``results/kernels_s25`` in git history, up to commit 5b3b19c).
 
 :func:`pin_kernels` sets ``OPENBLAS_CORETYPE=Haswell`` (only where the CPU has AVX2 and FMA,
 which those kernels need) and ``ONEDNN_MAX_CPU_ISA=AVX2`` (a ceiling, harmless anywhere), each
