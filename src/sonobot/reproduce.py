@@ -193,6 +193,7 @@ def reproduce(name: str, quick: bool = False, sets: list[str] | None = None, res
     from sonobot.utils.timing import machine, write_json
 
     results, runs = Path(results), Path(runs)
+    commit = git_commit()  # the code as the run starts
     meta, data, out = settings(name, quick, list(sets or []), results, runs)
     cfg_file = out / "config.toml"
     with tempfile.TemporaryDirectory() as tmp:  # every key and value checked before anything is written or run
@@ -221,7 +222,7 @@ def reproduce(name: str, quick: bool = False, sets: list[str] | None = None, res
                                                  + (["--quick"] if quick else []) + [a for s in sets or [] for a in ("--set", s)])
     write_json(out / "manifest.json", {
         "name": Path(name).stem, "title": meta.title, "produced_by": meta.produced_by, "quick": quick,
-        "commit": git_commit(), "command": command, "experiment_command": f"sonobot experiment {meta.experiment} --config {cfg_file.name}",
+        "commit": commit, "command": command, "experiment_command": f"sonobot experiment {meta.experiment} --config {cfg_file.name}",
         "before": [list(b.command) for b in meta.before], "config": data, "seeds": seeds(data), "machine": machine(),
         "wall_s": round(time.perf_counter() - t0, 1), "date": time.strftime("%Y-%m-%d", time.gmtime())})
     print(f"wrote {out}/ (manifest.json, config.toml, table.md)")
