@@ -129,28 +129,20 @@ def _convert(tp, value, key: str):
             items = [_convert(item, v, f"{key}[{i}]") for i, v in enumerate(value)]
         return tuple(items) if origin is tuple else items
     if origin is dict or inner is dict:
-        if not isinstance(value, dict):
-            raise ValueError(f"{key}: expected a table, got {value!r}")
-        return dict(value)
-    if inner is bool:
-        if not isinstance(value, bool):
-            raise ValueError(f"{key}: expected true or false, got {value!r}")
-        return value
-    if inner is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ValueError(f"{key}: expected an integer, got {value!r}")
-        return value
-    if inner is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ValueError(f"{key}: expected a number, got {value!r}")
-        return float(value)
-    if inner is str:
-        if not isinstance(value, str):
-            raise ValueError(f"{key}: expected a string, got {value!r}")
-        return value
+        inner = dict
+    if inner in _SCALARS:
+        accepted, what = _SCALARS[inner]
+        if not isinstance(value, accepted) or (inner is not bool and isinstance(value, bool)):
+            raise ValueError(f"{key}: expected {what}, got {value!r}")
+        return inner(value)
     if isinstance(inner, type) and not isinstance(value, inner):
         raise ValueError(f"{key}: expected {inner.__name__}, got {value!r}")
     return value
+
+
+_SCALARS = {bool: (bool, "true or false"), int: (int, "an integer"), float: ((int, float), "a number"),
+            str: (str, "a string"), dict: (dict, "a table")}
+"""type -> (the TOML values it accepts, its name in an error)."""
 
 
 def _type_name(tp) -> str:

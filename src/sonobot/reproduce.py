@@ -321,14 +321,22 @@ def table_robustness(folder: Path) -> str:
             + _table(["phantom", "condition", "ours", "baseline", "paper: ours", "paper: N35"], rows))
 
 
+def _seed_spread(arm: dict) -> str:
+    """An arm's success rate, mean ± std over seeds."""
+    return f"{_pct(arm['success_rate'])} ± {_pct(arm['success_rate_std'])}"
+
+
+def _study(summary: dict) -> str:
+    return f"{summary['study']['steps']} PPO steps, {summary['study']['seeds']} seeds"
+
+
 def table_pipelines(folder: Path) -> str:
     s = _load(folder, "pipelines.json")
     if s is None:
         return ""
-    rows = [[k, f"{_pct(c['success_rate'])} ± {_pct(c['success_rate_std'])}", _num(c["efficiency_mean"]), _pct(c["paper_success_rate"])]
+    rows = [[k, _seed_spread(c), _num(c["efficiency_mean"]), _pct(c["paper_success_rate"])]
             for k, c in s.items() if isinstance(c, dict) and "paper_success_rate" in c]
-    st = s["study"]
-    return (f"{st['steps']} PPO steps, {st['seeds']} seeds, {st['episodes']} episodes from seed {st['eval_seed']}.\n\n"
+    return (f"{_study(s)}, {s['study']['episodes']} episodes from seed {s['study']['eval_seed']}.\n\n"
             + _table(["pipeline", "success", "efficiency", "paper (Table II)"], rows))
 
 
@@ -336,10 +344,9 @@ def table_f2d_vs_d2f(folder: Path) -> str:
     s = _load(folder, "f2d_vs_d2f.json")
     if s is None:
         return ""
-    rows = [[k, f"{_pct(s[k]['success_rate'])} ± {_pct(s[k]['success_rate_std'])}",
-             _num(next((v for v in reversed(s[k]["reward_curve_mean"]) if v is not None), None), ".1f")] for k in ("f2d", "d2f")]
-    st = s["study"]
-    return (f"{st['steps']} PPO steps, {st['seeds']} seeds; F2D above D2F at every budget: {s['f2d_higher_reward_at_every_budget']}.\n\n"
+    rows = [[k, _seed_spread(s[k]), _num(next((v for v in reversed(s[k]["reward_curve_mean"]) if v is not None), None), ".1f")]
+            for k in ("f2d", "d2f")]
+    return (f"{_study(s)}; F2D above D2F at every budget: {s['f2d_higher_reward_at_every_budget']}.\n\n"
             + _table(["arm", "success", "last reward bin"], rows))
 
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import csv
 import json
 import warnings
-from dataclasses import dataclass, field, make_dataclass
+from dataclasses import dataclass, field, fields, make_dataclass
 from pathlib import Path
 
 import numpy as np
@@ -40,8 +40,8 @@ class Arm:
 
 
 @dataclass(frozen=True)
-class StudyConfig:
-    """Budget, seeds and evaluation of a study (the same for every arm)."""
+class StudyBudget:
+    """Budget, seeds, evaluation and run folder of a study (the same for every arm)."""
 
     steps: int = 1_000_000
     """PPO steps per run (paper: 1M)."""
@@ -54,17 +54,9 @@ class StudyConfig:
     envs: int = 2
     """Environment processes per run."""
     root: str = "runs/study"
-    """Folder of the run directories."""
-    sr_checkpoint: str | None = None
-    """SR checkpoint for the pipelines that need one."""
+    """Folder of the run directories (re-run to resume)."""
     checkpoint_every: int = 20_000
     """Checkpoint period (steps): what an interruption can lose."""
-    env_options: tuple = ()
-    """Env options as (key, value) pairs, the same for every arm."""
-    ppo: PPOConfig = PPOConfig()
-    """PPO hyperparameters, the same for every arm."""
-    bc: BCConfig = BCConfig()
-    """Warm start, the same for every arm that can use it (F2D only; none by default, as the paper)."""
 
     def __post_init__(self) -> None:
         if self.steps < 1 or self.seeds < 1 or self.episodes < 1 or self.envs < 1:
@@ -72,26 +64,26 @@ class StudyConfig:
 
 
 @dataclass(frozen=True)
-class StudyOptions:
+class StudyConfig(StudyBudget):
+    """A study as it runs: its budget and what every arm shares."""
+
+    sr_checkpoint: str | None = None
+    """SR checkpoint for the pipelines that need one."""
+    env_options: tuple = ()
+    """Env options as (key, value) pairs, the same for every arm."""
+    ppo: PPOConfig = PPOConfig()
+    """PPO hyperparameters, the same for every arm."""
+    bc: BCConfig = BCConfig()
+    """Warm start, the same for every arm that can use it (F2D only; none by default, as the paper)."""
+
+
+@dataclass(frozen=True)
+class StudyOptions(StudyBudget):
     """Settings of a learning experiment (the PPO, expert and env options of ``sonobot train`` are set by their option
     names: ``n_steps``, ``expert_press_force``, ``phantom``...)."""
 
-    steps: int = 1_000_000
-    """PPO steps per run (paper: 1M)."""
-    seeds: int = 3
-    """Training seeds per variant (0 .. seeds-1)."""
-    episodes: int = 100
-    """Evaluation episodes per trained policy."""
-    eval_seed: int = 1000
-    """Seed of the first evaluation episode (training uses seeds from 0)."""
-    envs: int = 2
-    """Environment processes per run."""
-    root: str = "runs/study"
-    """Folder of the run directories (re-run to resume)."""
     sr: str | None = None
     """SR checkpoint (ours, p2, p3); none: the shipped policy's."""
-    checkpoint_every: int = 20_000
-    """Checkpoint period (steps): what an interruption can lose."""
     bc_episodes: int = 0
     """Warm start: behaviour-cloning episodes of the privileged controller (F2D arms only; 0: none, as the paper)."""
     dagger_rounds: int = 0
@@ -112,15 +104,15 @@ def add_study_arguments(parser, root: str | None = None, options: type = StudyOp
 
 
 def study_from_args(args, **env_defaults) -> StudyConfig:
-    config_from_args(args)
+    """The study that parsed `args` ask for (``--config``, ``--set`` and the options; `env_defaults` under the env options)."""
+    options = config_from_args(args)
     opts = {**env_defaults, **env_options_from_args(args)}
     if args.sr is None:
         from sonobot.agents.policy import PRETRAINED_DIR
 
         args.sr = str(PRETRAINED_DIR / "sr.pt")
-    return StudyConfig(steps=args.steps, seeds=args.seeds, episodes=args.episodes, eval_seed=args.eval_seed, envs=args.envs,
-                       root=args.root, sr_checkpoint=args.sr, checkpoint_every=args.checkpoint_every,
-                       env_options=tuple(sorted(opts.items())),
+    budget = {f.name: getattr(options, f.name) for f in fields(StudyBudget)}
+    return StudyConfig(**budget, sr_checkpoint=args.sr, env_options=tuple(sorted(opts.items())),
                        ppo=ppo_config_from_args(args),
                        bc=BCConfig(episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds, **expert_options_from_args(args)))
 
