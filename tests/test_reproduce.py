@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import tomllib
+from dataclasses import fields
 
 import pytest
 
@@ -13,18 +15,27 @@ from sonobot.cli import main
 NAMES = rp.names()
 LEARNING = {n for n in NAMES if rp.read(rp.config_path(n))[0].experiment in ("pipelines", "f2d-vs-d2f")}
 """Configs that train by PPO: even their --quick trains and evaluates a policy (expensive)."""
-SLOW = LEARNING | {"best", "spine"}
-"""Also build an ensemble (best) or run full-length failing episodes (spine)."""
+SLOW = LEARNING | {"spine", "sr_offset"}
+"""Also slow: the spine's episodes of the policy alone run to their time limit (it does not image the spine), and
+sr_offset collects episodes first."""
 
 
 def test_there_is_a_config_for_every_reported_experiment_and_each_is_valid(tmp_path):
-    assert {"force_tracking", "us_gallery", "scripted", "paper", "table1", "best", "table2", "f2d_vs_d2f", "breathing", "spine"} <= set(NAMES)
+    assert {"force_tracking", "us_gallery", "scripted", "paper", "table1", "best", "table2", "f2d_vs_d2f", "breathing", "spine",
+            "sr_offset"} <= set(NAMES)
     for name in NAMES:
         meta, data = rp.read(rp.config_path(name))
         for quick in (False, True):
             _, settings, out = rp.settings(name, quick, [], tmp_path / "results", tmp_path / "runs")
-            rp.write_config(meta.experiment, settings, tmp_path / f"{name}_{quick}.toml")  # every key checked
+            path = rp.write_config(meta.experiment, settings, tmp_path / f"{name}_{quick}.toml")  # every key checked
             assert out == tmp_path / "results" / name
+            cls = rp.experiment_config_class(meta.experiment)  # the round trip: file -> dataclass -> file
+            own = {f.name for f in fields(cls)}
+            written = tomllib.loads(path.read_text())
+            cfg = cf.from_dict(cls, {k: v for k, v in written.items() if k in own})
+            assert cfg == cf.from_dict(cls, {k: v for k, v in settings.items() if k in own})
+            assert cf.from_dict(cls, tomllib.loads(cf.to_toml(cfg))) == cfg
+            assert {k: v for k, v in written.items() if k not in own} == {k: v for k, v in settings.items() if k not in own}
         assert set(meta.quick) <= set(data) | set(meta.quick)
 
 
@@ -44,6 +55,8 @@ def test_reproduce_quick_writes_the_figure_its_table_and_its_manifest(name, tmp_
     meta, _ = rp.read(rp.config_path(name))
     if meta.experiment != "us-gallery":
         assert "|---|" in table
+    for step in meta.before:  # best: the swept ensemble it builds first, in runs/
+        assert (tmp_path / step.makes.replace("{runs}", f"runs/{name}-quick")).exists()
 
 
 def test_the_written_config_runs_the_same_episodes_again(tmp_path, monkeypatch):

@@ -6,10 +6,12 @@ Each reported figure or table has a file ``configs/NAME.toml``: the settings of 
 - ``experiment``: the experiment command that makes it;
 - ``title``, ``paper`` (what the paper reports there) and ``produced_by``: what acts in it, one of
   :data:`PRODUCERS` ("policy alone", "+ assists", "privileged controller", "imitation warm start",
-  or "PPO" for policies trained here by reinforcement learning, and "simulator" for images alone);
+  or "PPO" for policies trained here by reinforcement learning, "simulator" for images alone and
+  "state representation" for what an SR model encodes);
 - ``quick``: the settings that ``--quick`` replaces (a tiny budget, for tests and smoke runs);
 - ``[[reproduce.before]]`` (optional): ``sonobot`` commands to run first (e.g. building a policy),
-  each with what it ``makes`` (skipped when that exists); ``{runs}`` stands for the runs folder.
+  each with what it ``makes`` (skipped when that exists) and optionally its ``quick`` arguments;
+  ``{runs}`` stands for the config's runs folder, runs/NAME/ (runs/NAME-quick/ with ``--quick``).
 
 It writes ``results/NAME/``: the experiment's JSON, CSV and PNG, ``config.toml`` (the settings
 it ran with: ``sonobot experiment EXPERIMENT --config results/NAME/config.toml`` runs it again),
@@ -34,7 +36,7 @@ from sonobot import config as cf
 ROOT = Path(__file__).resolve().parents[2]
 """The repository (``configs/``, ``results/`` and ``docs/`` lie in it)."""
 CONFIG_DIR = ROOT / "configs"
-PRODUCERS = ("policy alone", "+ assists", "privileged controller", "imitation warm start", "PPO", "simulator")
+PRODUCERS = ("policy alone", "+ assists", "privileged controller", "imitation warm start", "PPO", "simulator", "state representation")
 """What may have produced a figure (``produced_by`` holds one or more, joined by ", ")."""
 ARCHIVE_COMMIT = "5b3b19c"
 """The last commit whose results/ holds the session folders and scripts (git history keeps them)."""
@@ -45,9 +47,11 @@ class Step:
     """A ``sonobot`` command to run before the experiment (``[[reproduce.before]]``)."""
 
     command: tuple[str, ...]
-    """Its arguments after ``sonobot`` (``{runs}`` is the runs folder)."""
+    """Its arguments after ``sonobot`` (``{runs}`` is the config's runs folder, runs/NAME/)."""
     makes: str
     """What it writes (``{runs}`` as above): the step is skipped when that exists."""
+    quick: tuple[str, ...] = ()
+    """Its arguments under --quick (empty: the same as without)."""
 
 
 @dataclass(frozen=True)
@@ -125,15 +129,16 @@ def experiment_parser(experiment: str):
 
 def settings(name: str, quick: bool, sets: list[str], results: Path, runs: Path) -> tuple[Reproduction, dict, Path]:
     """(meta, the experiment's settings, its results folder): the file's, --quick's, then --set,
-    with every output path in results/NAME/, every run or cache folder in runs/NAME/ and ``{runs}`` in a
-    setting replaced by the runs folder."""
+    with every output path in results/NAME/, every run or cache folder in runs/NAME/ (runs/NAME-quick/ with
+    --quick) and ``{runs}`` in a setting replaced by that folder."""
     path = config_path(name)
     stem = path.stem
     meta, data = read(path)
     if quick:
         data = cf.merge(data, meta.quick)
     data = cf.merge(data, cf.nest({k: cf.parse_value(v) for k, v in (cf.split_assignment(s) for s in sets)}))
-    data = {k: v.replace("{runs}", str(runs)) if isinstance(v, str) else v for k, v in data.items()}
+    mine = runs / (f"{stem}-quick" if quick else stem)
+    data = {k: _runs(v, mine) for k, v in data.items()}
     out = results / stem
     cls = experiment_config_class(meta.experiment)
     defaults = {f.name: f.default for f in fields(cls)}
@@ -143,8 +148,17 @@ def settings(name: str, quick: bool, sets: list[str], results: Path, runs: Path)
         elif key in ("json", "out"):
             data[key] = str(out / Path(default).name)
         elif key in ("root", "cache_dir"):
-            data[key] = str(runs / (f"{stem}-quick" if quick else stem))
+            data[key] = str(mine)
     return meta, data, out
+
+
+def _runs(value, folder: Path):
+    """`value` with ``{runs}`` replaced by `folder` (in strings and lists of strings)."""
+    if isinstance(value, str):
+        return value.replace("{runs}", str(folder))
+    if isinstance(value, list):
+        return [_runs(v, folder) for v in value]
+    return value
 
 
 def experiment_config_class(experiment: str):
@@ -154,7 +168,7 @@ def experiment_config_class(experiment: str):
     return importlib.import_module(EXPERIMENTS[experiment]).Config
 
 
-def write_config(experiment: str, data: dict, path: Path) -> None:
+def write_config(experiment: str, data: dict, path: Path) -> Path:
     """The settings as a commented TOML file: those the experiment's Config declares, checked
     (ValueError naming a bad key), under their docstrings; the options set by name after them."""
     cls = experiment_config_class(experiment)
@@ -166,6 +180,7 @@ def write_config(experiment: str, data: dict, path: Path) -> None:
         text += "".join(f"\n# option of the command line, set by name\n{k} = {cf._toml_value(v, k)}\n" for k, v in extras.items())
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(text)
+    return path
 
 
 def git_commit() -> str:
@@ -206,9 +221,10 @@ def reproduce(name: str, quick: bool = False, sets: list[str] | None = None, res
     cfg_file.parent.mkdir(parents=True, exist_ok=True)
     cfg_file.write_text(text)
     t0 = time.perf_counter()
+    mine = runs / (f"{Path(name).stem}-quick" if quick else Path(name).stem)
     for step in meta.before:
-        argv = [a.replace("{runs}", str(runs)) for a in step.command]
-        if Path(step.makes.replace("{runs}", str(runs))).exists():
+        argv = _runs(list(step.quick if quick and step.quick else step.command), mine)
+        if Path(_runs(step.makes, mine)).exists():
             continue
         print("sonobot " + shlex.join(argv))
         if main(argv) != 0:
@@ -369,12 +385,26 @@ def table_spine(folder: Path) -> str:
     return f"Policy {_policy(folder)}, seeds from {s['seed']}.\n\n" + _table(["policy", "success", "on the target vertebra", "efficiency", "violations", "episodes"], rows)
 
 
+def table_sr_offset(folder: Path) -> str:
+    s = _load(folder, "sr_offset.json")
+    if s is None:
+        return ""
+    rows = []
+    for r in s["results"]:
+        yaw = r.get("yaw_probe") or {}
+        rows.append([r["checkpoint"], _num(r["state_256"]["rmse_mm"]), _num(r["image_latent"]["rmse_mm"]), _num(r["reward_latent"]["rmse_mm"]),
+                     _num(r["val_offset_rms_mm"]), _num((yaw.get("state_256") or {}).get("rmse_deg")), r["val_frames"]])
+    return (f"Held-out frames of {', '.join(s['data'])}.\n\n"
+            + _table(["SR model", "offset RMSE from the state (mm)", "from S^I", "from S^R", "offsets RMS (mm)", "yaw RMSE (deg)", "frames"], rows))
+
+
 def table_us_gallery(folder: Path) -> str:
     return "Images only: `us_gallery.png`.\n" if (folder / "us_gallery.png").exists() else ""
 
 
 TABLES = {"force-tracking": table_force_tracking, "scripted": table_scripted, "robustness": table_robustness, "pipelines": table_pipelines,
-          "f2d-vs-d2f": table_f2d_vs_d2f, "breathing": table_breathing, "spine": table_spine, "us-gallery": table_us_gallery}
+          "f2d-vs-d2f": table_f2d_vs_d2f, "breathing": table_breathing, "spine": table_spine, "us-gallery": table_us_gallery,
+          "sr-offset": table_sr_offset}
 """experiment -> the Markdown table of its results folder (empty if it has no results)."""
 
 
