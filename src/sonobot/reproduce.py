@@ -422,7 +422,9 @@ def results_markdown(results: Path) -> str:
              "DAgger of the privileged controller, 0 PPO steps: not reinforcement learning) or *PPO* (trained here by",
              "reinforcement learning). A *quick* result ran on the config's tiny budget (`--quick`): it shows that the command",
              "runs, not what the full budget gives.",
-             "", f"The session folders and scripts that earlier results came from are in git history up to commit {ARCHIVE_COMMIT}.", ""]
+             "", f"The session folders and scripts that earlier results came from are in git history up to commit {ARCHIVE_COMMIT},",
+             f"and so is the long account of how each figure was reached, whose sections docstrings still cite by name",
+             f"(\"Robustness\", \"The phantom's yaw\", ...): `git show {ARCHIVE_COMMIT}:docs/results.md`.", ""]
     lines += ["| config | figure or table | produced by | results |", "|---|---|---|---|"]
     sections = []
     for n in names():
