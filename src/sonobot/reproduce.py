@@ -174,10 +174,10 @@ def write_config(experiment: str, data: dict, path: Path) -> Path:
     cls = experiment_config_class(experiment)
     own = {f.name for f in fields(cls)}
     extras = {k: v for k, v in data.items() if k not in own}
-    text = cf.to_toml(cf.from_dict(cls, {k: v for k, v in data.items() if k in own}),
-                      header=f"Settings of `sonobot experiment {experiment}` (written by sonobot reproduce).")
-    if extras:
-        text += "".join(f"\n# option of the command line, set by name\n{k} = {cf._toml_value(v, k)}\n" for k, v in extras.items())
+    checked = cf.from_dict(cls, {k: v for k, v in data.items() if k in own})
+    text = f"# Settings of `sonobot experiment {experiment}` (written by sonobot reproduce).\n"
+    text += "".join(f"# an option of the command line, set by its name\n{k} = {cf._toml_value(v, k)}\n" for k, v in extras.items())
+    text += cf.to_toml(checked)  # its [tables] last, after every top-level key
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(text)
     return path
