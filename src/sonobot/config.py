@@ -184,7 +184,8 @@ def to_dict(config) -> dict:
     return plain(config)
 
 
-def _toml_value(v, key: str) -> str:
+def toml_value(v, key: str) -> str:
+    """`v` (a TOML value: bool, number, string, list, table) as TOML text; ValueError naming `key` otherwise."""
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, int):
@@ -194,9 +195,9 @@ def _toml_value(v, key: str) -> str:
     if isinstance(v, str):
         return json.dumps(v, ensure_ascii=False)
     if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml_value(x, f"{key}[{i}]") for i, x in enumerate(v)) + "]"
+        return "[" + ", ".join(toml_value(x, f"{key}[{i}]") for i, x in enumerate(v)) + "]"
     if isinstance(v, dict):
-        return "{" + ", ".join(f"{_toml_key(k)} = {_toml_value(x, f'{key}.{k}')}" for k, x in v.items() if x is not None) + "}"
+        return "{" + ", ".join(f"{_toml_key(k)} = {toml_value(x, f'{key}.{k}')}" for k, x in v.items() if x is not None) + "}"
     raise ValueError(f"{key}: {v!r} cannot be written to TOML")
 
 
@@ -226,7 +227,7 @@ def to_toml(config, header: str = "") -> str:
                     raise ValueError(f"{key}: None cannot be written to TOML (its default is {default!r})")
                 lines.append(f"# {f.name} = (none)")
             else:
-                lines.append(f"{_toml_key(f.name)} = {_toml_value(to_dict(v), key)}")
+                lines.append(f"{_toml_key(f.name)} = {toml_value(to_dict(v), key)}")
         for name, v in nested:
             lines.extend(["", f"[{path}{name}]"])
             table(v, f"{path}{name}.")

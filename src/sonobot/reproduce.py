@@ -176,7 +176,7 @@ def write_config(experiment: str, data: dict, path: Path) -> Path:
     extras = {k: v for k, v in data.items() if k not in own}
     checked = cf.from_dict(cls, {k: v for k, v in data.items() if k in own})
     text = f"# Settings of `sonobot experiment {experiment}` (written by sonobot reproduce).\n"
-    text += "".join(f"# an option of the command line, set by its name\n{k} = {cf._toml_value(v, k)}\n" for k, v in extras.items())
+    text += "".join(f"# an option of the command line, set by its name\n{k} = {cf.toml_value(v, k)}\n" for k, v in extras.items())
     text += cf.to_toml(checked)  # its [tables] last, after every top-level key
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(text)
