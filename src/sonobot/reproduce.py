@@ -327,12 +327,17 @@ def table_robustness(folder: Path) -> str:
     s = _load(folder, "robustness.json")
     if s is None:
         return ""
-    rows = []
-    for key, cell in s["cells"].items():
-        phantom, cond = key.split("/")
-        paper = PAPER_TABLE_I.get((phantom, cond), (None, None))
-        ours, base = cell.get("ours", {}), cell.get("baseline", {})
-        rows.append([phantom, cond, _pct(ours.get("success_rate")), _pct(base.get("success_rate")), _pct(paper[0]), _pct(paper[1])])
+    from sonobot.experiments.robustness import CONDITIONS, PHANTOMS
+
+    rows = []  # every cell that we ran or the paper reports, in the table's order
+    for phantom in PHANTOMS:
+        for cond in CONDITIONS:
+            cell = s["cells"].get(f"{phantom}/{cond}")
+            if cell is None and (phantom, cond) not in PAPER_TABLE_I:
+                continue
+            paper = PAPER_TABLE_I.get((phantom, cond), (None, None))
+            ours, base = (cell or {}).get("ours", {}), (cell or {}).get("baseline", {})
+            rows.append([phantom, cond, _pct(ours.get("success_rate")), _pct(base.get("success_rate")), _pct(paper[0]), _pct(paper[1])])
     return (f"{s['trials']} trials per cell from seed {s['seed']}; policy {_policy(folder)}; force frame {s.get('force_frame')}.\n\n"
             + _table(["phantom", "condition", "ours", "baseline", "paper: ours", "paper: N35"], rows))
 
