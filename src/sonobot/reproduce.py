@@ -416,6 +416,11 @@ TABLES = {"force-tracking": table_force_tracking, "scripted": table_scripted, "r
 # ---------------------------------------------------------------------------- docs/results.md
 
 
+def _short(commit: str) -> str:
+    """A commit's short hash, keeping a "+dirty" mark."""
+    return commit[:7] + ("+dirty" if commit.endswith("+dirty") else "")
+
+
 def results_markdown(results: Path) -> str:
     """docs/results.md: per config, the paper's figure beside ours with what produced it, and the list of what was
     tried and not adopted (docs/not_adopted.md)."""
@@ -436,7 +441,7 @@ def results_markdown(results: Path) -> str:
         meta, _ = read(config_path(n))
         folder = results / n
         manifest = _load(folder, "manifest.json")
-        state = "none yet" if manifest is None else ("quick" if manifest["quick"] else "full") + f" ({manifest['commit'][:7]})"
+        state = "none yet" if manifest is None else ("quick" if manifest["quick"] else "full") + f" ({_short(manifest['commit'])})"
         lines.append(f"| `{n}` | {meta.title} | {meta.produced_by} | {state} |")
         body = [f"## {meta.title}", "", f"`sonobot reproduce {n}` ({meta.experiment}); produced by: **{meta.produced_by}**.", ""]
         if meta.paper:
@@ -444,7 +449,7 @@ def results_markdown(results: Path) -> str:
         if manifest is None:
             body += ["Not run yet.", ""]
         else:
-            body += [f"Ours ({'quick budget' if manifest['quick'] else 'full budget'}, commit {manifest['commit'][:7]}, "
+            body += [f"Ours ({'quick budget' if manifest['quick'] else 'full budget'}, commit {_short(manifest['commit'])}, "
                      f"seeds {json.dumps(manifest['seeds'])}, {manifest['wall_s']:.0f} s on {manifest['machine'].get('cpu')}):", ""]
             body += [TABLES.get(meta.experiment, lambda _: "")(folder).rstrip(), ""]
             body += [f"![{n}](../results/{n}/{p.name})" for p in sorted(folder.glob("*.png"))] + [""]
