@@ -33,7 +33,7 @@ class Config:
     """Settings of ``sonobot experiment sr-offset``."""
 
     sr: tuple[str, ...] = ()
-    """SR checkpoint(s) to score (at least one)."""
+    """SR checkpoint(s) to score; none: the shipped policies' SR model."""
     data: tuple[str, ...] = ()
     """Dataset folder(s) with the probe offset recorded (at least one)."""
     near_mm: float = 1000 * OFFSET_NEAR_M
@@ -44,8 +44,8 @@ class Config:
     """JSON file to write."""
 
     def __post_init__(self) -> None:
-        if not self.sr or not self.data:
-            raise ValueError(f"give at least one SR checkpoint (sr) and one dataset folder (data), got sr={list(self.sr)}, data={list(self.data)}")
+        if not self.data:
+            raise ValueError("give at least one dataset folder (data) with the probe offset recorded")
 
 
 def add_arguments(parser) -> None:
@@ -75,6 +75,10 @@ def score(checkpoint: str | Path, folders: list[str], near_mm: float = 1000 * OF
 
 def run(args) -> int:
     config_from_args(args, Config)
+    if not args.sr:
+        from sonobot.agents.policy import PRETRAINED_DIR
+
+        args.sr = (str(PRETRAINED_DIR / "sr.pt"),)
     if not (np.isfinite(args.near_mm) and args.near_mm > 0):
         raise ValueError(f"--near-mm must be a positive number of millimetres, got {args.near_mm!r}")
     t0 = time.perf_counter()
