@@ -1,4 +1,4 @@
-"""Command line: ``sonobot demo | bench | experiment | collect | train-sr | train | evaluate | ensemble | report``.
+"""Command line: ``sonobot demo | bench | experiment | reproduce | collect | train-sr | train | evaluate | ensemble | report | real``.
 
 Each subcommand lives in its own module and is imported only when used, so that
 ``sonobot --help`` is fast. A module registered here provides ``add_arguments(parser)``
@@ -21,6 +21,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "ensemble": ("sonobot.agents.ensemble", "Combine trained policies into one that acts with their mean action."),
     "real": ("sonobot.real.cli", "The real system: run a policy on a UR (or its stand-in), check the path, replay a recording."),
     "report": ("sonobot.report", "Write one static HTML page of a run folder (evaluate --out, demo, experiment, training run)."),
+    "reproduce": ("sonobot.reproduce", "Regenerate a reported figure or table from configs/NAME.toml into results/NAME/."),
 }
 
 # `sonobot bench NAME` -> module; `sonobot experiment NAME` -> module

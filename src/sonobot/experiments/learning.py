@@ -19,7 +19,7 @@ from __future__ import annotations
 import csv
 import json
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields, make_dataclass
 from functools import partial
 from pathlib import Path
 
@@ -28,6 +28,7 @@ import numpy as np
 from sonobot.agents.bc import BCConfig
 from sonobot.agents.train import (PPOConfig, TrainConfig, add_env_arguments, add_expert_arguments, add_ppo_arguments, can_resume, env_options_from_args,
                                   expert_options_from_args, latest_checkpoint, ppo_config_from_args, train)
+from sonobot.config import add_config_arguments, config_from_args
 from sonobot.distributed import Spread, add_spread_arguments, fan_out
 from sonobot.utils.timing import write_json
 
@@ -45,8 +46,8 @@ class Arm:
 
 
 @dataclass(frozen=True)
-class StudyConfig:
-    """Budget, seeds and evaluation of a study (the same for every arm)."""
+class StudyBudget:
+    """Budget, seeds, evaluation and run folder of a study (the same for every arm)."""
 
     steps: int = 1_000_000
     """PPO steps per run (paper: 1M)."""
@@ -59,11 +60,21 @@ class StudyConfig:
     envs: int = 2
     """Environment processes per run."""
     root: str = "runs/study"
-    """Folder of the run directories."""
-    sr_checkpoint: str | None = None
-    """SR checkpoint for the pipelines that need one."""
+    """Folder of the run directories (re-run to resume)."""
     checkpoint_every: int = 20_000
     """Checkpoint period (steps): what an interruption can lose."""
+
+    def __post_init__(self) -> None:
+        if self.steps < 1 or self.seeds < 1 or self.episodes < 1 or self.envs < 1:
+            raise ValueError(f"steps, seeds, episodes and envs must be >= 1, got {self.steps}, {self.seeds}, {self.episodes}, {self.envs}")
+
+
+@dataclass(frozen=True)
+class StudyConfig(StudyBudget):
+    """A study as it runs: its budget and what every arm shares."""
+
+    sr_checkpoint: str | None = None
+    """SR checkpoint for the pipelines that need one."""
     env_options: tuple = ()
     """Env options as (key, value) pairs, the same for every arm."""
     ppo: PPOConfig = PPOConfig()
@@ -71,39 +82,44 @@ class StudyConfig:
     bc: BCConfig = BCConfig()
     """Warm start, the same for every arm that can use it (F2D only; none by default, as the paper)."""
 
-    def __post_init__(self) -> None:
-        if self.steps < 1 or self.seeds < 1 or self.episodes < 1 or self.envs < 1:
-            raise ValueError(f"steps, seeds, episodes and envs must be >= 1, got {self.steps}, {self.seeds}, {self.episodes}, {self.envs}")
+
+@dataclass(frozen=True)
+class StudyOptions(StudyBudget):
+    """Settings of a learning experiment (the PPO, expert and env options of ``sonobot train`` are set by their option
+    names: ``n_steps``, ``expert_press_force``, ``phantom``...)."""
+
+    sr: str | None = None
+    """SR checkpoint (ours, p2, p3); none: the shipped policy's."""
+    bc_episodes: int = 0
+    """Warm start: behaviour-cloning episodes of the privileged controller (F2D arms only; 0: none, as the paper)."""
+    dagger_rounds: int = 0
+    """Warm start: DAgger rounds after the behaviour cloning."""
+    out_dir: str = "results"
+    """Folder to write the study's CSV, JSON and PNG into."""
 
 
-def add_study_arguments(parser, root: str) -> None:
-    """Options shared by the learning experiments."""
-    parser.add_argument("--steps", type=int, default=1_000_000, help="PPO steps per run (paper: 1M)")
-    parser.add_argument("--seeds", type=int, default=3, help="training seeds per variant")
-    parser.add_argument("--episodes", type=int, default=100, help="evaluation episodes per policy")
-    parser.add_argument("--eval-seed", type=int, default=1000)
-    parser.add_argument("--envs", type=int, default=2)
-    parser.add_argument("--root", default=root, help="folder of the run directories (re-run to resume)")
-    parser.add_argument("--sr", default=None, metavar="CKPT", help="SR checkpoint (ours, p2, p3; default: the shipped policy's)")
-    parser.add_argument("--checkpoint-every", type=int, default=20_000)
-    parser.add_argument("--out-dir", default="results")
+def add_study_arguments(parser, root: str | None = None, options: type = StudyOptions) -> None:
+    """Options of a learning experiment: the hand-written ones of ``sonobot train`` (PPO, expert, env) and those
+    generated from `options` (a :class:`StudyOptions`; `root` replaces its default run folder)."""
     add_ppo_arguments(parser)
-    parser.add_argument("--bc-episodes", type=int, default=0, help="warm start (F2D arms only; default none, as the paper)")
-    parser.add_argument("--dagger-rounds", type=int, default=0)
     add_expert_arguments(parser)
     add_env_arguments(parser)
     add_spread_arguments(parser)
+    if root is not None:
+        options = make_dataclass(options.__name__, [("root", str, field(default=root))], bases=(options,), frozen=True)
+    add_config_arguments(parser, options)
 
 
 def study_from_args(args, **env_defaults) -> StudyConfig:
+    """The study that parsed `args` ask for (``--config``, ``--set`` and the options; `env_defaults` under the env options)."""
+    options = config_from_args(args)
     opts = {**env_defaults, **env_options_from_args(args)}
     if args.sr is None:
         from sonobot.agents.policy import PRETRAINED_DIR
 
         args.sr = str(PRETRAINED_DIR / "sr.pt")
-    return StudyConfig(steps=args.steps, seeds=args.seeds, episodes=args.episodes, eval_seed=args.eval_seed, envs=args.envs,
-                       root=args.root, sr_checkpoint=args.sr, checkpoint_every=args.checkpoint_every,
-                       env_options=tuple(sorted(opts.items())),
+    budget = {f.name: getattr(options, f.name) for f in fields(StudyBudget)}
+    return StudyConfig(**budget, sr_checkpoint=args.sr, env_options=tuple(sorted(opts.items())),
                        ppo=ppo_config_from_args(args),
                        bc=BCConfig(episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds, **expert_options_from_args(args)))
 
