@@ -85,19 +85,17 @@ def test_evaluate_command_writes_the_figures(trained_run, tmp_path):
     res = json.loads(out.read_text())
     for key in ("success_rate", "efficiency_mean", "efficiency_std", "time_to_image_s", "force_mean", "force_std", "safety_violations", "episodes"):
         assert key in res
-    assert res["episodes"] == 2 and res["us_search"] is None
+    assert res["episodes"] == 2 and res["assists"] == []
     searched = tmp_path / "searched.json"
-    proc = sonobot("evaluate", "--policy", str(latest), "--episodes", "1", "--seed", "5", "--sweep", "--us-search", "--ease-press",
-                   "--ease-settings", '{"factor": 0.3}', "--us-centre", "--us-centre-settings", '{"gain_n_per_mm": 2}',
-                   "--force-frame", "surface", "--across-gain", "--json", str(searched))
+    proc = sonobot("evaluate", "--policy", str(latest), "--episodes", "1", "--seed", "5", "--set", "env.force_frame=surface",
+                   "--set", 'assists=["sweep", "us_search", {name="ease_press", factor=0.3}, {name="us_centre", gain_n_per_mm=2}, "across_gain"]',
+                   "--json", str(searched))
     assert proc.returncode == 0, proc.stderr[-2000:]
     recorded = json.loads(searched.read_text())
-    assert recorded["us_search"]["amplitude_mm"] == [10.0, 8.0]  # the assists' settings are recorded
-    assert recorded["sweep"]["force_n"] == 3.0 and res["sweep"] is None
-    assert recorded["ease_press"]["factor"] == 0.3 and res["ease_press"] is None
-    assert recorded["us_centre"] == {"gain_n_per_mm": 2, "min_match": 0.5} and res["us_centre"] is None
+    assert [a["name"] for a in recorded["assists"]] == ["sweep", "us_search", "ease_press", "us_centre", "across_gain"]
+    assert recorded["assists"][2] == {"name": "ease_press", "factor": 0.3}  # the assists' settings are recorded
+    assert recorded["assists"][3] == {"name": "us_centre", "gain_n_per_mm": 2}
     assert recorded["env_options"] == {"force_frame": "surface"} and res["env_options"] == {}
-    assert recorded["across_gain"] == {"gain": 1.6, "max_tilt_deg": 90.0} and res["across_gain"] is None
 
 
 def test_evaluation_is_deterministic_per_seed(trained_run):
@@ -428,7 +426,7 @@ def test_an_ensemble_acts_with_its_members_mean_action_and_refuses_members_that_
     assert not np.allclose(acts[0], acts[1])  # two different policies: the mean is not either one
     np.testing.assert_allclose(ens.act(obs, info), (acts[0] + acts[1]) / 2, rtol=1e-6)
     env.close()
-    evaluated = sonobot("evaluate", "--policy", str(out), "--episodes", "1", *ENV)
+    evaluated = sonobot("evaluate", "--policy", str(out), "--episodes", "1", "--set", "env.image_size=64", "--set", "env.max_episode_seconds=2")
     assert evaluated.returncode == 0 and "success_rate" in evaluated.stdout, evaluated.stderr[-2000:]
     again = sonobot("ensemble", *map(str, members), "--out", str(out))
     assert again.returncode == 2 and "exists already" in again.stderr

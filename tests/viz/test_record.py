@@ -18,7 +18,7 @@ def sonobot(*args):
 
 def test_evaluate_records_the_first_k_episodes_and_the_report_reads_its_folder(tmp_path):
     out = tmp_path / "eval"
-    proc = sonobot("evaluate", "--episodes", "2", "--video", "1", "--out", str(out), "--max-episode-seconds", "1")
+    proc = sonobot("evaluate", "--episodes", "2", "--video", "1", "--out", str(out), "--set", "env.max_episode_seconds=1")
     assert proc.returncode == 0, proc.stderr[-2000:]
     summary = json.loads((out / "summary.json").read_text())
     assert summary["label"] == "policy alone" and summary["episodes"] == 2 and summary["videos"] == ["episode_0.mp4"]

@@ -63,7 +63,7 @@ def run(args) -> int:
     if args.episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
     options = {} if args.max_episode_seconds is None else {"max_episode_seconds": args.max_episode_seconds}
-    make = partial(policy_episodes, args.policy, {}, options)
+    make = partial(policy_episodes, args.policy, [], options)
     out = bench(make, list(range(args.seed, args.seed + args.episodes)), spread_from_args(args))
     out.update(policy=args.policy or "phantom1 (shipped)", env_options=options, machine=machine())
     for k, v in out.items():
