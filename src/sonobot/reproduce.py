@@ -233,16 +233,26 @@ def reproduce(name: str, quick: bool = False, sets: list[str] | None = None, res
     if code != 0:
         raise ValueError(f"{name}: sonobot {shlex.join(argv)} returned {code}")
     table = TABLES.get(meta.experiment, lambda _: "")(out)
-    (out / "table.md").write_text(f"# {meta.title}\n\nProduced by: {meta.produced_by}.{' Quick budget (--quick).' if quick else ''}\n\n{table}")
+    budget = " Quick budget (--quick)." if quick else ""
+    budget += f" Settings changed from the config: {', '.join(sets)}." if sets else ""
+    (out / "table.md").write_text(f"# {meta.title}\n\nProduced by: {meta.produced_by}.{budget}\n\n{table}")
     command = "sonobot reproduce " + shlex.join([Path(name).stem if not name.endswith(".toml") else name]
                                                  + (["--quick"] if quick else []) + [a for s in sets or [] for a in ("--set", s)])
     write_json(out / "manifest.json", {
-        "name": Path(name).stem, "title": meta.title, "produced_by": meta.produced_by, "quick": quick,
+        "name": Path(name).stem, "title": meta.title, "produced_by": meta.produced_by, "quick": quick, "sets": list(sets or []),
         "commit": commit, "command": command, "experiment_command": f"sonobot experiment {meta.experiment} --config {cfg_file.name}",
         "before": [list(b.command) for b in meta.before], "config": data, "seeds": seeds(data), "machine": machine(),
         "wall_s": round(time.perf_counter() - t0, 1), "date": time.strftime("%Y-%m-%d", time.gmtime())})
     print(f"wrote {out}/ (manifest.json, config.toml, table.md)")
     return out
+
+
+def _budget(manifest: dict) -> str:
+    """How a result's budget compares with its config's: quick, reduced (by --set, named) or full."""
+    if manifest["quick"]:
+        return "quick"
+    sets = manifest.get("sets") or []
+    return f"reduced ({', '.join('--set ' + s for s in sets)})" if sets else "full"
 
 
 def run(args) -> int:
@@ -431,7 +441,7 @@ def results_markdown(results: Path) -> str:
              "(reads the true target: an upper bound), an *imitation warm start* (the shipped policies: behaviour cloning +",
              "DAgger of the privileged controller, 0 PPO steps: not reinforcement learning) or *PPO* (trained here by",
              "reinforcement learning). A *quick* result ran on the config's tiny budget (`--quick`): it shows that the command",
-             "runs, not what the full budget gives.",
+             "runs, not what the full budget gives; a *reduced* one ran with the settings named changed from its config.",
              "", f"The session folders and scripts that earlier results came from are in git history up to commit {ARCHIVE_COMMIT},",
              f"and so is the long account of how each figure was reached, whose sections docstrings still cite by name",
              f"(\"Robustness\", \"The phantom's yaw\", ...): `git show {ARCHIVE_COMMIT}:docs/results.md`.", ""]
@@ -441,7 +451,7 @@ def results_markdown(results: Path) -> str:
         meta, _ = read(config_path(n))
         folder = results / n
         manifest = _load(folder, "manifest.json")
-        state = "none yet" if manifest is None else ("quick" if manifest["quick"] else "full") + f" ({_short(manifest['commit'])})"
+        state = "none yet" if manifest is None else _budget(manifest) + f" ({_short(manifest['commit'])})"
         lines.append(f"| `{n}` | {meta.title} | {meta.produced_by} | {state} |")
         body = [f"## {meta.title}", "", f"`sonobot reproduce {n}` ({meta.experiment}); produced by: **{meta.produced_by}**.", ""]
         if meta.paper:
@@ -449,7 +459,7 @@ def results_markdown(results: Path) -> str:
         if manifest is None:
             body += ["Not run yet.", ""]
         else:
-            body += [f"Ours ({'quick budget' if manifest['quick'] else 'full budget'}, commit {_short(manifest['commit'])}, "
+            body += [f"Ours ({_budget(manifest)} budget, commit {_short(manifest['commit'])}, "
                      f"seeds {json.dumps(manifest['seeds'])}, {manifest['wall_s']:.0f} s on {manifest['machine'].get('cpu')}):", ""]
             body += [TABLES.get(meta.experiment, lambda _: "")(folder).rstrip(), ""]
             body += [f"![{n}](../results/{n}/{p.name})" for p in sorted(folder.glob("*.png"))] + [""]
