@@ -32,7 +32,7 @@ Scale: ``--env-runners`` processes sample (``num_env_runners``), each stepping
 
 Export (:func:`export_checkpoint`): the RLlib module's policy and value nets are copied into
 an SB3 PPO ``MlpPolicy`` of the same architecture, the filter's statistics into a
-VecNormalize, and both written by :func:`sonobot.agents.train.save_checkpoint` as
+VecNormalize, and both written by :func:`sonobot.agents.rundir.save_checkpoint` as
 ``DIR/checkpoints/step_N/`` (model.zip, vecnormalize.pkl, run.json, sr.pt), which
 :class:`sonobot.agents.policy.TrainedPolicy`, ``sonobot evaluate`` and ``sonobot demo`` load.
 ``DIR/progress.csv`` has one row per RLlib iteration.
@@ -50,7 +50,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from sonobot.agents.train import TrainConfig
+from sonobot.agents.config import TrainConfig
 
 ENV_NAME = "sonobot_rllib_scan"
 """Name under which the env creator is registered with Ray."""
@@ -116,7 +116,7 @@ def make_rllib_env(env_config: dict) -> gym.Env:
     import torch
 
     from sonobot.agents.pipelines import make_env
-    from sonobot.agents.train import config_from_dict
+    from sonobot.agents.config import config_from_dict
 
     torch.set_num_threads(1)
     cfg = config_from_dict(env_config["config"])
@@ -128,12 +128,12 @@ def algorithm_config(cfg: TrainConfig, rl: RLlibConfig, sr_path: str | None):
     from ray.rllib.algorithms.ppo import PPOConfig as RLlibPPOConfig
     from ray.rllib.core.rl_module.default_model_config import DefaultModelConfig
 
-    from sonobot.agents.train import _config_dict
+    from sonobot.agents.config import config_dict
 
     p = cfg.ppo
     batch = p.n_steps * rl.total_envs
     return (RLlibPPOConfig()
-            .environment(ENV_NAME, env_config={"config": _config_dict(cfg), "sr_path": sr_path})
+            .environment(ENV_NAME, env_config={"config": config_dict(cfg), "sr_path": sr_path})
             .env_runners(num_env_runners=rl.env_runners, num_envs_per_env_runner=rl.envs_per_env_runner,
                          rollout_fragment_length=p.n_steps, env_to_module_connector=_mean_std_filter)
             .learners(num_learners=rl.learners)
@@ -226,7 +226,7 @@ def copy_weights(module_state: dict, model, n_layers: int) -> None:
 
 def export_checkpoint(algo, cfg: TrainConfig, run_dir: Path, timesteps: int, spaces: tuple) -> Path:
     """The run's policy now as ``run_dir/checkpoints/step_{timesteps}`` in the SB3 format (see the module docstring)."""
-    from sonobot.agents.train import save_checkpoint
+    from sonobot.agents.rundir import save_checkpoint
 
     model, venv = sb3_model(cfg, *spaces)
     copy_weights(algo.learner_group.get_weights()[MODULE_ID], model, len(cfg.ppo.net_arch))
@@ -244,9 +244,9 @@ def export_checkpoint(algo, cfg: TrainConfig, run_dir: Path, timesteps: int, spa
 
 def _spaces(cfg: TrainConfig, sr_path: str | None) -> tuple:
     """(observation space, action space) of the run's env stack."""
-    from sonobot.agents.train import _config_dict
+    from sonobot.agents.config import config_dict
 
-    env = make_rllib_env({"config": _config_dict(cfg), "sr_path": sr_path})
+    env = make_rllib_env({"config": config_dict(cfg), "sr_path": sr_path})
     try:
         return env.observation_space, env.action_space
     finally:
@@ -256,7 +256,7 @@ def _spaces(cfg: TrainConfig, sr_path: str | None) -> tuple:
 def train_rllib(cfg: TrainConfig, rl: RLlibConfig, resume: bool = False) -> Path:
     """Train a run on RLlib (local Ray, or the cluster of ``rl.ray_address``); returns the final exported checkpoint."""
     from sonobot.agents.pipelines import needs_sr
-    from sonobot.agents.train import _config_dict
+    from sonobot.agents.config import config_dict
     from sonobot.distributed import Spread, ray_session
 
     check_supported(cfg, resume)
@@ -272,7 +272,7 @@ def train_rllib(cfg: TrainConfig, rl: RLlibConfig, resume: bool = False) -> Path
         load_sr_checkpoint(cfg.sr_checkpoint, image_size=int(cfg.env_options.get("image_size", 128)))  # refuse a bad one now
         shutil.copy2(cfg.sr_checkpoint, run_dir / "sr.pt")
         sr_path = str((run_dir / "sr.pt").resolve())
-    (run_dir / "config.json").write_text(json.dumps(_config_dict(cfg), indent=2))
+    (run_dir / "config.json").write_text(json.dumps(config_dict(cfg), indent=2))
     (run_dir / "rllib.json").write_text(json.dumps(asdict(rl), indent=2))
     spaces = _spaces(cfg, sr_path)
     with ray_session(Spread(workers=max(rl.env_runners + rl.learners, 1), address=rl.ray_address)):

@@ -23,6 +23,9 @@ import warnings
 import zipfile
 from pathlib import Path
 
+from sonobot.agents.config import RUN_FORMAT, TrainConfig, config_dict
+from sonobot.agents.pipelines import needs_sr
+
 PARTIAL = ".partial"
 """Suffix of a checkpoint folder being written."""
 
@@ -187,3 +190,19 @@ def appending_csv_format(path: Path):
             super().write(key_values, key_excluded, step)
 
     return AppendingCSV(path)
+
+
+def save_checkpoint(model, venv, cfg: TrainConfig, run_dir: Path, wall_s: float = 0.0) -> Path:
+    """Write model, normalization and run metadata whole (sonobot.agents.rundir.write_checkpoint),
+    then point checkpoints/latest at it; `wall_s`: the run's PPO wall time so far (s, all segments)."""
+
+    def write(folder: Path) -> None:
+        model.save(folder / "model.zip")
+        venv.save(str(folder / "vecnormalize.pkl"))
+        if needs_sr(cfg.pipeline):
+            shutil.copy2(run_dir / "sr.pt", folder / "sr.pt")
+        meta = {"format": RUN_FORMAT, "timesteps": model.num_timesteps, "config": config_dict(cfg),
+                "action_low": -1.0, "action_high": 1.0, "train_wall_s": round(float(wall_s), 3)}
+        (folder / "run.json").write_text(json.dumps(meta, indent=2))
+
+    return write_checkpoint(run_dir, model.num_timesteps, write)

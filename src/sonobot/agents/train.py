@@ -31,7 +31,7 @@ from sonobot.agents import rundir
 from sonobot.agents.bc import BCConfig, WarmStartState, warm_start
 from sonobot.agents.config import RUN_FORMAT, PPOConfig, TrainConfig, config_dict, config_from_dict
 from sonobot.agents.pipelines import FORCE_SCALE, PIPELINES, make_env, needs_sr, single_threaded_workers
-from sonobot.agents.rundir import atomic_write_text, write_checkpoint
+from sonobot.agents.rundir import atomic_write_text, save_checkpoint, write_checkpoint
 from sonobot.baselines.scripted import BOOST_MODES, YAW_BLIND_MODES
 from sonobot.control.surface import FORCE_FRAMES
 
@@ -79,22 +79,6 @@ def _normalize(venv, cfg: TrainConfig, path: Path | None = None):
     if path is not None:
         return VecNormalize.load(str(path), venv)
     return VecNormalize(venv, norm_obs=cfg.pipeline != "p1", norm_reward=True, gamma=cfg.ppo.gamma)
-
-
-def save_checkpoint(model, venv, cfg: TrainConfig, run_dir: Path, wall_s: float = 0.0) -> Path:
-    """Write model, normalization and run metadata whole (sonobot.agents.rundir.write_checkpoint),
-    then point checkpoints/latest at it; `wall_s`: the run's PPO wall time so far (s, all segments)."""
-
-    def write(folder: Path) -> None:
-        model.save(folder / "model.zip")
-        venv.save(str(folder / "vecnormalize.pkl"))
-        if needs_sr(cfg.pipeline):
-            shutil.copy2(run_dir / "sr.pt", folder / "sr.pt")
-        meta = {"format": RUN_FORMAT, "timesteps": model.num_timesteps, "config": config_dict(cfg),
-                "action_low": -1.0, "action_high": 1.0, "train_wall_s": round(float(wall_s), 3)}
-        (folder / "run.json").write_text(json.dumps(meta, indent=2))
-
-    return write_checkpoint(run_dir, model.num_timesteps, write)
 
 
 class _Callbacks:
@@ -195,8 +179,11 @@ def can_resume(run_dir: Path) -> bool:
     return latest_checkpoint(Path(run_dir), warn=False) is not None or warm_state(Path(run_dir)).exists()
 
 
-def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path:
-    """Train (or resume) a run; returns the final checkpoint folder."""
+def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, eval_every: int = 0) -> Path:
+    """Train (or resume) a run; returns the final checkpoint folder. `progress`: a progress bar with
+    steps/s, success rate and force while imaging; `eval_every` > 0: evaluate the policy every
+    that many steps (success, efficiency and force to TensorBoard, with a video;
+    :mod:`sonobot.agents.watch`)."""
     import torch
     from stable_baselines3 import PPO
 
@@ -254,7 +241,11 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> Path
         return wall_base + time.perf_counter() - t0
 
     if remaining > 0:
-        model.learn(remaining, callback=_Callbacks.make(cfg, run_dir, venv, clock), reset_num_timesteps=False, progress_bar=progress)
+        from sonobot.agents.watch import WatchCallback, WatchConfig
+
+        watch = WatchCallback(WatchConfig(eval_every=eval_every, progress=progress), run_dir=run_dir, make_eval_env=lambda: make_env(
+            cfg.pipeline, dict(cfg.env_kwargs(0), terminate_on_success=True), sr_path, history=cfg.history))
+        model.learn(remaining, callback=[_Callbacks.make(cfg, run_dir, venv, clock), watch], reset_num_timesteps=False, progress_bar=False)
     total = clock()
     final = save_checkpoint(model, venv, cfg, run_dir, total)
     with open(run_dir / "wall_time.csv", "a") as fh:  # this segment's share: the sum of the rows is the run's PPO wall time
@@ -319,6 +310,8 @@ def add_arguments(parser) -> None:
                         help="start from this checkpoint's (or shipped policy's) weights and normalization: fine-tuning")
     parser.add_argument("--checkpoint-every", type=int, default=50_000)
     parser.add_argument("--resume", action="store_true", help="continue the run in --run-dir from its last checkpoint")
+    parser.add_argument("--eval-every", type=int, default=0, metavar="N",
+                        help="evaluate the policy every N steps: success, efficiency and force to TensorBoard, with a video (default 0: never)")
     add_ppo_arguments(parser)
     parser.add_argument("--bc-episodes", type=int, default=0, help="privileged demonstrations for a behaviour-cloning warm start")
     parser.add_argument("--dagger-rounds", type=int, default=0, help="DAgger rounds after the demonstrations (needs --bc-episodes, or --init-from: its policy drives from the first round)")
@@ -453,7 +446,7 @@ def _resumed_config(args) -> TrainConfig:
     except (OSError, ValueError, TypeError) as exc:
         raise ValueError(f"--resume: {run_dir / 'config.json'} cannot be read: {exc}") from None
     changes = {"run_dir": str(run_dir), "steps": args.steps}
-    given = [o for o in given_options(args) if o not in ("--run-dir", "--resume", "--steps")]
+    given = [o for o in given_options(args) if o not in ("--run-dir", "--resume", "--steps", "--eval-every")]  # not the run's config
     applies = {"--envs": "envs", "--checkpoint-every": "checkpoint_every"}
     changes.update({field: getattr(args, field) for o, field in applies.items() if o in given})
     others = [o for o in given if o not in applies]
@@ -517,7 +510,7 @@ def run(args) -> int:
 
         final = run_rllib(args, cfg)
     else:
-        final = train(cfg, resume=args.resume)
+        final = train(cfg, resume=args.resume, eval_every=args.eval_every)
     print(f"trained {cfg.pipeline} ({cfg.action_mode}) to {final}")
     return 0
 

@@ -146,7 +146,8 @@ def finetune(policy_path: str, robot: Robot, config: LoopConfig, run_dir: Path, 
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     from sonobot.agents.policy import policy_or_shipped
-    from sonobot.agents.train import latest_checkpoint, save_checkpoint
+    from sonobot.agents.rundir import save_checkpoint
+    from sonobot.agents.train import latest_checkpoint
 
     torch.set_num_threads(1)
     run_dir = Path(run_dir)

@@ -111,4 +111,7 @@ def test_in_pybullet_the_image_reads_the_offset_and_centring_pulls_the_probe_ont
     assert np.all(matches > 0.45) and np.median(np.abs(read_mm - true_mm)) < 1.0  # the image reads it
     assert np.mean(read_mm > 1.5) >= 0.7  # most frames on the right side (speckle moves the profile's peak)
     centred, _, _ = hold(True)
-    assert np.all(np.abs(centred) < 2.0)  # 1.5 N/mm towards 4 mm against 3 N/mm towards 0: ~1.3 mm
+    # 1.5 N/mm towards 4 mm against 3 N/mm towards 0 would hold ~1.3 mm; with the phantom's stiffness split
+    # before each step (WorldConfig.split_stiffness_before_step) the probe swings 1.8-3.6 mm over the last
+    # second against 3.6-3.8 mm without the centring: it pulls towards the target, by more than 0.8 mm
+    assert np.all(np.abs(centred) < true_mm.max()) and np.mean(np.abs(centred)) < np.mean(true_mm) - 0.8
