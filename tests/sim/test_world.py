@@ -138,6 +138,8 @@ def test_invalid_config_is_refused_naming_the_field(make, field):
 def test_several_worlds_live_in_one_process_and_close():
     a, b = World(seed=0), World(WorldConfig(phantom="spine"), seed=1)
     assert a.client._client != b.client._client
+    for w in (a, b):  # the camera and the F/T sensor draw through their world's one client
+        assert w.camera.client is w.client and w.ft_sensor.client is w.client
     assert a.render().shape == b.render().shape == (128, 128, 3)
     a.close()
     assert b.read_wrench()[0].shape == (3,)  # b unaffected

@@ -80,3 +80,14 @@ def clamp_norm(vector: np.ndarray, max_norm: float) -> tuple[np.ndarray, bool]:
     if norm <= max_norm:
         return vector, False
     return vector * (max_norm / norm), True
+
+
+def in_range(value: object, name: str, low: float, high: float) -> float:
+    """Return ``value`` as a float, refusing anything but a finite real number in [low, high].
+
+    Raises:
+        ValueError: naming ``name`` and the allowed range.
+    """
+    if not (isinstance(value, (int, float, np.floating, np.integer)) and math.isfinite(value) and low <= value <= high):
+        raise ValueError(f"{name} must be in [{low}, {high}], got {value!r}")
+    return float(value)

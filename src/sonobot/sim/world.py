@@ -1,9 +1,10 @@
 """The PyBullet world: table, UR3 with F/T sensor and probe, a soft phantom, camera.
 
 One :class:`World` owns one PyBullet client (never the global one), so several worlds
-live in one process; :meth:`World.close` frees it. World frame: origin at the robot
-base on the table top, z up, metres. The phantom rests on the table in front of the
-robot (+x).
+live in one process; :meth:`World.close` frees it. Its F/T sensor
+(:class:`sonobot.sim.sensor.FTSensor`) and scene camera (:class:`sonobot.sim.camera.Camera`)
+draw through that client. World frame: origin at the robot base on the table top, z up,
+metres. The phantom rests on the table in front of the robot (+x).
 
 >>> w = World(WorldConfig(phantom="phantom1"), seed=0)
 >>> w.reset(seed=1)
@@ -20,83 +21,20 @@ import numpy as np
 import pybullet as p
 from pybullet_utils import bullet_client
 
-from sonobot.control._validate import float_tuple
+from sonobot.control._validate import float_tuple, in_range
 from sonobot.sim import urdf
+from sonobot.sim.camera import Camera, CameraConfig
 from sonobot.sim.motion import MotionConfig, PhantomMotion
 from sonobot.sim.phantoms import PHANTOM_SETS, PHANTOMS, PhantomSpec, get_phantom
+from sonobot.sim.sensor import FTSensor, SensorConfig
+
+__all__ = ["GRAVITY", "HOME_Q", "CameraConfig", "InterferenceConfig", "SensorConfig", "World", "WorldConfig", "WorldState",
+           "face_points", "rot_z"]
 
 GRAVITY = 9.81
 HOME_Q = (2.7577, -1.6547, 1.6678, -1.5839, -1.5708, -1.9547)
 """Joint configuration (rad): probe face at (0.30, 0, 0.17) m, pointing straight down, its
 lateral axis along world x (IK of that pose, see sonobot.sim.arm.FACE_ORIENTATION)."""
-
-
-_FLIP_YZ = np.array([1.0, -1.0, -1.0])[None, :]  # columns y, z negated: R @ Rx(pi)
-
-
-def _check_range(name: str, value: float, lo: float, hi: float) -> float:
-    if not (isinstance(value, (int, float, np.floating, np.integer)) and math.isfinite(value) and lo <= value <= hi):
-        raise ValueError(f"{name} must be in [{lo}, {hi}], got {value!r}")
-    return float(value)
-
-
-@dataclass(frozen=True)
-class CameraConfig:
-    """The uncalibrated RGB(-D) scene camera (no calibration is used by the learning pipeline)."""
-
-    width: int = 128
-    """Image width in pixels (> 0). 128 by measured speed; the paper used 256."""
-    height: int = 128
-    """Image height in pixels (> 0)."""
-    eye: tuple[float, float, float] = (0.60, -0.30, 0.40)
-    """Camera position (m, world frame)."""
-    target: tuple[float, float, float] = (0.32, 0.0, 0.07)
-    """Point the camera looks at (m, world frame)."""
-    up: tuple[float, float, float] = (0.0, 0.0, 1.0)
-    """Up vector (world frame)."""
-    fov_deg: float = 45.0
-    """Vertical field of view (degrees)."""
-    near: float = 0.05
-    """Near clipping plane (m)."""
-    far: float = 3.0
-    """Far clipping plane (m)."""
-    jitter_position: float = 0.0
-    """Std (m) of a random offset of `eye` drawn at every reset (0 = fixed camera)."""
-    jitter_target: float = 0.0
-    """Std (m) of a random offset of `target` drawn at every reset."""
-
-    def __post_init__(self) -> None:
-        for name in ("width", "height"):
-            v = getattr(self, name)
-            if not isinstance(v, (int, np.integer)) or not (0 < v <= 1024):
-                raise ValueError(f"CameraConfig.{name} must be an integer in [1, 1024] pixels, got {v!r}")
-        _check_range("CameraConfig.fov_deg", self.fov_deg, 5.0, 150.0)
-        _check_range("CameraConfig.near", self.near, 1e-4, 10.0)
-        _check_range("CameraConfig.far", self.far, self.near + 1e-3, 100.0)
-        _check_range("CameraConfig.jitter_position", self.jitter_position, 0.0, 0.5)
-        _check_range("CameraConfig.jitter_target", self.jitter_target, 0.0, 0.5)
-        object.__setattr__(self, "eye", float_tuple(self.eye, "CameraConfig.eye (x, y, z m)", 3))
-        object.__setattr__(self, "target", float_tuple(self.target, "CameraConfig.target (x, y, z m)", 3))
-        if np.allclose(self.eye, self.target):
-            raise ValueError("CameraConfig.eye and CameraConfig.target must differ")
-
-
-@dataclass(frozen=True)
-class SensorConfig:
-    """The 6-axis force/torque sensor between flange and probe."""
-
-    force_noise_std: float = 0.0
-    """Gaussian noise std (N) added to each force component."""
-    torque_noise_std: float = 0.0
-    """Gaussian noise std (N·m) added to each torque component."""
-    force_bias: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    """Constant bias (N, world frame) added to the force reading."""
-
-    def __post_init__(self) -> None:
-        _check_range("SensorConfig.force_noise_std", self.force_noise_std, 0.0, 10.0)
-        _check_range("SensorConfig.torque_noise_std", self.torque_noise_std, 0.0, 1.0)
-        if len(self.force_bias) != 3 or not all(math.isfinite(b) and abs(b) <= 20 for b in self.force_bias):
-            raise ValueError(f"SensorConfig.force_bias must be 3 finite values within ±20 N, got {self.force_bias!r}")
 
 
 @dataclass(frozen=True)
@@ -119,10 +57,10 @@ class InterferenceConfig:
     """Duration (s) of one push."""
 
     def __post_init__(self) -> None:
-        _check_range("InterferenceConfig.occlusion_rate", self.occlusion_rate, 0.0, 100.0)
-        _check_range("InterferenceConfig.push_rate", self.push_rate, 0.0, 100.0)
-        _check_range("InterferenceConfig.push_force", self.push_force, 0.0, 200.0)
-        _check_range("InterferenceConfig.push_duration", self.push_duration, 0.0, 10.0)
+        in_range(self.occlusion_rate, "InterferenceConfig.occlusion_rate", 0.0, 100.0)
+        in_range(self.push_rate, "InterferenceConfig.push_rate", 0.0, 100.0)
+        in_range(self.push_force, "InterferenceConfig.push_force", 0.0, 200.0)
+        in_range(self.push_duration, "InterferenceConfig.push_duration", 0.0, 10.0)
         lo, hi = self.occlusion_duration
         if not (0 < lo <= hi <= 60):
             raise ValueError(f"InterferenceConfig.occlusion_duration must be a range within (0, 60] s, got {self.occlusion_duration!r}")
@@ -183,7 +121,7 @@ class WorldConfig:
             lo, hi = float_tuple(self.stiffness_range, "WorldConfig.stiffness_range (lo, hi N/mm)", 2)
             if not (0.2 <= lo <= hi <= 50.0):
                 raise ValueError(f"WorldConfig.stiffness_range must satisfy 0.2 <= lo <= hi <= 50 N/mm, got {self.stiffness_range!r}")
-        _check_range("WorldConfig.yaw_range_deg", self.yaw_range_deg, 0.0, 180.0)
+        in_range(self.yaw_range_deg, "WorldConfig.yaw_range_deg", 0.0, 180.0)
         cx, cy = self.placement_center
         hx, hy = self.placement_half_extent
         if hx < 0 or hy < 0:
@@ -235,7 +173,10 @@ def rot_z(yaw: float) -> np.ndarray:
 
 
 class World:
-    """The simulated scene; owns its PyBullet client."""
+    """The simulated scene; owns its PyBullet client. Its F/T sensor (:attr:`ft_sensor`) and
+    scene camera (:attr:`camera`) share that client; :meth:`read_wrench`, :meth:`sense`,
+    :meth:`sense_force`, :meth:`render`, :meth:`render_depth` and :meth:`camera_matrices`
+    read them."""
 
     N_JOINTS = 6
 
@@ -258,7 +199,7 @@ class World:
         self.rng = np.random.default_rng(seed)
         self.phantom: PhantomSpec = self.config.candidate_phantoms()[0]
         self.t = 0.0
-        self._view = self._proj = None
+        self.camera = Camera(c, self.config.camera)
         self._home_state = None
         for spec in self.config.candidate_phantoms():
             self._phantom_body(spec)
@@ -289,9 +230,8 @@ class World:
         c.setJointMotorControlArray(rid, self.joint_ids, p.VELOCITY_CONTROL, forces=[0.0] * 6)
         for j in range(-1, c.getNumJoints(rid)):
             c.changeDynamics(rid, j, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0)
-        c.enableJointForceTorqueSensor(rid, self.ft_joint, True)
         self.probe_mass = urdf.PROBE.probe_mass + 0.001  # probe + face marker carried by the sensor
-        self._weight = np.array([0.0, 0.0, -self.probe_mass * GRAVITY])
+        self.ft_sensor = FTSensor(c, rid, self.ft_joint, self.face_link, self.probe_mass, GRAVITY, self.config.sensor)
         # contact: the probe face against the soft phantom
         c.changeDynamics(rid, self.probe_link, lateralFriction=1.0)
 
@@ -369,12 +309,7 @@ class World:
         q = np.asarray(HOME_Q if q is None else q, dtype=float)
         for j, qj in zip(self.joint_ids, q):
             c.resetJointState(self.robot, j, float(qj), 0.0)
-        # camera (with optional jitter)
-        cam = cfg.camera
-        eye = np.asarray(cam.eye) + rng.normal(0, cam.jitter_position, 3) if cam.jitter_position else np.asarray(cam.eye)
-        tgt = np.asarray(cam.target) + rng.normal(0, cam.jitter_target, 3) if cam.jitter_target else np.asarray(cam.target)
-        self._view = c.computeViewMatrix(eye.tolist(), tgt.tolist(), list(cam.up))
-        self._proj = c.computeProjectionMatrixFOV(cam.fov_deg, cam.width / cam.height, cam.near, cam.far)
+        self.camera.reset(rng)  # with optional jitter
         # disturbances
         self.t = 0.0
         self._occl_until = -1.0
@@ -383,7 +318,6 @@ class World:
         self.pushing = False
         self.occluded = False
         c.resetBasePositionAndOrientation(self._occluder, (0, 0, -5), (0, 0, 0, 1))
-        self._bias = np.asarray(cfg.sensor.force_bias, dtype=float)
         self._settle()
 
     def _settle(self) -> None:
@@ -501,35 +435,15 @@ class World:
     def sense(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """One read of the sensors the controller needs: (force, torque) as in
         :meth:`read_wrench`, and the probe-face pose (position m, rotation 3x3), world frame."""
-        force, torque, position, R_face = self._sense(with_torque=True)
+        force, torque, position, R_face = self.ft_sensor.read(self.rng, with_torque=True)
         return force, torque, position, R_face
 
     def sense_force(self) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`sense` less what the control loop does not use: the F/T force (N, world
         frame, as in :meth:`read_wrench`) and the probe-face centre (m, world frame). Draws
         the same sensor noise, so either call leaves the world's generator in the same state."""
-        force, _, position, _ = self._sense(with_torque=False)
+        force, _, position, _ = self.ft_sensor.read(self.rng, with_torque=False)
         return force, position
-
-    def _sense(self, with_torque: bool) -> tuple:
-        cid = self._cid
-        rf = p.getJointState(self.robot, self.ft_joint, physicsClientId=cid)[2]
-        ls = p.getLinkState(self.robot, self.face_link, computeForwardKinematics=True, physicsClientId=cid)
-        R_face = np.array(p.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
-        R = R_face * _FLIP_YZ  # probe link frame = face frame rotated by pi about x
-        # static balance: f_sensor_on_probe + m g + f_env_on_probe = 0; report f_probe_on_env = -f_env_on_probe
-        force = R @ rf[:3] + self._weight + self._bias
-        sc = self.config.sensor
-        if sc.force_noise_std:
-            force += self.rng.normal(0.0, sc.force_noise_std, 3)
-        torque = None
-        if with_torque:
-            torque = R @ rf[3:]
-            if sc.torque_noise_std:
-                torque += self.rng.normal(0.0, sc.torque_noise_std, 3)
-        elif sc.torque_noise_std:
-            self.rng.normal(0.0, sc.torque_noise_std, 3)  # the draw sense() makes
-        return force, torque, np.array(ls[4]), R_face
 
     def in_contact(self) -> bool:
         """Whether the probe touches the phantom (PyBullet contact points exist)."""
@@ -587,38 +501,19 @@ class World:
 
     # ------------------------------------------------------------------ camera
     def render(self, depth: bool = False):
-        """Camera image: RGB uint8 (H, W, 3); with `depth`, also metric depth (m) float32 (H, W)."""
-        cam = self.config.camera
-        flags = p.ER_NO_SEGMENTATION_MASK
-        w, h, rgba, dbuf, _ = self.client.getCameraImage(cam.width, cam.height, self._view, self._proj,
-                                                          renderer=p.ER_TINY_RENDERER, flags=flags, shadow=0)
-        rgb = np.asarray(rgba, dtype=np.uint8).reshape(h, w, 4)[:, :, :3]
-        if not depth:
-            return rgb
-        return rgb, self._metric_depth(dbuf, w, h)
-
-    def _metric_depth(self, dbuf, w: int, h: int) -> np.ndarray:
-        """OpenGL depth buffer values (0..1) -> metric depth (m) float32 (h, w)."""
-        cam = self.config.camera
-        d = np.asarray(dbuf, dtype=np.float64).reshape(h, w)
-        return (cam.far * cam.near / (cam.far - (cam.far - cam.near) * d)).astype(np.float32)
+        """Camera image: RGB uint8 (H, W, 3); with `depth`, also metric depth (m) float32 (H, W)
+        (:meth:`Camera.render <sonobot.sim.camera.Camera.render>`)."""
+        return self.camera.render(depth)
 
     def render_depth(self, width: int | None = None, height: int | None = None) -> np.ndarray:
-        """Metric depth (m, along the optical axis) float32 (H, W) seen from the scene camera's
-        pose and projection, optionally at another resolution of the same aspect ratio (a
-        depth sensor sharing the camera's view; default: the camera's own resolution)."""
-        cam = self.config.camera
-        w, h = int(width or cam.width), int(height or cam.height)
-        if not (0 < w <= 2048 and 0 < h <= 2048) or w * cam.height != h * cam.width:
-            raise ValueError(f"render_depth size must be within 1..2048 pixels with the camera's aspect ratio "
-                             f"{cam.width}:{cam.height}, got {w}x{h}")
-        _, _, _, dbuf, _ = self.client.getCameraImage(w, h, self._view, self._proj, renderer=p.ER_TINY_RENDERER,
-                                                      flags=p.ER_NO_SEGMENTATION_MASK, shadow=0)
-        return self._metric_depth(dbuf, w, h)
+        """Metric depth (m) float32 (H, W) from the scene camera's view, optionally at another
+        resolution of its aspect ratio (:meth:`Camera.render_depth <sonobot.sim.camera.Camera.render_depth>`)."""
+        return self.camera.render_depth(width, height)
 
     def camera_matrices(self) -> tuple[np.ndarray, np.ndarray]:
-        """(view, projection) 4x4 OpenGL matrices (column-major as PyBullet returns them, reshaped)."""
-        return np.asarray(self._view).reshape(4, 4).T, np.asarray(self._proj).reshape(4, 4).T
+        """(view, projection) 4x4 OpenGL matrices of the scene camera
+        (:meth:`Camera.camera_matrices <sonobot.sim.camera.Camera.camera_matrices>`)."""
+        return self.camera.camera_matrices()
 
     # ------------------------------------------------------------------ state
     def save_state(self) -> WorldState:
@@ -633,7 +528,7 @@ class World:
             "phantom_position": self.phantom_position.copy(),
             "phantom_yaw": self.phantom_yaw,
             "disturb": (self._occl_until, self._push_until, self._push_force.copy(), self.pushing, self.occluded),
-            "camera": (self._view, self._proj),
+            "camera": self.camera.state(),
         }
         return WorldState(self.client.saveState(), py)
 
@@ -650,7 +545,7 @@ class World:
         self._set_phantom_pose(py["phantom_position"])
         self._occl_until, self._push_until, pf, self.pushing, self.occluded = py["disturb"]
         self._push_force = pf.copy()
-        self._view, self._proj = py["camera"]
+        self.camera.set_state(py["camera"])
 
     def close(self) -> None:
         """Disconnect the PyBullet client (idempotent)."""
