@@ -3,23 +3,30 @@ PYTHON ?= python3.11
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+EXTRAS := $(VENV)/.installed-extras
 
 .PHONY: demo test setup clean
 
+# the package alone: what `make demo` needs
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	# the CPU wheel of torch lies on disk; pin it before anything can pull a CUDA build
 	$(PY) -m pip install --quiet torch==2.13.0
-	$(PY) -m pip install --quiet -e ".[test,real,ray]"
+	$(PY) -m pip install --quiet -e .
 	touch $(STAMP)
 
-setup: $(STAMP)
+# the test runner and the optional extras the suite covers (the real robot, Ray)
+$(EXTRAS): $(STAMP)
+	$(PY) -m pip install --quiet -e ".[test,real,ray]"
+	touch $(EXTRAS)
+
+setup: $(EXTRAS)
 
 demo: $(STAMP)
 	$(VENV)/bin/sonobot demo
 
-test: $(STAMP)
+test: $(EXTRAS)
 	$(PY) -m pytest -q -m "not expensive"
 
 clean:
