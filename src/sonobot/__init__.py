@@ -1,4 +1,4 @@
-"""sonobot: autonomous robotic ultrasound imaging trained by reinforcement learning.
+"""sonobot: autonomous robotic ultrasound imaging, learned by PPO or imitation of a privileged controller.
 
 Importing the package first holds numpy's and torch's CPU kernels to the ones every x86-64
 machine with AVX2 has, so that a seed repeats its trajectory on another CPU
