@@ -22,6 +22,7 @@ from sonobot.agents.policy import policy_or_shipped
 from sonobot.config import add_config_arguments, config_from_args
 from sonobot.distributed import add_spread_arguments, episode_runner, spread_from_args
 from sonobot.env.assists import apply_assists, assist_config
+from sonobot.env.scan_env import scan_config
 from sonobot.evaluation import evaluate
 from sonobot.utils.timing import check_writable, check_writable_folder, machine, write_json
 from sonobot.viz.record import recording, write_run
@@ -99,7 +100,7 @@ def run(args) -> int:
             env.close()
     else:
         recorder = recording(None, args, policy, names)  # refuses video without out
-        policy.make_env(**env_options).close()  # refuses bad env options before any worker starts
+        scan_config(None, env_options)  # refuses bad env options before any worker starts
         make = partial(policy_episodes, cfg.policy, assists, env_options)
         summary, results = evaluate(None, None, cfg.episodes, cfg.seed, runner=episode_runner(make, spread_from_args(args)))
     summary.update(policy=str(policy.path), seed=cfg.seed, env_options=env_options, assists=assists, machine=machine())

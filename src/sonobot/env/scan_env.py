@@ -178,16 +178,22 @@ class ScanConfig:
             raise ValueError(f"terminate_on_success must be True or False, got {self.terminate_on_success!r}")
 
 
+def scan_config(config: ScanConfig | None, options: dict[str, Any]) -> ScanConfig:
+    """`config` (default: ScanConfig()) with `options` replaced, as the env takes them; ValueError
+    naming unknown options, and the config's own for bad values. Builds no world."""
+    unknown = set(options) - set(ScanConfig.__dataclass_fields__)
+    if unknown:
+        raise ValueError(f"unknown option(s) {sorted(unknown)}; allowed: {sorted(ScanConfig.__dataclass_fields__)}")
+    return replace(config or ScanConfig(), **options)
+
+
 class UltrasoundScanEnv(gym.Env):
     """Reach a soft phantom, press with a safe force and image the lesion, from RGB alone."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
     def __init__(self, render_mode: str | None = None, config: ScanConfig | None = None, **options: Any) -> None:
-        unknown = set(options) - set(ScanConfig.__dataclass_fields__)
-        if unknown:
-            raise ValueError(f"unknown option(s) {sorted(unknown)}; allowed: {sorted(ScanConfig.__dataclass_fields__)}")
-        self.cfg = replace(config or ScanConfig(), **options)
+        self.cfg = scan_config(config, options)
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
