@@ -190,16 +190,22 @@ class Admittance:
         self.advance(force_error, dt)
         return self.x, self.xdot
 
+    def _coefficients(self, dt: float) -> tuple[np.ndarray, ...]:
+        """Per-axis (3,) coefficient vectors Phi00, Phi01, Gamma0, Phi10, Phi11, Gamma1 of
+        :func:`discretize` over `dt` (s), cached per dt: x_new = Phi00 x + Phi01 xdot + Gamma0 e,
+        xdot_new = Phi10 x + Phi11 xdot + Gamma1 e, before the speed clamp."""
+        coeffs = self._cache.get(dt)
+        if coeffs is None:
+            phi, gamma = discretize(self.params, dt)
+            # contiguous (the same values as the slices of phi, gamma)
+            coeffs = self._cache[dt] = tuple(np.ascontiguousarray(c) for c in (phi[:, 0, 0], phi[:, 0, 1], gamma[:, 0], phi[:, 1, 0], phi[:, 1, 1], gamma[:, 1]))
+        return coeffs
+
     def advance(self, force_error: np.ndarray, dt: float) -> np.ndarray:
         """:meth:`step` without input checks, for the control loop (a float64 (3,) force
         error in N, dt > 0 in s): returns the new position correction (m) itself, not a
         copy (the filter never modifies it in place; the caller must not either)."""
-        coeffs = self._cache.get(dt)
-        if coeffs is None:
-            phi, gamma = discretize(self.params, dt)
-            # per-axis coefficient vectors, contiguous (the same values as the slices of phi, gamma)
-            coeffs = self._cache[dt] = tuple(np.ascontiguousarray(c) for c in (phi[:, 0, 0], phi[:, 0, 1], gamma[:, 0], phi[:, 1, 0], phi[:, 1, 1], gamma[:, 1]))
-        p00, p01, g0, p10, p11, g1 = coeffs
+        p00, p01, g0, p10, p11, g1 = self._coefficients(dt)
         x_old, v_old, e = self._x, self._xdot, force_error
         x_new = p00 * x_old + p01 * v_old + g0 * e
         v_new = p10 * x_old + p11 * v_old + g1 * e

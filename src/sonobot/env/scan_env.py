@@ -299,9 +299,10 @@ class UltrasoundScanEnv(gym.Env):
         if coupled:
             with single_blas_thread():  # 128x128 products: more threads only wait on busy cores
                 sim.image(T_probe, contact, normal, out=self.us_image, validate=False)
-                matcher = self._matcher()
-                mi = float(matcher.similarity(self.us_image))
-                seen = self._bank().match(self.us_image)
+                matcher, bank = self._matcher(), self._bank()
+                weights = matcher.bin_weights(self.us_image)  # the image smoothed and binned once for both
+                mi = float(matcher.similarity(self.us_image, weights=weights))
+                seen = bank.match(self.us_image, weights=weights if matcher.same_sampling(bank.matchers[0]) else None)
             similarity = min(1.0, mi / matcher.self_similarity) if matcher.self_similarity > 0 else 0.0
             # the target's view lies `shift` columns over, so the probe sits -shift columns along its array
             lateral = (-seen.shift * self.us_config.pixel_spacing_m[1]) * T_probe[:3, 0]

@@ -16,6 +16,7 @@ only connects them to a :class:`~sonobot.sim.world.World`.
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -170,6 +171,9 @@ class ArmController:
         self._alpha = 1.0 - math.exp(-2.0 * math.pi * self.config.force_filter_hz * self.dt)
         self._surface = self.config.force_frame == "surface"
         self._max_tilt = math.radians(self.config.surface_max_tilt_deg)
+        self.reference = False
+        """Run every substep in the numpy loop of :meth:`apply` (the reference the float loop,
+        :meth:`_substeps_in_floats`, is tested against), not only those the float loop leaves."""
         self.reset()
 
     def reset(self) -> None:
@@ -206,7 +210,11 @@ class ArmController:
         f = self.force
         if not self._checked:  # the force and pose read at reset: checked before the first command
             self._check(report, f, self.position, force_limit)
-        for _ in range(self.n_sub):
+        done = 0
+        if force_mode and not safety.tripped and not self.reference:
+            done = self._substeps_in_floats(a, report)
+            f = self.force
+        for _ in range(done, self.n_sub):
             self.force_filtered = self.force_filtered + alpha * (f - self.force_filtered)
             if safety.retracting:
                 v = safety.retract_velocity()
@@ -233,6 +241,148 @@ class ArmController:
             # from the next command on (the retraction), within this agent step
             self._check(report, f, pos, force_limit)
         return report
+
+    def _substeps_in_floats(self, a: np.ndarray, report: StepReport) -> int:
+        """The force-mode substeps of :meth:`apply` until the safety layer trips, in plain floats.
+
+        The same law as the loop of :meth:`apply` (force filter, admittance, slowdown near the
+        table, acceleration limit, press stop, workspace box, linearised IK, computed-torque PD,
+        physics step, F/T read, safety check), each operation in the same order on the same
+        float64 values, so it gives the same numbers (``tests/sim/test_arm.py`` compares them
+        on random states); only the two matrix-vector products stay numpy's (its BLAS kernels
+        round differently from a plain sum). It saves the ~40 small-array numpy calls per
+        substep. Returns the substeps done: all of them, or those up to the one that tripped
+        the safety layer (the rest then run in :meth:`apply`'s loop, which retracts).
+        The state is written back to the controller's arrays before it returns.
+        """
+        world, safety, cfg = self.world, self.safety, self.config
+        dt, alpha, sc = self.dt, self._alpha, cfg.safety
+        adm = self.admittance
+        coeffs = adm._coefficients(dt)
+        p00, p01, g0, p10, p11, g1 = (c.tolist() for c in coeffs)
+        vlim = adm.params.max_speed
+        xlim = vlim * dt
+        acc_lim = cfg.max_acceleration * dt
+        press_stop = safety.press_stop_force
+        force_limit = sc.force_limit
+        (lx, ly, lz), (hx, hy, hz) = self._ws_low_t, self._ws_high_t
+        wlo, whi = sc.workspace_low, sc.workspace_high
+        floor_z, slowdown, floor_speed, top_speed = sc.workspace_low[2], sc.floor_slowdown, sc.floor_min_speed, sc.max_speed
+        kp, kd = cfg.gains.kp_array.tolist(), cfg.gains.kd_array.tolist()
+        tau_lim = self._torque_limits.tolist()
+        surface = self._surface
+        q0, dq_dp, (p0x, p0y, p0z) = self._q0.tolist(), self._dq_dp, self._p0.tolist()
+        ax, ay, az = a.tolist()
+        fx, fy, fz = self.force.tolist()
+        ffx, ffy, ffz = self.force_filtered.tolist()
+        px, py, pz = self.position.tolist()
+        dx_, dy_, dz_ = self.p_des.tolist()  # the desired face position
+        vx, vy, vz = self.v_des.tolist()
+        nx_, ny_, nz_ = self.anchor.tolist()  # the admittance anchor
+        xx, xy, xz = adm._x.tolist()
+        wx, wy, wz = adm._xdot.tolist()
+        q_des, qd_des = self.q_des.tolist(), self.qd_des.tolist()
+        saturated = adm.saturated
+        done = 0
+        for done in range(1, self.n_sub + 1):
+            ffx, ffy, ffz = ffx + alpha * (fx - ffx), ffy + alpha * (fy - ffy), ffz + alpha * (fz - ffz)
+            if surface:
+                cx, cy, cz = surface_command_unchecked(a, np.array([ffx, ffy, ffz]), cfg.surface_min_force, self._max_tilt).tolist()
+            else:
+                cx, cy, cz = ax, ay, az
+            # Admittance.advance
+            ex, ey, ez = cx - ffx, cy - ffy, cz - ffz
+            x1x, x1y, x1z = p00[0] * xx + p01[0] * wx + g0[0] * ex, p00[1] * xy + p01[1] * wy + g0[1] * ey, p00[2] * xz + p01[2] * wz + g0[2] * ez
+            wx, wy, wz = p10[0] * xx + p11[0] * wx + g1[0] * ex, p10[1] * xy + p11[1] * wy + g1[1] * ey, p10[2] * xz + p11[2] * wz + g1[2] * ez
+            norm = math.sqrt(wx * wx + wy * wy + wz * wz)
+            v_clamped = not norm <= vlim  # as clamp_norm
+            if v_clamped:
+                k = vlim / norm
+                wx, wy, wz = wx * k, wy * k, wz * k
+            sx, sy, sz = x1x - xx, x1y - xy, x1z - xz
+            norm = math.sqrt(sx * sx + sy * sy + sz * sz)
+            x_clamped = not norm <= xlim
+            if x_clamped:
+                k = xlim / norm
+                sx, sy, sz = sx * k, sy * k, sz * k
+            xx, xy, xz = xx + sx, xy + sy, xz + sz
+            saturated = v_clamped or x_clamped
+            rx, ry, rz = nx_ + xx, ny_ + xy, nz_ + xz  # the command p_new
+            # _slow_near_floor
+            height = dz_ - floor_z
+            if not (slowdown <= 0 or height >= slowdown):
+                allowed = max(floor_speed, top_speed * height / slowdown) * dt
+                if not dz_ - rz <= allowed:
+                    lim_z = dz_ - allowed
+                    nz_ = nz_ + (lim_z - rz)
+                    rz = lim_z
+            # _limit_acceleration
+            ux, uy, uz = (rx - dx_) / dt, (ry - dy_) / dt, (rz - dz_) / dt
+            ex, ey, ez = ux - vx, uy - vy, uz - vz
+            norm = math.sqrt(ex * ex + ey * ey + ez * ez)
+            if norm > acc_lim:
+                k = acc_lim / norm
+                ux, uy, uz = vx + ex * k, vy + ey * k, vz + ez * k
+                lx_, ly_, lz_ = dx_ + ux * dt, dy_ + uy * dt, dz_ + uz * dt
+                nx_, ny_, nz_ = nx_ + (lx_ - rx), ny_ + (ly_ - ry), nz_ + (lz_ - rz)
+                rx, ry, rz = lx_, ly_, lz_
+            vx, vy, vz = ux, uy, uz
+            # _stop_pressing
+            magnitude = math.sqrt(fx * fx + fy * fy + fz * fz)
+            if magnitude > press_stop:
+                mx, my, mz = fx / magnitude, fy / magnitude, fz / magnitude
+                along = (rx - dx_) * mx + (ry - dy_) * my + (rz - dz_) * mz
+                if along > 0.0:
+                    lx_, ly_, lz_ = rx - along * mx, ry - along * my, rz - along * mz
+                    vx, vy, vz = (lx_ - dx_) / dt, (ly_ - dy_) / dt, (lz_ - dz_) / dt
+                    nx_, ny_, nz_ = nx_ + (lx_ - rx), ny_ + (ly_ - ry), nz_ + (lz_ - rz)
+                    rx, ry, rz = lx_, ly_, lz_
+            # _keep_in_workspace
+            if not (lx <= rx <= hx and ly <= ry <= hy and lz <= rz <= hz):
+                cx, cy, cz = min(max(rx, wlo[0]), whi[0]), min(max(ry, wlo[1]), whi[1]), min(max(rz, wlo[2]), whi[2])
+                if cx != rx or cy != ry or cz != rz:
+                    nx_, ny_, nz_ = nx_ + (cx - rx), ny_ + (cy - ry), nz_ + (cz - rz)
+                rx, ry, rz = cx, cy, cz
+            # _track: linearised IK, computed-torque PD (computed_torque), one physics step
+            dx_, dy_, dz_ = rx, ry, rz
+            dq = (dq_dp @ np.array([rx - p0x, ry - p0y, rz - p0z])).tolist()
+            q, qd = world.joint_lists()
+            qdd_cmd = []
+            for j in range(6):
+                qn = q0[j] + dq[j]
+                qdn = (qn - q_des[j]) / dt
+                qdd_cmd.append((qdn - qd_des[j]) / dt + kp[j] * (qn - q[j]) + kd[j] * (qdn - qd[j]))
+                q_des[j], qd_des[j] = qn, qdn  # lists of this loop (written back as arrays at the end)
+            tau = world.inverse_dynamics_list(q, qd, qdd_cmd)
+            if len(tau) != 6 or not all(map(math.isfinite, tau)):
+                raise ValueError(f"inverse_dynamics must return 6 finite torques (N*m), got {tau!r}")
+            if any(map(operator.gt, map(abs, tau), tau_lim)):
+                report.torque_clamped = True
+                tau = [min(max(t, -lim), lim) for t, lim in zip(tau, tau_lim)]
+            world.step(tau)
+            (fx, fy, fz), (qx, qy, qz) = world.sense_force_lists()
+            ex, ey, ez = qx - px, qy - py, qz - pz
+            report.path_length += math.sqrt(ex * ex + ey * ey + ez * ez)
+            px, py, pz = qx, qy, qz
+            # _check
+            magnitude = math.sqrt(fx * fx + fy * fy + fz * fz)
+            report.cycle_forces.append(magnitude)
+            if magnitude > report.max_force:
+                report.max_force = magnitude
+            over = magnitude > force_limit
+            if over:
+                report.cycles_over_limit += 1
+            if over or not (lx <= px <= hx and ly <= py <= hy and lz <= pz <= hz):  # not tripped: checked above
+                event = safety.check(np.array([fx, fy, fz]), np.array([px, py, pz]), validate=False)
+                if event is not None:
+                    if report.safety_event is None:
+                        report.safety_event = event.reason.value
+                    break
+        self.force, self.force_filtered, self.position = np.array([fx, fy, fz]), np.array([ffx, ffy, ffz]), np.array([px, py, pz])
+        self.p_des, self.v_des, self.anchor = np.array([dx_, dy_, dz_]), np.array([vx, vy, vz]), np.array([nx_, ny_, nz_])
+        adm._x, adm._xdot, adm.saturated = np.array([xx, xy, xz]), np.array([wx, wy, wz]), saturated
+        self.q_des, self.qd_des = np.array(q_des), np.array(qd_des)
+        return done
 
     def _check(self, report: StepReport, f: np.ndarray, pos: np.ndarray, force_limit: float) -> None:
         """One control cycle's safety check on the measured force `f` (N, world) and probe-face

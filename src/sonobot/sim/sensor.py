@@ -60,6 +60,7 @@ class FTSensor:
         self._weight = np.array([0.0, 0.0, -probe_mass * gravity])
         """The probe's weight (N, world frame)."""
         self._bias = np.asarray(config.force_bias, dtype=float)
+        self._weight_bias = tuple(zip(self._weight.tolist(), self._bias.tolist()))  # per axis, for read_force
         client.enableJointForceTorqueSensor(robot, ft_joint, True)
 
     def read(self, rng: np.random.Generator, with_torque: bool = True) -> tuple:
@@ -68,16 +69,8 @@ class FTSensor:
         centre (m, world frame) and rotation (3x3, z out of the tissue). Without
         `with_torque` the torque is None, but its noise is drawn all the same, so either
         read leaves `rng` in the same state."""
-        cid = self._cid
-        rf = p.getJointState(self.robot, self.ft_joint, physicsClientId=cid)[2]
-        ls = p.getLinkState(self.robot, self.face_link, computeForwardKinematics=True, physicsClientId=cid)
-        R_face = np.array(p.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
-        R = R_face * _FLIP_YZ  # probe link frame = face frame rotated by pi about x
-        # static balance: f_sensor_on_probe + m g + f_env_on_probe = 0; report f_probe_on_env = -f_env_on_probe
-        force = R @ rf[:3] + self._weight + self._bias
+        force, rf, ls, R_face, R = self._force(rng)
         sc = self.config
-        if sc.force_noise_std:
-            force += rng.normal(0.0, sc.force_noise_std, 3)
         torque = None
         if with_torque:
             torque = R @ rf[3:]
@@ -86,3 +79,35 @@ class FTSensor:
         elif sc.torque_noise_std:
             rng.normal(0.0, sc.torque_noise_std, 3)  # the draw a read with torque makes
         return force, torque, np.array(ls[4]), R_face
+
+    def read_force(self, rng: np.random.Generator) -> tuple[list[float], tuple[float, float, float]]:
+        """:meth:`read` without the torque and the face rotation, as plain floats for the control
+        loop: (force (N, world frame) as a list, probe-face centre (m, world frame) as a tuple).
+        The same values and the same draws from `rng` as ``read(rng, with_torque=False)``."""
+        cid, sc = self._cid, self.config
+        _, r1, r2 = rf = p.getJointState(self.robot, self.ft_joint, physicsClientId=cid)[2][:3]
+        ls = p.getLinkState(self.robot, self.face_link, computeForwardKinematics=True, physicsClientId=cid)
+        # R_face @ (rf with y, z negated) is (R_face * _FLIP_YZ) @ rf exactly: negation commutes with the rounding
+        f0, f1, f2 = (np.array(p.getMatrixFromQuaternion(ls[5])).reshape(3, 3) @ np.array((rf[0], -r1, -r2))).tolist()
+        w0, w1, w2 = self._weight_bias
+        force = [f0 + w0[0] + w0[1], f1 + w1[0] + w1[1], f2 + w2[0] + w2[1]]
+        if sc.force_noise_std:
+            n0, n1, n2 = rng.normal(0.0, sc.force_noise_std, 3).tolist()
+            force = [force[0] + n0, force[1] + n1, force[2] + n2]
+        if sc.torque_noise_std:
+            rng.normal(0.0, sc.torque_noise_std, 3)
+        return force, ls[4]
+
+    def _force(self, rng: np.random.Generator) -> tuple:
+        """(force, raw joint reaction, face link state, face rotation, probe link rotation): the
+        force with bias and noise as in :meth:`read`, and what the rest of a read is made from."""
+        cid = self._cid
+        rf = p.getJointState(self.robot, self.ft_joint, physicsClientId=cid)[2]
+        ls = p.getLinkState(self.robot, self.face_link, computeForwardKinematics=True, physicsClientId=cid)
+        R_face = np.array(p.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
+        R = R_face * _FLIP_YZ  # probe link frame = face frame rotated by pi about x
+        # static balance: f_sensor_on_probe + m g + f_env_on_probe = 0; report f_probe_on_env = -f_env_on_probe
+        force = R @ rf[:3] + self._weight + self._bias
+        if self.config.force_noise_std:
+            force += rng.normal(0.0, self.config.force_noise_std, 3)
+        return force, rf, ls, R_face, R

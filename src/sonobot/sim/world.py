@@ -341,7 +341,8 @@ class World:
     def step(self, torques: np.ndarray) -> None:
         """One physics step with joint `torques` (N·m, 6): motion, disturbances, then physics."""
         cid = self._cid
-        p.setJointMotorControlArray(self.robot, self.joint_ids, p.TORQUE_CONTROL, forces=np.asarray(torques, dtype=float).tolist(), physicsClientId=cid)
+        forces = torques if type(torques) is list else np.asarray(torques, dtype=float).tolist()  # the control loop's floats as they are
+        p.setJointMotorControlArray(self.robot, self.joint_ids, p.TORQUE_CONTROL, forces=forces, physicsClientId=cid)
         if self.motion.kind != "static":
             self._set_phantom_pose(self.phantom_rest + self.motion.step())
         else:
@@ -403,12 +404,21 @@ class World:
     # ------------------------------------------------------------------ robot state
     def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
         """Joint positions (rad) and velocities (rad/s), shape (6,)."""
+        q, qd = self.joint_lists()
+        return np.array(q), np.array(qd)
+
+    def joint_lists(self) -> tuple[list[float], list[float]]:
+        """:meth:`joint_state` as two lists of 6 floats (the control loop's form)."""
         states = p.getJointStates(self.robot, self.joint_ids, physicsClientId=self._cid)
-        return np.array([s[0] for s in states]), np.array([s[1] for s in states])
+        return [s[0] for s in states], [s[1] for s in states]
 
     def inverse_dynamics(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
         """Joint torques (N·m) D(q) q̈ + C(q, q̇) q̇ + G(q) of the arm with sensor and probe (Eq. 12)."""
-        return np.asarray(p.calculateInverseDynamics(self.robot, q.tolist(), qd.tolist(), qdd.tolist(), physicsClientId=self._cid))
+        return np.asarray(self.inverse_dynamics_list(q.tolist(), qd.tolist(), qdd.tolist()))
+
+    def inverse_dynamics_list(self, q: list[float], qd: list[float], qdd: list[float]) -> list[float]:
+        """:meth:`inverse_dynamics` on lists of 6 floats, returning one (the control loop's form)."""
+        return p.calculateInverseDynamics(self.robot, q, qd, qdd, physicsClientId=self._cid)
 
     def probe_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Probe-face pose: centre of the face (m, world) and rotation (3x3) whose z axis
@@ -444,6 +454,11 @@ class World:
         the same sensor noise, so either call leaves the world's generator in the same state."""
         force, _, position, _ = self.ft_sensor.read(self.rng, with_torque=False)
         return force, position
+
+    def sense_force_lists(self) -> tuple[list[float], tuple[float, float, float]]:
+        """:meth:`sense_force` as plain floats (a list and a tuple), for the control loop
+        (:meth:`FTSensor.read_force <sonobot.sim.sensor.FTSensor.read_force>`)."""
+        return self.ft_sensor.read_force(self.rng)
 
     def in_contact(self) -> bool:
         """Whether the probe touches the phantom (PyBullet contact points exist)."""

@@ -249,23 +249,27 @@ class TemplateMatcher:
         image's bin weights of one serve the other)."""
         return (self.shape, self.bins, self.sigma_px, self.stride_px) == (other.shape, other.bins, other.sigma_px, other.stride_px)
 
+    def bin_weights(self, image: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The image smoothed, sampled and binned as this matcher does: (lower bin index, weight
+        of the upper bin) per sample. Pass them to :meth:`similarity` (or
+        :meth:`TemplateBank.match`) of any matcher with :meth:`same_sampling` to do this once."""
+        return self._bin_weights(np.asarray(image))
+
     def _entropies_of(self, low: np.ndarray, frac: np.ndarray) -> tuple[float, float, float]:
         """:meth:`entropies` from the image's bin weights (:meth:`_bin_weights`, left unchanged)."""
         low, frac = low.reshape(1, -1), frac.reshape(-1)
         idx, w = self._idx, self._w
         np.add(self._joint_base, low, out=idx)
-        w[1] = frac
-        w[3] = frac
-        np.subtract(np.float32(1.0), frac, out=w[0])
-        w[2] = w[0]
+        _image_corner_weights(frac, w)
         w *= self._joint_tw
         b = self.bins
         joint = np.bincount(idx.reshape(-1), w.reshape(-1), b * b).reshape(b, b)
         return _soft_entropy(joint.sum(axis=0)), self.template_entropy, _soft_entropy(joint)
 
-    def similarity(self, image: np.ndarray) -> float:
-        """Mutual information (nats, >= 0) between `image` and the template."""
-        h_i, h_t, h_j = self.entropies(image)
+    def similarity(self, image: np.ndarray, *, weights: tuple[np.ndarray, np.ndarray] | None = None) -> float:
+        """Mutual information (nats, >= 0) between `image` and the template; `weights`: the
+        image's :meth:`bin_weights` if already computed (`image` is then not read)."""
+        h_i, h_t, h_j = self.entropies(image) if weights is None else self._entropies_of(*weights)
         return _mi(h_i, h_t, h_j)
 
     def relative(self, image: np.ndarray) -> float:
@@ -319,14 +323,29 @@ class TemplateBank:
         if any(not isinstance(m, TemplateMatcher) or not m.same_sampling(first) for m in self.matchers):
             raise ValueError("a TemplateBank's templates must be TemplateMatchers of one image shape, binning and smoothing")
         self.shape = first.shape
+        # every template's joint-histogram corners and weights side by side, template k's
+        # bins offset by k * bins^2, so one bincount fills all the joint histograms
+        b2 = first.bins * first.bins
+        self._joint_base = np.stack([m._joint_base + k * b2 for k, m in enumerate(self.matchers)])
+        self._joint_tw = np.stack([m._joint_tw for m in self.matchers])
 
-    def match(self, image: np.ndarray) -> BankMatch:
+    def match(self, image: np.ndarray, *, weights: tuple[np.ndarray, np.ndarray] | None = None) -> BankMatch:
         """The template `image` is most similar to (relative MI; the first of equals), and the
-        image's lateral shift against it. The image is smoothed and binned once for all."""
-        weights = self.matchers[0]._bin_weights(np.asarray(image))
+        image's lateral shift against it. The image is smoothed and binned once for all
+        (`weights`: its :meth:`TemplateMatcher.bin_weights` if already computed), and the joint
+        histograms of all templates are filled by one bincount: the same MI, bit for bit, as
+        each template's :meth:`TemplateMatcher.similarity`."""
+        first = self.matchers[0]
+        low, frac = first._bin_weights(np.asarray(image)) if weights is None else weights
+        w = np.empty((4, frac.size), dtype=np.float32)
+        _image_corner_weights(frac.reshape(-1), w)
+        b = first.bins
+        k = len(self.matchers)
+        joints = np.bincount((self._joint_base + low.reshape(1, 1, -1)).reshape(-1), (self._joint_tw * w).reshape(-1), k * b * b).reshape(k, b, b)
+        marginals = joints.sum(axis=1)  # the image's histogram as each template's joint gives it
         best, best_rel, best_mi = 0, -1.0, 0.0
         for k, m in enumerate(self.matchers):
-            mi = _mi(*m._entropies_of(*weights))
+            mi = _mi(_soft_entropy(marginals[k]), m.template_entropy, _soft_entropy(joints[k]))
             rel = mi / m.self_similarity if m.self_similarity > 0 else 0.0
             if rel > best_rel:
                 best, best_rel, best_mi = k, rel, mi
@@ -351,6 +370,16 @@ def _column_profile(image: np.ndarray, margin: int = 4) -> tuple[np.ndarray, np.
     ok = near >= 0.8 * float(lit[len(lit) // 2]) if len(lit) else np.zeros(near.shape, bool)
     poor = np.convolve((~ok).astype(np.float64), np.ones(2 * margin + 1), "same") > 0
     return profile, (~poor).astype(np.float64)
+
+
+def _image_corner_weights(frac: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """The image's share (4, n) float32 of each sample's four joint-histogram corners (template
+    lower, upper bin x image lower, upper bin), from its upper-bin weights `frac` (n,), into `out`."""
+    out[1] = frac
+    out[3] = frac
+    np.subtract(np.float32(1.0), frac, out=out[0])
+    out[2] = out[0]
+    return out
 
 
 def _soft_entropy(weights: np.ndarray) -> float:
