@@ -32,6 +32,7 @@ BENCHES: dict[str, str] = {
     "sr": "sonobot.bench.sr",
     "safety": "sonobot.bench.safety",
     "resume": "sonobot.bench.resume",
+    "train": "sonobot.bench.train",
     "ray": "sonobot.bench.ray",
     "rllib": "sonobot.bench.rllib",
 }

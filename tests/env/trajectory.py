@@ -20,8 +20,9 @@ STEPS = 70
 """Steps per episode: the approach, landing and the press on the target."""
 
 
-def record(cases=CASES, steps: int = STEPS, **env_options) -> dict[str, np.ndarray]:
-    """One (len(cases) * steps, ...) array per recorded quantity; `env_options` go to the env."""
+def record(cases=CASES, steps: int = STEPS, reference: bool = False, **env_options) -> dict[str, np.ndarray]:
+    """One (len(cases) * steps, ...) array per recorded quantity; `reference`: the arm runs its
+    numpy reference loop (``ArmController.reference``); `env_options` go to the env."""
     import gymnasium as gym
 
     import sonobot.env  # noqa: F401  (registers the env)
@@ -31,6 +32,7 @@ def record(cases=CASES, steps: int = STEPS, **env_options) -> dict[str, np.ndarr
     for phantom, seed, motion in cases:
         env = gym.make("sonobot/UltrasoundScan-v0", phantom=phantom, motion=motion, **env_options)
         _, info = env.reset(seed=seed)
+        env.unwrapped.arm.reference = reference
         ctrl = PrivilegedController()
         for _ in range(steps):
             obs, reward, terminated, truncated, info = env.step(ctrl.act(info))

@@ -192,3 +192,60 @@ def test_a_bad_force_frame_is_refused():
         ControllerConfig(surface_max_tilt_deg=95.0)
     with pytest.raises(ValueError, match="needs action_mode 'force'"):
         ControllerConfig(action_mode="position", force_frame="surface")
+
+
+STATE_ARRAYS = ("q_des", "qd_des", "p_des", "v_des", "anchor", "force", "force_filtered", "position")
+"""The controller's state arrays that the float loop writes back."""
+
+
+def _replay(world, arm, state, contact_points, actions, reference: bool):
+    """From the world snapshot `state`, a copy of `arm` applies `actions`; its reports, joint states and state arrays."""
+    import copy
+
+    world.restore_state(state)
+    assert world._contact_points == contact_points  # the stiffness split is part of the snapshot
+    ctrl = copy.deepcopy(arm, memo={id(world): world})
+    ctrl.reference = reference
+    out = []
+    for a in actions:
+        r = ctrl.apply(a)
+        scalars = (r.safety_event, r.max_force, r.cycles_over_limit, r.cycle_forces, r.path_length, r.torque_clamped, r.ik_failed,
+                   ctrl.admittance.saturated, ctrl.safety.tripped)
+        arrays = [*world.joint_state(), *(getattr(ctrl, k).copy() for k in STATE_ARRAYS), ctrl.admittance.x, ctrl.admittance.xdot]
+        out.append((scalars, arrays))
+    return out
+
+
+@pytest.mark.parametrize("case", ["default", "trip", "surface", "clamped_torque"])
+def test_the_float_loop_gives_the_numpy_reference_loop_numbers_on_random_states(case):
+    """The F2D substeps in plain floats against the numpy loop (ArmController.reference), bit for bit,
+    from random controller states (commanded velocity, admittance state, filtered force) under random
+    actions: the press stop, the acceleration limit, the workspace box, torque clamps and a trip in
+    the middle of an agent step (the float loop hands the rest of the step to the numpy loop) included."""
+    rng = np.random.default_rng({"default": 0, "trip": 1, "surface": 2, "clamped_torque": 3}[case])
+    kw = {"force_limit": 9.0, "press_stop_fraction": 1.0} if case == "trip" else {}
+    world, arm = make(phantom="phantom3" if case == "surface" else "phantom1", force_frame="surface" if case == "surface" else "world", **kw)
+    for _ in range(70):  # down onto the phantom
+        arm.apply(np.array([rng.uniform(-1, 1), rng.uniform(-1, 1), -4.0 if case == "trip" else -15.0]))
+    assert world.in_contact() and not arm.safety.tripped
+    if case == "clamped_torque":
+        arm._torque_limits = np.array([40.0, 40.0, 12.0, 0.5, 0.5, 0.5])
+    events = 0
+    for trial in range(4):
+        arm.v_des = arm.v_des + rng.normal(0, 0.01, 3)
+        arm.admittance.reset(arm.admittance.x + rng.normal(0, 1e-3, 3), rng.normal(0, 0.02, 3))
+        arm.force_filtered = arm.force_filtered + rng.normal(0, 2.0, 3)
+        actions = rng.uniform(-15, 15, (6, 3))
+        actions[:, 2] = -np.abs(actions[:, 2])
+        state, points = world.save_state(), world._contact_points
+        fast = _replay(world, arm, state, points, actions, reference=False)
+        ref = _replay(world, arm, state, points, actions, reference=True)
+        for (f_scalars, f_arrays), (r_scalars, r_arrays) in zip(fast, ref, strict=True):
+            assert f_scalars == r_scalars
+            for a, b in zip(f_arrays, r_arrays, strict=True):
+                np.testing.assert_array_equal(a, b)
+        events += sum(f[0][0] is not None or f[0][5] for f in fast)
+        world.restore_state(state)
+        arm.apply(actions[0])  # on to another state
+    assert events > 0 or case in ("default", "surface")  # the trip and the clamp cases do trip and clamp
+    world.close()

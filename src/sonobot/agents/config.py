@@ -81,7 +81,11 @@ class TrainConfig:
     seed: int = 0
     """Seed of PPO and of the environments (env k gets seed + k)."""
     envs: int = 2
-    """Environment processes (SubprocVecEnv)."""
+    """Environments stepped together (with envs_per_worker 1, one process each: SubprocVecEnv)."""
+    envs_per_worker: int = 1
+    """Environments per worker process (:func:`sonobot.agents.vecenv.make_vec_env`): 1 is SB3's
+    SubprocVecEnv, one process per env; more group them (``ours`` without history then encodes
+    a group's frames in one batch), and ``envs_per_worker >= envs`` runs them all in this process."""
     run_dir: str = "runs/ours"
     """Output folder."""
     sr_checkpoint: str | None = None
@@ -112,7 +116,7 @@ class TrainConfig:
             raise ValueError(f"pipeline must be one of {sorted(PIPELINES)}, got {self.pipeline!r}")
         if self.action_mode not in ("force", "position"):
             raise ValueError(f"action_mode must be 'force' or 'position', got {self.action_mode!r}")
-        for name, lo in (("steps", 0 if self.bc.active else 1), ("envs", 1), ("checkpoint_every", 1), ("seed", 0)):
+        for name, lo in (("steps", 0 if self.bc.active else 1), ("envs", 1), ("envs_per_worker", 1), ("checkpoint_every", 1), ("seed", 0)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int):
                 raise ValueError(f"TrainConfig.{name} must be an integer, got {v!r}")

@@ -175,9 +175,11 @@ class HistoryObservation(gym.Wrapper):
 
 
 def make_env(pipeline: str, env_options: dict, sr_checkpoint: str | None, render_mode: str | None = None,
-             history: int = 0) -> gym.Env:
+             history: int = 0, encode: bool = True) -> gym.Env:
     """One environment with the pipeline's observation stack (not yet vectorized); `history`
-    past steps appended to the observation (:class:`HistoryObservation`; 0 = none)."""
+    past steps appended to the observation (:class:`HistoryObservation`; 0 = none). `encode`
+    False leaves ``ours``'s camera frames unencoded, for a VecEnv wrapper that encodes several
+    envs' frames in one batch (:class:`~sonobot.representation.wrapper.SRStateVecEnv`)."""
     import sonobot.env  # noqa: F401
 
     if pipeline not in PIPELINES:
@@ -191,7 +193,10 @@ def make_env(pipeline: str, env_options: dict, sr_checkpoint: str | None, render
     env = EpisodeStats(env)
     n = env.action_space.shape[0]
     env = gym.wrappers.RescaleAction(env, np.full(n, -1.0, np.float32), np.full(n, 1.0, np.float32))
-    if pipeline == "ours":
+    if pipeline == "ours" and not encode:
+        if history:
+            raise ValueError("make_env: encode=False needs history 0 (the history would stack unencoded frames)")
+    elif pipeline == "ours":
         from sonobot.representation.wrapper import SRStateWrapper
 
         env = SRStateWrapper(env, sr_checkpoint)

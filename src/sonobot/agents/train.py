@@ -48,12 +48,16 @@ def parse_env_variant(text: str) -> dict:
 
 
 def _vec_env(cfg: TrainConfig, sr_path: str | None, n_envs: int, seed: int):
-    """SubprocVecEnv (DummyVecEnv for one env) of Monitor-wrapped envs, env k seeded seed + k,
-    as ``make_vec_env`` does, but with each env's own variant of the options."""
+    """The VecEnv (:func:`sonobot.agents.vecenv.make_vec_env`, ``cfg.envs_per_worker`` per
+    process) of Monitor-wrapped envs, env k seeded seed + k, as SB3's ``make_vec_env`` does, but
+    with each env's own variant of the options. Grouped ``ours`` envs without history leave
+    the SR encoding to their group (:class:`~sonobot.representation.wrapper.SRStateVecEnv`)."""
     from stable_baselines3.common.monitor import Monitor
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    from sonobot.agents.vecenv import make_vec_env
 
     single_threaded_workers()
+    group_encoding = cfg.envs_per_worker > 1 and cfg.pipeline == "ours" and not cfg.history
 
     def factory(rank: int):
         kwargs = cfg.env_kwargs(rank)
@@ -62,15 +66,31 @@ def _vec_env(cfg: TrainConfig, sr_path: str | None, n_envs: int, seed: int):
             import torch
 
             torch.set_num_threads(1)
-            env = make_env(cfg.pipeline, kwargs, sr_path, history=cfg.history)
+            env = make_env(cfg.pipeline, kwargs, sr_path, history=cfg.history, encode=not group_encoding)
             env.action_space.seed(seed + rank)
             return Monitor(env, info_keywords=("episode_success", "episode_force_mean"))
 
         return make
 
-    venv = (SubprocVecEnv if n_envs > 1 else DummyVecEnv)([factory(k) for k in range(n_envs)])
+    wrapper = _GroupEncoder(sr_path) if group_encoding else None
+    venv = make_vec_env([factory(k) for k in range(n_envs)], cfg.envs_per_worker, wrapper)
     venv.seed(seed)
     return venv
+
+
+class _GroupEncoder:
+    """The group wrapper of grouped ``ours`` envs: SR encoding of a group's frames in one batch."""
+
+    def __init__(self, sr_path: str) -> None:
+        self.sr_path = sr_path
+
+    def __call__(self, venv):
+        import torch
+
+        from sonobot.representation.wrapper import SRStateVecEnv
+
+        torch.set_num_threads(1)
+        return SRStateVecEnv(venv, self.sr_path)
 
 
 def _normalize(venv, cfg: TrainConfig, path: Path | None = None):
@@ -254,8 +274,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, eval_ev
     return final
 
 
-RESUME_APPLIES = ("steps", "envs", "checkpoint_every", "run_dir")
-"""TrainConfig fields a resume may change: the budget, the number of env processes, the
+RESUME_APPLIES = ("steps", "envs", "envs_per_worker", "checkpoint_every", "run_dir")
+"""TrainConfig fields a resume may change: the budget, the number of envs and their processes, the
 checkpoint period and the folder (a moved or copied run resumes where it is)."""
 
 
@@ -303,7 +323,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--action-mode", choices=("force", "position"), default="force")
     parser.add_argument("--steps", type=int, default=1_000_000, help="total environment steps")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--envs", type=int, default=2, help="environment processes")
+    parser.add_argument("--envs", type=int, default=2, help="environments (one process each unless --envs-per-worker)")
+    parser.add_argument("--envs-per-worker", type=int, default=1, help="environments per worker process (sonobot.agents.vecenv)")
     parser.add_argument("--run-dir", required=True)
     parser.add_argument("--sr", default=None, metavar="CKPT", help="state-representation checkpoint (ours, p2, p3; with --init-from: its own)")
     parser.add_argument("--init-from", default=None, metavar="NAME|FOLDER",
@@ -405,7 +426,7 @@ def env_options_from_args(args) -> dict:
 def config_from_args(args) -> TrainConfig:
     """The TrainConfig of `sonobot train`'s options."""
     return TrainConfig(pipeline=args.pipeline, action_mode=args.action_mode, steps=args.steps, seed=args.seed, envs=args.envs,
-                       run_dir=args.run_dir, sr_checkpoint=args.sr, checkpoint_every=args.checkpoint_every,
+                       envs_per_worker=args.envs_per_worker, run_dir=args.run_dir, sr_checkpoint=args.sr, checkpoint_every=args.checkpoint_every,
                        env_options=env_options_from_args(args),
                        env_variants=tuple(parse_env_variant(v) for v in args.env_variant or ()),
                        ppo=ppo_config_from_args(args),
@@ -447,13 +468,13 @@ def _resumed_config(args) -> TrainConfig:
         raise ValueError(f"--resume: {run_dir / 'config.json'} cannot be read: {exc}") from None
     changes = {"run_dir": str(run_dir), "steps": args.steps}
     given = [o for o in given_options(args) if o not in ("--run-dir", "--resume", "--steps", "--eval-every")]  # not the run's config
-    applies = {"--envs": "envs", "--checkpoint-every": "checkpoint_every"}
+    applies = {"--envs": "envs", "--envs-per-worker": "envs_per_worker", "--checkpoint-every": "checkpoint_every"}
     changes.update({field: getattr(args, field) for o, field in applies.items() if o in given})
     others = [o for o in given if o not in applies]
     refused = _options_that_change(args, others, saved)
     if refused:
-        raise ValueError(f"--resume: {'; '.join(refused)} (config.json in {run_dir}); a resume may change only --steps, --envs "
-                         f"and --checkpoint-every: leave the others out to continue the run")
+        raise ValueError(f"--resume: {'; '.join(refused)} (config.json in {run_dir}); a resume may change only --steps, --envs, "
+                         f"--envs-per-worker and --checkpoint-every: leave the others out to continue the run")
     return replace(saved, **changes)
 
 
@@ -462,7 +483,7 @@ def args_from_config(cfg: TrainConfig) -> dict:
     options can set it: the inverse of :func:`config_from_args`."""
     p, bc, env = cfg.ppo, cfg.bc, cfg.env_options
     out = {"pipeline": cfg.pipeline, "action_mode": cfg.action_mode, "steps": cfg.steps, "seed": cfg.seed, "envs": cfg.envs,
-           "run_dir": cfg.run_dir, "sr": cfg.sr_checkpoint, "init_from": cfg.init_from, "checkpoint_every": cfg.checkpoint_every,
+           "envs_per_worker": cfg.envs_per_worker, "run_dir": cfg.run_dir, "sr": cfg.sr_checkpoint, "init_from": cfg.init_from, "checkpoint_every": cfg.checkpoint_every,
            "n_steps": p.n_steps, "batch_size": p.batch_size, "log_std_init": p.log_std_init, "learning_rate": p.learning_rate,
            "target_kl": p.target_kl, "bc_episodes": bc.episodes, "dagger_rounds": bc.dagger_rounds, "dagger_episodes": bc.dagger_episodes,
            "bc_epochs": bc.epochs, "bc_learning_rate": bc.learning_rate, "expert_boost": bc.expert_boost,

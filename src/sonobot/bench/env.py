@@ -129,8 +129,8 @@ def _single_env(size: int, steps: int, repeats: int) -> dict:
 
 
 PROFILE_PARTS = {
-    "physics": ("world", ("joint_state", "inverse_dynamics", "step")),
-    "sensor_reads": ("world", ("sense_force",)),
+    "physics": ("world", ("joint_lists", "inverse_dynamics_list", "step")),
+    "sensor_reads": ("world", ("sense_force", "sense_force_lists")),
     "control_chain": ("arm", ("apply",)),
     "render": ("world", ("render",)),
     "measure": ("env", ("_measure",)),

@@ -544,6 +544,7 @@ class World:
             "phantom_yaw": self.phantom_yaw,
             "disturb": (self._occl_until, self._push_until, self._push_force.copy(), self.pushing, self.occluded),
             "camera": self.camera.state(),
+            "contact_points": self._contact_points,
         }
         return WorldState(self.client.saveState(), py)
 
@@ -561,6 +562,7 @@ class World:
         self._occl_until, self._push_until, pf, self.pushing, self.occluded = py["disturb"]
         self._push_force = pf.copy()
         self.camera.set_state(py["camera"])
+        self._split_stiffness(py["contact_points"])  # the contact stiffness as split then (not part of Bullet's state)
 
     def close(self) -> None:
         """Disconnect the PyBullet client (idempotent)."""
