@@ -19,6 +19,9 @@ def test_every_timed_step_has_a_us_image():
     prof = res["profile_ms"]
     assert min(prof.values()) > -0.5 and prof["render"] > 0 and prof["us_image"] > 0 and prof["physics"] > 0
     assert prof["yaw_bank"] > 0 and prof["similarity"] > 0  # both read in every coupled step
+    r = bench.ratios(res)
+    assert r["env_over_raw_in_contact"] > 1.0 and r["env_over_raw_in_contact_cpu"] > 1.0  # the env does more than its floor
+    assert r["us_over_frame"] == round((prof["us_image"] + prof["similarity"] + prof["yaw_bank"]) / prof["render"], 3)
 
 
 def test_raw_step_times_physics_and_a_frame():

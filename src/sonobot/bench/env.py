@@ -12,9 +12,10 @@ thus in contact with a US image and a similarity computed (``coupled_fraction`` 
 it); no timed step runs past the end of an episode (that would raise).
 
 ``raw_step_ms_128_in_contact`` is the same raw part measured in the landed state instead
-of at home (not part of the ratio): the camera frame and the physics cost more with the
-probe pressed on the phantom (more of the arm in view, contact solving), so the ratio
-cannot fall to 1 on this workload even without any overhead.
+of at home (not part of ``overhead_ratio``): the camera frame and the physics cost more with the
+probe pressed on the phantom (more of the arm in view, contact solving), so that ratio
+cannot fall to 1 on this workload even without any overhead. ``ratios`` therefore gives the
+env step over this in-contact floor (:func:`ratios`), and the US image over the camera frame.
 
 ``profile_cpu_ms_128`` splits one 128 px step (CPU ms): render, physics (joint reads, inverse
 dynamics, world steps: what the raw part times), sensor_reads (F/T and probe pose per
@@ -118,14 +119,14 @@ def _single_env(size: int, steps: int, repeats: int) -> dict:
     _land(step, [info])
     world = env.unwrapped.world
     landed = world.save_state()
-    raw_here, _ = _raw_step_s(world, repeats)
+    raw_here, raw_here_cpu = _raw_step_s(world, repeats)
     world.restore_state(landed)
     work = _Workload(step)
     wall, cpu = _timed(work.run, steps, repeats)
     profile = _profile(env.unwrapped, work, steps)
     env.close()
     return {"steps_per_s": 1.0 / wall, "cpu_ms": cpu * 1e3, "coupled_fraction": work.coupled_fraction, "raw_in_contact_s": raw_here,
-            "profile_ms": profile}
+            "raw_in_contact_cpu_s": raw_here_cpu, "profile_ms": profile}
 
 
 PROFILE_PARTS = {
@@ -245,6 +246,19 @@ def _vec_env(size: int, n_envs: int, steps: int, repeats: int) -> dict:
             "coupled_fraction": work.coupled_fraction}
 
 
+def ratios(single: dict) -> dict:
+    """The figures of issue 44 as ratios to floors measured in the same run, from one
+    :func:`_single_env` result: ``env_over_raw_in_contact`` (wall) and ``..._cpu`` (CPU time),
+    the env step over the raw part (physics + one camera frame) measured in the same landed
+    state (goal <= 1.25); ``us_over_frame``, the US image with the similarities (the referee's
+    template and the yaw bank with its lateral reading) over the step's camera frame, CPU time
+    from the profile (goal <= 0.5)."""
+    prof = single["profile_ms"]
+    return {"env_over_raw_in_contact": round(1.0 / single["steps_per_s"] / single["raw_in_contact_s"], 3),
+            "env_over_raw_in_contact_cpu": round(single["cpu_ms"] / (single["raw_in_contact_cpu_s"] * 1e3), 3),
+            "us_over_frame": round((prof["us_image"] + prof["similarity"] + prof["yaw_bank"]) / prof["render"], 3)}
+
+
 def add_arguments(parser) -> None:
     add_bench_arguments(parser, default_repeats=5)
     parser.add_argument("--steps", type=int, default=100, help="env steps per timed repeat")
@@ -268,6 +282,8 @@ def run(args) -> int:
         "overhead_ratio_cpu": round(single["128"]["cpu_ms"] / (raw_cpu * 1e3), 3),
         "raw_step_cpu_ms_128": round(raw_cpu * 1e3, 3),
         "raw_step_ms_128_in_contact": round(single["128"]["raw_in_contact_s"] * 1e3, 3),
+        "raw_step_cpu_ms_128_in_contact": round(single["128"]["raw_in_contact_cpu_s"] * 1e3, 3),
+        "ratios": ratios(single["128"]),
         "profile_cpu_ms_128": single["128"]["profile_ms"],
         "cpu_ms_per_step": {
             "1proc": {k: round(v["cpu_ms"], 3) for k, v in single.items()},
@@ -285,6 +301,9 @@ def run(args) -> int:
     print(f"{'2 processes, 128 px':<26}{vec_rate:>8.1f} steps/s  (x{result['scaling_2proc']:.2f}; CPU per step: "
           f"workers {workers} ms, parent {vec['parent_cpu_ms']:.2f} ms)")
     print(f"{'overhead ratio':<26}{overhead:>8.3f}  (env step / raw physics + render; in CPU time {result['overhead_ratio_cpu']:.3f})")
+    r = result["ratios"]
+    print(f"{'env / raw in contact':<26}{r['env_over_raw_in_contact']:>8.3f}  (in CPU time {r['env_over_raw_in_contact_cpu']:.3f}; goal <= 1.25)")
+    print(f"{'US image + MI / frame':<26}{r['us_over_frame']:>8.3f}  (CPU time; goal <= 0.5)")
     print(f"{'coupled steps':<26}{100 * result['coupled_fraction']:>7.1f}%")
     print("CPU ms per 128 px step: " + ", ".join(f"{k} {v:.2f}" for k, v in result["profile_cpu_ms_128"].items()))
     write_json(args.json, result)
