@@ -147,6 +147,17 @@ class StepReport:
     action: np.ndarray | None = None
     """The action applied: the agent's, clipped to the action space (env units, world frame)."""
 
+    def add_cycle(self, magnitude: float, force_limit: float) -> bool:
+        """Record one control cycle's measured |F| (N): its place in cycle_forces, the peak, and
+        whether it is above `force_limit` (N, counted in cycles_over_limit; returned)."""
+        self.cycle_forces.append(magnitude)
+        if magnitude > self.max_force:
+            self.max_force = magnitude
+        over = magnitude > force_limit
+        if over:
+            self.cycles_over_limit += 1
+        return over
+
 
 class ArmController:
     """F2D / D2F control of the world's UR3 through torques."""
@@ -365,13 +376,7 @@ class ArmController:
             report.path_length += math.sqrt(ex * ex + ey * ey + ez * ez)
             px, py, pz = qx, qy, qz
             # _check
-            magnitude = math.sqrt(fx * fx + fy * fy + fz * fz)
-            report.cycle_forces.append(magnitude)
-            if magnitude > report.max_force:
-                report.max_force = magnitude
-            over = magnitude > force_limit
-            if over:
-                report.cycles_over_limit += 1
+            over = report.add_cycle(math.sqrt(fx * fx + fy * fy + fz * fz), force_limit)
             if over or not (lx <= px <= hx and ly <= py <= hy and lz <= pz <= hz):  # not tripped: checked above
                 event = safety.check(np.array([fx, fy, fz]), np.array([px, py, pz]), validate=False)
                 if event is not None:
@@ -388,13 +393,7 @@ class ArmController:
         """One control cycle's safety check on the measured force `f` (N, world) and probe-face
         position `pos` (m, world): the step's peak, its cycles above the limit, and a trip."""
         self._checked = True
-        magnitude = math.sqrt(float(f @ f))
-        report.cycle_forces.append(magnitude)
-        if magnitude > report.max_force:
-            report.max_force = magnitude
-        over = magnitude > force_limit
-        if over:
-            report.cycles_over_limit += 1
+        over = report.add_cycle(math.sqrt(float(f @ f)), force_limit)
         # the monitor only has news when it is latched or a limit is crossed
         if over or self.safety.tripped or not self._in_box(pos, self._ws_low_t, self._ws_high_t):
             event = self.safety.check(f, pos, validate=False)
