@@ -136,12 +136,13 @@ PROFILE_PARTS = {
     "render": ("world", ("render",)),
     "measure": ("env", ("_measure",)),
     "us_image": ("sim", ("image",)),
-    "similarity": ("matcher", ("similarity",)),
+    "similarity": ("matcher", ("similarity", "bin_weights")),
     "yaw_bank": ("bank", ("match",)),
 }
 """Profile entries: the objects and methods whose CPU time each one sums (``control_chain``
 is then reduced by the physics and sensor reads inside it, ``measure`` is reported less the
-US image, similarity and yaw bank, as ``contact_and_pose``)."""
+US image, similarity and yaw bank, as ``contact_and_pose``; ``similarity`` includes the
+smoothing and binning of the image that the env does once for the referee's template and the bank)."""
 
 
 def _profile(env, work: _Workload, steps: int) -> dict:
