@@ -82,3 +82,22 @@ def test_the_group_wrapper_runs_in_each_worker_and_make_vec_env_picks_the_layout
     sub.close()
     with pytest.raises(ValueError, match="envs_per_worker must be an integer >= 1"):
         make_vec_env(factories(2), 0)
+
+
+def test_train_takes_envs_per_worker_and_refuses_a_bad_one(tmp_path):
+    import argparse
+
+    from sonobot.agents import train
+    from sonobot.agents.config import TrainConfig
+    from sonobot.agents.pipelines import make_env
+
+    parser = argparse.ArgumentParser()
+    train.add_arguments(parser)
+    args = parser.parse_args(["--pipeline", "p1", "--envs", "4", "--envs-per-worker", "2", "--run-dir", str(tmp_path)])
+    cfg = train.config_from_args(args)
+    assert cfg.envs_per_worker == 2 and train.args_from_config(cfg)["envs_per_worker"] == 2
+    assert "envs_per_worker" in train.RESUME_APPLIES  # a resume may regroup the same envs
+    with pytest.raises(ValueError, match="envs_per_worker must be >= 1"):
+        TrainConfig(pipeline="p1", envs_per_worker=0)
+    with pytest.raises(ValueError, match="encode=False needs history 0"):
+        make_env("ours", {"image_size": 32}, "unused.pt", history=1, encode=False)
