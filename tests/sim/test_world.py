@@ -163,6 +163,24 @@ def test_save_restore_replays_exactly():
     w.close()
 
 
+def test_the_float_reads_of_the_control_loop_are_the_array_reads():
+    from sonobot.sim.sensor import SensorConfig
+
+    w = World(WorldConfig(sensor=SensorConfig(force_noise_std=0.3, torque_noise_std=0.01, force_bias=(0.5, -1.0, 2.0))), seed=3)
+    q0, _ = w.joint_state()
+    hold(w, q0 + 0.02, 5)
+    s = w.save_state()
+    force, position = w.sense_force()
+    after = w.rng.bit_generator.state
+    w.restore_state(s)
+    force_list, position_tuple = w.sense_force_lists()
+    assert force_list == force.tolist() and list(position_tuple) == position.tolist() and w.rng.bit_generator.state == after
+    q, qd = w.joint_state()
+    assert w.joint_lists() == (q.tolist(), qd.tolist())
+    assert list(w.inverse_dynamics_list(q.tolist(), qd.tolist(), [0.1] * 6)) == w.inverse_dynamics(q, qd, np.full(6, 0.1)).tolist()
+    w.close()
+
+
 @pytest.mark.parametrize("kind", ["static", "moving", "breathing", "lifting"])
 def test_motion_is_deterministic_and_bounded(kind):
     def trajectory(seed):

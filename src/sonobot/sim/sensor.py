@@ -69,8 +69,16 @@ class FTSensor:
         centre (m, world frame) and rotation (3x3, z out of the tissue). Without
         `with_torque` the torque is None, but its noise is drawn all the same, so either
         read leaves `rng` in the same state."""
-        force, rf, ls, R_face, R = self._force(rng)
+        cid = self._cid
+        rf = p.getJointState(self.robot, self.ft_joint, physicsClientId=cid)[2]
+        ls = p.getLinkState(self.robot, self.face_link, computeForwardKinematics=True, physicsClientId=cid)
+        R_face = np.array(p.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
+        R = R_face * _FLIP_YZ  # probe link frame = face frame rotated by pi about x
+        # static balance: f_sensor_on_probe + m g + f_env_on_probe = 0; report f_probe_on_env = -f_env_on_probe
+        force = R @ rf[:3] + self._weight + self._bias
         sc = self.config
+        if sc.force_noise_std:
+            force += rng.normal(0.0, sc.force_noise_std, 3)
         torque = None
         if with_torque:
             torque = R @ rf[3:]
@@ -97,17 +105,3 @@ class FTSensor:
         if sc.torque_noise_std:
             rng.normal(0.0, sc.torque_noise_std, 3)
         return force, ls[4]
-
-    def _force(self, rng: np.random.Generator) -> tuple:
-        """(force, raw joint reaction, face link state, face rotation, probe link rotation): the
-        force with bias and noise as in :meth:`read`, and what the rest of a read is made from."""
-        cid = self._cid
-        rf = p.getJointState(self.robot, self.ft_joint, physicsClientId=cid)[2]
-        ls = p.getLinkState(self.robot, self.face_link, computeForwardKinematics=True, physicsClientId=cid)
-        R_face = np.array(p.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
-        R = R_face * _FLIP_YZ  # probe link frame = face frame rotated by pi about x
-        # static balance: f_sensor_on_probe + m g + f_env_on_probe = 0; report f_probe_on_env = -f_env_on_probe
-        force = R @ rf[:3] + self._weight + self._bias
-        if self.config.force_noise_std:
-            force += rng.normal(0.0, self.config.force_noise_std, 3)
-        return force, rf, ls, R_face, R

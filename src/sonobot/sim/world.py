@@ -341,7 +341,7 @@ class World:
     def step(self, torques: np.ndarray) -> None:
         """One physics step with joint `torques` (N·m, 6): motion, disturbances, then physics."""
         cid = self._cid
-        forces = torques if type(torques) is list else np.asarray(torques, dtype=float).tolist()  # the control loop's floats as they are
+        forces = torques if type(torques) in (list, tuple) else np.asarray(torques, dtype=float).tolist()  # the control loop's floats as they are
         p.setJointMotorControlArray(self.robot, self.joint_ids, p.TORQUE_CONTROL, forces=forces, physicsClientId=cid)
         if self.motion.kind != "static":
             self._set_phantom_pose(self.phantom_rest + self.motion.step())
@@ -416,8 +416,8 @@ class World:
         """Joint torques (N·m) D(q) q̈ + C(q, q̇) q̇ + G(q) of the arm with sensor and probe (Eq. 12)."""
         return np.asarray(self.inverse_dynamics_list(q.tolist(), qd.tolist(), qdd.tolist()))
 
-    def inverse_dynamics_list(self, q: list[float], qd: list[float], qdd: list[float]) -> list[float]:
-        """:meth:`inverse_dynamics` on lists of 6 floats, returning one (the control loop's form)."""
+    def inverse_dynamics_list(self, q: list[float], qd: list[float], qdd: list[float]) -> tuple[float, ...]:
+        """:meth:`inverse_dynamics` on lists of 6 floats, returning PyBullet's tuple of 6 (the control loop's form)."""
         return p.calculateInverseDynamics(self.robot, q, qd, qdd, physicsClientId=self._cid)
 
     def probe_pose(self) -> tuple[np.ndarray, np.ndarray]:
