@@ -42,3 +42,15 @@ def test_bad_bench_options_are_refused(tmp_path):
     assert main(["bench", "safety", "--episodes", "0"]) == 2
     assert main(["bench", "safety", "--episodes", "1", "--image-size", "7", "--json", str(tmp_path / "s.json")]) == 2
     assert not (tmp_path / "s.json").exists()
+
+
+def test_random_pressing_on_the_table_stays_near_the_limit():
+    """Seed 158 of the pressing case slides the probe on the table top; with Bullet's rigid
+    table contact its force jumped to 32.4 N in one control cycle (0.6 N the cycle before)."""
+    from sonobot.env.scan_env import UltrasoundScanEnv
+
+    env = UltrasoundScanEnv(image_size=16, max_episode_seconds=10.0)
+    stats = safety.new_stats()
+    safety.run_episode(env, "pressing", 158, stats)
+    env.close()
+    assert stats["episode_peaks"][0] <= 22.0 and stats["unflagged"] == 0

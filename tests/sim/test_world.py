@@ -128,6 +128,8 @@ def test_force_indentation_slope_equals_configured_stiffness(name):
         (lambda: TissueRegion("lesion", "ellipsoid", (0, 0, 0.02), (0.01, -0.01, 0.01)), "half_extents"),
         (lambda: MotionConfig(kind="wobble"), "kind"),
         (lambda: WorldConfig(physics_hz=100), "physics_hz"),
+        (lambda: WorldConfig(table_stiffness=0.0), "table_stiffness"),
+        (lambda: WorldConfig(table_damping=float("nan")), "table_damping"),
     ],
 )
 def test_invalid_config_is_refused_naming_the_field(make, field):
@@ -260,3 +262,14 @@ def test_phantom_sets_draw_from_their_members_per_reset():
     assert "spine" in seen and len(seen) >= 3
     with pytest.raises(ValueError, match="'any'"):
         WorldConfig(phantom="anything")
+
+
+def test_only_the_probe_may_touch_the_table(world):
+    """The base and the shoulder stand on the table top; their collision shapes reach into it,
+    and a contact there would brake the pan joint."""
+    world.reset(seed=0)
+    import pybullet as pb
+
+    pb.performCollisionDetection(physicsClientId=world._cid)
+    touching = {c[3] for c in pb.getContactPoints(world.robot, world.bodies["table"], physicsClientId=world._cid)}
+    assert touching <= {world.probe_link, world.face_link}

@@ -72,6 +72,12 @@ class _Excursions:
                 self.run = 0
 
 
+def new_stats() -> dict:
+    """Empty counters for :func:`run_episode` to add to."""
+    return {"steps": 0, "steps_over_limit": 0, "flagged": 0, "unflagged": 0, "trips": {}, "non_finite": 0, "exceptions": 0,
+            "not_back_under": 0, "excursion_cycles": [], "episode_peaks": [], "errors": []}
+
+
 def run_episode(env, kind: str, seed: int, stats: dict) -> None:
     """One episode of random `kind` actions on `env` (reset with `seed`), added to `stats`."""
     rng = np.random.default_rng(seed)
@@ -111,8 +117,7 @@ def run_case(name: str, episodes: int, seed: int, env_options: dict) -> dict:
 
     kind, interference = CASES[name]
     env = UltrasoundScanEnv(interference=interference, **env_options)
-    stats = {"steps": 0, "steps_over_limit": 0, "flagged": 0, "unflagged": 0, "trips": {}, "non_finite": 0, "exceptions": 0,
-             "not_back_under": 0, "excursion_cycles": [], "episode_peaks": [], "errors": []}
+    stats = new_stats()
     t0 = time.perf_counter()
     for k in range(episodes):
         try:

@@ -95,6 +95,16 @@ class WorldConfig:
     """Phantom motion."""
     interference: InterferenceConfig = field(default_factory=InterferenceConfig)
     """Occlusion and push disturbances."""
+    table_stiffness: float = 30.0
+    """Contact stiffness (N/mm) of the table top, > 0, applied at each contact point: the
+    compliance of the probe's housing and the table's surface against it. Bullet's default
+    rigid contact resolves a probe pressed onto the table by position correction, and its
+    force chatters between 0.5 and 32 N from one physics step to the next while the probe
+    slides on it (``sonobot bench safety``, random pressing actions); a stiff spring keeps
+    the force continuous. Ten or more times a phantom's stiffness: the table stays much
+    harder than tissue, the probe sinks under 0.2 mm into it at the force limit."""
+    table_damping: float = 300.0
+    """Contact damping (N·s/m) of the table top, >= 0."""
     split_stiffness_before_step: bool = True
     """Split the phantom's contact stiffness over the probe's contact points as the step's
     collision detection finds them, before the step is solved (True), or after the step, as
@@ -106,6 +116,10 @@ class WorldConfig:
     episode in the steps whose contact points change."""
 
     def __post_init__(self) -> None:
+        if self.table_stiffness is not None and not (isinstance(self.table_stiffness, (int, float)) and math.isfinite(self.table_stiffness) and 0.0 < self.table_stiffness <= 1e4):
+            raise ValueError(f"WorldConfig.table_stiffness must be in (0, 10000] N/mm, got {self.table_stiffness!r}")
+        if not (isinstance(self.table_damping, (int, float)) and math.isfinite(self.table_damping) and 0.0 <= self.table_damping <= 1e5):
+            raise ValueError(f"WorldConfig.table_damping must be in [0, 100000] N·s/m, got {self.table_damping!r}")
         if not isinstance(self.split_stiffness_before_step, bool):
             raise ValueError(f"WorldConfig.split_stiffness_before_step must be True or False, got {self.split_stiffness_before_step!r}")
         if isinstance(self.phantom, str):
@@ -212,7 +226,10 @@ class World:
         half = (0.55, 0.55, 0.02)
         col = c.createCollisionShape(p.GEOM_BOX, halfExtents=half)
         vis = c.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=(0.55, 0.42, 0.32, 1))
-        self.bodies["table"] = c.createMultiBody(0, col, vis, basePosition=(0.2, 0.0, -half[2]))
+        self.bodies["table"] = table = c.createMultiBody(0, col, vis, basePosition=(0.2, 0.0, -half[2]))
+        cfg = self.config
+        if cfg.table_stiffness is not None:
+            c.changeDynamics(table, -1, contactStiffness=1000.0 * cfg.table_stiffness, contactDamping=cfg.table_damping)
         floor_vis = c.createVisualShape(p.GEOM_BOX, halfExtents=(3, 3, 0.01), rgbaColor=(0.32, 0.34, 0.38, 1))
         self.bodies["floor"] = c.createMultiBody(0, -1, floor_vis, basePosition=(0, 0, -0.75))
 
@@ -226,6 +243,11 @@ class World:
         self.probe_link = self.ft_joint  # child link index == joint index
         self.face_link = names["probe_face_joint"]
         self.wrist_link = names["wrist_3_joint"]
+        # The base is bolted to the table top and the shoulder turns above it: neither rubs on
+        # the table. (Their collision shapes reach 5.6 cm into it, and the contact pressed the
+        # shoulder link with ~1.7 kN, a friction torque against the pan joint.)
+        for link in (-1, names["shoulder_pan_joint"]):
+            c.setCollisionFilterPair(rid, self.bodies["table"], link, -1, enableCollision=0)
         # torque control: disable the default velocity motors
         c.setJointMotorControlArray(rid, self.joint_ids, p.VELOCITY_CONTROL, forces=[0.0] * 6)
         for j in range(-1, c.getNumJoints(rid)):
