@@ -1,5 +1,5 @@
 """Results do not depend on the speed path: seeded privileged-controller episodes step for step
-as main at 788b45f recorded them (tests/env/trajectory.py), with the arm's float loop and with
+as main at 16014ce recorded them (tests/env/trajectory.py), with the arm's float loop and with
 its numpy reference loop."""
 
 from pathlib import Path

@@ -3,7 +3,7 @@
 :func:`record` replays a few seeded episodes of the privileged controller and returns, per
 step, what a trajectory is made of: joint angles, measured force, reward, both similarities,
 the lateral reading, and sums of the US image and of the camera frame.
-``tests/env/trajectory_main.npz`` holds the recording of main at 788b45f (``python
+``tests/env/trajectory_main.npz`` holds the recording of main at 16014ce (``python
 tests/env/trajectory.py tests/env/trajectory_main.npz``), so a faster code path can be checked
 against the code that made the committed results.
 """
