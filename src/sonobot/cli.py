@@ -16,6 +16,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "demo": ("sonobot.demo", "Run the shipped policy (or the scripted scan) and write a video and force plot."),
     "collect": ("sonobot.representation.collect", "Collect rollouts for the state-representation model."),
     "train-sr": ("sonobot.representation.train", "Train the state-representation model (CAE + reward predictor)."),
+    "train-us": ("sonobot.representation.us", "Train the US image encoder of the us pipeline (an autoencoder on collected US images)."),
     "train": ("sonobot.agents.train", "Train a PPO agent for one pipeline."),
     "evaluate": ("sonobot.agents.evaluate", "Evaluate a policy over seeded episodes."),
     "ensemble": ("sonobot.agents.ensemble", "Combine trained policies into one that acts with their mean action."),
@@ -53,7 +54,7 @@ OUTPUT_FILES = ("json",)
 OUTPUT_FOLDERS = ("out_dir", "root", "run_dir", "work_dir")
 """Options that name a folder a command writes into, in every command."""
 OUT_IS_FILE: dict[str, bool] = {"sonobot.demo": False, "sonobot.representation.collect": False, "sonobot.agents.ensemble": False,
-                                "sonobot.representation.train": True, "sonobot.experiments.us_gallery": True,
+                                "sonobot.representation.train": True, "sonobot.representation.us": True, "sonobot.experiments.us_gallery": True,
                                 "sonobot.experiments.sr_offset": True}
 """Whether ``--out`` names a file (True) or a folder (False), by the command's module."""
 

@@ -8,7 +8,8 @@ import math
 from dataclasses import asdict, dataclass, field
 
 from sonobot.agents.bc import BCConfig
-from sonobot.agents.pipelines import PIPELINES, check_history, needs_sr
+from sonobot.agents.pipelines import PIPELINES, check_history, needs_sr, needs_us
+from sonobot.env.task import RewardConfig
 
 RUN_FORMAT = 1
 
@@ -43,6 +44,20 @@ class PPOConfig:
     """Stop an update's epochs early when the KL to the old policy exceeds this (None: never).
     With a warm start, 0.01-0.02 keeps PPO from undoing the cloned policy (measured: without
     it the first update had KL 0.17 and the success rate fell from 0.5 to 0.23 in 12k steps)."""
+    max_grad_norm: float = 0.5
+    """Largest gradient norm of an update (SB3's clipping)."""
+    asymmetric_critic: bool = False
+    """The value net also sees privileged simulator state during training (the true target, the
+    phantom pose, noise-free contact; sonobot.agents.asymmetric); the actor never does, and a
+    checkpoint acts without it."""
+    critic_warmup_steps: int = 0
+    """PPO environment steps at the start of the run in which only the critic learns (the actor
+    frozen): a fresh critic's advantages are noise that would push a warm-started actor around."""
+    norm_reward: bool = True
+    """Scale rewards by a running estimate of the return's std (SB3 VecNormalize)."""
+    freeze_obs_norm: bool = False
+    """Keep the observation normalization the run starts from (its --init-from's) instead of
+    updating it: the warm-started actor keeps the inputs it was fitted on."""
 
     def __post_init__(self) -> None:
         for name in ("n_steps", "batch_size", "n_epochs"):
@@ -53,6 +68,13 @@ class PPOConfig:
                                       ("clip_range", 0.0, 10.0, True), ("ent_coef", 0.0, 10.0, False), ("vf_coef", 0.0, 10.0, False),
                                       ("log_std_init", -20.0, 5.0, False)):
             _check_number(f"PPOConfig.{name}", getattr(self, name), lo, hi, lo_open)
+        _check_number("PPOConfig.max_grad_norm", self.max_grad_norm, 0.0, 1e6, True)
+        w = self.critic_warmup_steps
+        if isinstance(w, bool) or not isinstance(w, int) or w < 0:
+            raise ValueError(f"PPOConfig.critic_warmup_steps must be an integer >= 0, got {w!r}")
+        for name in ("asymmetric_critic", "norm_reward", "freeze_obs_norm"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"PPOConfig.{name} must be true or false, got {getattr(self, name)!r}")
         if self.target_kl is not None:
             _check_number("PPOConfig.target_kl", self.target_kl, 0.0, 10.0, True)
         arch = self.net_arch
@@ -85,7 +107,10 @@ class TrainConfig:
     run_dir: str = "runs/ours"
     """Output folder."""
     sr_checkpoint: str | None = None
-    """SR checkpoint (from `sonobot train-sr`); required for ours, p2, p3."""
+    """SR checkpoint (from `sonobot train-sr`); required for ours, p2, p3, us."""
+    us_encoder: str | None = None
+    """US image encoder checkpoint (from `sonobot train-us`); required for pipeline us (with
+    --init-from: that policy's own)."""
     checkpoint_every: int = 50_000
     """Save a checkpoint every this many steps."""
     env_options: dict = field(default_factory=dict)
@@ -105,7 +130,16 @@ class TrainConfig:
     """Checkpoint folder, or the name of a shipped policy ("general"), whose policy weights and
     observation normalization the run starts from instead of random ones (fine-tuning by a
     warm start and/or PPO); its pipeline, action mode, history and network must be this run's,
-    and it brings its SR model (None: a fresh policy)."""
+    and it brings its SR model (None: a fresh policy). With ppo.asymmetric_critic, a checkpoint of a
+    plain actor-critic brings its actor only (the critic, which reads more, starts fresh)."""
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    """The training envs' reward weights (paper Eq. 6-9 and the safety penalty; evaluation
+    measures success and efficiency, not reward)."""
+    success_bonus: float = 0.0
+    """Added once to the reward of the step an episode first succeeds (sonobot.agents.shaping)."""
+    end_on_success: bool = False
+    """End the training episodes at their first success (evaluation always does); False: they run to
+    the time limit and R_lesion and R_maintain pay for holding the image."""
 
     def __post_init__(self) -> None:
         if self.pipeline not in PIPELINES:
@@ -120,11 +154,23 @@ class TrainConfig:
                 raise ValueError(f"{name} must be >= {lo}, got {getattr(self, name)!r}")
         if needs_sr(self.pipeline) and not self.sr_checkpoint and not self.init_from:
             raise ValueError(f"pipeline {self.pipeline!r} needs --sr CKPT (a state-representation checkpoint)")
+        if needs_us(self.pipeline) and not self.us_encoder and not self.init_from:
+            raise ValueError(f"pipeline {self.pipeline!r} needs --us-encoder CKPT (a US image encoder from `sonobot train-us`)")
         check_env_variants(self.env_variants, self.env_options)
         check_history(self.pipeline, self.history)
         if self.bc.dagger_rounds and not self.bc.episodes and not self.init_from:
             raise ValueError("DAgger rounds without demonstrations (--bc-episodes 0) need --init-from: "
                              "a trained policy to drive the first round")
+        _check_number("TrainConfig.success_bonus", self.success_bonus, 0.0, 1e4, False)
+        if not isinstance(self.reward, RewardConfig):
+            raise ValueError(f"TrainConfig.reward must be a RewardConfig, got {type(self.reward).__name__}")
+        if not isinstance(self.end_on_success, bool):
+            raise ValueError(f"TrainConfig.end_on_success must be true or false, got {self.end_on_success!r}")
+        if self.ppo.asymmetric_critic and self.bc.active:
+            raise ValueError("ppo.asymmetric_critic with a behaviour-cloning warm start in the same run is not supported: "
+                             "make the warm start in a run of its own and start from it with --init-from")
+        if self.ppo.asymmetric_critic and self.pipeline == "p1":
+            raise ValueError("ppo.asymmetric_critic needs a vector observation: pipeline 'p1' (raw image) has none")
         if self.bc.active and self.action_mode != "force":
             raise ValueError("the behaviour-cloning warm start imitates the F2D privileged controller: it needs action_mode 'force'")
 
@@ -132,6 +178,10 @@ class TrainConfig:
         """Env options of env `rank` (its variant on top of env_options), with the action mode."""
         variant = self.env_variants[rank % len(self.env_variants)] if self.env_variants else {}
         return dict(self.env_options, **variant, action_mode=self.action_mode)
+
+    def training_env_kwargs(self, rank: int = 0) -> dict:
+        """Env options of training env `rank`: :meth:`env_kwargs` with the run's reward and episode end."""
+        return dict(self.env_kwargs(rank), reward=self.reward, terminate_on_success=self.end_on_success)
 
 
 def check_env_variants(variants, env_options: dict) -> None:
@@ -153,7 +203,7 @@ def check_env_variants(variants, env_options: dict) -> None:
 
 
 def config_dict(cfg: TrainConfig) -> dict:
-    d = asdict(cfg)
+    d = asdict(cfg)  # the reward (a dataclass) as its dict
     d["ppo"]["net_arch"] = list(cfg.ppo.net_arch)
     return d
 
@@ -167,7 +217,8 @@ def config_from_dict(d: dict) -> TrainConfig:
         ppo["net_arch"] = tuple(ppo["net_arch"])
     opts = _tuples(d.pop("env_options", {}) or {})
     variants = tuple(_tuples(v) for v in d.pop("env_variants", ()) or ())
-    return TrainConfig(**d, env_options=opts, env_variants=variants, ppo=PPOConfig(**ppo), bc=bc)
+    reward = RewardConfig(**d.pop("reward", {}))  # an older run.json has none: the default reward
+    return TrainConfig(**d, env_options=opts, env_variants=variants, ppo=PPOConfig(**ppo), bc=bc, reward=reward)
 
 
 def _tuples(opts: dict) -> dict:

@@ -4,7 +4,9 @@
   the RGB image alone → MLP policy with three hidden layers;
 * ``p1``: the raw RGB image straight into the agent (SB3's CNN policy);
 * ``p2``: the CAE latent S^I plus the direct force and US state;
-* ``p3``: the CAE latent S^I only.
+* ``p3``: the CAE latent S^I only;
+* ``us`` (ours, not the paper's): the SR state of ``ours`` plus a learned encoding of the US
+  image (a frozen autoencoder, :mod:`sonobot.representation.us`) and the measured F/T force.
 
 Every stack rescales the action to [-1, 1] (SB3's recommendation; the env's bounds are kept
 in the run config) and records per-episode success and mean contact force for the curves.
@@ -25,6 +27,7 @@ PIPELINES: dict[str, str] = {
     "p1": "raw RGB -> CNN",
     "p2": "S^I (128) + force + US state -> MLP",
     "p3": "S^I (128) -> MLP",
+    "us": "SR state [S^I, S^R] (256) + US image encoding + F/T force -> MLP",
 }
 ENV_ID = "sonobot/UltrasoundScan-v0"
 FORCE_SCALE = 15.0
@@ -49,6 +52,43 @@ def single_threaded_workers() -> None:
 def needs_sr(pipeline: str) -> bool:
     """Whether the pipeline needs a state-representation checkpoint."""
     return pipeline != "p1"
+
+
+def needs_us(pipeline: str) -> bool:
+    """Whether the pipeline needs a US image encoder checkpoint (``sonobot train-us``)."""
+    return pipeline == "us"
+
+
+class USObservation(gym.Wrapper):
+    """A vector observation with the encoding of the probe's US image (a frozen
+    :class:`~sonobot.representation.us.USEncoder`; zeros-image encoding without contact, as the
+    machine shows a black image) and the measured F/T force (N / FORCE_SCALE) appended. The US
+    image is the probe's own sensor output (``env.unwrapped.us_image``), the force the top-level
+    info's ``contact_force``: nothing privileged."""
+
+    def __init__(self, env: gym.Env, encoder: Any) -> None:
+        super().__init__(env)
+        from sonobot.representation.us import USEncoder, load_us_encoder
+
+        self.encoder = encoder if isinstance(encoder, USEncoder) else load_us_encoder(encoder)
+        space = env.observation_space
+        if not (isinstance(space, spaces.Box) and len(space.shape) == 1):
+            raise ValueError(f"USObservation needs a 1-D Box observation, got {space}")
+        n = space.shape[0] + self.encoder.config.latent_dim + 3
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(n,), dtype=np.float32)
+
+    def _obs(self, obs, info: dict) -> np.ndarray:
+        z = self.encoder.encode(self.env.unwrapped.us_image[None])[0]
+        force = np.asarray(info["contact_force"], np.float32) / FORCE_SCALE
+        return np.concatenate([np.asarray(obs, np.float32), z, force]).astype(np.float32)
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        return self._obs(obs, info), info
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        return self._obs(obs, info), reward, terminated, truncated, info
 
 
 class EpisodeStats(gym.Wrapper):
@@ -175,9 +215,10 @@ class HistoryObservation(gym.Wrapper):
 
 
 def make_env(pipeline: str, env_options: dict, sr_checkpoint: str | None, render_mode: str | None = None,
-             history: int = 0) -> gym.Env:
+             history: int = 0, us_encoder: str | None = None) -> gym.Env:
     """One environment with the pipeline's observation stack (not yet vectorized); `history`
-    past steps appended to the observation (:class:`HistoryObservation`; 0 = none)."""
+    past steps appended to the observation (:class:`HistoryObservation`; 0 = none); `us_encoder`:
+    the US encoder checkpoint of pipeline ``us``."""
     import sonobot.env  # noqa: F401
 
     if pipeline not in PIPELINES:
@@ -185,16 +226,20 @@ def make_env(pipeline: str, env_options: dict, sr_checkpoint: str | None, render
     check_history(pipeline, history)
     if needs_sr(pipeline) and not sr_checkpoint:
         raise ValueError(f"pipeline {pipeline!r} needs a state-representation checkpoint (--sr CKPT from `sonobot train-sr`)")
+    if needs_us(pipeline) and not us_encoder:
+        raise ValueError(f"pipeline {pipeline!r} needs a US image encoder checkpoint (--us-encoder CKPT from `sonobot train-us`)")
     options = dict(env_options)
     options["obs_mode"] = "rgb_force_us" if pipeline == "p2" else "rgb"
     env = gym.make(ENV_ID, render_mode=render_mode, **options)
     env = EpisodeStats(env)
     n = env.action_space.shape[0]
     env = gym.wrappers.RescaleAction(env, np.full(n, -1.0, np.float32), np.full(n, 1.0, np.float32))
-    if pipeline == "ours":
+    if pipeline in ("ours", "us"):
         from sonobot.representation.wrapper import SRStateWrapper
 
         env = SRStateWrapper(env, sr_checkpoint)
+        if pipeline == "us":
+            env = USObservation(env, us_encoder)
     elif pipeline in ("p2", "p3"):
         env = LatentObservation(env, sr_checkpoint, with_force_us=pipeline == "p2")
     if history:

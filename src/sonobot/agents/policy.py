@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sonobot.agents.pipelines import make_env, needs_sr
+from sonobot.agents.pipelines import make_env, needs_sr, needs_us
 from sonobot.agents.config import RUN_FORMAT, config_from_dict
 
 PRETRAINED_DIR = Path(__file__).resolve().parent.parent / "pretrained"
@@ -54,6 +54,9 @@ class TrainedPolicy:
         self.sr_path = str(sr_path or path / "sr.pt") if needs_sr(self.config.pipeline) else None
         if self.sr_path and not Path(self.sr_path).exists():
             raise ValueError(f"policy checkpoint {path}: {self.sr_path} is missing (pipeline {self.config.pipeline} needs it)")
+        self.us_path = str(path / "us.pt") if needs_us(self.config.pipeline) else None
+        if self.us_path and not Path(self.us_path).exists():
+            raise ValueError(f"policy checkpoint {path}: {self.us_path} is missing (pipeline {self.config.pipeline} needs its US encoder)")
         self._load_model(path / "model.zip")
         self._load_normalization(path / "vecnormalize.pkl")
         refuse_sweep(path)
@@ -80,6 +83,10 @@ class TrainedPolicy:
         # read from the instance: an unpickled VecNormalize has no venv, and its attribute
         # lookup recurses where the attribute is missing (no obs_rms without norm_obs: p1)
         self.obs_rms = vars(norm).get("obs_rms")
+        if isinstance(self.obs_rms, dict):  # an asymmetric critic's training observation: the actor's part is what it reads
+            from sonobot.agents.asymmetric import ACTOR_KEY
+
+            self.obs_rms = self.obs_rms[ACTOR_KEY]
         self.clip_obs = float(norm.clip_obs)
         self.epsilon = float(norm.epsilon)
 
@@ -92,8 +99,11 @@ class TrainedPolicy:
 
         torch.set_num_threads(1)
         options = dict(self.config.env_kwargs(), **overrides)
-        env = make_env(self.config.pipeline, options, self.sr_path, render_mode=render_mode, history=self.config.history)
-        expected = self.model.observation_space.shape
+        env = make_env(self.config.pipeline, options, self.sr_path, render_mode=render_mode, history=self.config.history,
+                       us_encoder=self.us_path)
+        from sonobot.agents.asymmetric import actor_space
+
+        expected = actor_space(self.model).shape  # an asymmetric critic's privileged part is training's alone
         if _as_model_sees(env.observation_space).shape != expected:
             env.close()
             raise ValueError(f"policy checkpoint {self.path} expects observations of shape {expected}, "
@@ -105,11 +115,12 @@ class TrainedPolicy:
         return self.predict(obs)
 
     def predict(self, obs) -> np.ndarray:
-        """The model's deterministic action for `obs`."""
+        """The model's deterministic action for `obs` (the actor's alone where the critic was asymmetric)."""
+        from sonobot.agents.asymmetric import predict_actor
+
         if self.norm_obs:
             obs = np.clip((obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon), -self.clip_obs, self.clip_obs).astype(np.float32)
-        action, _ = self.model.predict(obs, deterministic=True)
-        return action
+        return predict_actor(self.model, obs)
 
 
 def check_acts_by_force(action_mode: str, what: str) -> None:

@@ -9,6 +9,8 @@ policies are behaviour cloning + DAgger of the privileged controller with 0 PPO 
 'imitation of the privileged controller (behaviour cloning on 60 demonstrations + 8 DAgger rounds), 0 PPO steps'
 >>> describe_run({"timesteps": 30000, "config": {"bc": {"episodes": 0, "dagger_rounds": 0}}})
 'PPO, 30000 steps'
+>>> describe_run({"timesteps": 20000, "ppo_steps": 20000, "imitation_steps": None, "config": {"init_from": "general"}})
+'PPO, 20000 steps, fine-tuned from general'
 """
 
 from __future__ import annotations
@@ -19,9 +21,14 @@ from pathlib import Path
 
 def describe_run(meta: dict) -> str:
     """Words for a checkpoint's run metadata (``run.json``): PPO steps, imitation warm start, fine-tuning."""
-    if not isinstance(meta, dict) or not isinstance(meta.get("timesteps"), int) or not isinstance(meta.get("config"), dict):
+    if not isinstance(meta, dict) or not isinstance(meta.get("config"), dict):
         raise ValueError(f"run metadata needs an integer 'timesteps' and a 'config', got {meta!r}")
-    ppo = meta["timesteps"]
+    from sonobot.agents.rundir import run_steps
+
+    try:
+        ppo, _ = run_steps(meta)  # ppo_steps, or an older run.json's timesteps
+    except ValueError:
+        raise ValueError(f"run metadata needs an integer 'timesteps' and a 'config', got {meta!r}") from None
     cfg = meta["config"]
     bc = cfg.get("bc") or {}
     demos, rounds = int(bc.get("episodes", 0) or 0), int(bc.get("dagger_rounds", 0) or 0)

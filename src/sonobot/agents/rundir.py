@@ -24,7 +24,7 @@ import zipfile
 from pathlib import Path
 
 from sonobot.agents.config import RUN_FORMAT, TrainConfig, config_dict
-from sonobot.agents.pipelines import needs_sr
+from sonobot.agents.pipelines import needs_sr, needs_us
 
 PARTIAL = ".partial"
 """Suffix of a checkpoint folder being written."""
@@ -56,6 +56,7 @@ def checkpoint_problem(path: Path, needs_sr: bool) -> str | None:
         meta = json.loads((path / "run.json").read_text())
         if not isinstance(meta, dict) or not isinstance(meta.get("timesteps"), int):
             return f"{path / 'run.json'} names no timesteps"
+        pipeline = (meta.get("config") or {}).get("pipeline") if isinstance(meta.get("config"), dict) else None
     except (OSError, ValueError) as exc:
         return f"{path / 'run.json'} cannot be read: {exc}"
     try:
@@ -65,7 +66,7 @@ def checkpoint_problem(path: Path, needs_sr: bool) -> str | None:
             return f"{path / 'model.zip'} is corrupt ({bad})"
     except (OSError, zipfile.BadZipFile) as exc:
         return f"{path / 'model.zip'} is not a whole zip: {exc}"
-    for name in ("vecnormalize.pkl",) + (("sr.pt",) if needs_sr else ()):
+    for name in ("vecnormalize.pkl",) + (("sr.pt",) if needs_sr else ()) + (("us.pt",) if needs_us(pipeline) else ()):
         if not (path / name).is_file() or (path / name).stat().st_size == 0:
             return f"{path / name} is missing or empty"
     return None
@@ -192,16 +193,57 @@ def appending_csv_format(path: Path):
     return AppendingCSV(path)
 
 
+INIT_STEPS = "init_steps.json"
+"""A run's record of the training its --init-from policy had had (ppo_steps, imitation_steps)."""
+
+
+def run_steps(meta: dict) -> tuple[int, int | None]:
+    """(PPO environment steps, imitation steps) of a checkpoint's run.json: ``ppo_steps`` and
+    ``imitation_steps`` where it records them; an older one records ``timesteps`` (its PPO steps)
+    only, and its imitation steps are unknown (None)."""
+    ppo = meta.get("ppo_steps", meta.get("timesteps"))
+    if isinstance(ppo, bool) or not isinstance(ppo, int):
+        raise ValueError(f"run metadata names no PPO steps (ppo_steps or timesteps): {meta!r}")
+    imitation = meta.get("imitation_steps")
+    return ppo, imitation if isinstance(imitation, int) and not isinstance(imitation, bool) else None
+
+
+def write_init_steps(run_dir: Path, init_folder: Path) -> None:
+    """Record in `run_dir` the PPO and imitation steps of the policy in `init_folder` that the run starts from."""
+    ppo, imitation = run_steps(json.loads((Path(init_folder) / "run.json").read_text()))
+    atomic_write_text(Path(run_dir) / INIT_STEPS, json.dumps({"ppo_steps": ppo, "imitation_steps": imitation, "from": str(init_folder)}))
+
+
+def lineage_steps(run_dir: Path, ppo_steps: int) -> dict:
+    """The ``ppo_steps`` and ``imitation_steps`` a checkpoint of `run_dir` records: this run's PPO
+    environment steps (`ppo_steps`) and its warm start's (bc.json: the imitation data's env steps,
+    demonstrations and DAgger rounds), each plus those of the policy it started from
+    (:data:`INIT_STEPS`; imitation None where that policy's are unknown)."""
+    run_dir = Path(run_dir)
+    bc = run_dir / "bc.json"
+    imitation: int | None = int(json.loads(bc.read_text())["samples"]) if bc.exists() else 0
+    init = run_dir / INIT_STEPS
+    if init.exists():
+        before = json.loads(init.read_text())
+        ppo_steps += int(before["ppo_steps"])
+        imitation = None if before["imitation_steps"] is None else imitation + int(before["imitation_steps"])
+    return {"ppo_steps": int(ppo_steps), "imitation_steps": imitation}
+
+
 def save_checkpoint(model, venv, cfg: TrainConfig, run_dir: Path, wall_s: float = 0.0) -> Path:
     """Write model, normalization and run metadata whole (sonobot.agents.rundir.write_checkpoint),
-    then point checkpoints/latest at it; `wall_s`: the run's PPO wall time so far (s, all segments)."""
+    then point checkpoints/latest at it; `wall_s`: the run's PPO wall time so far (s, all segments).
+    run.json's ``timesteps`` is this run's step counter (where a resume continues); ``ppo_steps``
+    and ``imitation_steps`` the policy's whole training (:func:`lineage_steps`)."""
 
     def write(folder: Path) -> None:
         model.save(folder / "model.zip")
         venv.save(str(folder / "vecnormalize.pkl"))
         if needs_sr(cfg.pipeline):
             shutil.copy2(run_dir / "sr.pt", folder / "sr.pt")
-        meta = {"format": RUN_FORMAT, "timesteps": model.num_timesteps, "config": config_dict(cfg),
+        if needs_us(cfg.pipeline):
+            shutil.copy2(run_dir / "us.pt", folder / "us.pt")
+        meta = {"format": RUN_FORMAT, "timesteps": model.num_timesteps, **lineage_steps(run_dir, model.num_timesteps), "config": config_dict(cfg),
                 "action_low": -1.0, "action_high": 1.0, "train_wall_s": round(float(wall_s), 3)}
         (folder / "run.json").write_text(json.dumps(meta, indent=2))
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import pickle
 import shutil
 import time
 from dataclasses import asdict, replace
@@ -30,7 +31,7 @@ from pathlib import Path
 from sonobot.agents import rundir
 from sonobot.agents.bc import BCConfig, WarmStartState, warm_start
 from sonobot.agents.config import RUN_FORMAT, PPOConfig, TrainConfig, config_dict, config_from_dict
-from sonobot.agents.pipelines import FORCE_SCALE, PIPELINES, make_env, needs_sr, single_threaded_workers
+from sonobot.agents.pipelines import FORCE_SCALE, PIPELINES, make_env, needs_sr, needs_us, single_threaded_workers
 from sonobot.agents.rundir import atomic_write_text, save_checkpoint, write_checkpoint
 from sonobot.baselines.scripted import BOOST_MODES, YAW_BLIND_MODES
 from sonobot.control.surface import FORCE_FRAMES
@@ -56,13 +57,13 @@ def _vec_env(cfg: TrainConfig, sr_path: str | None, n_envs: int, seed: int):
     single_threaded_workers()
 
     def factory(rank: int):
-        kwargs = cfg.env_kwargs(rank)
+        kwargs = cfg.training_env_kwargs(rank)
 
         def make():
             import torch
 
             torch.set_num_threads(1)
-            env = make_env(cfg.pipeline, kwargs, sr_path, history=cfg.history)
+            env = training_env(cfg, make_env(cfg.pipeline, kwargs, sr_path, history=cfg.history, us_encoder=_us_path(cfg)))
             env.action_space.seed(seed + rank)
             return Monitor(env, info_keywords=("episode_success", "episode_force_mean"))
 
@@ -73,12 +74,57 @@ def _vec_env(cfg: TrainConfig, sr_path: str | None, n_envs: int, seed: int):
     return venv
 
 
-def _normalize(venv, cfg: TrainConfig, path: Path | None = None):
+def _us_path(cfg: TrainConfig) -> str | None:
+    """The run's copy of its US encoder (pipeline us), None for the other pipelines."""
+    return str(Path(cfg.run_dir) / "us.pt") if needs_us(cfg.pipeline) else None
+
+
+def training_env(cfg: TrainConfig, env):
+    """The pipeline's env stack `env` as PPO trains on it: the success bonus added to the reward
+    (sonobot.agents.shaping) and, with the asymmetric critic, the privileged part added to the
+    observation for the critic (sonobot.agents.asymmetric); the stack a policy acts on has neither."""
+    from sonobot.agents.asymmetric import PrivilegedCritic
+    from sonobot.agents.shaping import SuccessBonus
+
+    if cfg.success_bonus:
+        env = SuccessBonus(env, cfg.success_bonus)
+    if cfg.ppo.asymmetric_critic:
+        env = PrivilegedCritic(env, max_steps=int(env.unwrapped.max_steps))
+    return env
+
+
+def _normalize(venv, cfg: TrainConfig, path: Path | None = None, own: bool = True):
+    """VecNormalize of the training envs: loaded from `path` (a checkpoint of this run when `own`,
+    else the --init-from policy's, whose return statistics are left behind: its reward may differ),
+    with this run's reward scaling; the actor's observation statistics frozen with ppo.freeze_obs_norm."""
+    from stable_baselines3.common.running_mean_std import RunningMeanStd
     from stable_baselines3.common.vec_env import VecNormalize
 
-    if path is not None:
-        return VecNormalize.load(str(path), venv)
-    return VecNormalize(venv, norm_obs=cfg.pipeline != "p1", norm_reward=True, gamma=cfg.ppo.gamma)
+    from sonobot.agents.asymmetric import ACTOR_KEY, frozen
+
+    norm = VecNormalize(venv, norm_obs=cfg.pipeline != "p1", norm_reward=cfg.ppo.norm_reward, gamma=cfg.ppo.gamma)
+    if path is None:
+        return norm
+    if own:
+        saved = VecNormalize.load(str(path), venv)
+        saved.norm_reward = cfg.ppo.norm_reward
+        return saved
+    with open(path, "rb") as fh:  # the policy's: its observation may be this run's actor part alone
+        theirs = vars(pickle.load(fh)).get("obs_rms")
+    if norm.norm_obs:
+        actor = frozen(theirs) if cfg.ppo.freeze_obs_norm else theirs
+        if isinstance(norm.obs_rms, dict):  # the asymmetric critic's Dict: the actor's part from the policy
+            privileged = norm.obs_rms["privileged"]
+            if isinstance(theirs, dict):
+                actor = frozen(theirs[ACTOR_KEY]) if cfg.ppo.freeze_obs_norm else theirs[ACTOR_KEY]
+                privileged = theirs["privileged"]
+            norm.obs_rms = {ACTOR_KEY: actor, "privileged": privileged}
+        else:
+            if isinstance(theirs, dict):
+                raise ValueError(f"--init-from {path.parent}: its policy has an asymmetric critic; start it with ppo.asymmetric_critic too")
+            norm.obs_rms = actor
+    norm.ret_rms = RunningMeanStd(shape=())
+    return norm
 
 
 class _Callbacks:
@@ -179,11 +225,45 @@ def can_resume(run_dir: Path) -> bool:
     return latest_checkpoint(Path(run_dir), warn=False) is not None or warm_state(Path(run_dir)).exists()
 
 
-def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, eval_every: int = 0) -> Path:
+def _new_model(cfg: TrainConfig, venv):
+    """A fresh SB3 PPO of the run's settings on `venv`: the asymmetric critic's policy with
+    ppo.asymmetric_critic, else SB3's MLP (CNN for p1) policy."""
+    from stable_baselines3 import PPO
+
+    from sonobot.agents.asymmetric import AsymmetricCriticPolicy
+
+    p = cfg.ppo
+    policy = AsymmetricCriticPolicy if p.asymmetric_critic else "CnnPolicy" if cfg.pipeline == "p1" else "MlpPolicy"
+    kwargs = {"net_arch": {"pi": list(p.net_arch), "vf": list(p.net_arch)}, "log_std_init": p.log_std_init}
+    return PPO(policy, venv, n_steps=p.n_steps, batch_size=p.batch_size, n_epochs=p.n_epochs, learning_rate=p.learning_rate,
+               gamma=p.gamma, gae_lambda=p.gae_lambda, clip_range=p.clip_range, ent_coef=p.ent_coef, vf_coef=p.vf_coef,
+               max_grad_norm=p.max_grad_norm, target_kl=p.target_kl, policy_kwargs=kwargs, seed=cfg.seed, device="cpu", verbose=0)
+
+
+def _load_init(model, cfg: TrainConfig, init) -> None:
+    """The --init-from policy's weights into `model`: all of them, or (an asymmetric critic
+    starting from a plain actor-critic) the actor's alone; then its log std set to
+    ppo.log_std_init, the exploration this run starts with."""
+    import torch
+
+    from sonobot.agents.asymmetric import is_asymmetric, load_actor
+
+    theirs_asymmetric = init.config.ppo.asymmetric_critic
+    if cfg.ppo.asymmetric_critic and not theirs_asymmetric:
+        load_actor(model, str(init.path / "model.zip"))
+    elif theirs_asymmetric and not is_asymmetric(model):
+        raise ValueError(f"--init-from {cfg.init_from}: its policy has an asymmetric critic; start it with ppo.asymmetric_critic too")
+    else:
+        model.set_parameters(str(init.path / "model.zip"), exact_match=True, device="cpu")
+    with torch.no_grad():
+        model.policy.log_std.fill_(cfg.ppo.log_std_init)
+
+
+def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, eval_every: int = 0, watch_config=None) -> Path:
     """Train (or resume) a run; returns the final checkpoint folder. `progress`: a progress bar with
     steps/s, success rate and force while imaging; `eval_every` > 0: evaluate the policy every
-    that many steps (success, efficiency and force to TensorBoard, with a video;
-    :mod:`sonobot.agents.watch`)."""
+    that many steps (success, efficiency and force to TensorBoard and progress.csv, with a video;
+    :mod:`sonobot.agents.watch`), with `watch_config`'s episodes and seed (a WatchConfig)."""
     import torch
     from stable_baselines3 import PPO
 
@@ -211,24 +291,27 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, eval_ev
         tmp = run_dir / ".sr.pt.tmp"
         shutil.copy2(sr_source, tmp)
         os.replace(tmp, run_dir / "sr.pt")
+    if not resume and needs_us(cfg.pipeline):
+        from sonobot.representation.us import load_us_encoder
+
+        us_source = cfg.us_encoder or (init.us_path if init else None)
+        load_us_encoder(us_source)  # refuse a bad one before the run starts
+        shutil.copy2(us_source, run_dir / ".us.pt.tmp")
+        os.replace(run_dir / ".us.pt.tmp", run_dir / "us.pt")
     atomic_write_text(run_dir / "config.json", json.dumps(config_dict(cfg), indent=2))  # the options this segment runs with
     rundir.remove_partial(run_dir)
     done, wall_base = _trim_logs(run_dir, ckpt)
     sr_path = str(run_dir / "sr.pt") if needs_sr(cfg.pipeline) else None
     start = ckpt or (init.path if init else None)  # where the normalization (and, below, the weights) come from
-    venv = _normalize(_vec_env(cfg, sr_path, cfg.envs, cfg.seed), cfg, start / "vecnormalize.pkl" if start else None)
+    venv = _normalize(_vec_env(cfg, sr_path, cfg.envs, cfg.seed), cfg, start / "vecnormalize.pkl" if start else None, own=ckpt is not None)
     p = cfg.ppo
     if ckpt is not None:
         model = PPO.load(ckpt / "model.zip", env=venv, device="cpu")
     else:
-        policy = "CnnPolicy" if cfg.pipeline == "p1" else "MlpPolicy"
-        kwargs = {"net_arch": {"pi": list(p.net_arch), "vf": list(p.net_arch)}, "log_std_init": p.log_std_init}
-        model = PPO(policy, venv, n_steps=p.n_steps, batch_size=p.batch_size, n_epochs=p.n_epochs, learning_rate=p.learning_rate,
-                    gamma=p.gamma, gae_lambda=p.gae_lambda, clip_range=p.clip_range, ent_coef=p.ent_coef, vf_coef=p.vf_coef,
-                    target_kl=p.target_kl,
-                    policy_kwargs=kwargs, seed=cfg.seed, device="cpu", verbose=0)
+        model = _new_model(cfg, venv)
         if init is not None:
-            model.set_parameters(str(init.path / "model.zip"), exact_match=True, device="cpu")
+            _load_init(model, cfg, init)
+            rundir.write_init_steps(run_dir, init.path)
         if cfg.bc.active:
             _warm_start(model, venv, cfg, progress)
             save_checkpoint(model, venv, cfg, run_dir)  # step_0: the warm-started policy before PPO
@@ -243,9 +326,13 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, eval_ev
     if remaining > 0:
         from sonobot.agents.watch import WatchCallback, WatchConfig
 
-        watch = WatchCallback(WatchConfig(eval_every=eval_every, progress=progress), run_dir=run_dir, make_eval_env=lambda: make_env(
-            cfg.pipeline, dict(cfg.env_kwargs(0), terminate_on_success=True), sr_path, history=cfg.history))
-        model.learn(remaining, callback=[_Callbacks.make(cfg, run_dir, venv, clock), watch], reset_num_timesteps=False, progress_bar=False)
+        from sonobot.agents.asymmetric import CriticWarmup
+
+        watch = WatchCallback(replace(watch_config or WatchConfig(), eval_every=eval_every, progress=progress), run_dir=run_dir,
+                              make_eval_env=lambda: make_env(cfg.pipeline, dict(cfg.env_kwargs(0), terminate_on_success=True), sr_path,
+                                                             history=cfg.history, us_encoder=_us_path(cfg)))
+        callbacks = [_Callbacks.make(cfg, run_dir, venv, clock), watch] + ([CriticWarmup(p.critic_warmup_steps)] if p.critic_warmup_steps else [])
+        model.learn(remaining, callback=callbacks, reset_num_timesteps=False, progress_bar=False)
     total = clock()
     final = save_checkpoint(model, venv, cfg, run_dir, total)
     with open(run_dir / "wall_time.csv", "a") as fh:  # this segment's share: the sum of the rows is the run's PPO wall time
@@ -305,7 +392,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--envs", type=int, default=2, help="environment processes")
     parser.add_argument("--run-dir", required=True)
-    parser.add_argument("--sr", default=None, metavar="CKPT", help="state-representation checkpoint (ours, p2, p3; with --init-from: its own)")
+    parser.add_argument("--sr", default=None, metavar="CKPT", help="state-representation checkpoint (ours, p2, p3, us; with --init-from: its own)")
+    parser.add_argument("--us-encoder", default=None, metavar="CKPT", help="US image encoder checkpoint (pipeline us, from `sonobot train-us`)")
     parser.add_argument("--init-from", default=None, metavar="NAME|FOLDER",
                         help="start from this checkpoint's (or shipped policy's) weights and normalization: fine-tuning")
     parser.add_argument("--checkpoint-every", type=int, default=50_000)
@@ -326,6 +414,16 @@ def add_arguments(parser) -> None:
                         help="options of one env on top of the others (repeat: env k gets variant k mod count), "
                              "e.g. --env-variant motion=static --env-variant motion=moving,interference=occlusion")
     add_env_arguments(parser)
+    parser.add_argument("--eval-episodes", type=int, default=None,
+                        help="seeded episodes of each --eval-every evaluation (default: WatchConfig.eval_episodes, 5)")
+    parser.add_argument("--eval-seed", type=int, default=None,
+                        help="seed of the first evaluation episode, the same at every evaluation (default: WatchConfig.eval_seed, 50000)")
+    parser.add_argument("--config", metavar="FILE", default=None, dest="train_config",
+                        help="TOML file of TrainConfig settings (sonobot.agents.config; tables ppo, bc, reward, env_options), "
+                             "applied over the options above, e.g. [ppo] asymmetric_critic = true")
+    parser.add_argument("--set", metavar="KEY=VALUE", action="append", default=[], dest="train_set",
+                        help="one TrainConfig setting, applied last (dotted keys, VALUE read as TOML), e.g. --set ppo.critic_warmup_steps=8192 "
+                             "--set reward.w_lesion=3 --set success_bonus=10 (repeatable)")
     parser.add_argument("--engine", choices=("sb3", "rllib"), default="sb3", help="PPO of Stable-Baselines3 (default) or RLlib (sonobot.agents.rllib)")
     from sonobot.agents.rllib import add_rllib_arguments  # here: sonobot.agents.rllib imports this module
 
@@ -402,17 +500,45 @@ def env_options_from_args(args) -> dict:
     return opts
 
 
+def settings_over(base, args) -> TrainConfig:
+    """The TrainConfig of `base` (a TrainConfig, or a dict of its fields as the options give them)
+    with the ``--config`` file's settings and then the ``--set`` ones applied (:mod:`sonobot.config`);
+    checked whole at the end. ValueError naming a bad key or value."""
+    import dataclasses
+
+    from sonobot.config import from_dict, merge, nest, parse_value, read_toml, split_assignment, to_dict
+
+    file = getattr(args, "train_config", None)
+    sets = list(getattr(args, "train_set", None) or ())
+    if not file and not sets:
+        return base if isinstance(base, TrainConfig) else TrainConfig(**base)
+    fields = dataclasses.asdict(base) if isinstance(base, TrainConfig) else base
+    data = {k: to_dict(v) if dataclasses.is_dataclass(v) else v for k, v in fields.items()}
+    if file:
+        data = merge(data, read_toml(file))
+    data = merge(data, nest({key: parse_value(text) for key, text in map(split_assignment, sets)}))
+    try:
+        return from_dict(TrainConfig, data)
+    except ValueError as exc:
+        raise ValueError(f"--config {file}: {exc}" if file else str(exc)) from None
+
+
 def config_from_args(args) -> TrainConfig:
-    """The TrainConfig of `sonobot train`'s options."""
-    return TrainConfig(pipeline=args.pipeline, action_mode=args.action_mode, steps=args.steps, seed=args.seed, envs=args.envs,
-                       run_dir=args.run_dir, sr_checkpoint=args.sr, checkpoint_every=args.checkpoint_every,
-                       env_options=env_options_from_args(args),
-                       env_variants=tuple(parse_env_variant(v) for v in args.env_variant or ()),
-                       ppo=ppo_config_from_args(args),
-                       bc=BCConfig(episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds,
-                                   dagger_episodes=args.dagger_episodes, epochs=args.bc_epochs, learning_rate=args.bc_learning_rate,
-                                   **expert_options_from_args(args)),
-                       history=args.history, init_from=args.init_from)
+    """The TrainConfig of `sonobot train`'s options (without --config and --set: :func:`settings_over`)."""
+    return TrainConfig(**option_fields(args))
+
+
+def option_fields(args) -> dict:
+    """The TrainConfig fields that `sonobot train`'s options give (not yet checked together)."""
+    return dict(pipeline=args.pipeline, action_mode=args.action_mode, steps=args.steps, seed=args.seed, envs=args.envs,
+                run_dir=args.run_dir, sr_checkpoint=args.sr, us_encoder=getattr(args, "us_encoder", None), checkpoint_every=args.checkpoint_every,
+                env_options=env_options_from_args(args),
+                env_variants=tuple(parse_env_variant(v) for v in args.env_variant or ()),
+                ppo=ppo_config_from_args(args),
+                bc=BCConfig(episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds,
+                            dagger_episodes=args.dagger_episodes, epochs=args.bc_epochs, learning_rate=args.bc_learning_rate,
+                            **expert_options_from_args(args)),
+                history=args.history, init_from=args.init_from)
 
 
 def given_options(args, add=None) -> list[str]:
@@ -446,7 +572,8 @@ def _resumed_config(args) -> TrainConfig:
     except (OSError, ValueError, TypeError) as exc:
         raise ValueError(f"--resume: {run_dir / 'config.json'} cannot be read: {exc}") from None
     changes = {"run_dir": str(run_dir), "steps": args.steps}
-    given = [o for o in given_options(args) if o not in ("--run-dir", "--resume", "--steps", "--eval-every")]  # not the run's config
+    not_config = ("--run-dir", "--resume", "--steps", "--eval-every", "--eval-episodes", "--eval-seed", "--config", "--set")
+    given = [o for o in given_options(args) if o not in not_config]  # not the run's config (--config/--set: checked by resumable)
     applies = {"--envs": "envs", "--checkpoint-every": "checkpoint_every"}
     changes.update({field: getattr(args, field) for o, field in applies.items() if o in given})
     others = [o for o in given if o not in applies]
@@ -462,7 +589,7 @@ def args_from_config(cfg: TrainConfig) -> dict:
     options can set it: the inverse of :func:`config_from_args`."""
     p, bc, env = cfg.ppo, cfg.bc, cfg.env_options
     out = {"pipeline": cfg.pipeline, "action_mode": cfg.action_mode, "steps": cfg.steps, "seed": cfg.seed, "envs": cfg.envs,
-           "run_dir": cfg.run_dir, "sr": cfg.sr_checkpoint, "init_from": cfg.init_from, "checkpoint_every": cfg.checkpoint_every,
+           "run_dir": cfg.run_dir, "sr": cfg.sr_checkpoint, "us_encoder": cfg.us_encoder, "init_from": cfg.init_from, "checkpoint_every": cfg.checkpoint_every,
            "n_steps": p.n_steps, "batch_size": p.batch_size, "log_std_init": p.log_std_init, "learning_rate": p.learning_rate,
            "target_kl": p.target_kl, "bc_episodes": bc.episodes, "dagger_rounds": bc.dagger_rounds, "dagger_episodes": bc.dagger_episodes,
            "bc_epochs": bc.epochs, "bc_learning_rate": bc.learning_rate, "expert_boost": bc.expert_boost,
@@ -503,14 +630,18 @@ def run(args) -> int:
     run_dir = Path(args.run_dir)
     if args.resume and (run_dir / "config.json").exists():
         cfg = _resumed_config(args)
+        cfg = resumable(settings_over(cfg, args), cfg, run_dir)
     else:
-        cfg = config_from_args(args)
+        cfg = settings_over(option_fields(args), args)
     if args.engine == "rllib":
         from sonobot.agents.rllib import run as run_rllib
 
         final = run_rllib(args, cfg)
     else:
-        final = train(cfg, resume=args.resume, eval_every=args.eval_every)
+        from sonobot.agents.watch import WatchConfig
+
+        final = train(cfg, resume=args.resume, eval_every=args.eval_every,
+                      watch_config=WatchConfig(**{k: v for k in ("eval_episodes", "eval_seed") if (v := getattr(args, k, None)) is not None}))
     print(f"trained {cfg.pipeline} ({cfg.action_mode}) to {final}")
     return 0
 

@@ -117,9 +117,9 @@ class WatchCallback(BaseCallback):
 
     def act(self, obs, info=None) -> np.ndarray:
         """The current policy's deterministic action, on observations normalized as in training."""
-        norm = getattr(self.training_env, "normalize_obs", None)  # VecNormalize
-        action, _ = self.model.predict(norm(obs) if norm is not None else obs, deterministic=True)
-        return action
+        from sonobot.agents.asymmetric import normalize_actor_obs, predict_actor
+
+        return predict_actor(self.model, normalize_actor_obs(self.training_env, obs))
 
     def run_evaluation(self) -> dict:
         """Evaluate the current policy; log and return its summary (with the timesteps)."""
