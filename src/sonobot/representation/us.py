@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import pickle
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -84,14 +85,14 @@ def _model(cfg: USEncoderConfig):
             super().__init__()
             layers, c_in = [], 1
             for c in cfg.channels:
-                layers += [nn.Conv2d(c_in, c, 4, stride=2, padding=1), nn.ReLU()]
+                layers += [nn.Conv2d(c_in, c, 4, stride=2, padding=1), nn.ELU()]
                 c_in = c
             self.side = cfg.size // 2 ** len(cfg.channels)
             flat = c_in * self.side ** 2
             self.encoder = nn.Sequential(*layers, nn.Flatten(), nn.Linear(flat, cfg.latent_dim))
             ups, chans = [], list(cfg.channels[::-1]) + [1]
             for a, b in zip(chans[:-1], chans[1:]):
-                ups += [nn.ConvTranspose2d(a, b, 4, stride=2, padding=1), nn.ReLU() if b != 1 else nn.Sigmoid()]
+                ups += [nn.ConvTranspose2d(a, b, 4, stride=2, padding=1)] + ([nn.ELU()] if b != 1 else [])  # a linear output
             self.expand = nn.Linear(cfg.latent_dim, flat)
             self.decoder = nn.Sequential(*ups)
             self.top = cfg.channels[-1]
@@ -154,11 +155,11 @@ def load_us_encoder(path: str | Path) -> USEncoder:
         cfg = dict(data["config"])
         cfg["channels"] = tuple(cfg["channels"])
         return USEncoder(USEncoderConfig(**cfg), data["state"], tuple(data["image_shape"]), data.get("metrics"))
-    except (OSError, KeyError, TypeError, ValueError, RuntimeError, EOFError, AttributeError) as exc:
+    except (OSError, KeyError, TypeError, ValueError, RuntimeError, EOFError, AttributeError, pickle.UnpicklingError) as exc:
         raise ValueError(f"US encoder checkpoint {path} is corrupt or not one: {exc}") from None
 
 
-def collect_us_images(env_options: dict, episodes: int, seed: int, noise_std: float = 3.0, progress: bool = False) -> np.ndarray:
+def collect_us_images(env_options: dict, episodes: int, seed: int, noise_std: float = 2.0, progress: bool = False) -> np.ndarray:
     """The coupled US images (uint8, N x H x W) of `episodes` episodes (seeds seed, seed + 1, ...)
     of the privileged controller driving with Gaussian noise of `noise_std` N per axis on its
     force; only the images are kept."""
@@ -226,7 +227,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, help="checkpoint file to write (us.pt)")
     parser.add_argument("--episodes", type=int, default=40, help="noisy privileged-controller episodes to collect US images from")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode (episode k: seed + k) and of the training")
-    parser.add_argument("--noise-std", type=float, default=3.0, help="noise (N per axis) on the controller's force")
+    parser.add_argument("--noise-std", type=float, default=2.0, help="noise (N per axis) on the controller's force")
     parser.add_argument("--phantom", default="any", help="phantom name, 'random' or 'any' (default any)")
     parser.add_argument("--motion", default="static", choices=("static", "moving", "breathing", "lifting"))
     parser.add_argument("--max-episode-seconds", type=float, default=None)
