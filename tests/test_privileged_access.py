@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import sonobot.env  # noqa: F401  (registers the env ids)
+from sonobot.agents.pipelines import PIPELINES
 from sonobot.env.scan_env import UltrasoundScanEnv
 
 
@@ -114,12 +115,15 @@ def test_the_ensemble_policy_reads_only_the_sensor_part(guarded):
     assert guarded == []
 
 
-@pytest.mark.parametrize("pipeline", ["ours", "p1", "p2", "p3"])
-def test_every_pipelines_env_stack_reads_only_the_sensor_part(guarded, pipeline, sr_checkpoint):
-    from sonobot.agents.pipelines import make_env, needs_sr
+@pytest.mark.parametrize("pipeline", sorted(PIPELINES))
+def test_every_pipelines_env_stack_reads_only_the_sensor_part(guarded, pipeline, sr_checkpoint, us_encoder):
+    """The stack a policy acts on (what TrainedPolicy.make_env and `sonobot evaluate` build), the
+    asymmetric critic's policies included: their privileged part is training's alone."""
+    from sonobot.agents.pipelines import make_env, needs_sr, needs_us
 
     env = make_env(pipeline, {"image_size": 64, "max_episode_seconds": 1.0}, str(sr_checkpoint) if needs_sr(pipeline) else None, history=1
-                   if pipeline != "p1" else 0)
+                   if pipeline != "p1" else 0, us_encoder=str(us_encoder) if needs_us(pipeline) else None)
+    assert isinstance(env.observation_space, gym.spaces.Box)  # not the training Dict with a privileged part
     rng = np.random.default_rng(0)
     drive(env, lambda obs, info: rng.uniform(-1, 1, 3).astype(np.float32), 12)  # an episode end included
     env.close()

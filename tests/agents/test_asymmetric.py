@@ -1,83 +1,22 @@
-"""The asymmetric critic (sonobot.agents.asymmetric): the actor's observation holds no privileged
-state in any pipeline, the actor's action ignores the critic's privileged input, and a tiny PPO
-round trip (train -> checkpoint -> resume -> evaluate) works without the privileged part at test time."""
+"""The asymmetric critic (sonobot.agents.asymmetric): training adds the privileged part beside the
+actor's unchanged observation, the actor's action ignores the critic's privileged input, and a tiny
+PPO round trip (train -> checkpoint -> resume -> evaluate) works without the privileged part at test
+time. That no pipeline's acting stack reads privileged state: tests/test_privileged_access.py."""
 
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
 
 import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium import spaces
 
-from sonobot.agents import pipelines
 from sonobot.agents.asymmetric import PRIVILEGED_FEATURES, PrivilegedCritic, predict_actor
-from sonobot.agents.pipelines import PIPELINES, make_env
+from sonobot.agents.pipelines import make_env
 from sonobot.cli import main
 
 SMALL = {"image_size": 64, "max_episode_seconds": 1.0}
-
-
-@pytest.fixture(scope="module")
-def us_encoder(tmp_path_factory):
-    """A US encoder trained (one epoch) on a few synthetic B-mode-like images."""
-    from sonobot.representation.us import USEncoderConfig, train_us_encoder
-
-    rng = np.random.default_rng(0)
-    images = rng.integers(0, 255, size=(16, 128, 128), dtype=np.uint8)
-    return train_us_encoder(images, USEncoderConfig(epochs=1)).save(tmp_path_factory.mktemp("us") / "us.pt")
-
-
-class Poisoned(Mapping):
-    """info["privileged"] that fails the test when anything reads it."""
-
-    def __getitem__(self, key):
-        raise AssertionError(f"the actor's observation stack read info['privileged'][{key!r}]")
-
-    def __iter__(self):
-        raise AssertionError("the actor's observation stack iterated info['privileged']")
-
-    def __len__(self):
-        raise AssertionError("the actor's observation stack read info['privileged']")
-
-
-class PoisonPrivileged(gym.Wrapper):
-    def reset(self, **kw):
-        obs, info = self.env.reset(**kw)
-        return obs, dict(info, privileged=Poisoned())
-
-    def step(self, action):
-        obs, r, term, trunc, info = self.env.step(action)
-        return obs, r, term, trunc, dict(info, privileged=Poisoned())
-
-
-def _stack(pipeline, sr, us, monkeypatch, poison=True):
-    real = gym.make
-    if poison:
-        monkeypatch.setattr(pipelines.gym, "make", lambda *a, **kw: PoisonPrivileged(real(*a, **kw)))
-    return make_env(pipeline, SMALL, None if pipeline == "p1" else str(sr), us_encoder=str(us) if pipeline == "us" else None)
-
-
-@pytest.mark.parametrize("pipeline", sorted(PIPELINES))
-def test_the_actors_observation_holds_no_privileged_state_in_any_pipeline(pipeline, sr_checkpoint, us_encoder, monkeypatch):
-    env = _stack(pipeline, sr_checkpoint, us_encoder, monkeypatch)
-    try:
-        assert isinstance(env.observation_space, spaces.Box)  # no Dict with a privileged part
-        obs, _ = env.reset(seed=3)
-        assert env.observation_space.shape == np.shape(obs)
-        for _ in range(3):  # every wrapper of the stack runs on steps whose privileged info poisons any read
-            obs, *_ = env.step(env.action_space.sample())
-    finally:
-        env.close()
-
-
-def test_the_poison_catches_a_read():
-    env = PrivilegedCritic(PoisonPrivileged(gym.make("sonobot/UltrasoundScan-v0", **SMALL)), max_steps=10)
-    with pytest.raises(AssertionError, match="read info"):
-        env.reset(seed=0)
-    env.close()
 
 
 def test_training_adds_the_privileged_part_beside_the_same_actor_observation(sr_checkpoint):
@@ -150,11 +89,14 @@ def test_asymmetric_ppo_round_trip_train_checkpoint_resume_evaluate(tmp_path, sr
     assert main([*TINY, "--sr", str(sr_checkpoint), "--run-dir", str(plain), "--steps", "32"]) == 0
     start = plain / "checkpoints" / "step_32"
     asym = [*TINY, "--run-dir", str(run), "--init-from", str(start), "--set", "ppo.asymmetric_critic=true",
-            "--set", "ppo.critic_warmup_steps=32", "--set", "ppo.log_std_init=-2.0", "--set", "success_bonus=5"]
+            "--set", "ppo.critic_warmup_steps=32", "--set", "ppo.init_log_std=-2.0", "--set", "success_bonus=5"]
     assert main([*asym, "--steps", "32"]) == 0
     first = run / "checkpoints" / "step_32"
     theirs, ours = _actor(start), _actor(first)
     assert all(np.array_equal(theirs[k].numpy(), ours[k].numpy()) for k in theirs)  # the warm-up update left the actor alone
+    from stable_baselines3 import PPO
+
+    assert np.allclose(PPO.load(first / "model.zip", device="cpu").policy.log_std.detach().numpy(), -2.0)  # ppo.init_log_std
     meta = json.loads((first / "run.json").read_text())
     assert (meta["timesteps"], meta["ppo_steps"], meta["imitation_steps"]) == (32, 64, 0)  # 32 of its own + 32 of its start
     # resume past the warm-up: the actor learns now

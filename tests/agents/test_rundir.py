@@ -94,3 +94,25 @@ def test_ppo_config_fields_are_range_checked(field, value):
 
     with pytest.raises(ValueError, match=f"PPOConfig.{field}"):
         PPOConfig(**{field: value})
+
+
+def test_run_steps_reads_ppo_and_imitation_steps_and_an_older_run_json(tmp_path):
+    from sonobot.agents.rundir import INIT_STEPS, lineage_steps, run_steps, write_init_steps
+
+    assert run_steps({"timesteps": 0, "config": {}}) == (0, None)  # an older run.json: its timesteps, imitation unknown
+    assert run_steps({"timesteps": 5, "ppo_steps": 9, "imitation_steps": 7}) == (9, 7)
+    with pytest.raises(ValueError, match="PPO steps"):
+        run_steps({"config": {}})
+    run = tmp_path / "run"
+    run.mkdir()
+    assert lineage_steps(run, 10) == {"ppo_steps": 10, "imitation_steps": 0}
+    (run / "bc.json").write_text(json.dumps({"samples": 300}))
+    assert lineage_steps(run, 10) == {"ppo_steps": 10, "imitation_steps": 300}
+    start = tmp_path / "start"
+    start.mkdir()
+    (start / "run.json").write_text(json.dumps({"timesteps": 40, "ppo_steps": 40, "imitation_steps": 1000}))
+    write_init_steps(run, start)
+    assert (run / INIT_STEPS).exists() and lineage_steps(run, 10) == {"ppo_steps": 50, "imitation_steps": 1300}
+    (start / "run.json").write_text(json.dumps({"timesteps": 0}))  # a start made before the counts were recorded
+    write_init_steps(run, start)
+    assert lineage_steps(run, 10) == {"ppo_steps": 10, "imitation_steps": None}

@@ -55,6 +55,9 @@ class PPOConfig:
     frozen): a fresh critic's advantages are noise that would push a warm-started actor around."""
     norm_reward: bool = True
     """Scale rewards by a running estimate of the return's std (SB3 VecNormalize)."""
+    init_log_std: float | None = None
+    """Log std (per action axis, actions in [-1, 1]) that replaces an --init-from policy's: the
+    exploration a fine-tune starts with (None: the policy's own)."""
     freeze_obs_norm: bool = False
     """Keep the observation normalization the run starts from (its --init-from's) instead of
     updating it: the warm-started actor keeps the inputs it was fitted on."""
@@ -77,6 +80,8 @@ class PPOConfig:
                 raise ValueError(f"PPOConfig.{name} must be true or false, got {getattr(self, name)!r}")
         if self.target_kl is not None:
             _check_number("PPOConfig.target_kl", self.target_kl, 0.0, 10.0, True)
+        if self.init_log_std is not None:
+            _check_number("PPOConfig.init_log_std", self.init_log_std, -20.0, 5.0, False)
         arch = self.net_arch
         if not (isinstance(arch, tuple) and arch and all(isinstance(n, int) and not isinstance(n, bool) and 1 <= n <= 65536 for n in arch)):
             raise ValueError(f"PPOConfig.net_arch must be a non-empty tuple of layer widths (integers >= 1), got {arch!r}")

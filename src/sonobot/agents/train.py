@@ -243,7 +243,7 @@ def _new_model(cfg: TrainConfig, venv):
 def _load_init(model, cfg: TrainConfig, init) -> None:
     """The --init-from policy's weights into `model`: all of them, or (an asymmetric critic
     starting from a plain actor-critic) the actor's alone; then its log std set to
-    ppo.log_std_init, the exploration this run starts with."""
+    ppo.init_log_std where given, the exploration this run starts with."""
     import torch
 
     from sonobot.agents.asymmetric import is_asymmetric, load_actor
@@ -255,8 +255,9 @@ def _load_init(model, cfg: TrainConfig, init) -> None:
         raise ValueError(f"--init-from {cfg.init_from}: its policy has an asymmetric critic; start it with ppo.asymmetric_critic too")
     else:
         model.set_parameters(str(init.path / "model.zip"), exact_match=True, device="cpu")
-    with torch.no_grad():
-        model.policy.log_std.fill_(cfg.ppo.log_std_init)
+    if cfg.ppo.init_log_std is not None:
+        with torch.no_grad():
+            model.policy.log_std.fill_(cfg.ppo.init_log_std)
 
 
 def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, eval_every: int = 0, watch_config=None) -> Path:
