@@ -86,10 +86,17 @@ class RLlibConfig:
 
 def check_supported(cfg: TrainConfig, resume: bool = False) -> None:
     """ValueError naming the option unless the RLlib path runs `cfg` as the SB3 path would."""
+    from sonobot.env.task import RewardConfig
+
     refused = [(cfg.pipeline == "p1", "pipeline 'p1' (the CNN policy)"),
                (cfg.ppo.target_kl is not None, "--target-kl (SB3's early stop of an update's epochs)"),
                (bool(cfg.env_variants), "--env-variant"), (cfg.bc.active, "the behaviour-cloning warm start"),
-               (cfg.init_from is not None, "--init-from"), (resume, "--resume")]
+               (cfg.init_from is not None, "--init-from"), (resume, "--resume"),
+               (cfg.ppo.asymmetric_critic, "ppo.asymmetric_critic"), (bool(cfg.ppo.critic_warmup_steps), "ppo.critic_warmup_steps"),
+               (cfg.ppo.freeze_obs_norm, "ppo.freeze_obs_norm"), (not cfg.ppo.norm_reward, "ppo.norm_reward false"),
+               (bool(cfg.success_bonus), "success_bonus"),
+               (cfg.end_on_success, "end_on_success"), (cfg.reward != RewardConfig(), "reward (the training reward's weights)"),
+               (cfg.pipeline == "us", "pipeline 'us'")]
     for bad, what in refused:
         if bad:
             raise ValueError(f"--engine rllib does not support {what}: use --engine sb3")
@@ -140,7 +147,7 @@ def algorithm_config(cfg: TrainConfig, rl: RLlibConfig, sr_path: str | None):
             .training(lr=p.learning_rate, gamma=p.gamma, lambda_=p.gae_lambda, clip_param=p.clip_range,
                       entropy_coeff=p.ent_coef, vf_loss_coeff=p.vf_coef, vf_clip_param=float("inf"),
                       train_batch_size_per_learner=batch // max(rl.learners, 1), minibatch_size=p.batch_size,
-                      num_epochs=p.n_epochs, use_kl_loss=False, kl_coeff=0.0, grad_clip=0.5, grad_clip_by="global_norm")
+                      num_epochs=p.n_epochs, use_kl_loss=False, kl_coeff=0.0, grad_clip=p.max_grad_norm, grad_clip_by="global_norm")
             .rl_module(model_config=DefaultModelConfig(fcnet_hiddens=list(p.net_arch), fcnet_activation="tanh",
                                                        vf_share_layers=False, free_log_std=True))
             .debugging(seed=cfg.seed, log_level="ERROR"))

@@ -166,13 +166,12 @@ def collect_us_images(env_options: dict, episodes: int, seed: int, noise_std: fl
     import gymnasium as gym
     from tqdm import tqdm
 
-    import sonobot.env  # noqa: F401
-    from sonobot.agents.pipelines import ENV_ID
+    import sonobot.env  # noqa: F401  (registers the env ids)
     from sonobot.baselines.scripted import PrivilegedController
 
     if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
         raise ValueError(f"episodes must be an integer >= 1, got {episodes!r}")
-    env = gym.make(ENV_ID, **env_options)
+    env = gym.make("sonobot/UltrasoundScan-v0", **env_options)
     rng = np.random.default_rng(seed)
     bound = float(env.action_space.high[0])
     images = []
