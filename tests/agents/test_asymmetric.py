@@ -128,3 +128,27 @@ def test_a_bad_setting_is_refused_by_name(tmp_path, sr_checkpoint, capsys):
     assert main([*TINY_SR, "--run-dir", str(tmp_path / "r"), "--steps", "32", "--bc-episodes", "1",
                  "--set", "ppo.asymmetric_critic=true"]) == 2
     assert "asymmetric_critic" in capsys.readouterr().err
+
+
+def test_training_envs_get_the_runs_reward_and_episode_end_and_the_acting_stack_does_not(sr_checkpoint):
+    from sonobot.agents.config import TrainConfig
+    from sonobot.agents.shaping import SuccessBonus
+    from sonobot.agents.train import training_env
+    from sonobot.env.task import RewardConfig
+
+    reward = RewardConfig(w_lesion=3.0)
+    cfg = TrainConfig(pipeline="p3", sr_checkpoint=str(sr_checkpoint), env_options=SMALL, reward=reward, success_bonus=4.0,
+                      end_on_success=True)
+    train = cfg.training_env_kwargs(0)
+    assert train["reward"] == reward and train["terminate_on_success"] is True
+    assert "reward" not in cfg.env_kwargs(0) and "terminate_on_success" not in cfg.env_kwargs(0)  # what a checkpoint's stack gets
+    env = training_env(cfg, make_env("p3", train, str(sr_checkpoint)))
+    try:
+        assert env.unwrapped.cfg.reward == reward and env.unwrapped.cfg.terminate_on_success
+        wrappers, e = [], env
+        while isinstance(e, gym.Wrapper):
+            wrappers.append(type(e))
+            e = e.env
+        assert SuccessBonus in wrappers and PrivilegedCritic not in wrappers  # no asymmetric critic asked for
+    finally:
+        env.close()
