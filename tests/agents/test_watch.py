@@ -50,7 +50,10 @@ def test_training_shows_progress_and_logs_evaluations_with_a_video(tmp_path, sr_
     assert (run / "episode_0.mp4").stat().st_size > 10_000
     summary = json.loads((run / "summary.json").read_text())
     assert summary["episodes"] == 1 and summary["timesteps"] == 16 and summary["label"] == "policy alone"
-    assert "eval/success_rate" in (tmp_path / "progress.csv").read_text().splitlines()[0]
+    import csv
+
+    rows = [r for r in csv.DictReader((tmp_path / "progress.csv").open()) if r.get("eval/success_rate")]
+    assert [int(r["time/total_timesteps"]) for r in rows] == [16, 32]  # each evaluation's row says its steps (a resume trims by them)
 
 
 def test_an_evaluation_that_images_logs_its_efficiency_and_force(tmp_path):

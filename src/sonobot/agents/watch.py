@@ -145,6 +145,7 @@ class WatchCallback(BaseCallback):
             video = out / env.traces[0].video
             if video.suffix == ".mp4":
                 self._log_animation(video, step)
+        self.logger.record("time/total_timesteps", step)  # the row's steps: the curve's x, and what a resume trims progress.csv by
         self.logger.dump(step)
         self.evaluations.append(summary)
         return summary
