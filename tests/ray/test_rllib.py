@@ -97,7 +97,9 @@ def test_the_exported_policy_acts_as_the_rllib_module(trained_algo, tmp_path):
 
 @pytest.mark.parametrize("change, what", [({"pipeline": "p1", "sr_checkpoint": None}, "p1"),
                                           ({"ppo": PPOConfig(target_kl=0.01)}, "--target-kl"),
-                                          ({"env_variants": ({"motion": "moving"},)}, "--env-variant")])
+                                          ({"env_variants": ({"motion": "moving"},)}, "--env-variant"),
+                                          ({"ppo": PPOConfig(asymmetric_critic=True)}, "asymmetric_critic"),
+                                          ({"success_bonus": 5.0}, "success_bonus")])
 def test_unsupported_options_are_refused_by_name(change, what, sr_checkpoint, tmp_path):
     from sonobot.agents.rllib import check_supported
 
