@@ -159,6 +159,9 @@ def finetune(policy_path: str, robot: Robot, config: LoopConfig, run_dir: Path, 
     policy = policy_or_shipped(str(ckpt) if ckpt else policy_path)
     if hasattr(policy, "members"):
         raise ValueError(f"--policy {policy_path}: an ensemble cannot be fine-tuned; start from one of its members")
+    if policy.config.ppo.asymmetric_critic or policy.config.pipeline == "us":
+        raise ValueError(f"--policy {policy_path}: its {'critic reads privileged simulator state' if policy.config.ppo.asymmetric_critic else 'pipeline us'}"
+                         ", which a real robot does not give: fine-tune it in simulation (sonobot train --init-from)")
     steps = int(round(episode_seconds * config.agent_hz))
     if steps < 2:
         raise ValueError(f"an episode must hold at least 2 agent steps, got {episode_seconds:g} s at {config.agent_hz:g} Hz")
