@@ -50,6 +50,7 @@ from sonobot.env.task import RewardConfig, SuccessConfig, contact_ok, reward_ter
 from sonobot.sim.arm import ArmController, ControllerConfig
 from sonobot.sim.motion import MOTION_KINDS, MotionConfig
 from sonobot.sim.phantoms import PHANTOM_SETS, PhantomSpec, yaw_symmetry
+from sonobot.sim.randomisation import RandomisationConfig, randomisation_config
 from sonobot.sim.world import CameraConfig, InterferenceConfig, World, WorldConfig
 from sonobot.ultrasound import TEMPLATE_FORCE_N, TemplateBank, TemplateMatcher, UltrasoundConfig, UltrasoundSimulator
 from sonobot.ultrasound.templates import pressed_view, yaw_bank
@@ -60,6 +61,8 @@ INTERFERENCES: tuple[str, ...] = ("none", "occlusion", "push", "both")
 N_CONTACT_RAYS = 16
 MAX_TEMPLATES = 256
 """Templates kept per env (one per phantom, stiffness and yaw degree seen)."""
+MAX_PHANTOM_MODELS = 8
+"""US simulators and template banks kept per env (one per phantom seen: procedural phantoms are new at every reset)."""
 US_STATE = ("coupled", "similarity", "coupled_fraction")
 """Components of the US state vector of obs_mode="rgb_force_us" (the similarity: the test-time one, info["us_similarity"])."""
 
@@ -116,7 +119,8 @@ class ScanConfig:
     """"rgb" (camera image only) or "rgb_force_us" (Dict: image, force, US state)."""
     phantom: str | PhantomSpec = "phantom1"
     """A built-in phantom name, "random" (one of the paper's three per episode), "any" (one of
-    all built-in phantoms, the spine included) or a PhantomSpec."""
+    all built-in phantoms, the spine included), "procedural" or "procedural_heldout" (a procedural
+    phantom per episode from the training or the held-out seeds, sonobot.sim.procedural) or a PhantomSpec."""
     motion: str = "static"
     """Phantom motion: "static", "moving", "breathing" or "lifting"."""
     interference: str = "none"
@@ -148,8 +152,14 @@ class ScanConfig:
     """The phantom's yaw is drawn uniformly in ±yaw_range_deg (degrees) at every reset. 0 places
     every phantom square to the table with the same draws otherwise (its position is
     unchanged), which isolates what the yaw costs a policy (docs/results.md, Table I)."""
+    randomisation: RandomisationConfig = field(default_factory=RandomisationConfig)
+    """Domain randomisation drawn per reset (camera pose, lighting, colours, stiffness, friction;
+    sonobot.sim.randomisation), all off by default; a table in TOML, ``--set env.randomisation.KEY=VALUE``."""
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "randomisation", randomisation_config(self.randomisation))
+        if self.randomisation.stiffness_range is not None and self.stiffness_range is not None:
+            raise ValueError("stiffness_range and randomisation.stiffness_range both draw the stiffness: set one")
         for name, allowed in (("action_mode", ("force", "position")), ("obs_mode", OBS_MODES), ("motion", MOTION_KINDS), ("interference", INTERFERENCES), ("force_frame", FORCE_FRAMES)):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name} must be one of {allowed}, got {getattr(self, name)!r}")
@@ -187,6 +197,12 @@ def scan_config(config: ScanConfig | None, options: dict[str, Any]) -> ScanConfi
     return replace(config or ScanConfig(), **options)
 
 
+def _make_room(cache: dict, limit: int) -> None:
+    """Drop the oldest entries of `cache` until one more fits under `limit`."""
+    while len(cache) >= limit:
+        cache.pop(next(iter(cache)))
+
+
 class UltrasoundScanEnv(gym.Env):
     """Reach a soft phantom, press with a safe force and image the lesion, from RGB alone."""
 
@@ -207,7 +223,8 @@ class UltrasoundScanEnv(gym.Env):
             camera=cam,
             motion=MotionConfig(kind=c.motion),
             interference=InterferenceConfig(occlusion=c.interference in ("occlusion", "both"), push=c.interference in ("push", "both")),
-            stiffness_range=c.stiffness_range,
+            stiffness_range=c.randomisation.stiffness_range or c.stiffness_range,
+            randomisation=c.randomisation,
             sensor=replace(WorldConfig().sensor, force_noise_std=c.force_noise_std),
             yaw_range_deg=c.yaw_range_deg,
         )
@@ -247,8 +264,9 @@ class UltrasoundScanEnv(gym.Env):
     def _us_sim(self) -> UltrasoundSimulator:
         """The simulator of this phantom's geometry and interior (stiffness may vary per episode)."""
         spec = self.world.phantom
-        key = (spec.name, spec.shape, spec.size, spec.regions)
+        key = (spec.name, spec.shape, spec.size, spec.regions, spec.bumps)
         if key not in self._us_sims:
+            _make_room(self._us_sims, MAX_PHANTOM_MODELS)
             self._us_sims[key] = UltrasoundSimulator(spec, self.us_config, seed=0)
         return self._us_sims[key]
 
@@ -264,8 +282,7 @@ class UltrasoundScanEnv(gym.Env):
         yaw_deg = int(round(math.degrees(-self.world.phantom_yaw)))
         key = (spec.name, spec.shape, spec.size, round(spec.stiffness, 2), yaw_deg)
         if key not in self._matchers:
-            if len(self._matchers) >= MAX_TEMPLATES:  # random stiffness/yaw: bound the cache
-                self._matchers.pop(next(iter(self._matchers)))
+            _make_room(self._matchers, MAX_TEMPLATES)  # random stiffness/yaw: bound the cache
             self._matchers[key] = TemplateMatcher(pressed_view(self._us_sim(), yaw_deg, TEMPLATE_FORCE_N, N_CONTACT_RAYS, spec))
         return self._matchers[key]
 
@@ -273,6 +290,8 @@ class UltrasoundScanEnv(gym.Env):
         """The spec of the phantom on the table as a real system knows it: which phantom it is
         (its geometry and interior), at the stiffness it is made with; not its drawn yaw or
         stiffness (``stiffness_range``)."""
+        if self.world_config.procedural_seeds is not None:  # drawn at the reset: as it is made
+            return self.world.nominal_phantom
         name = self.world.phantom.name
         for spec in self.world_config.candidate_phantoms():
             if spec.name == name:
@@ -283,8 +302,9 @@ class UltrasoundScanEnv(gym.Env):
         """The test-time templates of this phantom: views over ±yaw_range_deg at its nominal
         stiffness (:func:`sonobot.ultrasound.templates.yaw_bank`); no true pose enters them."""
         spec = self.known_phantom()
-        key = (spec.name, spec.shape, spec.size, spec.regions, spec.stiffness)
+        key = (spec.name, spec.shape, spec.size, spec.regions, spec.stiffness, spec.bumps)
         if key not in self._banks:
+            _make_room(self._banks, MAX_PHANTOM_MODELS)
             self._banks[key] = yaw_bank(self._us_sim(), spec, self.cfg.yaw_range_deg, TEMPLATE_FORCE_N, N_CONTACT_RAYS)
         return self._banks[key]
 

@@ -69,6 +69,9 @@ class Camera:
         self.client = client
         self.config = config
         self._view = self._proj = None
+        self.eye, self.target = np.asarray(config.eye), np.asarray(config.target)
+        self.light: dict = {}
+        """TinyRenderer's light keywords of getCameraImage this episode (empty: its defaults)."""
 
     def reset(self, rng: np.random.Generator) -> None:
         """Place the camera for a new episode: eye and target (m, world frame) offset by the
@@ -78,13 +81,25 @@ class Camera:
         tgt = np.asarray(cam.target) + rng.normal(0, cam.jitter_target, 3) if cam.jitter_target else np.asarray(cam.target)
         self._view = c.computeViewMatrix(eye.tolist(), tgt.tolist(), list(cam.up))
         self._proj = c.computeProjectionMatrixFOV(cam.fov_deg, cam.width / cam.height, cam.near, cam.far)
+        self.eye, self.target, self.light = eye, tgt, {}
+
+    def place(self, eye, target, up, fov_deg: float, light: dict | None = None) -> None:
+        """Put the camera at `eye` looking at `target` with `up` (m and a vector, world frame) and a
+        vertical field of view of `fov_deg` degrees, lit by `light` (getCameraImage's light keywords;
+        None: TinyRenderer's defaults), until the next :meth:`reset` (domain randomisation)."""
+        cam, c = self.config, self.client
+        in_range(fov_deg, "camera field of view (degrees)", 5.0, 150.0)
+        self.eye, self.target = np.asarray(eye, dtype=float), np.asarray(target, dtype=float)
+        self._view = c.computeViewMatrix(self.eye.tolist(), self.target.tolist(), list(up))
+        self._proj = c.computeProjectionMatrixFOV(fov_deg, cam.width / cam.height, cam.near, cam.far)
+        self.light = dict(light or {})
 
     def render(self, depth: bool = False):
         """Camera image: RGB uint8 (H, W, 3); with `depth`, also metric depth (m) float32 (H, W)."""
         cam = self.config
         flags = p.ER_NO_SEGMENTATION_MASK
         w, h, rgba, dbuf, _ = self.client.getCameraImage(cam.width, cam.height, self._view, self._proj,
-                                                          renderer=p.ER_TINY_RENDERER, flags=flags, shadow=0)
+                                                          renderer=p.ER_TINY_RENDERER, flags=flags, shadow=0, **self.light)
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(h, w, 4)[:, :, :3]
         if not depth:
             return rgb
@@ -115,9 +130,10 @@ class Camera:
         return np.asarray(self._view).reshape(4, 4).T, np.asarray(self._proj).reshape(4, 4).T
 
     def state(self) -> tuple:
-        """The camera's pose of this episode (PyBullet's view and projection lists), for a snapshot."""
-        return self._view, self._proj
+        """The camera's pose of this episode (PyBullet's view and projection lists, eye, target) and light, for a snapshot."""
+        return self._view, self._proj, self.eye, self.target, dict(self.light)
 
     def set_state(self, state: tuple) -> None:
         """Return to a pose from :meth:`state`."""
-        self._view, self._proj = state
+        self._view, self._proj, self.eye, self.target, light = state
+        self.light = dict(light)

@@ -21,11 +21,17 @@ from typing import Literal
 
 import numpy as np
 
-OuterShape = Literal["box", "tiered", "dome"]
+OuterShape = Literal["box", "tiered", "dome", "ellipsoid", "cylinder", "bumpy"]
 RegionShape = Literal["ellipsoid", "box", "cylinder_x", "cylinder_y"]
 TissueKind = Literal["lesion", "inclusion", "bone", "vessel"]
 
-OUTER_SHAPES: tuple[str, ...] = ("box", "tiered", "dome")
+OUTER_SHAPES: tuple[str, ...] = ("box", "tiered", "dome", "ellipsoid", "cylinder", "bumpy")
+MESH_SHAPES: tuple[str, ...] = ("ellipsoid", "cylinder", "bumpy")
+"""Outer shapes whose body is a triangle mesh of their surface height (:meth:`PhantomSpec.surface_mesh`):
+the procedural phantoms' (:mod:`sonobot.sim.procedural`)."""
+MESH_GRID = 41
+"""Vertices per side of the grid a mesh shape's surface is sampled on (a cell of about 5 mm on the
+largest procedural phantom: the mesh lies within 0.05 mm of the analytic surface the US image uses)."""
 TIER_FRACTION = (0.55, 0.6, 0.6)
 """For "tiered": the plateau's share of the footprint (x, y) and the lower tier's share of the height."""
 REGION_SHAPES: tuple[str, ...] = ("ellipsoid", "box", "cylinder_x", "cylinder_y")
@@ -100,8 +106,16 @@ class PhantomSpec:
     reliable; origin at the footprint centre on the table): "box" (size = full extents
     x, y, z), "tiered" (a lower block of the full footprint and 60% of the height with a
     centred plateau on top, see TIER_FRACTION), "dome" (a spherical cap of base diameter
-    size[0] and height size[2]). Cylinders are not offered: Bullet's cylinder-box
-    contact manifolds are erratic and break the force-indentation law.
+    size[0] and height size[2]). Cylinders are not offered as Bullet primitives: Bullet's
+    cylinder-box contact manifolds are erratic and break the force-indentation law.
+
+    The mesh shapes (:data:`MESH_SHAPES`, the procedural phantoms') collide as convex hulls
+    (:meth:`convex_parts`) and are drawn as a mesh of their surface height (:meth:`surface_mesh`):
+    "ellipsoid" (a half ellipsoid of semi-axes size/2 in x, y and height size[2]), "cylinder" (a
+    half elliptic cylinder lying along x: length size[0], width size[1], height size[2]) and
+    "bumpy" (a box of height size[2] under the ellipsoidal `bumps` that rise through its top).
+    Convex solids, not a triangle mesh of the surface: under the soft contact the probe sinks
+    millimetres into the tissue, and through a mesh's thin shell (measured: 30 mm deep, 1 N).
     """
 
     name: str
@@ -122,6 +136,10 @@ class PhantomSpec:
     """Internal structures (phantom frame)."""
     target_region: int = 0
     """Index into `regions` of the imaging target (its centre defines the target view)."""
+    bumps: tuple[tuple[float, float, float, float, float, float], ...] = ()
+    """Only for "bumpy": ellipsoids (centre x, y, z, semi-axes x, y, z in metres, phantom frame),
+    each within the footprint, centred below the box's top and rising through it; the top is the
+    highest of the box and the bumps."""
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -143,6 +161,15 @@ class PhantomSpec:
         if not all(0.0 <= c <= 1.0 for c in color):
             raise ValueError(f"PhantomSpec.color must be RGBA in [0, 1], got {self.color!r}")
         object.__setattr__(self, "color", color)
+        bumps = tuple(_check_vec(f"PhantomSpec.bumps[{k}]", b, 6) for k, b in enumerate(self.bumps))
+        if bumps and self.shape != "bumpy":
+            raise ValueError(f"PhantomSpec.bumps belong to the shape 'bumpy', got them on {self.shape!r}")
+        for k, (cx, cy, cz, ax, ay, az) in enumerate(bumps):
+            if not (min(ax, ay, az) > 0 and abs(cx) + ax <= size[0] / 2 + 1e-9 and abs(cy) + ay <= size[1] / 2 + 1e-9
+                    and cz < size[2] < cz + az):
+                raise ValueError(f"PhantomSpec.bumps[{k}] must have positive semi-axes, lie within the footprint and be "
+                                 f"centred below the top ({size[2]} m) and rise above it, got {bumps[k]}")
+        object.__setattr__(self, "bumps", bumps)
         regions = tuple(self.regions)
         for r in regions:
             if not isinstance(r, TissueRegion):
@@ -202,13 +229,68 @@ class PhantomSpec:
             inside = (np.abs(x) <= sx / 2) & (np.abs(y) <= sy / 2)
             plateau = (np.abs(x) <= fx * sx / 2) & (np.abs(y) <= fy * sy / 2)
             z = np.where(plateau, h, fz * h)
-        else:  # dome
+        elif self.shape == "dome":
             r = self.curvature_radius
             rho2 = x * x + y * y
             inside = rho2 <= (sx / 2) ** 2
             z = (h - r) + np.sqrt(np.maximum(r * r - rho2, 0.0))
+        elif self.shape == "ellipsoid":
+            rho2 = (2 * x / sx) ** 2 + (2 * y / sy) ** 2
+            inside = rho2 <= 1.0
+            z = h * np.sqrt(np.maximum(1.0 - rho2, 0.0))
+        elif self.shape == "cylinder":
+            inside = (np.abs(x) <= sx / 2) & (np.abs(y) <= sy / 2)
+            z = h * np.sqrt(np.maximum(1.0 - (2 * y / sy) ** 2, 0.0)) + 0.0 * x
+        else:  # bumpy
+            inside = (np.abs(x) <= sx / 2) & (np.abs(y) <= sy / 2)
+            z = np.full(np.broadcast(x, y).shape, h)
+            for cx, cy, cz, ax, ay, az in self.bumps:
+                rho2 = ((x - cx) / ax) ** 2 + ((y - cy) / ay) ** 2
+                z = np.maximum(z, np.where(rho2 < 1, cz + az * np.sqrt(np.maximum(1 - rho2, 0.0)), -np.inf))
         out = np.where(inside, z, -np.inf)
         return float(out) if out.ndim == 0 else out
+
+    def convex_parts(self, n: int = MESH_GRID) -> list[np.ndarray]:
+        """A mesh shape's solid as convex parts, each given by points (N, 3) in metres, phantom
+        frame, whose hull it is: the ellipsoid's and the cylinder's one (its surface_mesh's
+        vertices), the bumpy shape's box and each bump above the table."""
+        if self.shape != "bumpy":
+            return [self.surface_mesh(n)[0]]
+        sx, sy, h = self.size
+        parts = [np.array([(i * sx / 2, j * sy / 2, k) for i in (-1, 1) for j in (-1, 1) for k in (0.0, h)])]
+        u, v = np.meshgrid(np.linspace(0, 2 * np.pi, n), np.linspace(0, np.pi / 2, n // 2), indexing="ij")
+        for cx, cy, cz, ax, ay, az in self.bumps:
+            pts = np.stack([cx + ax * np.cos(u) * np.cos(v), cy + ay * np.sin(u) * np.cos(v), cz + az * np.sin(v)], -1).reshape(-1, 3)
+            parts.append(np.unique(np.round(np.concatenate([pts[pts[:, 2] > 0], [[cx, cy, max(cz, 0.0)]]]), 9), axis=0))
+        return parts
+
+    def surface_mesh(self, n: int = MESH_GRID) -> tuple[np.ndarray, np.ndarray]:
+        """A mesh shape's surface as triangles: vertices (V, 3) in metres, phantom frame, and
+        indices (T, 3): the top sampled on an n x n grid over the footprint (the ellipsoid's
+        mapped onto its ellipse), walls from its rim down to the table and the bottom."""
+        if self.shape not in MESH_SHAPES:
+            raise ValueError(f"surface_mesh is for the mesh shapes {MESH_SHAPES}, not {self.shape!r}")
+        sx, sy, _ = self.size
+        u, v = np.meshgrid(np.linspace(-1, 1, n), np.linspace(-1, 1, n), indexing="ij")
+        if self.shape == "ellipsoid":  # the square onto the disc (elliptical grid mapping), rim on the ellipse
+            u, v = u * np.sqrt(1 - v**2 / 2), v * np.sqrt(1 - u**2 / 2)
+        x, y = u * sx / 2, v * sy / 2
+        z = np.maximum(self.surface_height(x * (1 - 1e-9), y * (1 - 1e-9)), 0.0)
+        top = np.stack([x, y, z], axis=-1).reshape(-1, 3)
+        idx = np.arange(n * n).reshape(n, n)
+        a, b, c, d = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
+        tris = [np.stack([a, b, c], 1), np.stack([a, c, d], 1)]  # counter-clockwise seen from above
+        rim = np.concatenate([idx[:, 0], idx[-1, 1:], idx[-2::-1, -1], idx[0, -2:0:-1]])  # counter-clockwise loop
+        base = top[rim] * np.array([1.0, 1.0, 0.0])
+        low = n * n + np.arange(len(rim))
+        nxt = np.roll(np.arange(len(rim)), -1)
+        tris += [np.stack([rim, low, low[nxt]], 1), np.stack([rim, low[nxt], rim[nxt]], 1)]  # walls, facing out
+        centre = n * n + len(rim)
+        tris.append(np.stack([low[nxt], low, np.full(len(rim), centre)], 1))  # the bottom, facing down
+        vertices = np.concatenate([top, base, [[0.0, 0.0, 0.0]]])
+        tris = np.concatenate(tris)
+        area = np.linalg.norm(np.cross(vertices[tris[:, 1]] - vertices[tris[:, 0]], vertices[tris[:, 2]] - vertices[tris[:, 0]]), axis=1)
+        return vertices, tris[area > 1e-10].astype(np.int32)  # no walls where the rim meets the table
 
     def face_contact(self, points: np.ndarray, tolerance: float = 0.0005) -> np.ndarray:
         """Coupling in [0, 1] of probe-face points (n, 3), metres, phantom frame: 1 where a
@@ -234,7 +316,9 @@ class PhantomSpec:
     def footprint_radius(self) -> float:
         """Radius (m) of the circle around the origin that holds the footprint."""
         sx, sy, _ = self.size
-        return sx / 2 if self.shape == "dome" else math.hypot(sx / 2, sy / 2)
+        if self.shape == "dome":
+            return sx / 2
+        return max(sx, sy) / 2 if self.shape == "ellipsoid" else math.hypot(sx / 2, sy / 2)
 
     def with_stiffness(self, stiffness: float) -> "PhantomSpec":
         """A copy with another surface stiffness (N/mm)."""
@@ -246,11 +330,15 @@ def _lesion(x: float, y: float, z: float, r: float, echo: float | None = None) -
 
 
 def yaw_symmetry(spec: PhantomSpec) -> int:
-    """Order of the shape's symmetry about z (0 = any yaw looks the same: the dome)."""
-    if spec.shape == "dome":
-        return 0
+    """Order of the shape's symmetry about z (0 = any yaw looks the same: the dome and a round
+    ellipsoid; 1: none, the bumpy top)."""
     sx, sy, _ = spec.size
-    return 4 if math.isclose(sx, sy, rel_tol=1e-6) else 2
+    square = math.isclose(sx, sy, rel_tol=1e-6)
+    if spec.shape == "dome" or (spec.shape == "ellipsoid" and square):
+        return 0
+    if spec.shape == "bumpy":
+        return 1
+    return 4 if square and spec.shape != "cylinder" else 2
 
 
 PHANTOMS: dict[str, PhantomSpec] = {

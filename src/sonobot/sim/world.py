@@ -16,7 +16,10 @@ metres. The phantom rests on the table in front of the robot (+x).
 from __future__ import annotations
 
 import math
+import tempfile
 from dataclasses import dataclass, field
+from pathlib import Path
+
 import numpy as np
 import pybullet as p
 from pybullet_utils import bullet_client
@@ -25,13 +28,17 @@ from sonobot.control._validate import float_tuple, in_range
 from sonobot.sim import urdf
 from sonobot.sim.camera import Camera, CameraConfig
 from sonobot.sim.motion import MotionConfig, PhantomMotion
-from sonobot.sim.phantoms import PHANTOM_SETS, PHANTOMS, PhantomSpec, get_phantom
+from sonobot.sim.phantoms import MESH_SHAPES, PHANTOM_SETS, PHANTOMS, PhantomSpec, get_phantom
+from sonobot.sim.procedural import MAX_FOOTPRINT_RADIUS, SEED_RANGES, procedural_phantom
+from sonobot.sim.randomisation import RandomisationConfig, draw
 from sonobot.sim.sensor import FTSensor, SensorConfig
 
-__all__ = ["GRAVITY", "HOME_Q", "CameraConfig", "InterferenceConfig", "SensorConfig", "World", "WorldConfig", "WorldState",
+__all__ = ["GRAVITY", "HOME_Q", "CameraConfig", "InterferenceConfig", "RandomisationConfig", "SensorConfig", "World", "WorldConfig", "WorldState",
            "face_points", "rot_z"]
 
 GRAVITY = 9.81
+MAX_MESH_BODIES = 4
+"""Bodies of mesh-shaped (procedural) phantoms a world keeps; the oldest is removed for a new one."""
 HOME_Q = (2.7577, -1.6547, 1.6678, -1.5839, -1.5708, -1.9547)
 """Joint configuration (rad): probe face at (0.30, 0, 0.17) m, pointing straight down, its
 lateral axis along world x (IK of that pose, see sonobot.sim.arm.FACE_ORIENTATION)."""
@@ -73,7 +80,8 @@ class WorldConfig:
     phantom: str | PhantomSpec = "phantom1"
     """A built-in phantom name (see sonobot.sim.phantoms.PHANTOMS), "random" (one of the
     paper's three per reset), "any" (one of all built-in phantoms per reset, the spine
-    included), or a PhantomSpec."""
+    included), "procedural" or "procedural_heldout" (a procedural phantom per reset from the
+    training or the held-out seeds, sonobot.sim.procedural), or a PhantomSpec."""
     physics_hz: int = 240
     """Physics (and inner control loop) rate in Hz (>= 240)."""
     solver_iterations: int = 30
@@ -95,6 +103,9 @@ class WorldConfig:
     """Phantom motion."""
     interference: InterferenceConfig = field(default_factory=InterferenceConfig)
     """Occlusion and push disturbances."""
+    randomisation: RandomisationConfig = field(default_factory=RandomisationConfig)
+    """Domain randomisation drawn at every reset after the draws above (camera, lighting, colours,
+    friction; its stiffness range is the env's to pass as stiffness_range); all off by default."""
     split_stiffness_before_step: bool = True
     """Split the phantom's contact stiffness over the probe's contact points as the step's
     collision detection finds them, before the step is solved (True), or after the step, as
@@ -109,8 +120,9 @@ class WorldConfig:
         if not isinstance(self.split_stiffness_before_step, bool):
             raise ValueError(f"WorldConfig.split_stiffness_before_step must be True or False, got {self.split_stiffness_before_step!r}")
         if isinstance(self.phantom, str):
-            if self.phantom not in PHANTOMS and self.phantom not in PHANTOM_SETS:
-                raise ValueError(f"WorldConfig.phantom must be one of {sorted(PHANTOMS)}, one of {sorted(PHANTOM_SETS)} or a PhantomSpec, got {self.phantom!r}")
+            if self.phantom not in PHANTOMS and self.phantom not in PHANTOM_SETS and self.phantom not in SEED_RANGES:
+                raise ValueError(f"WorldConfig.phantom must be one of {sorted(PHANTOMS)}, one of {sorted(PHANTOM_SETS)}, "
+                                 f"one of {sorted(SEED_RANGES)} or a PhantomSpec, got {self.phantom!r}")
         elif not isinstance(self.phantom, PhantomSpec):
             raise ValueError(f"WorldConfig.phantom must be a name, one of {sorted(PHANTOM_SETS)} or a PhantomSpec, got {type(self.phantom).__name__}")
         if not isinstance(self.physics_hz, (int, np.integer)) or not (240 <= self.physics_hz <= 2000):
@@ -126,8 +138,12 @@ class WorldConfig:
         hx, hy = self.placement_half_extent
         if hx < 0 or hy < 0:
             raise ValueError(f"WorldConfig.placement_half_extent must be >= 0, got {self.placement_half_extent!r}")
-        for spec in self.candidate_phantoms():
-            r = spec.footprint_radius
+        if not isinstance(self.randomisation, RandomisationConfig):
+            raise ValueError(f"WorldConfig.randomisation must be a RandomisationConfig, got {type(self.randomisation).__name__}")
+        footprints = [(spec.name, spec.footprint_radius) for spec in self.candidate_phantoms()]
+        if self.procedural_seeds is not None:
+            footprints.append((f"{self.phantom} (the largest)", MAX_FOOTPRINT_RADIUS))
+        for name, r in footprints:
             # the phantom must fit the table and stay within the UR3's reach with the probe down
             for sx in (-1, 1):
                 for sy in (-1, 1):
@@ -135,16 +151,23 @@ class WorldConfig:
                     reach = math.hypot(x, y)
                     if not (0.18 <= reach <= 0.45) or x < 0.1:
                         raise ValueError(
-                            f"WorldConfig.placement_center/half_extent put phantom '{spec.name}' at ({x:.2f}, {y:.2f}) m, "
+                            f"WorldConfig.placement_center/half_extent put phantom '{name}' at ({x:.2f}, {y:.2f}) m, "
                             "outside the workspace: every corner must be 0.18-0.45 m from the robot base with x >= 0.1 m"
                         )
                     if abs(x) + r > 0.75 or abs(y) + r > 0.5:
-                        raise ValueError(f"WorldConfig placement puts phantom '{spec.name}' off the table (|x| <= 0.75, |y| <= 0.5 m)")
+                        raise ValueError(f"WorldConfig placement puts phantom '{name}' off the table (|x| <= 0.75, |y| <= 0.5 m)")
+
+    @property
+    def procedural_seeds(self) -> range | None:
+        """The seeds a reset draws a procedural phantom from (None: the phantom is no procedural set)."""
+        return SEED_RANGES.get(self.phantom) if isinstance(self.phantom, str) else None
 
     def candidate_phantoms(self) -> tuple[PhantomSpec, ...]:
-        """The phantoms a reset may choose from."""
+        """The phantoms a reset may choose from (none listed for a procedural set: it draws one per reset)."""
         if isinstance(self.phantom, PhantomSpec):
             return (self.phantom,)
+        if self.procedural_seeds is not None:
+            return ()
         if self.phantom in PHANTOM_SETS:
             return tuple(PHANTOMS[n] for n in PHANTOM_SETS[self.phantom])
         return (get_phantom(self.phantom),)
@@ -164,6 +187,21 @@ def face_points(position: np.ndarray, rotation: np.ndarray, n: int) -> np.ndarra
     half = urdf.PROBE.face_width / 2
     s = np.linspace(-half, half, n)
     return np.asarray(position)[None, :] + s[:, None] * np.asarray(rotation)[:, 0][None, :]
+
+
+def convex_parts_obj(parts: list[np.ndarray]) -> str:
+    """Wavefront OBJ text with one object per convex part (points (N, 3), m): each the part's hull,
+    which PyBullet loads as one convex child of a compound shape."""
+    from scipy.spatial import ConvexHull
+
+    lines, base = [], 1
+    for k, pts in enumerate(parts):
+        hull = ConvexHull(pts)
+        lines.append(f"o part{k}")
+        lines += [f"v {x:.9f} {y:.9f} {z:.9f}" for x, y, z in pts]
+        lines += [f"f {a + base} {b + base} {c + base}" for a, b, c in hull.simplices]
+        base += len(pts)
+    return "\n".join(lines) + "\n"
 
 
 def rot_z(yaw: float) -> np.ndarray:
@@ -197,7 +235,13 @@ class World:
         self.motion = PhantomMotion(self.config.motion, self.dt)
         self._disturbances = self.config.interference.occlusion or self.config.interference.push
         self.rng = np.random.default_rng(seed)
-        self.phantom: PhantomSpec = self.config.candidate_phantoms()[0]
+        seeds = self.config.procedural_seeds
+        self.phantom: PhantomSpec = self.config.candidate_phantoms()[0] if seeds is None else procedural_phantom(seeds.start)
+        self.nominal_phantom = self.phantom
+        """The phantom of this episode as it is made: its spec before a stiffness drawn at the reset."""
+        self.randomised: dict = {}
+        """This reset's draws of domain randomisation (sonobot.sim.randomisation.draw; empty when off)."""
+        self._table_rgba = (0.55, 0.42, 0.32, 1.0)
         self.t = 0.0
         self.camera = Camera(c, self.config.camera)
         self._home_state = None
@@ -211,7 +255,7 @@ class World:
         c = self.client
         half = (0.55, 0.55, 0.02)
         col = c.createCollisionShape(p.GEOM_BOX, halfExtents=half)
-        vis = c.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=(0.55, 0.42, 0.32, 1))
+        vis = c.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=(0.55, 0.42, 0.32, 1))  # World._table_rgba
         self.bodies["table"] = c.createMultiBody(0, col, vis, basePosition=(0.2, 0.0, -half[2]))
         floor_vis = c.createVisualShape(p.GEOM_BOX, halfExtents=(3, 3, 0.01), rgbaColor=(0.32, 0.34, 0.38, 1))
         self.bodies["floor"] = c.createMultiBody(0, -1, floor_vis, basePosition=(0, 0, -0.75))
@@ -242,12 +286,22 @@ class World:
 
     def _phantom_body(self, spec: PhantomSpec) -> int:
         """Create (once) and return the body of `spec`; its base frame is the phantom frame."""
-        key = (spec.shape, spec.size, spec.color)  # contact properties are set per reset
+        key = (spec.shape, spec.size, spec.color, spec.bumps)  # contact properties are set per reset
         if key in self._phantom_bodies:
             return self._phantom_bodies[key]
         c = self.client
         boxes = spec.boxes()
-        if boxes is not None:  # box and tiered: boxes give Bullet's robust box-box manifolds
+        if spec.shape in MESH_SHAPES:  # convex hulls (procedural phantoms), drawn as a mesh of the surface
+            meshes = [k for k in self._phantom_bodies if k[0] in MESH_SHAPES]
+            if len(meshes) >= MAX_MESH_BODIES:  # one per reset: keep the last few only
+                c.removeBody(self._phantom_bodies.pop(meshes[0]))
+            vertices, indices = spec.surface_mesh()
+            with tempfile.TemporaryDirectory() as tmp:  # the convex parts as the objects of one OBJ: a compound of hulls
+                path = Path(tmp) / "phantom.obj"
+                path.write_text(convex_parts_obj(spec.convex_parts()))
+                col = c.createCollisionShape(p.GEOM_MESH, fileName=str(path))
+            vis = c.createVisualShape(p.GEOM_MESH, vertices=vertices.tolist(), indices=indices.ravel().tolist(), rgbaColor=spec.color)
+        elif boxes is not None:  # box and tiered: boxes give Bullet's robust box-box manifolds
             he = [tuple(b[3:]) for b in boxes]
             pos = [tuple(b[:3]) for b in boxes]
             col = c.createCollisionShapeArray([p.GEOM_BOX] * len(boxes), halfExtents=he, collisionFramePositions=pos)
@@ -281,8 +335,12 @@ class World:
         rng = self.rng
         cfg = self.config
         c = self.client
-        cands = cfg.candidate_phantoms()
-        spec = phantom or cands[int(rng.integers(len(cands)))]
+        cands, seeds = cfg.candidate_phantoms(), cfg.procedural_seeds
+        if phantom is None and seeds is not None:
+            spec = procedural_phantom(int(rng.integers(seeds.start, seeds.stop)))
+        else:
+            spec = phantom or cands[int(rng.integers(len(cands)))]
+        self.nominal_phantom = spec
         if cfg.stiffness_range is not None:
             spec = spec.with_stiffness(rng.uniform(*cfg.stiffness_range))
         c.restoreState(stateId=self._home_state)  # clears contact caches and solver warm starts
@@ -310,6 +368,7 @@ class World:
         for j, qj in zip(self.joint_ids, q):
             c.resetJointState(self.robot, j, float(qj), 0.0)
         self.camera.reset(rng)  # with optional jitter
+        self.randomised = self._randomise(rng) if cfg.randomisation.active else {}
         # disturbances
         self.t = 0.0
         self._occl_until = -1.0
@@ -319,6 +378,22 @@ class World:
         self.occluded = False
         c.resetBasePositionAndOrientation(self._occluder, (0, 0, -5), (0, 0, 0, 1))
         self._settle()
+
+    def _randomise(self, rng: np.random.Generator) -> dict:
+        """Draw and apply this reset's domain randomisation (camera, light, colours, friction)."""
+        cam = self.config.camera
+        d = draw(rng, self.config.randomisation, self.camera.eye, self.camera.target, cam.up, cam.fov_deg)
+        if "camera" in d or "light" in d:
+            eye, target, up, fov = d.get("camera", (self.camera.eye, self.camera.target, cam.up, cam.fov_deg))
+            self.camera.place(eye, target, up, fov, d.get("light"))
+        if "table_rgb_offset" in d:
+            for body, rgba, offset in ((self.bodies["table"], self._table_rgba, d["table_rgb_offset"]),
+                                       (self.phantom_id, self.phantom.color, d["phantom_rgb_offset"])):
+                colour = np.clip(np.asarray(rgba[:3]) + offset, 0.0, 1.0).tolist()
+                self.client.changeVisualShape(body, -1, rgbaColor=[*colour, 1.0])
+        if "friction" in d:
+            self.client.changeDynamics(self.phantom_id, -1, lateralFriction=d["friction"])
+        return d
 
     def _settle(self) -> None:
         """One physics step holding the arm with gravity-compensating torques, so that the
@@ -380,8 +455,7 @@ class World:
             elif not self.occluded and rng.random() < ic.occlusion_rate * dt:
                 self.occluded = True
                 self._occl_until = self.t + rng.uniform(*ic.occlusion_duration)
-                cam = self.config.camera
-                eye, tgt = np.asarray(cam.eye), np.asarray(cam.target)
+                eye, tgt = self.camera.eye, self.camera.target  # this episode's view
                 pos = eye + (tgt - eye) * rng.uniform(0.35, 0.6) + rng.normal(0, 0.04, 3)
                 orn = self.client.getQuaternionFromEuler(rng.uniform(-1.2, 1.2, 3).tolist())
                 self.client.resetBasePositionAndOrientation(self._occluder, pos.tolist(), orn)
@@ -523,6 +597,7 @@ class World:
             "motion": self.motion.state(),
             "rng": self.rng.bit_generator.state,
             "phantom": self.phantom,
+            "nominal_phantom": self.nominal_phantom,
             "phantom_id": self.phantom_id,
             "phantom_rest": self.phantom_rest.copy(),
             "phantom_position": self.phantom_position.copy(),
@@ -540,6 +615,7 @@ class World:
         self.rng.bit_generator.state = py["rng"]
         self.motion.set_state(py["motion"])
         self.phantom, self.phantom_id, self.phantom_yaw = py["phantom"], py["phantom_id"], py["phantom_yaw"]
+        self.nominal_phantom = py["nominal_phantom"]
         self._target_local = self.phantom.target_surface_point
         self.phantom_rest = py["phantom_rest"].copy()
         self._set_phantom_pose(py["phantom_position"])
