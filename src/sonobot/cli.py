@@ -45,6 +45,7 @@ EXPERIMENTS: dict[str, str] = {
     "breathing": "sonobot.experiments.breathing",
     "spine": "sonobot.experiments.spine",
     "sr-offset": "sonobot.experiments.sr_offset",
+    "generalisation": "sonobot.experiments.generalisation",
 }
 
 
