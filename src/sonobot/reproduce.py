@@ -72,6 +72,9 @@ class Reproduction:
     """``sonobot`` commands to run first (e.g. building a policy), each skipped when what it makes exists."""
     order: int = 100
     """Place in docs/results.md (low first)."""
+    runs: str = ""
+    """The folder under --runs of its runs and caches (empty: the config's name); configs naming one
+    folder share what they cache there (e.g. the privileged controller's episodes of two policies)."""
 
     def __post_init__(self) -> None:
         from sonobot.cli import EXPERIMENTS
@@ -137,7 +140,7 @@ def settings(name: str, quick: bool, sets: list[str], results: Path, runs: Path)
     if quick:
         data = cf.merge(data, meta.quick)
     data = cf.merge(data, cf.nest({k: cf.parse_value(v) for k, v in (cf.split_assignment(s) for s in sets)}))
-    mine = runs / (f"{stem}-quick" if quick else stem)
+    mine = runs_folder(meta, stem, quick, runs)
     data = {k: _runs(v, mine) for k, v in data.items()}
     out = results / stem
     cls = experiment_config_class(meta.experiment)
@@ -150,6 +153,12 @@ def settings(name: str, quick: bool, sets: list[str], results: Path, runs: Path)
         elif key in ("root", "cache_dir"):
             data[key] = str(mine)
     return meta, data, out
+
+
+def runs_folder(meta: Reproduction, stem: str, quick: bool, runs: Path) -> Path:
+    """runs/NAME/ of a config (NAME: its [reproduce] runs, else its name), runs/NAME-quick/ with --quick."""
+    name = meta.runs or stem
+    return runs / (f"{name}-quick" if quick else name)
 
 
 def _runs(value, folder: Path):
@@ -221,7 +230,7 @@ def reproduce(name: str, quick: bool = False, sets: list[str] | None = None, res
     cfg_file.parent.mkdir(parents=True, exist_ok=True)
     cfg_file.write_text(text)
     t0 = time.perf_counter()
-    mine = runs / (f"{Path(name).stem}-quick" if quick else Path(name).stem)
+    mine = runs_folder(meta, Path(name).stem, quick, runs)
     for step in meta.before:
         argv = _runs(list(step.quick if quick and step.quick else step.command), mine)
         if Path(_runs(step.makes, mine)).exists():
@@ -413,13 +422,26 @@ def table_sr_offset(folder: Path) -> str:
             + _table(["SR model", "offset RMSE from the state (mm)", "from S^I", "from S^R", "offsets RMS (mm)", "yaw RMSE (deg)", "frames"], rows))
 
 
+def table_generalisation(folder: Path) -> str:
+    s = _load(folder, "generalisation.json")
+    if s is None:
+        return ""
+    from sonobot.experiments.generalisation import markdown_table
+
+    p = s["policy"]
+    bound = "at most " if p.get("imitation_steps_bound") else ""
+    return (f"Policy {p['name']} alone ({p['ppo_steps']} PPO steps, imitation warm start of {p.get('imitation_episodes')} episodes, "
+            f"{bound}{p['imitation_steps']} steps) beside the privileged controller, {s['episodes']} episodes per condition from seed "
+            f"{s['seed']}.\n\n" + markdown_table(s))
+
+
 def table_us_gallery(folder: Path) -> str:
     return "Images only: `us_gallery.png`.\n" if (folder / "us_gallery.png").exists() else ""
 
 
 TABLES = {"force-tracking": table_force_tracking, "scripted": table_scripted, "robustness": table_robustness, "pipelines": table_pipelines,
           "f2d-vs-d2f": table_f2d_vs_d2f, "breathing": table_breathing, "spine": table_spine, "us-gallery": table_us_gallery,
-          "sr-offset": table_sr_offset}
+          "sr-offset": table_sr_offset, "generalisation": table_generalisation}
 """experiment -> the Markdown table of its results folder (empty if it has no results)."""
 
 

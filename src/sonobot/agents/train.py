@@ -382,6 +382,9 @@ def add_env_arguments(parser) -> None:
     parser.add_argument("--agent-hz", type=float, default=None)
     parser.add_argument("--max-episode-seconds", type=float, default=None)
     parser.add_argument("--stiffness-range", type=float, nargs=2, default=None, metavar=("LO", "HI"), help="N/mm")
+    parser.add_argument("--randomise", action="append", default=None, metavar="KEY=VALUE",
+                        help="domain randomisation drawn per reset (repeatable), a field of sonobot.sim.randomisation.RandomisationConfig: "
+                             "e.g. --randomise camera_eye_m=0.15 --randomise lighting=true --randomise 'friction_range=[0.05, 0.5]'")
     add_force_frame_argument(parser, default=None)
 
 
@@ -399,6 +402,14 @@ def env_options_from_args(args) -> dict:
                                           "force_frame") if getattr(args, k, None) is not None}
     if getattr(args, "stiffness_range", None):
         opts["stiffness_range"] = tuple(args.stiffness_range)
+    if getattr(args, "randomise", None):
+        from dataclasses import asdict
+
+        from sonobot.config import parse_value, split_assignment
+        from sonobot.sim.randomisation import randomisation_config
+
+        table = {k: parse_value(v) for k, v in map(split_assignment, args.randomise)}
+        opts["randomisation"] = asdict(randomisation_config(table))  # checked now; a table in run.json
     return opts
 
 

@@ -11,7 +11,12 @@ condition of :data:`CONDITIONS`, on the env options the policy was trained with 
   warm start from ``--seed`` + 100 000, the default seed here is 1 000 000;
 - ``unseen_phantoms``: procedural phantoms from the held-out seeds (``phantom="procedural_heldout"``,
   :mod:`sonobot.sim.procedural`);
-- ``stiff``: the stiffness drawn in 8-12 N/mm; ``slippery_sticky``: the friction in 0.3-0.5;
+- ``stiff``: the stiffness drawn in 8-12 N/mm, on the flat-topped built-in phantoms (``"flat"``: all
+  but the dome). On the dome the task is unsolvable that stiff: the flat face, held vertical,
+  spans 40 mm of a sphere of 72 mm radius, whose surface falls 2.8 mm under its ends, and 8 N/mm
+  indents only 2.3 mm at the success band's 18 N, so the array never couples whole (the privileged
+  controller imaged 1 of 6 dome episodes at 8-12 N/mm, 13 of 13 on the other phantoms);
+- ``slippery_sticky``: the friction drawn in 0.3-0.5;
 - ``moving``: moving phantoms; ``interference``: camera occlusion and pushes on the robot.
 
 The policy acts alone: no assist finishes its command. The privileged controller
@@ -60,7 +65,7 @@ CONDITIONS: dict[str, dict] = {
     "in_distribution": {},
     "camera": {"randomisation": CAMERA},
     "unseen_phantoms": {"phantom": "procedural_heldout"},
-    "stiff": {"randomisation": {"stiffness_range": [8.0, 12.0]}},
+    "stiff": {"phantom": "flat", "randomisation": {"stiffness_range": [8.0, 12.0]}},
     "slippery_sticky": {"randomisation": {"friction_range": [0.3, 0.5]}},
     "moving": {"motion": "moving"},
     "interference": {"interference": "both"},

@@ -404,9 +404,9 @@ PHANTOMS: dict[str, PhantomSpec] = {
 
 PAPER_PHANTOMS: tuple[str, ...] = ("phantom1", "phantom2", "phantom3")
 
-PHANTOM_SETS: dict[str, tuple[str, ...]] = {"random": PAPER_PHANTOMS, "any": tuple(PHANTOMS)}
+PHANTOM_SETS: dict[str, tuple[str, ...]] = {"random": PAPER_PHANTOMS, "any": tuple(PHANTOMS), "flat": ("phantom1", "phantom2", "spine")}
 """Names that draw one phantom per reset: "random" (one of the paper's three), "any" (one of
-every built-in phantom, the spine included)."""
+every built-in phantom, the spine included), "flat" (the flat-topped ones: all but the dome)."""
 
 
 def get_phantom(name_or_spec: str | PhantomSpec) -> PhantomSpec:
