@@ -37,6 +37,9 @@ __all__ = ["GRAVITY", "HOME_Q", "CameraConfig", "InterferenceConfig", "Randomisa
            "face_points", "rot_z"]
 
 GRAVITY = 9.81
+HULL_MARGIN = 0.001
+"""PyBullet's collision margin (m) around a mesh's convex hull (its gUrdfDefaultCollisionMargin): the
+hulls of a mesh-shaped phantom are shrunk by it, so that contact starts at its surface."""
 MAX_MESH_BODIES = 4
 """Bodies of mesh-shaped (procedural) phantoms a world keeps; the oldest is removed for a new one."""
 HOME_Q = (2.7577, -1.6547, 1.6678, -1.5839, -1.5708, -1.9547)
@@ -189,18 +192,21 @@ def face_points(position: np.ndarray, rotation: np.ndarray, n: int) -> np.ndarra
     return np.asarray(position)[None, :] + s[:, None] * np.asarray(rotation)[:, 0][None, :]
 
 
-def convex_parts_obj(parts: list[np.ndarray]) -> str:
-    """Wavefront OBJ text with one object per convex part (points (N, 3), m): each the part's hull,
-    which PyBullet loads as one convex child of a compound shape."""
-    from scipy.spatial import ConvexHull
+def convex_parts_obj(parts: list[np.ndarray], margin: float = HULL_MARGIN) -> str:
+    """Wavefront OBJ text with one object per convex part (points (N, 3), m): each the part's hull
+    shrunk by `margin` (m), which PyBullet loads as one convex child of a compound shape and grows
+    by its collision margin again, so that the body's surface is the parts' hull."""
+    from scipy.spatial import ConvexHull, HalfspaceIntersection
 
     lines, base = [], 1
     for k, pts in enumerate(parts):
-        hull = ConvexHull(pts)
+        planes = ConvexHull(pts).equations  # n . x + d <= 0 inside, |n| = 1
+        shrunk = HalfspaceIntersection(planes + np.c_[np.zeros((len(planes), 3)), np.full(len(planes), margin)], pts.mean(axis=0))
+        hull = ConvexHull(shrunk.intersections)
         lines.append(f"o part{k}")
-        lines += [f"v {x:.9f} {y:.9f} {z:.9f}" for x, y, z in pts]
+        lines += [f"v {x:.9f} {y:.9f} {z:.9f}" for x, y, z in hull.points]
         lines += [f"f {a + base} {b + base} {c + base}" for a, b, c in hull.simplices]
-        base += len(pts)
+        base += len(hull.points)
     return "\n".join(lines) + "\n"
 
 
