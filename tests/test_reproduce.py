@@ -47,7 +47,7 @@ def test_reproduce_quick_writes_the_figure_its_table_and_its_manifest(name, tmp_
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["quick"] is True and manifest["command"] == f"sonobot reproduce {name} --quick"
     assert {"commit", "config", "seeds", "machine", "produced_by", "wall_s"} <= set(manifest)
-    assert manifest["config"]["out_dir" if "out_dir" in manifest["config"] else "out"].startswith("results/")
+    assert next(manifest["config"][k] for k in ("out_dir", "out", "json") if k in manifest["config"]).startswith("results/")
     made = {p.name for p in out.iterdir()} - {"manifest.json", "config.toml", "table.md"}
     assert made and all((out / m).stat().st_size > 0 for m in made)  # the experiment's JSON, CSV and PNG
     table = (out / "table.md").read_text()

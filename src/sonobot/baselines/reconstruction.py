@@ -20,7 +20,7 @@ import numpy as np
 from scipy import ndimage
 from scipy.optimize import least_squares
 
-from sonobot.sim.phantoms import PhantomSpec, yaw_symmetry
+from sonobot.sim.phantoms import MESH_SHAPES, PhantomSpec, yaw_symmetry
 
 
 def _check(name: str, value, lo: float, hi: float, integer: bool = False) -> float:
@@ -132,6 +132,8 @@ def model_signed_distance(spec: PhantomSpec, local: np.ndarray) -> np.ndarray:
     """Signed distance (m, (N,)) of points (N, 3), phantom frame, to the model's solid:
     negative inside. Boxes (box, tiered): the union of the boxes; dome: the sphere cut by
     the table plane. Exact outside the solid, a lower bound of the depth inside."""
+    if spec.shape in MESH_SHAPES:
+        raise ValueError(f"the scene-reconstruction baseline fits box, tiered and dome models, not the {spec.shape!r} of phantom {spec.name!r}")
     q = np.asarray(local, dtype=np.float64)
     boxes = spec.boxes()
     if boxes is None:
