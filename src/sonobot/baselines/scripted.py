@@ -23,6 +23,9 @@ images that reach the goal on their own untouched; a moving target disables the
 feedback, because there the margin to the 20 N limit is needed for the force spikes
 when the surface moves under the probe.
 
+While the robot is being pushed (interference, ``info["privileged"]["pushing"]``) it yields: it
+commands no force until the push lets go (:data:`PUSH_RESPONSE_VERSION`).
+
 Optionally (``recover_force``) the normal force drops to a light touch where the probe
 touches far from the target, so that it slides back up a slope instead of being pushed
 down it (the moving dome: 83% → 97%, ``sonobot experiment scripted --press-force 15
@@ -36,6 +39,13 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+
+PUSH_RESPONSE_VERSION = 2
+"""Version of how the controller answers a push on the robot (interference "push"/"both"); cached
+results of its episodes with pushes are keyed by it. 2 (issue 45): it yields while pushed (no
+command): before, it servoed against the push with the full lateral force and, on the dome, landed
+on the slope above the 20 N limit as the push let go (5 of 100 episodes of occlusion and pushes
+on every built-in phantom; none with 2)."""
 
 BOOST_MODES = ("integral", "proportional")
 """Values of :attr:`ScriptedConfig.boost_mode`."""
@@ -270,6 +280,9 @@ class PrivilegedController:
             target = self._last_target  # where the camera last saw it
         still = self._last_target is not None and float(np.linalg.norm(target - self._last_target)) <= c.still_target_step
         self._last_target = target
+        if priv.get("pushing"):  # pushed off (interference): yield, rather than land on the tissue as the push lets go
+            self._restart_boost()
+            return np.zeros(3, dtype=np.float32)
         e = target - probe
         near = float(np.linalg.norm(e + np.array([0.0, 0.0, -c.aim_below]))) < c.press_distance
         if priv.get("in_contact") or near:

@@ -40,8 +40,9 @@ bound, episodes x the steps of one episode at the time limit (``imitation_steps_
 Every episode is cached as it ends in ``--cache-dir`` (one JSON per episode): an interrupted run
 resumes where it stopped. The cache is keyed by the policy's path and the digest of its files,
 by the env options of the condition, and by the versions of the motion model and of what the
-env's sensors give the acting side; the privileged controller's episodes by the options alone, so
-that two policies trained on the same options share them. ``--workers N`` runs whole conditions
+env's sensors give the acting side; the privileged controller's episodes by the options alone (and,
+with pushes, by :data:`sonobot.baselines.scripted.PUSH_RESPONSE_VERSION`), so that two policies
+trained on the same options share them. ``--workers N`` runs whole conditions
 of both methods as Ray tasks (:mod:`sonobot.distributed`).
 """
 
@@ -199,6 +200,7 @@ def markdown_table(data: dict) -> str:
 
 def run(args) -> int:
     from sonobot.agents.policy import policy_digest
+    from sonobot.baselines.scripted import PUSH_RESPONSE_VERSION
     from sonobot.env.scan_env import SENSING_VERSION, scan_config
     from sonobot.evaluation import EpisodeResult, summarize
     from sonobot.sim.motion import MOTION_VERSION
@@ -218,6 +220,8 @@ def run(args) -> int:
         acting = {"policy": options, "privileged": dict(options, action_mode="force")}
         for method in cfg.methods:
             who = identity if method == "policy" else "privileged-controller"
+            if method == "privileged" and options.get("interference") in ("push", "both"):
+                who += f":push{PUSH_RESPONSE_VERSION}"
             key = json.dumps({"who": who, "options": acting[method], "sensing": SENSING_VERSION, "motion": MOTION_VERSION}, sort_keys=True)
             folder = cache / f"{method}__{condition}__{hashlib.sha1(key.encode()).hexdigest()[:10]}"
             folder.mkdir(parents=True, exist_ok=True)
