@@ -137,6 +137,14 @@ def test_far_from_the_target_the_probe_slides_back_with_a_light_touch():
         {**pressing(0.0, 0.5), "probe_position": TARGET + [0.0, 2 * hi, 0.0]})[2] == pytest.approx(15.0)
 
 
+def test_while_the_robot_is_pushed_the_controller_yields_and_then_presses_again():
+    info = {**pressing(0.0, 0.5), "probe_position": TARGET + [0.0, 0.03, 0.01]}  # pushed up and aside
+    ctrl = Flat()
+    assert np.array_equal(ctrl.act({**info, "pushing": True}), np.zeros(3))
+    after = ctrl.act({**info, "pushing": False})  # let go: back to the target, pressing
+    assert after[1] < 0 and after[2] < 0
+
+
 @pytest.mark.parametrize("kwargs", [{"recover_force": 0.0}, {"recover_force": 16.0}, {"recover_force": float("nan")},
                                     {"recover_force": True},
                                     {"recover_distance": (0.02, 0.01)}, {"recover_distance": (-0.01, 0.01)}, {"recover_distance": 0.02},
