@@ -130,3 +130,22 @@ def test_randomisation_is_an_option_of_evaluate_and_train():
     assert ScanConfig(**opts).randomisation == RandomisationConfig(lighting=True, stiffness_range=(0.5, 10.0))
     with pytest.raises(ValueError, match="randomisation.colour_jitter"):
         env_options_from_args(parser.parse_args(["--randomise", "colour_jitter=2"]))
+
+
+def test_a_snapshot_keeps_the_draws_of_its_episode():
+    w = World(WorldConfig(phantom="any", randomisation=RandomisationConfig(**FULL)), seed=0)
+    try:
+        def scene():
+            c = w.client
+            return (w.camera_matrices(), dict(w.camera.light), c.getVisualShapeData(w.phantom_id)[0][7],
+                    c.getVisualShapeData(w.bodies["table"])[0][7], c.getDynamicsInfo(w.phantom_id, -1)[1], w.phantom.name)
+
+        w.reset(seed=1)
+        saved, before = w.save_state(), scene()
+        w.reset(seed=2)
+        assert scene()[2:5] != before[2:5]
+        w.restore_state(saved)
+        after = scene()
+        assert np.array_equal(after[0], before[0]) and after[1:] == before[1:]
+    finally:
+        w.close()

@@ -389,6 +389,12 @@ class World:
         """Draw and apply this reset's domain randomisation (camera, light, colours, friction)."""
         cam = self.config.camera
         d = draw(rng, self.config.randomisation, self.camera.eye, self.camera.target, cam.up, cam.fov_deg)
+        self._apply_randomised(d)
+        return d
+
+    def _apply_randomised(self, d: dict) -> None:
+        """Put the draws `d` of :func:`sonobot.sim.randomisation.draw` into the scene."""
+        cam = self.config.camera
         if "camera" in d or "light" in d:
             eye, target, up, fov = d.get("camera", (self.camera.eye, self.camera.target, cam.up, cam.fov_deg))
             self.camera.place(eye, target, up, fov, d.get("light"))
@@ -399,7 +405,6 @@ class World:
                 self.client.changeVisualShape(body, -1, rgbaColor=[*colour, 1.0])
         if "friction" in d:
             self.client.changeDynamics(self.phantom_id, -1, lateralFriction=d["friction"])
-        return d
 
     def _settle(self) -> None:
         """One physics step holding the arm with gravity-compensating torques, so that the
@@ -597,7 +602,9 @@ class World:
 
     # ------------------------------------------------------------------ state
     def save_state(self) -> WorldState:
-        """Snapshot physics and the world's own state (motion, disturbances, time, rng)."""
+        """Snapshot physics and the world's own state (motion, disturbances, time, rng, the draws of
+        domain randomisation). With procedural phantoms a snapshot holds until the next reset, which
+        builds a new body (Bullet restores no snapshot of another set of bodies)."""
         py = {
             "t": self.t,
             "motion": self.motion.state(),
@@ -610,6 +617,7 @@ class World:
             "phantom_yaw": self.phantom_yaw,
             "disturb": (self._occl_until, self._push_until, self._push_force.copy(), self.pushing, self.occluded),
             "camera": self.camera.state(),
+            "randomised": self.randomised,
         }
         return WorldState(self.client.saveState(), py)
 
@@ -627,6 +635,8 @@ class World:
         self._set_phantom_pose(py["phantom_position"])
         self._occl_until, self._push_until, pf, self.pushing, self.occluded = py["disturb"]
         self._push_force = pf.copy()
+        self.randomised = py["randomised"]
+        self._apply_randomised(self.randomised)  # colours and friction: not in Bullet's snapshot
         self.camera.set_state(py["camera"])
 
     def close(self) -> None:
