@@ -21,10 +21,12 @@ condition of :data:`CONDITIONS`, on the env options the policy was trained with 
 
 The policy acts alone: no assist finishes its command. The privileged controller
 (:class:`sonobot.baselines.scripted.PrivilegedController`) reads the true target: it shows that
-each condition stays solvable. It runs with the settings that labelled the shipped policies'
-demonstrations (15 N, no image feedback, a 4 N touch to slide back with far from the target):
-with the defaults (12 N and the feedback) it imaged 57 of 60 moving episodes, missing three
-moving domes that those settings image. Per condition and method: success rate,
+each condition stays solvable. It runs with its default settings (12 N, the image feedback) but
+on moving phantoms (:data:`CONTROLLERS`), where it runs with those that labelled the shipped
+policies' demonstrations (15 N, no image feedback, a 4 N touch to slide back with far from the
+target): with the defaults it imaged 57 of 60 moving episodes, missing three moving domes that
+those settings image; with those settings everywhere, 30 of 47 procedural phantoms (15 N on the
+curved ones hit the 20 N limit), which the defaults image (40 of 40). Per condition and method: success rate,
 path efficiency, time to image, force mean and std while imaging, safety stops.
 
 Writes ``--json`` (default ``results/generalisation.json``)::
@@ -76,6 +78,9 @@ CONDITIONS: dict[str, dict] = {
     "interference": {"interference": "both"},
 }
 """Env options of each condition, on top of the policy's training options."""
+CONTROLLERS: dict[str, dict] = {"moving": {"press_force": 15.0, "max_press_boost": 0.0, "recover_force": 4.0}}
+"""The privileged controller's settings (ScriptedConfig) where they are not its defaults: on moving
+phantoms those that labelled the shipped policies' demonstrations (see the module's docstring)."""
 METHODS = ("policy", "privileged")
 KEYS = ("success_rate", "efficiency_mean", "time_to_image_s", "force_mean", "force_std", "safety_violations", "episodes")
 """What the JSON gives per condition and method (sonobot.evaluation.summarize)."""
@@ -99,12 +104,6 @@ class Config:
     """The JSON to write (and the Markdown table beside it, .md)."""
     cache_dir: str = "runs/generalisation"
     """Per-episode results (re-run to resume)."""
-    press_force: float = 15.0
-    """The privileged controller's imaging force (N; ScriptedConfig.press_force): the one that labelled the shipped policies' demonstrations."""
-    max_press_boost: float = 0.0
-    """Its image feedback's largest extra force (N; ScriptedConfig.max_press_boost): none, as in those labels."""
-    recover_force: float | None = 4.0
-    """Its light force (N) to slide back with when it touches far from the target (ScriptedConfig.recover_force), as in those labels."""
 
 
 def add_arguments(parser) -> None:
@@ -134,6 +133,11 @@ def training_record(policy) -> dict:
     return {"ppo_steps": ppo, "imitation_steps": bound, "imitation_steps_bound": True, "imitation_episodes": episodes}
 
 
+def controller_of(condition: str) -> ScriptedConfig:
+    """The privileged controller's settings in `condition` (:data:`CONTROLLERS`)."""
+    return ScriptedConfig(**CONTROLLERS.get(condition, {}))
+
+
 def condition_options(base: dict, condition: str) -> dict:
     """The env options of `condition` on top of `base` (the policy's): a stiffness the
     condition draws replaces the base's own range."""
@@ -155,8 +159,6 @@ class CellJob:
     """The policy as --policy names it."""
     seeds: tuple[int, ...]
     """The cell's episode seeds."""
-    controller: ScriptedConfig
-    """The privileged controller's settings."""
 
     def __call__(self, cell: tuple) -> None:
         import gymnasium as gym
@@ -164,6 +166,7 @@ class CellJob:
         from sonobot.evaluation import run_episode
 
         method, condition, options, folder = cell
+        controller_config = controller_of(condition)
         todo = [s for s in self.seeds if not (Path(folder) / f"{s}.json").exists()]
         if not todo:
             return
@@ -175,7 +178,7 @@ class CellJob:
             import sonobot.env  # noqa: F401
 
             env = gym.make("sonobot/UltrasoundScan-v0", **options, terminate_on_success=True)
-            controller = PrivilegedController(env.unwrapped, self.controller)
+            controller = PrivilegedController(env.unwrapped, controller_config)
             act = lambda obs, info: controller.act(info)  # noqa: E731
         try:
             for seed in todo:
@@ -220,7 +223,6 @@ def run(args) -> int:
         raise ValueError(f"--episodes must be >= 1, got {cfg.episodes}")
     if not cfg.conditions or not cfg.methods:
         raise ValueError("--conditions and --methods must each name at least one")
-    controller = ScriptedConfig(press_force=cfg.press_force, max_press_boost=cfg.max_press_boost, recover_force=cfg.recover_force)
     policy = _loaded_policy(cfg.policy)
     base = dict(policy.config.env_kwargs())
     identity = f"{policy.path}:{policy_digest(policy)}"
@@ -230,7 +232,7 @@ def run(args) -> int:
         scan_config(None, options)  # refuses bad options before any episode
         acting = {"policy": options, "privileged": dict(options, action_mode="force")}
         for method in cfg.methods:
-            who = identity if method == "policy" else f"privileged-controller:{json.dumps(asdict(controller), sort_keys=True)}"
+            who = identity if method == "policy" else f"privileged-controller:{json.dumps(asdict(controller_of(condition)), sort_keys=True)}"
             if method == "privileged" and options.get("interference") in ("push", "both"):
                 who += f":push{PUSH_RESPONSE_VERSION}"
             key = json.dumps({"who": who, "options": acting[method], "sensing": SENSING_VERSION, "motion": MOTION_VERSION}, sort_keys=True)
@@ -240,7 +242,7 @@ def run(args) -> int:
             cells.append((method, condition, acting[method], str(folder)))
     t0 = time.perf_counter()
     from_cache = sum((Path(c[-1]) / f"{s}.json").exists() for c in cells for s in seeds)
-    fan_out(CellJob(cfg.policy, seeds, controller), cells, spread_from_args(args))
+    fan_out(CellJob(cfg.policy, seeds), cells, spread_from_args(args))
     out = {"policy": {"name": cfg.policy, **training_record(policy), "path": str(policy.path), "env_options": base},
            "conditions": {}, "privileged": {}}
     for method, condition, options, folder in cells:
@@ -249,7 +251,7 @@ def run(args) -> int:
         out["conditions" if method == "policy" else "privileged"][condition] = {k: summary[k] for k in KEYS}
         print(f"{condition:<16} {method:<10} success {100 * summary['success_rate']:5.1f}%  time {summary['time_to_image_s']} s  "
               f"stops {summary['safety_violations']}")
-    out.update(privileged_settings=asdict(controller), seed=cfg.seed, episodes=cfg.episodes, condition_options={c: CONDITIONS[c] for c in cfg.conditions},
+    out.update(privileged_settings={c: CONTROLLERS.get(c, "defaults") for c in cfg.conditions}, seed=cfg.seed, episodes=cfg.episodes, condition_options={c: CONDITIONS[c] for c in cfg.conditions},
                acts="the policy alone (no assists); privileged: the privileged controller (reads the true target)",
                machine=machine(), episodes_from_cache=from_cache, wall_s=round(time.perf_counter() - t0, 1))
     write_json(cfg.json, out)
