@@ -475,16 +475,17 @@ def results_markdown(results: Path) -> str:
         manifest = _load(folder, "manifest.json")
         state = "none yet" if manifest is None else _budget(manifest) + f" ({_short(manifest['commit'])})"
         lines.append(f"| `{n}` | {meta.title} | {meta.produced_by} | {state} |")
-        body = [f"## {meta.title}", "", f"`sonobot reproduce {n}` ({meta.experiment}); produced by: **{meta.produced_by}**.", ""]
+        body = [f"## {meta.title}", "", f"- `sonobot reproduce {n}` ({meta.experiment}); produced by: **{meta.produced_by}**."]
         if meta.paper:
-            body += [f"Paper: {meta.paper}", ""]
+            body.append(f"- Paper: {meta.paper}")
         if manifest is None:
-            body += ["Not run yet.", ""]
+            body += ["- Ours: not run yet.", ""]
         else:
-            body += [f"Ours ({_budget(manifest)} budget, commit {_short(manifest['commit'])}, "
+            body += [f"- Ours ({_budget(manifest)} budget, commit {_short(manifest['commit'])}, "
                      f"seeds {json.dumps(manifest['seeds'])}, {manifest['wall_s']:.0f} s on {manifest['machine'].get('cpu')}):", ""]
             body += [TABLES.get(meta.experiment, lambda _: "")(folder).rstrip(), ""]
-            body += [f"![{n}](../results/{n}/{p.name})" for p in sorted(folder.glob("*.png"))] + [""]
+            figures = [f"![{n}](../results/{n}/{p.name})" for p in sorted(folder.glob("*.png"))]
+            body += figures + [""] * bool(figures)
         sections += body
     tried = ROOT / "docs" / "not_adopted.md"
     lines += [""] + sections
