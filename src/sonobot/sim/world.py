@@ -130,7 +130,7 @@ class WorldConfig:
     episode in the steps whose contact points change."""
 
     def __post_init__(self) -> None:
-        if self.table_stiffness is not None and not (isinstance(self.table_stiffness, (int, float)) and math.isfinite(self.table_stiffness) and 0.0 < self.table_stiffness <= 1e4):
+        if not (isinstance(self.table_stiffness, (int, float)) and math.isfinite(self.table_stiffness) and 0.0 < self.table_stiffness <= 1e4):
             raise ValueError(f"WorldConfig.table_stiffness must be in (0, 10000] N/mm, got {self.table_stiffness!r}")
         if not (isinstance(self.table_damping, (int, float)) and math.isfinite(self.table_damping) and 0.0 <= self.table_damping <= 1e5):
             raise ValueError(f"WorldConfig.table_damping must be in [0, 100000] N·s/m, got {self.table_damping!r}")
@@ -278,8 +278,7 @@ class World:
         vis = c.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=(0.55, 0.42, 0.32, 1))  # World._table_rgba
         self.bodies["table"] = table = c.createMultiBody(0, col, vis, basePosition=(0.2, 0.0, -half[2]))
         cfg = self.config
-        if cfg.table_stiffness is not None:
-            c.changeDynamics(table, -1, contactStiffness=1000.0 * cfg.table_stiffness, contactDamping=cfg.table_damping)
+        c.changeDynamics(table, -1, contactStiffness=1000.0 * cfg.table_stiffness, contactDamping=cfg.table_damping)
         floor_vis = c.createVisualShape(p.GEOM_BOX, halfExtents=(3, 3, 0.01), rgbaColor=(0.32, 0.34, 0.38, 1))
         self.bodies["floor"] = c.createMultiBody(0, -1, floor_vis, basePosition=(0, 0, -0.75))
 
