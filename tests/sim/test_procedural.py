@@ -8,7 +8,8 @@ import sonobot.env  # noqa: F401
 from sonobot.baselines.scripted import PrivilegedController
 from sonobot.evaluation import run_episode
 from sonobot.sim.phantoms import PhantomSpec
-from sonobot.sim.procedural import BASE_SIZE, CURVED_HEIGHT, SEED_RANGES, SHAPES, SIZE_SCALE, face_relief, procedural_phantom
+from sonobot.sim.procedural import (BASE_SIZE, CURVED_HEIGHT, FACE_REACH, SEED_RANGES, SHAPES, SIZE_SCALE, face_on_one_part, face_relief,
+                                   procedural_phantom)
 from sonobot.sim.world import World, WorldConfig
 from sonobot.ultrasound import UltrasoundConfig, UltrasoundSimulator
 from sonobot.ultrasound.simulator import FIRST_REGION_LABEL, LABEL_BACKGROUND, probe_pose_on_surface
@@ -58,6 +59,23 @@ def test_training_and_heldout_draws_never_meet():
             assert drawn <= set(seeds) and len(drawn) == 12
         finally:
             w.close()
+
+
+def test_a_bumpy_lesion_lies_where_the_face_holds_on_one_part_of_the_solid():
+    spec = SPECS["bumpy"]
+    parts = spec.convex_parts()
+    assert len(parts) == 1 + len(spec.bumps)
+    for pts, (cx, cy, rx, ry) in zip(parts[1:], spec.bump_rings()):  # no bump hull reaches past where its bump leaves the top
+        assert np.all(((pts[:, 0] - cx) / rx) ** 2 + ((pts[:, 1] - cy) / ry) ** 2 <= 1 + 1e-6)
+        assert pts[:, 2].min() == 0.0 and pts[:, 2].max() <= spec.surface_height(cx, cy) + 1e-9
+    for seed in range(HELDOUT.start, HELDOUT.start + 60):
+        drawn = procedural_phantom(seed)
+        if drawn.shape == "bumpy":
+            assert face_on_one_part(drawn, *drawn.target_center[:2]), drawn.name
+    one = PhantomSpec(name="b", shape="bumpy", size=(0.14, 0.11, 0.04), bumps=((0, 0, 0.03, 0.05, 0.05, 0.015),))  # its ring: 37 mm
+    assert np.allclose(one.bump_rings(), [(0, 0, 0.05 * np.sqrt(5 / 9), 0.05 * np.sqrt(5 / 9))])
+    assert face_on_one_part(one, 0, 0) and face_on_one_part(one, 0.065, 0)  # on the bump, beside it
+    assert not face_on_one_part(one, 0.05 - FACE_REACH, 0)  # across its edge
 
 
 @pytest.mark.parametrize("shape", SHAPES)

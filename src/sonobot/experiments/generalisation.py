@@ -44,8 +44,8 @@ bound, episodes x the steps of one episode at the time limit (``imitation_steps_
 
 Every episode is cached as it ends in ``--cache-dir`` (one JSON per episode): an interrupted run
 resumes where it stopped. The cache is keyed by the policy's path and the digest of its files,
-by the env options of the condition, and by the versions of the motion model and of what the
-env's sensors give the acting side; the privileged controller's episodes by the options alone (and,
+by the env options of the condition, and by the versions of the motion model, of the procedural
+phantoms' draw and of what the env's sensors give the acting side; the privileged controller's episodes by the options alone (and,
 with pushes, by :data:`sonobot.baselines.scripted.PUSH_RESPONSE_VERSION`), so that two policies
 trained on the same options share them. ``--workers N`` runs whole conditions
 of both methods as Ray tasks (:mod:`sonobot.distributed`).
@@ -217,6 +217,7 @@ def run(args) -> int:
     from sonobot.env.scan_env import SENSING_VERSION, scan_config
     from sonobot.evaluation import EpisodeResult, summarize
     from sonobot.sim.motion import MOTION_VERSION
+    from sonobot.sim.procedural import VERSION as PROCEDURAL_VERSION
 
     cfg = config_from_args(args, Config)
     if cfg.episodes < 1:
@@ -235,7 +236,8 @@ def run(args) -> int:
             who = identity if method == "policy" else f"privileged-controller:{json.dumps(asdict(controller_of(condition)), sort_keys=True)}"
             if method == "privileged" and options.get("interference") in ("push", "both"):
                 who += f":push{PUSH_RESPONSE_VERSION}"
-            key = json.dumps({"who": who, "options": acting[method], "sensing": SENSING_VERSION, "motion": MOTION_VERSION}, sort_keys=True)
+            key = json.dumps({"who": who, "options": acting[method], "sensing": SENSING_VERSION, "motion": MOTION_VERSION,
+                              "procedural": PROCEDURAL_VERSION}, sort_keys=True)
             folder = cache / f"{method}__{condition}__{hashlib.sha1(key.encode()).hexdigest()[:10]}"
             folder.mkdir(parents=True, exist_ok=True)
             (folder / "key.json").write_text(key)

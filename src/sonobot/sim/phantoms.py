@@ -32,6 +32,9 @@ the procedural phantoms' (:mod:`sonobot.sim.procedural`)."""
 MESH_GRID = 41
 """Vertices per side of the grid a mesh shape's surface is sampled on (a cell of about 5 mm on the
 largest procedural phantom: the mesh lies within 0.05 mm of the analytic surface the US image uses)."""
+CAP_FOOT = 0.0005
+"""Height (m) above the box's top under which a bump's cap points are left out of its hull (its
+ring at the top stands for them): nearly coplanar facets there break the hull's shrinking."""
 TIER_FRACTION = (0.55, 0.6, 0.6)
 """For "tiered": the plateau's share of the footprint (x, y) and the lower tier's share of the height."""
 REGION_SHAPES: tuple[str, ...] = ("ellipsoid", "box", "cylinder_x", "cylinder_y")
@@ -250,18 +253,31 @@ class PhantomSpec:
         out = np.where(inside, z, -np.inf)
         return float(out) if out.ndim == 0 else out
 
+    def bump_rings(self) -> list[tuple[float, float, float, float]]:
+        """Where each bump of a bumpy shape meets the box's top: the ellipses (cx, cy, rx, ry) in
+        metres, phantom frame (empty for the other shapes)."""
+        h = self.size[2]
+        return [(cx, cy, ax * s, ay * s) for cx, cy, cz, ax, ay, az in self.bumps
+                for s in [math.sqrt(max(1.0 - ((h - cz) / az) ** 2, 0.0))]]
+
     def convex_parts(self, n: int = MESH_GRID) -> list[np.ndarray]:
         """A mesh shape's solid as convex parts, each given by points (N, 3) in metres, phantom
         frame, whose hull it is: the ellipsoid's and the cylinder's one (its surface_mesh's
-        vertices), the bumpy shape's box and each bump above the table."""
+        vertices); the bumpy shape's box and each bump as its cap above the box's top on a
+        vertical prism down to the table (its :meth:`bump_rings` ellipse). Bullet resolves a
+        penetration of a hull along the shortest way out: a bump buried wider than its ring
+        pushed a face pressed beside it sideways (2 of 3 contacts, the vertical stiffness a third
+        and the probe 20 mm deep at 12 N); the prism's walls rise where the surface does."""
         if self.shape != "bumpy":
             return [self.surface_mesh(n)[0]]
         sx, sy, h = self.size
         parts = [np.array([(i * sx / 2, j * sy / 2, k) for i in (-1, 1) for j in (-1, 1) for k in (0.0, h)])]
         u, v = np.meshgrid(np.linspace(0, 2 * np.pi, n), np.linspace(0, np.pi / 2, n // 2), indexing="ij")
-        for cx, cy, cz, ax, ay, az in self.bumps:
+        ring = np.linspace(0, 2 * np.pi, n, endpoint=False)
+        for (cx, cy, cz, ax, ay, az), (_, _, rx, ry) in zip(self.bumps, self.bump_rings()):
             pts = np.stack([cx + ax * np.cos(u) * np.cos(v), cy + ay * np.sin(u) * np.cos(v), cz + az * np.sin(v)], -1).reshape(-1, 3)
-            parts.append(np.unique(np.round(np.concatenate([pts[pts[:, 2] > 0], [[cx, cy, max(cz, 0.0)]]]), 9), axis=0))
+            walls = [np.stack([cx + rx * np.cos(ring), cy + ry * np.sin(ring), np.full(n, z)], -1) for z in (0.0, h)]
+            parts.append(np.unique(np.round(np.concatenate([pts[pts[:, 2] > h + CAP_FOOT], *walls]), 9), axis=0))
         return parts
 
     def surface_mesh(self, n: int = MESH_GRID) -> tuple[np.ndarray, np.ndarray]:

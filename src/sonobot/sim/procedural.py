@@ -5,7 +5,8 @@ outer shape one of box, ellipsoid, cylinder and a bumpy top (a box with smooth e
 rising through it; :data:`SHAPES`), each extent :data:`BASE_SIZE` scaled by a factor in
 :data:`SIZE_SCALE` (±40%; the curved shapes no taller than :data:`CURVED_HEIGHT` of their half
 width), one lesion of drawn radius, lateral position (where the surface under the probe face is
-gentle enough to image, :data:`FACE_RELIEF`) and depth below the surface (:data:`LESION_DEPTH`), hypo- or hyperechoic, and the nominal stiffness,
+gentle enough to image, :data:`FACE_RELIEF`, and on a bumpy top where it holds on one part
+of the solid, :func:`face_on_one_part`) and depth below the surface (:data:`LESION_DEPTH`), hypo- or hyperechoic, and the nominal stiffness,
 friction and colour. The same seed gives the same phantom, on any machine.
 
 The seeds fall in two ranges that never meet (:data:`SEED_RANGES`): ``"procedural"`` draws
@@ -57,16 +58,25 @@ BUMPS = (2, 4)
 """Range of the number of ellipsoidal bumps (inclusive) of a bumpy top."""
 BUMP_RISE = (0.003, 0.01)
 """Range (m) of how high a bump rises above the box's top."""
-BUMP_AXES = (0.2, 0.4)
+BUMP_AXES = (0.15, 0.3)
 """Range of a bump's semi-axes in x and y as a share of the footprint's extents."""
 BUMP_DEPTH = (1.5, 3.0)
 """Range of a bump's z semi-axis as a multiple of its rise: the larger, the steeper it leaves the top."""
+BUMP_CLEARANCE = 0.004
+"""Margin (m) on FACE_REACH of the disc that a lesion position's face must hold on one part of a
+bumpy phantom's solid: the disc lies inside or outside each bump's ring, never across it
+(:func:`face_on_one_part`)."""
+BUMP_TRIES = 32
+"""Draws of a bumpy phantom's bumps until one leaves a lesion position (the last draw otherwise)."""
 STIFFNESS = (1.5, 6.0)
 """Range (N/mm) of the nominal stiffness (the paper's soft phantoms: about 1-6)."""
 FRICTION = (0.05, 0.12)
 """Range of the nominal friction coefficient (couplant on gel)."""
 COLOR_LOW, COLOR_HIGH = (0.75, 0.6, 0.55), (0.95, 0.82, 0.75)
 """Range of the RGB colour (the built-ins' skin tones)."""
+VERSION = 2
+"""Version of the draw: a seed's phantom changes with it (2: bumps no wider than 0.3 of the extents,
+their hulls no wider than where they meet the top, lesions where the face holds on one part)."""
 STREAM = 45
 """Entropy mixed into every seed's generator, apart from every other stream of the project."""
 SEED_RANGES: dict[str, range] = {"procedural": range(0, 1_000_000), "procedural_heldout": range(1_000_000, 2_000_000)}
@@ -86,25 +96,23 @@ def procedural_phantom(seed: int) -> PhantomSpec:
     sx, sy, h = (float(b * rng.uniform(*SIZE_SCALE)) for b in BASE_SIZE)
     if shape in ("ellipsoid", "cylinder"):
         h = min(h, CURVED_HEIGHT * min(sx, sy) / 2)
-    bumps: tuple = ()
-    if shape == "bumpy":
-        rows = []
-        for _ in range(int(rng.integers(BUMPS[0], BUMPS[1] + 1))):
-            ax, ay = (float(rng.uniform(*BUMP_AXES) * s) for s in (sx, sy))
-            cx, cy = float(rng.uniform(-1, 1) * (sx / 2 - ax)), float(rng.uniform(-1, 1) * (sy / 2 - ay))
-            rise = float(rng.uniform(*BUMP_RISE))
-            az = float(rng.uniform(*BUMP_DEPTH) * rise)
-            rows.append((cx, cy, h + rise - az, ax, ay, az))
-        bumps = tuple(rows)
+    def draw_bumps() -> tuple:
+        return tuple(_bump(rng, sx, sy, h) for _ in range(int(rng.integers(BUMPS[0], BUMPS[1] + 1)))) if shape == "bumpy" else ()
+
+    bumps = draw_bumps()
     size = (sx, sy, h)
     r = float(rng.uniform(*LESION_RADIUS))
     stiffness, friction = float(rng.uniform(*STIFFNESS)), float(rng.uniform(*FRICTION))
     color = (*(float(v) for v in rng.uniform(COLOR_LOW, COLOR_HIGH)), 1.0)
     echo = None if rng.random() < 0.6 else float(rng.uniform(1.8, 2.4))  # hypoechoic (the kind's default) or bright
-    draft = PhantomSpec(name=f"procedural{int(seed)}", shape=shape, size=size, bumps=bumps)
-    tries = rng.uniform(-LESION_SPREAD, LESION_SPREAD, (LESION_TRIES, 2)) * (sx / 2, sy / 2)
-    relief = np.array([face_relief(draft, x, y) for x, y in tries])
-    ok = np.flatnonzero(relief <= FACE_RELIEF)
+    for attempt in range(BUMP_TRIES if shape == "bumpy" else 1):
+        bumps = draw_bumps() if attempt else bumps
+        draft = PhantomSpec(name=f"procedural{int(seed)}", shape=shape, size=size, bumps=bumps)
+        tries = rng.uniform(-LESION_SPREAD, LESION_SPREAD, (LESION_TRIES, 2)) * (sx / 2, sy / 2)
+        relief = np.array([face_relief(draft, x, y) if face_on_one_part(draft, x, y) else math.inf for x, y in tries])
+        ok = np.flatnonzero(relief <= FACE_RELIEF)
+        if ok.size:
+            break
     x, y = (float(v) for v in tries[ok[0] if ok.size else int(np.argmin(relief))])
     top = float(draft.surface_height(x, y))
     clear = 0.7 * r + 0.004  # the lesion's z semi-axis and 4 mm to the surface and to the table
@@ -112,6 +120,30 @@ def procedural_phantom(seed: int) -> PhantomSpec:
     lesion = TissueRegion("lesion", "ellipsoid", (x, y, top - depth), (r, 0.8 * r, 0.7 * r), echo)
     return PhantomSpec(name=draft.name, shape=shape, size=size, stiffness=stiffness, friction=friction, color=color,
                        regions=(lesion,), bumps=bumps)
+
+
+def _bump(rng: np.random.Generator, sx: float, sy: float, h: float) -> tuple[float, ...]:
+    """One bump (cx, cy, cz, ax, ay, az) of a bumpy top of extents sx, sy and height h."""
+    ax, ay = (float(rng.uniform(*BUMP_AXES) * s) for s in (sx, sy))
+    cx, cy = float(rng.uniform(-1, 1) * (sx / 2 - ax)), float(rng.uniform(-1, 1) * (sy / 2 - ay))
+    rise = float(rng.uniform(*BUMP_RISE))
+    az = float(rng.uniform(*BUMP_DEPTH) * rise)
+    return (cx, cy, h + rise - az, ax, ay, az)
+
+
+def face_on_one_part(spec: PhantomSpec, x: float, y: float) -> bool:
+    """Whether the disc of radius FACE_REACH + BUMP_CLEARANCE at (x, y) (m, phantom frame) lies
+    inside or outside each bump ring of `spec` (:meth:`~sonobot.sim.phantoms.PhantomSpec.bump_rings`),
+    never across one: pressed there, the face meets each part of the solid from above only."""
+    radius = FACE_REACH + BUMP_CLEARANCE
+    a = np.linspace(0, 2 * np.pi, 48, endpoint=False)
+    disc = np.stack([x + radius * np.cos(a), y + radius * np.sin(a)])
+    for cx, cy, rx, ry in spec.bump_rings():
+        inside = ((disc[0] - cx) / rx) ** 2 + ((disc[1] - cy) / ry) ** 2 <= 1
+        ring_in_disc = np.hypot(cx + rx * np.cos(a) - x, cy + ry * np.sin(a) - y) <= radius
+        if not inside.all() and (inside.any() or ring_in_disc.any()):
+            return False
+    return True
 
 
 def face_relief(spec: PhantomSpec, x: float, y: float) -> float:
