@@ -435,13 +435,28 @@ def table_generalisation(folder: Path) -> str:
             f"{s['seed']}.\n\n" + markdown_table(s))
 
 
+def table_finetune(folder: Path) -> str:
+    s = _load(folder, "finetune.json")
+    if s is None:
+        return ""
+    w, t = s["warm_start"], s["target"]
+    rows = [["imitation warm start (0 PPO steps)", _pct(w["final"]["success_rate"]), _num(w["final"]["efficiency_mean"], ".3f"),
+             f"{_num(w['final']['force_mean'])} ± {_num(w['final']['force_std'])}", ""]]
+    rows += [[f"PPO fine-tune, seed {r['seed']} ({r['ppo_steps']} PPO steps)", _pct(r["final"]["success_rate"]), _num(r["final"]["efficiency_mean"], ".3f"),
+              f"{_num(r['final']['force_mean'])} ± {_num(r['final']['force_std'])}", _pct(max(c["success_rate"] for c in r["curve"][1:]) if r["curve"][1:] else None)]
+             for r in s["runs"]]
+    return (f"The policy alone on {s['final_episodes']} held-out episodes from seed {s['eval_seed']} (the curve: {s['eval_episodes']} every evaluation). "
+            f"Target (mean over seeds >= warm start + 1 s.e. = {_pct(t['needed_success'])}, efficiency not lower): "
+            f"{'met' if t['met'] else 'not met'}.\n\n" + _table(["policy", "success", "efficiency", "force while imaging (N)", "best on the curve"], rows))
+
+
 def table_us_gallery(folder: Path) -> str:
     return "Images only: `us_gallery.png`.\n" if (folder / "us_gallery.png").exists() else ""
 
 
 TABLES = {"force-tracking": table_force_tracking, "scripted": table_scripted, "robustness": table_robustness, "pipelines": table_pipelines,
           "f2d-vs-d2f": table_f2d_vs_d2f, "breathing": table_breathing, "spine": table_spine, "us-gallery": table_us_gallery,
-          "sr-offset": table_sr_offset, "generalisation": table_generalisation}
+          "sr-offset": table_sr_offset, "generalisation": table_generalisation, "finetune": table_finetune}
 """experiment -> the Markdown table of its results folder (empty if it has no results)."""
 
 
