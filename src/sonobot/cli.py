@@ -48,7 +48,7 @@ EXPERIMENTS: dict[str, str] = {
     "spine": "sonobot.experiments.spine",
     "sr-offset": "sonobot.experiments.sr_offset",
     "generalisation": "sonobot.experiments.generalisation",
-    "finetune": "sonobot.experiments.finetune",
+    "ppo-runs": "sonobot.experiments.ppo_runs",
 }
 
 

@@ -435,19 +435,26 @@ def table_generalisation(folder: Path) -> str:
             f"{s['seed']}.\n\n" + markdown_table(s))
 
 
-def table_finetune(folder: Path) -> str:
-    s = _load(folder, "finetune.json")
+def table_ppo_runs(folder: Path) -> str:
+    s = _load(folder, "ppo_runs.json")
     if s is None:
         return ""
     w, t = s["warm_start"], s["target"]
-    rows = [["imitation warm start (0 PPO steps)", _pct(w["final"]["success_rate"]), _num(w["final"]["efficiency_mean"], ".3f"),
-             f"{_num(w['final']['force_mean'])} ± {_num(w['final']['force_std'])}", ""]]
-    rows += [[f"PPO fine-tune, seed {r['seed']} ({r['ppo_steps']} PPO steps)", _pct(r["final"]["success_rate"]), _num(r["final"]["efficiency_mean"], ".3f"),
-              f"{_num(r['final']['force_mean'])} ± {_num(r['final']['force_std'])}", _pct(max(c["success_rate"] for c in r["curve"][1:]) if r["curve"][1:] else None)]
-             for r in s["runs"]]
-    return (f"The policy alone on {s['final_episodes']} held-out episodes from seed {s['eval_seed']} (the curve: {s['eval_episodes']} every evaluation). "
-            f"Target (mean over seeds >= warm start + 1 s.e. = {_pct(t['needed_success'])}, efficiency not lower): "
-            f"{'met' if t['met'] else 'not met'}.\n\n" + _table(["policy", "success", "efficiency", "force while imaging (N)", "best on the curve"], rows))
+
+    def row(name: str, f: dict, best=None) -> list:
+        return [name, _pct(f["success_rate"]), _num(f["efficiency_mean"], ".3f"), f"{_num(f['force_mean'])} ± {_num(f['force_std'])}", _pct(best)]
+
+    rows = [row("imitation warm start (0 PPO steps)", w["final"])] if w else []
+    rows += [row(f"seed {r['seed']} ({r['ppo_steps']} PPO steps)", r["final"],
+                 max((c["success_rate"] for c in r["curve"] if c["step"] > 0), default=None)) for r in s["runs"]]
+    m = s["final"]
+    rows.append([f"mean of {len(s['runs'])} seeds (min-max)", f"{_pct(m['success_rate']['mean'])} ({_pct(m['success_rate']['min'])}-{_pct(m['success_rate']['max'])})",
+                 _num(m["efficiency_mean"]["mean"], ".3f"), _num(m["force_mean"]["mean"]), ""])
+    target = (f" Target (mean over seeds >= warm start + 1 s.e. = {_pct(t['needed_success'])}, efficiency not lower): "
+              f"{'met' if t['met'] else 'not met'}." if t else "")
+    return (f"The {s['pipeline']} pipeline, {s['acts']}, on {s['final_episodes']} held-out episodes from seed {s['eval_seed']} "
+            f"(the curve: {s['eval_episodes']} every evaluation).{target}\n\n"
+            + _table(["policy", "success", "efficiency", "force while imaging (N)", "best on the curve"], rows))
 
 
 def table_us_gallery(folder: Path) -> str:
@@ -456,7 +463,7 @@ def table_us_gallery(folder: Path) -> str:
 
 TABLES = {"force-tracking": table_force_tracking, "scripted": table_scripted, "robustness": table_robustness, "pipelines": table_pipelines,
           "f2d-vs-d2f": table_f2d_vs_d2f, "breathing": table_breathing, "spine": table_spine, "us-gallery": table_us_gallery,
-          "sr-offset": table_sr_offset, "generalisation": table_generalisation, "finetune": table_finetune}
+          "sr-offset": table_sr_offset, "generalisation": table_generalisation, "ppo-runs": table_ppo_runs}
 """experiment -> the Markdown table of its results folder (empty if it has no results)."""
 
 
