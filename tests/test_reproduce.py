@@ -13,7 +13,7 @@ from sonobot import reproduce as rp
 from sonobot.cli import main
 
 NAMES = rp.names()
-LEARNING = {n for n in NAMES if rp.read(rp.config_path(n))[0].experiment in ("pipelines", "f2d-vs-d2f", "ppo-runs")}
+LEARNING = {n for n in NAMES if rp.read(rp.config_path(n))[0].experiment in ("pipelines", "f2d-vs-d2f", "ppo-runs", "engines")}
 """Configs that train by PPO: even their --quick trains and evaluates a policy (expensive)."""
 SLOW = LEARNING | {"spine", "sr_offset"}
 """Also slow: the spine's episodes of the policy alone run to their time limit (it does not image the spine), and

@@ -49,6 +49,7 @@ EXPERIMENTS: dict[str, str] = {
     "sr-offset": "sonobot.experiments.sr_offset",
     "generalisation": "sonobot.experiments.generalisation",
     "ppo-runs": "sonobot.experiments.ppo_runs",
+    "engines": "sonobot.experiments.engines",
 }
 
 

@@ -457,13 +457,30 @@ def table_ppo_runs(folder: Path) -> str:
             + _table(["policy", "success", "efficiency", "force while imaging (N)", "best on the curve"], rows))
 
 
+def table_engines(folder: Path) -> str:
+    s = _load(folder, "engines.json")
+    if s is None:
+        return ""
+    a = s["agree"]
+    rows = [[e, _spread(a["final_success"][e], _pct), _spread(a["last_reward"][e], lambda v: _num(v, ".1f")),
+             _num(s[e]["wall_s"], ".0f")] for e in ("sb3", "rllib")]
+    return (f"{len(s['sb3']['runs'])} seeds of {s['sb3']['runs'][0]['ppo_steps']} PPO steps per engine, the policy alone on "
+            f"{s['sb3']['final_episodes']} held-out episodes from seed {s['sb3']['eval_seed']}. Within the seeds' spread: "
+            f"{a['within_spread']} (final success ranges overlap: {a['final_success']['overlap']}; last-bin reward: "
+            f"{a['last_reward']['overlap']}).\n\n" + _table(["engine", "final success, mean (min-max)", "training reward, last bin", "wall s"], rows))
+
+
+def _spread(values: list, fmt) -> str:
+    return "—" if not values else f"{fmt(sum(values) / len(values))} ({fmt(min(values))}-{fmt(max(values))})"
+
+
 def table_us_gallery(folder: Path) -> str:
     return "Images only: `us_gallery.png`.\n" if (folder / "us_gallery.png").exists() else ""
 
 
 TABLES = {"force-tracking": table_force_tracking, "scripted": table_scripted, "robustness": table_robustness, "pipelines": table_pipelines,
           "f2d-vs-d2f": table_f2d_vs_d2f, "breathing": table_breathing, "spine": table_spine, "us-gallery": table_us_gallery,
-          "sr-offset": table_sr_offset, "generalisation": table_generalisation, "ppo-runs": table_ppo_runs}
+          "sr-offset": table_sr_offset, "generalisation": table_generalisation, "ppo-runs": table_ppo_runs, "engines": table_engines}
 """experiment -> the Markdown table of its results folder (empty if it has no results)."""
 
 

@@ -31,6 +31,7 @@ import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 
@@ -54,11 +55,15 @@ class Config:
     steps: int = 204_800
     """PPO steps per run."""
     envs: int = 2
-    """Environment processes per run."""
+    """Environment processes per run (SB3; RLlib: env_runners)."""
+    engine: Literal["sb3", "rllib"] = "sb3"
+    """PPO's engine (``sonobot train --engine``); an RLlib run cannot resume: an unfinished one is refused."""
+    env_runners: int = 2
+    """RLlib: sampling processes, one env each."""
     checkpoint_every: int = 8192
     """Checkpoint period (steps): what an interruption can lose."""
     eval_every: int = 16_384
-    """PPO steps between two held-out evaluations of a run."""
+    """PPO steps between two held-out evaluations of a run (0: none during training; RLlib runs have none)."""
     eval_episodes: int = 40
     """Episodes of each held-out evaluation of the curve."""
     eval_seed: int = 70_000
@@ -111,6 +116,24 @@ def evaluated(policy_path: str, env_options: dict, episodes: int, seed: int, cac
     return summary
 
 
+def _finished(cfg: Config, run_dir: Path) -> Path | None:
+    """The last checkpoint of the run in `run_dir` if it reached cfg.steps."""
+    from sonobot.agents.train import latest_checkpoint
+
+    last = latest_checkpoint(run_dir)
+    return last if last is not None and json.loads((last / "run.json").read_text())["timesteps"] >= cfg.steps else None
+
+
+def refuse_unfinished_rllib(cfg: Config) -> None:
+    """ValueError naming the first run folder of an RLlib study that holds an unfinished run (RLlib runs cannot resume)."""
+    if cfg.engine != "rllib":
+        return
+    for seed in cfg.seeds:
+        run_dir = Path(cfg.run_dirs) / f"{cfg.name}_s{seed}"
+        if run_dir.exists() and _finished(cfg, run_dir) is None:
+            raise ValueError(f"{run_dir} holds an unfinished RLlib run, which cannot resume: move it away to run it again")
+
+
 def train_run(cfg: Config, seed: int, sr: str | None) -> Path:
     """Train, resume or skip the run of `seed` (from the SR checkpoint `sr` if not None); its last checkpoint."""
     import argparse
@@ -118,12 +141,15 @@ def train_run(cfg: Config, seed: int, sr: str | None) -> Path:
     from sonobot.agents import train as T
 
     run_dir = Path(cfg.run_dirs) / f"{cfg.name}_s{seed}"
-    last = T.latest_checkpoint(run_dir)
-    if last is not None and json.loads((last / "run.json").read_text())["timesteps"] >= cfg.steps:
+    last = _finished(cfg, run_dir)
+    if last is not None:
         return last
-    argv = ["--run-dir", str(run_dir), "--seed", str(seed), "--steps", str(cfg.steps), "--envs", str(cfg.envs),
-            "--checkpoint-every", str(cfg.checkpoint_every), "--eval-every", str(cfg.eval_every),
-            "--eval-episodes", str(cfg.eval_episodes), "--eval-seed", str(cfg.eval_seed)]
+    argv = ["--run-dir", str(run_dir), "--seed", str(seed), "--steps", str(cfg.steps), "--checkpoint-every", str(cfg.checkpoint_every)]
+    if cfg.engine == "rllib":
+        argv += ["--engine", "rllib", "--env-runners", str(cfg.env_runners), "--envs-per-env-runner", "1"]
+    else:
+        argv += ["--envs", str(cfg.envs), "--eval-every", str(cfg.eval_every), "--eval-episodes", str(cfg.eval_episodes),
+                 "--eval-seed", str(cfg.eval_seed)]
     if T.can_resume(run_dir):
         argv.append("--resume")
     else:
@@ -144,11 +170,22 @@ def curve(run_dir: Path, warm: dict | None) -> list[dict]:
 
 
 def training_curve(run_dir: Path, steps: int, bins: int) -> dict:
-    """Mean episode reward and success of the training rollouts ending in each of `bins` bins of PPO steps."""
+    """Mean episode reward and success of the training rollouts ending in each of `bins` bins of PPO steps
+    (an RLlib run: the mean of its iterations' ``episode_return_mean``, success unknown)."""
+    import csv
+
     from sonobot.experiments.learning import learning_curve
 
     edges = np.linspace(0, steps, bins + 1)
-    c = learning_curve(run_dir, edges)
+    if (run_dir / "rllib.json").exists():
+        rows = [r for r in csv.DictReader((run_dir / "progress.csv").open()) if r["episode_return_mean"]]
+        t = np.array([float(r["timesteps"]) for r in rows])
+        v = np.array([float(r["episode_return_mean"]) for r in rows])
+        idx = np.digitize(t, edges[1:-1]) if t.size else np.array([], dtype=int)
+        c = {"episode_reward": np.array([v[idx == i].mean() if np.any(idx == i) else np.nan for i in range(bins)]),
+             "success": np.full(bins, np.nan)}
+    else:
+        c = learning_curve(run_dir, edges)
     return {"step": ((edges[:-1] + edges[1:]) / 2).tolist(),
             **{k: [None if np.isnan(v) else round(float(v), 4) for v in c[k]] for k in ("episode_reward", "success")}}
 
@@ -208,14 +245,15 @@ def plot(out: dict, path: Path, title: str) -> None:
     plt.close(fig)
 
 
-def run(args) -> int:
+def study(cfg: Config) -> dict:
+    """Train, resume or skip every run of `cfg`, evaluate, and return what the JSON holds."""
     from sonobot import config as cf
     from sonobot.agents.config import TrainConfig
     from sonobot.agents.pipelines import needs_sr
 
-    cfg = config_from_args(args, Config)
-    if not cfg.seeds or min(cfg.steps, cfg.eval_episodes, cfg.final_episodes, cfg.eval_every, cfg.curve_bins) < 1:
-        raise ValueError("seeds must name at least one; steps, eval_every, eval_episodes, final_episodes and curve_bins must be >= 1")
+    if not cfg.seeds or min(cfg.steps, cfg.eval_episodes, cfg.final_episodes, cfg.curve_bins, cfg.env_runners) < 1 or cfg.eval_every < 0:
+        raise ValueError("seeds must name at least one; steps, eval_episodes, final_episodes, curve_bins and env_runners must be >= 1, "
+                         "eval_every >= 0")
     path = train_config_path(cfg.train_config)
     data = cf.merge(cf.read_toml(path), cf.nest({k: cf.parse_value(v) for k, v in (cf.split_assignment(a) for a in cfg.sets)}))
     sr = None
@@ -230,6 +268,7 @@ def run(args) -> int:
         base = cf.from_dict(TrainConfig, data)
     except ValueError as exc:
         raise ValueError(f"{path}: {exc}") from None
+    refuse_unfinished_rllib(cfg)
     t0 = time.perf_counter()
     root = Path(cfg.run_dirs)
     options, warm = base.env_kwargs(0), None
@@ -251,11 +290,18 @@ def run(args) -> int:
            "target": warm and verdict(warm["final"], finals), "eval_seed": cfg.eval_seed, "eval_episodes": cfg.eval_episodes,
            "final_episodes": cfg.final_episodes, "train_config": cfg.train_config, "sets": list(cfg.sets), "pipeline": base.pipeline,
            "acts": "the policy alone (no assists)" + (": the imitation warm start, then PPO from it" if warm else ": PPO from scratch"),
-           "machine": machine(), "wall_s": round(time.perf_counter() - t0, 1)}
+           "engine": cfg.engine, "machine": machine(), "wall_s": round(time.perf_counter() - t0, 1)}
+    return out
+
+
+def run(args) -> int:
+    cfg = config_from_args(args, Config)
+    out = study(cfg)
+    warm = out["warm_start"]
     write_json(cfg.json, out)
-    plot(out, Path(cfg.json).with_suffix(".png"), "PPO from the imitation warm start" if warm else f"PPO from scratch ({base.pipeline})")
+    plot(out, Path(cfg.json).with_suffix(".png"), "PPO from the imitation warm start" if warm else f"PPO from scratch ({out['pipeline']})")
     s = out["final"]["success_rate"]
-    line = f"after PPO (mean of {len(runs)} seeds) success {s['mean']} (min {s['min']}, max {s['max']})"
+    line = f"after PPO (mean of {len(out['runs'])} seeds) success {s['mean']} (min {s['min']}, max {s['max']})"
     if warm:
         t = out["target"]
         line = (f"warm start {t['warm_start_success']} / {t['warm_start_efficiency']}; {line}, efficiency {t['final_efficiency_mean']}; "
