@@ -11,7 +11,8 @@ Each reported figure or table has a file ``configs/NAME.toml``: the settings of 
 - ``quick``: the settings that ``--quick`` replaces (a tiny budget, for tests and smoke runs);
 - ``[[reproduce.before]]`` (optional): ``sonobot`` commands to run first (e.g. building a policy),
   each with what it ``makes`` (skipped when that exists) and optionally its ``quick`` arguments;
-  ``{runs}`` stands for the config's runs folder, runs/NAME/ (runs/NAME-quick/ with ``--quick``).
+  ``{runs}`` stands for the config's runs folder, runs/NAME/ (runs/NAME-quick/ with ``--quick``), ``{repo}``
+  for the repository (its configs/ and src/, from any working directory).
 
 It writes ``results/NAME/``: the experiment's JSON, CSV and PNG, ``config.toml`` (the settings
 it ran with: ``sonobot experiment EXPERIMENT --config results/NAME/config.toml`` runs it again),
@@ -162,9 +163,9 @@ def runs_folder(meta: Reproduction, stem: str, quick: bool, runs: Path) -> Path:
 
 
 def _runs(value, folder: Path):
-    """`value` with ``{runs}`` replaced by `folder` (in strings and lists of strings)."""
+    """`value` with ``{runs}`` replaced by `folder` and ``{repo}`` by the repository (in strings and lists of strings)."""
     if isinstance(value, str):
-        return value.replace("{runs}", str(folder))
+        return value.replace("{runs}", str(folder)).replace("{repo}", str(ROOT))
     if isinstance(value, list):
         return [_runs(v, folder) for v in value]
     return value
