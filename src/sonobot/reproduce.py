@@ -417,10 +417,16 @@ def table_sr_offset(folder: Path) -> str:
     rows = []
     for r in s["results"]:
         yaw = r.get("yaw_probe") or {}
-        rows.append([r["checkpoint"], _num(r["state_256"]["rmse_mm"]), _num(r["image_latent"]["rmse_mm"]), _num(r["reward_latent"]["rmse_mm"]),
+        rows.append([_repo_relative(r["checkpoint"]), _num(r["state_256"]["rmse_mm"]), _num(r["image_latent"]["rmse_mm"]), _num(r["reward_latent"]["rmse_mm"]),
                      _num(r["val_offset_rms_mm"]), _num((yaw.get("state_256") or {}).get("rmse_deg")), r["val_frames"]])
     return (f"Held-out frames of {', '.join(s['data'])}.\n\n"
             + _table(["SR model", "offset RMSE from the state (mm)", "from S^I", "from S^R", "offsets RMS (mm)", "yaw RMSE (deg)", "frames"], rows))
+
+
+def _repo_relative(path: str) -> str:
+    """`path` from the repository's src/ on (a checkout's or a worktree's), else as given."""
+    head, sep, tail = str(path).rpartition("/src/")
+    return f"src/{tail}" if sep else str(path)
 
 
 def table_generalisation(folder: Path) -> str:
