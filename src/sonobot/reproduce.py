@@ -448,20 +448,21 @@ def table_ppo_runs(folder: Path) -> str:
         return ""
     w, t = s["warm_start"], s["target"]
 
-    def row(name: str, f: dict, best=None) -> list:
-        return [name, _pct(f["success_rate"]), _num(f["efficiency_mean"], ".3f"), f"{_num(f['force_mean'])} ± {_num(f['force_std'])}", _pct(best)]
+    def row(name: str, f: dict, best=None, wall=None) -> list:
+        return [name, _pct(f["success_rate"]), _num(f["efficiency_mean"], ".3f"), f"{_num(f['force_mean'])} ± {_num(f['force_std'])}", _pct(best),
+                _num(wall and wall / 3600, ".1f")]
 
     rows = [row("imitation warm start (0 PPO steps)", w["final"])] if w else []
-    rows += [row(f"seed {r['seed']} ({r['ppo_steps']} PPO steps)", r["final"],
-                 max((c["success_rate"] for c in r["curve"] if c["step"] > 0), default=None)) for r in s["runs"]]
+    rows += [row(f"seed {r['seed']} ({r['ppo_steps']} PPO steps)", r["final"], max((c["success_rate"] for c in r["curve"] if c["step"] > 0), default=None),
+                 r.get("train_wall_s")) for r in s["runs"]]
     m = s["final"]
     rows.append([f"mean of {len(s['runs'])} seeds (min-max)", f"{_pct(m['success_rate']['mean'])} ({_pct(m['success_rate']['min'])}-{_pct(m['success_rate']['max'])})",
-                 _num(m["efficiency_mean"]["mean"], ".3f"), _num(m["force_mean"]["mean"]), ""])
+                 _num(m["efficiency_mean"]["mean"], ".3f"), _num(m["force_mean"]["mean"]), "", ""])
     target = (f" Target (mean over seeds >= warm start + 1 s.e. = {_pct(t['needed_success'])}, efficiency not lower): "
               f"{'met' if t['met'] else 'not met'}." if t else "")
     return (f"The {s['pipeline']} pipeline, {s['acts']}, on {s['final_episodes']} held-out episodes from seed {s['eval_seed']} "
             f"(the curve: {s['eval_episodes']} every evaluation).{target}\n\n"
-            + _table(["policy", "success", "efficiency", "force while imaging (N)", "best on the curve"], rows))
+            + _table(["policy", "success", "efficiency", "force while imaging (N)", "best on the curve", "training wall (h)"], rows))
 
 
 def table_engines(folder: Path) -> str:
@@ -514,27 +515,30 @@ def results_markdown(results: Path) -> str:
              f"and so is the long account of how each figure was reached, whose sections docstrings still cite by name",
              f"(\"Robustness\", \"The phantom's yaw\", ...): `git show {ARCHIVE_COMMIT}:docs/results.md`.", ""]
     lines += ["| config | figure or table | produced by | results |", "|---|---|---|---|"]
-    sections = []
+    sections, pending = [], []
     for n in names():
         meta, _ = read(config_path(n))
         folder = results / n
         manifest = _load(folder, "manifest.json")
         state = "none yet" if manifest is None else _budget(manifest) + f" ({_short(manifest['commit'])})"
         lines.append(f"| `{n}` | {meta.title} | {meta.produced_by} | {state} |")
+        if manifest is None:  # one line each, together at the end
+            pending.append(f"- `sonobot reproduce {n}` ({meta.experiment}): {meta.title}; produced by: **{meta.produced_by}**."
+                           + (f" Paper: {meta.paper}" if meta.paper else ""))
+            continue
         body = [f"## {meta.title}", "", f"- `sonobot reproduce {n}` ({meta.experiment}); produced by: **{meta.produced_by}**."]
         if meta.paper:
             body.append(f"- Paper: {meta.paper}")
-        if manifest is None:
-            body += ["- Ours: not run yet.", ""]
-        else:
-            body += [f"- Ours ({_budget(manifest)} budget, commit {_short(manifest['commit'])}, "
-                     f"seeds {json.dumps(manifest['seeds'])}, {manifest['wall_s']:.0f} s on {manifest['machine'].get('cpu')}):", ""]
-            body += [TABLES.get(meta.experiment, lambda _: "")(folder).rstrip(), ""]
-            figures = [f"![{n}](../results/{n}/{p.name})" for p in sorted(folder.glob("*.png"))]
-            body += figures + [""] * bool(figures)
+        body += [f"- Ours ({_budget(manifest)} budget, commit {_short(manifest['commit'])}, "
+                 f"seeds {json.dumps(manifest['seeds'])}, {manifest['wall_s']:.0f} s on {manifest['machine'].get('cpu')}):", ""]
+        body += [TABLES.get(meta.experiment, lambda _: "")(folder).rstrip(), ""]
+        figures = [f"![{n}](../results/{n}/{p.name})" for p in sorted(folder.glob("*.png"))]
+        body += figures + [""] * bool(figures)
         sections += body
     tried = ROOT / "docs" / "not_adopted.md"
     lines += [""] + sections
+    if pending:
+        lines += ["## Not run yet", ""] + pending + [""]
     if tried.exists():
         n = sum(line.startswith("- ") for line in tried.read_text().splitlines())
         lines += ["## Tried and not adopted", "", f"{n} attempts, one line each, with what they gave: [not_adopted.md](not_adopted.md).", ""]

@@ -282,7 +282,10 @@ def study(cfg: Config) -> dict:
         run_dir = last.parent.parent
         final = evaluated(str(last), {}, cfg.final_episodes, cfg.eval_seed, run_dir / f"eval_{last.name}_{cfg.eval_seed}_{cfg.final_episodes}.json")
         steps = json.loads((last / "run.json").read_text())["timesteps"]
-        runs.append({"seed": seed, "run_dir": str(run_dir), "ppo_steps": steps, "curve": curve(run_dir, warm and warm["curve"]),
+        wall = run_dir / "wall_time.csv"  # one line per training segment: steps, seconds
+        train_wall = sum(float(line.split(",")[1]) for line in wall.read_text().split()) if wall.exists() else None
+        runs.append({"seed": seed, "run_dir": str(run_dir), "ppo_steps": steps, "train_wall_s": train_wall,
+                     "curve": curve(run_dir, warm and warm["curve"]),
                      "training_curve": training_curve(run_dir, cfg.steps, cfg.curve_bins), "final": _summary(final)})
     finals = [r["final"] for r in runs]
     out = {"warm_start": warm and {"policy": base.init_from, "curve": _summary(warm["curve"]), "final": _summary(warm["final"])},
