@@ -107,4 +107,4 @@ def test_docs_are_generated_from_the_results_folders(tmp_path, monkeypatch):
         assert f"`sonobot reproduce {name}`" in text
     assert "privileged controller" in text and "imitation warm start" in text and "Tried and not adopted" in text
     assert "| phantom1/static | 100% |" in text  # the scripted table, from results/scripted/
-    assert "Ours: not run yet." in text  # the configs without results here
+    assert "## Not run yet" in text and "- `sonobot reproduce table2` (pipelines)" in text  # the configs without results here, one line each
