@@ -133,12 +133,22 @@ def train_config(study: StudyConfig, arm: Arm, seed: int) -> TrainConfig:
                        bc=study.bc if arm.action_mode == "force" else BCConfig())
 
 
-def _finished(cfg: TrainConfig) -> Path | None:
-    ckpt = latest_checkpoint(Path(cfg.run_dir))
+def finished_checkpoint(run_dir: Path, steps: int) -> Path | None:
+    """The last checkpoint of the run in `run_dir` if it reached `steps` PPO steps, else None."""
+    ckpt = latest_checkpoint(Path(run_dir))
     if ckpt is None:
         return None
-    done = json.loads((ckpt / "run.json").read_text())["timesteps"] >= cfg.steps
-    return ckpt if done else None
+    return ckpt if json.loads((ckpt / "run.json").read_text())["timesteps"] >= steps else None
+
+
+def wall_seconds(run_dir: Path) -> float | None:
+    """A run's training wall time: the sum of its segments in wall_time.csv (steps, seconds per line), None without one."""
+    path = Path(run_dir) / "wall_time.csv"
+    return sum(float(line.split(",")[1]) for line in path.read_text().split()) if path.exists() else None
+
+
+def _finished(cfg: TrainConfig) -> Path | None:
+    return finished_checkpoint(Path(cfg.run_dir), cfg.steps)
 
 
 def train_and_evaluate(study: StudyConfig, arm: Arm, seed: int) -> dict:
@@ -160,7 +170,7 @@ def train_and_evaluate(study: StudyConfig, arm: Arm, seed: int) -> dict:
         summary, _ = evaluate(env, policy.act, study.episodes, study.eval_seed, desc=f"evaluate {arm.name} s{seed}")
         env.close()
         write_json(cache, summary)
-    wall = sum(float(line.split(",")[1]) for line in (run_dir / "wall_time.csv").read_text().split()) if (run_dir / "wall_time.csv").exists() else None
+    wall = wall_seconds(run_dir)
     bc_path = run_dir / "bc.json"
     warm = json.loads(bc_path.read_text()).get("wall_s") if bc_path.exists() else None
     if wall is not None and warm is not None:

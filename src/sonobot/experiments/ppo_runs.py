@@ -36,6 +36,7 @@ from typing import Literal
 import numpy as np
 
 from sonobot.config import add_config_arguments, config_from_args
+from sonobot.experiments.learning import finished_checkpoint, wall_seconds
 from sonobot.utils.timing import machine, write_json
 
 CURVE_KEYS = ("success_rate", "efficiency_mean", "force_mean", "force_std", "time_to_image_s", "safety_violations")
@@ -116,21 +117,13 @@ def evaluated(policy_path: str, env_options: dict, episodes: int, seed: int, cac
     return summary
 
 
-def _finished(cfg: Config, run_dir: Path) -> Path | None:
-    """The last checkpoint of the run in `run_dir` if it reached cfg.steps."""
-    from sonobot.agents.train import latest_checkpoint
-
-    last = latest_checkpoint(run_dir)
-    return last if last is not None and json.loads((last / "run.json").read_text())["timesteps"] >= cfg.steps else None
-
-
 def refuse_unfinished_rllib(cfg: Config) -> None:
     """ValueError naming the first run folder of an RLlib study that holds an unfinished run (RLlib runs cannot resume)."""
     if cfg.engine != "rllib":
         return
     for seed in cfg.seeds:
         run_dir = Path(cfg.run_dirs) / f"{cfg.name}_s{seed}"
-        if run_dir.exists() and _finished(cfg, run_dir) is None:
+        if run_dir.exists() and finished_checkpoint(run_dir, cfg.steps) is None:
             raise ValueError(f"{run_dir} holds an unfinished RLlib run, which cannot resume: move it away to run it again")
 
 
@@ -141,7 +134,7 @@ def train_run(cfg: Config, seed: int, sr: str | None) -> Path:
     from sonobot.agents import train as T
 
     run_dir = Path(cfg.run_dirs) / f"{cfg.name}_s{seed}"
-    last = _finished(cfg, run_dir)
+    last = finished_checkpoint(run_dir, cfg.steps)
     if last is not None:
         return last
     argv = ["--run-dir", str(run_dir), "--seed", str(seed), "--steps", str(cfg.steps), "--checkpoint-every", str(cfg.checkpoint_every)]
@@ -282,9 +275,7 @@ def study(cfg: Config) -> dict:
         run_dir = last.parent.parent
         final = evaluated(str(last), {}, cfg.final_episodes, cfg.eval_seed, run_dir / f"eval_{last.name}_{cfg.eval_seed}_{cfg.final_episodes}.json")
         steps = json.loads((last / "run.json").read_text())["timesteps"]
-        wall = run_dir / "wall_time.csv"  # one line per training segment: steps, seconds
-        train_wall = sum(float(line.split(",")[1]) for line in wall.read_text().split()) if wall.exists() else None
-        runs.append({"seed": seed, "run_dir": str(run_dir), "ppo_steps": steps, "train_wall_s": train_wall,
+        runs.append({"seed": seed, "run_dir": str(run_dir), "ppo_steps": steps, "train_wall_s": wall_seconds(run_dir),
                      "curve": curve(run_dir, warm and warm["curve"]),
                      "training_curve": training_curve(run_dir, cfg.steps, cfg.curve_bins), "final": _summary(final)})
     finals = [r["final"] for r in runs]
