@@ -104,14 +104,16 @@ def test_every_assist_on_a_shipped_policy_reads_only_the_sensor_part(guarded):
     assert guarded == []
 
 
-def test_the_ensemble_policy_reads_only_the_sensor_part(guarded):
-    from sonobot.agents.policy import EnsemblePolicy, load_shipped_policy
+def test_the_default_and_an_ensemble_read_only_the_sensor_part(guarded, tmp_path):
+    """The shipped default (its critic saw privileged state in training) and an ensemble's mean action."""
+    from sonobot.agents.policy import EnsemblePolicy, load_policy, load_shipped_policy, write_ensemble
 
-    policy = load_shipped_policy("ensemble")
-    assert isinstance(policy, EnsemblePolicy)
-    env = policy.make_env(max_episode_seconds=2.0)
-    drive(env, policy.act, 25)
-    env.close()
+    ensemble = load_policy(write_ensemble(tmp_path / "ens", ["general", "general"]))
+    assert isinstance(ensemble, EnsemblePolicy)
+    for policy in (load_shipped_policy(), ensemble):
+        env = policy.make_env(max_episode_seconds=2.0)
+        drive(env, policy.act, 25)
+        env.close()
     assert guarded == []
 
 

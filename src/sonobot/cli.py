@@ -1,4 +1,4 @@
-"""Command line: ``sonobot demo | bench | experiment | reproduce | collect | train-sr | train | evaluate | ensemble | report | real``.
+"""Command line: ``sonobot demo | bench | experiment | reproduce | collect | train-sr | train | evaluate | ensemble | export | report | real``.
 
 Each subcommand lives in its own module and is imported only when used, so that
 ``sonobot --help`` is fast. A module registered here provides ``add_arguments(parser)``
@@ -20,6 +20,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "train": ("sonobot.agents.train", "Train a PPO agent for one pipeline."),
     "evaluate": ("sonobot.agents.evaluate", "Evaluate a policy over seeded episodes."),
     "ensemble": ("sonobot.agents.ensemble", "Combine trained policies into one that acts with their mean action."),
+    "export": ("sonobot.agents.export", "Write a training checkpoint as a policy folder to ship (the policy without its optimizer state)."),
     "real": ("sonobot.real.cli", "The real system: run a policy on a UR (or its stand-in), check the path, replay a recording."),
     "report": ("sonobot.report", "Write one static HTML page of a run folder (evaluate --out, demo, experiment, training run)."),
     "reproduce": ("sonobot.reproduce", "Regenerate a reported figure or table from configs/NAME.toml into results/NAME/."),
@@ -57,7 +58,7 @@ OUTPUT_FILES = ("json",)
 """Options (argparse dests) that name a file a command writes, in every command."""
 OUTPUT_FOLDERS = ("out_dir", "root", "run_dir", "work_dir")
 """Options that name a folder a command writes into, in every command."""
-OUT_IS_FILE: dict[str, bool] = {"sonobot.demo": False, "sonobot.representation.collect": False, "sonobot.agents.ensemble": False,
+OUT_IS_FILE: dict[str, bool] = {"sonobot.demo": False, "sonobot.representation.collect": False, "sonobot.agents.ensemble": False, "sonobot.agents.export": False,
                                 "sonobot.representation.train": True, "sonobot.representation.us": True, "sonobot.experiments.us_gallery": True,
                                 "sonobot.experiments.sr_offset": True}
 """Whether ``--out`` names a file (True) or a folder (False), by the command's module."""

@@ -58,9 +58,11 @@ def add_arguments(parser) -> None:
                         help=f"end an episode S simulated seconds after its first success (default {AFTER_SUCCESS_S:g}; inf: at --seconds)")
     parser.add_argument("--controller", choices=("auto", "policy", "scripted"), default="auto",
                         help="auto: the policy if present, else the scripted scan")
-    parser.add_argument("--policy", default="phantom1",
-                        help="a shipped policy (phantom1, the default; general: phantoms 1-3 and the spine, moving and occluded too; ensemble: the mean of three policies trained like general) "
-                             "or a checkpoint or ensemble folder")
+    from sonobot.agents.policy import DEFAULT_POLICY
+
+    parser.add_argument("--policy", default=DEFAULT_POLICY,
+                        help="a shipped policy (general_ppo, the default: general fine-tuned by PPO; general: its imitation warm start, phantoms 1-3 "
+                             "and the spine, moving and occluded too; phantom1: an imitation warm start on phantom 1) or a checkpoint or ensemble folder")
     from sonobot.agents.finishers import BY_NAME
 
     BY_NAME["us_search"].add_arguments(parser)

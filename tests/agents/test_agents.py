@@ -156,13 +156,16 @@ def test_policy_names_resolve_to_the_shipped_policies_and_refuse_ambiguity(train
     from sonobot.agents import policy as policy_module
     from sonobot.agents.policy import SHIPPED_POLICIES, load_shipped_policy, policy_or_shipped
 
-    assert policy_or_shipped(None).path == policy_or_shipped("phantom1").path == SHIPPED_POLICIES["phantom1"]
+    from sonobot.agents.asymmetric import actor_space, is_asymmetric
+
+    default = policy_or_shipped(None)  # shipped: general fine-tuned by PPO
+    assert default.path == policy_or_shipped("general_ppo").path == SHIPPED_POLICIES["general_ppo"]
+    assert policy_or_shipped("phantom1").path == SHIPPED_POLICIES["phantom1"]
     general = policy_or_shipped("general")  # shipped: one policy for all four phantoms
     assert general.path == SHIPPED_POLICIES["general"] and general.config.env_options["phantom"] == "any"
     assert general.config.history == 1 and general.make_env(phantom="spine").observation_space.shape == general.model.observation_space.shape
-    ensemble = policy_or_shipped("ensemble")  # shipped: the mean of three policies trained like general
-    assert len(ensemble.members) == 3 and {m.sr_path for m in ensemble.members} == {str(SHIPPED_POLICIES["ensemble"] / "sr.pt")}
-    assert all(m.config.env_options == general.config.env_options and m.config.history == 1 for m in ensemble.members)
+    assert default.config.init_from == "general" and default.config.env_options == general.config.env_options
+    assert is_asymmetric(default.model) and actor_space(default.model) == general.model.observation_space  # the actor sees what general saw
     with pytest.raises(ValueError, match="no shipped policy is called 'tiny'"):
         load_shipped_policy("tiny")
     monkeypatch.chdir(tmp_path)
@@ -450,6 +453,36 @@ def test_an_ensemble_acts_with_its_members_mean_action_and_refuses_members_that_
     (out / "ensemble.json").write_text('{"format": 1, "members": ["member_0"]}')
     with pytest.raises(ValueError, match="at least two"):
         policy_or_shipped(str(out))
+
+
+def test_an_export_drops_the_training_state_and_acts_as_the_checkpoint(trained_run, tmp_path):
+    import zipfile
+
+    checkpoint = trained_run / "checkpoints" / "step_128"  # 128 PPO steps: Adam holds two moments per weight
+    out = tmp_path / "shipped"
+    made = sonobot("export", str(checkpoint), "--out", str(out))
+    assert made.returncode == 0, made.stderr[-2000:]
+    assert sorted(p.name for p in out.iterdir()) == ["model.zip", "run.json", "sr.pt", "vecnormalize.pkl"]
+    def optimizer_bytes(folder):
+        with zipfile.ZipFile(folder / "model.zip") as z:
+            return z.getinfo("policy.optimizer.pth").file_size
+    assert optimizer_bytes(out) * 20 < optimizer_bytes(checkpoint)  # the moments are gone
+    assert (out / "run.json").read_bytes() == (checkpoint / "run.json").read_bytes()  # PPO and imitation steps kept
+    source, shipped = TrainedPolicy(checkpoint), TrainedPolicy(out)
+    env = shipped.make_env()
+    obs, info = env.reset(seed=3)
+    for _ in range(3):
+        np.testing.assert_array_equal(shipped.act(obs, info), source.act(obs, info))
+        obs, *_, info = env.step(shipped.act(obs, info))
+    env.close()
+    again = sonobot("export", str(checkpoint), "--out", str(out))
+    assert again.returncode == 2 and "exists already" in again.stderr
+    no_readme = sonobot("export", str(checkpoint), "--out", str(tmp_path / "other"), "--readme", str(tmp_path / "missing.md"))
+    assert no_readme.returncode == 2 and "--readme" in no_readme.stderr and not (tmp_path / "other").exists()
+    made = sonobot("ensemble", str(checkpoint), str(out), "--out", str(tmp_path / "ens"))
+    assert made.returncode == 0, made.stderr[-2000:]
+    ensemble = sonobot("export", str(tmp_path / "ens"), "--out", str(tmp_path / "from_ens"))
+    assert ensemble.returncode == 2 and "is an ensemble" in ensemble.stderr and not (tmp_path / "from_ens").exists()
 
 
 def test_a_policy_folder_holds_the_policy_only_and_the_sweep_is_an_assist(trained_run, tmp_path):

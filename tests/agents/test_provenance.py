@@ -1,6 +1,7 @@
 """Policies are named by how they were made, read from their run metadata."""
 
 import doctest
+import json
 
 import pytest
 
@@ -14,8 +15,18 @@ def test_the_shipped_policies_are_imitation_with_no_ppo_steps():
     for name in ("phantom1", "general"):
         text = describe_folder(SHIPPED_POLICIES[name])
         assert text.startswith("imitation of the privileged controller (behaviour cloning on") and text.endswith(", 0 PPO steps")
-    assert describe_folder(SHIPPED_POLICIES["ensemble"]).startswith("mean action of 3 policies, each imitation")
     assert describe_policy(load_shipped_policy("phantom1")) == describe_folder(SHIPPED_POLICIES["phantom1"])
+
+
+def test_the_shipped_default_was_last_trained_by_ppo_and_the_shipped_folder_stays_small():
+    from sonobot.agents.policy import DEFAULT_POLICY, PRETRAINED_DIR
+
+    folder = SHIPPED_POLICIES[DEFAULT_POLICY]
+    meta = json.loads((folder / "run.json").read_text())
+    assert meta["ppo_steps"] > 0 and "imitation_steps" in meta  # PPO environment steps, apart from imitation
+    assert describe_folder(folder) == f"PPO, {meta['ppo_steps']} steps, fine-tuned from general"
+    assert (folder / "README.md").read_text().count("sonobot ") >= 3  # its recipe: the commands
+    assert sum(f.stat().st_size for f in PRETRAINED_DIR.rglob("*") if f.is_file()) <= 20 * 2**20
 
 
 def test_a_warm_start_then_ppo_and_a_fine_tune_are_told_apart():

@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+from types import SimpleNamespace
 
 from sonobot.experiments.generalisation import CONDITIONS, KEYS, condition_options, training_record
 
@@ -41,13 +42,16 @@ def test_bad_settings_are_refused_before_any_episode(tmp_path):
     assert not (tmp_path / "g.json").exists()
 
 
-def test_conditions_sit_on_the_policys_options_and_the_record_sums_an_ensemble():
+def test_conditions_sit_on_the_policys_options_and_the_record_sums_an_ensemble_and_a_fine_tunes_start():
     from sonobot.agents.policy import policy_or_shipped
 
     base = {"phantom": "any", "stiffness_range": (1.0, 2.0), "randomisation": {"lighting": True}}
     stiff = condition_options(base, "stiff")
     assert stiff["stiffness_range"] is None and stiff["randomisation"] == {"lighting": True, "stiffness_range": [8.0, 12.0]}
     assert condition_options(base, "in_distribution") == base and condition_options(base, "moving")["motion"] == "moving"
-    record = training_record(policy_or_shipped("ensemble"))
-    assert record["ppo_steps"] == 0 and record["imitation_episodes"] == 3 * (80 + 30 * 40)
-    assert record["imitation_steps"] == 200 * record["imitation_episodes"] and record["imitation_steps_bound"]
+    general = training_record(policy_or_shipped("general"))
+    assert general["ppo_steps"] == 0 and general["imitation_episodes"] == 80 + 20 * 40
+    assert general["imitation_steps"] == 200 * general["imitation_episodes"] and general["imitation_steps_bound"]
+    tuned = training_record(policy_or_shipped("general_ppo"))  # PPO from general: its warm start counts too
+    assert tuned == dict(general, ppo_steps=204800)
+    assert training_record(SimpleNamespace(members=[policy_or_shipped("general")] * 2))["imitation_episodes"] == 2 * 880

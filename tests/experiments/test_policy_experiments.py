@@ -19,7 +19,7 @@ def sonobot(*args):
 def d2f_copy(tmp_path):
     """The shipped checkpoint copied to tmp_path/d2f and made a D2F one (its action a displacement)."""
     d2f = tmp_path / "d2f"
-    shutil.copytree(PRETRAINED_DIR, d2f, ignore=shutil.ignore_patterns("ensemble", "general", "*.md"))
+    shutil.copytree(PRETRAINED_DIR, d2f, ignore=shutil.ignore_patterns("general*", "*.md"))
     meta = json.loads((d2f / "run.json").read_text())
     meta["config"]["action_mode"] = "position"
     meta["config"]["bc"].update(episodes=0, dagger_rounds=0)

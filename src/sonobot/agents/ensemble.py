@@ -1,7 +1,7 @@
 """``sonobot ensemble``: one policy folder that acts with the mean action of several trained
 checkpoints (or shipped policies) of one pipeline and SR model; every ``--policy`` takes it.
-An ensemble given as a member adds its members: ``sonobot ensemble ensemble NEW --out DIR``
-extends the shipped ensemble by NEW. The folder holds the policy only: a sweep or any other
+An ensemble given as a member adds its members: ``sonobot ensemble ENS NEW --out DIR``
+extends the ensemble ENS by NEW. The folder holds the policy only: a sweep or any other
 assist is given where the policy acts (``sonobot evaluate --sweep``, :mod:`sonobot.env.assists`)."""
 
 from __future__ import annotations

@@ -268,15 +268,19 @@ def _as_model_sees(space):
     return space
 
 
-SHIPPED_POLICIES: dict[str, Path] = {"phantom1": PRETRAINED_DIR, "general": PRETRAINED_DIR / "general",
-                                     "ensemble": PRETRAINED_DIR / "ensemble"}
-"""The policies shipped in the package, by the name ``--policy`` takes: "phantom1" (the
-default; trained on phantom 1, static), "general" (phantoms 1-3 and the spine, static and
-moving, with camera occlusions) and "ensemble" (the mean action of three policies trained
-like "general" on an SR model of twice the data: about three points ahead of "general" in Table I). Their READMEs say how each was made."""
+SHIPPED_POLICIES: dict[str, Path] = {"general_ppo": PRETRAINED_DIR / "general_ppo", "general": PRETRAINED_DIR / "general",
+                                     "phantom1": PRETRAINED_DIR}
+"""The policies shipped in the package, by the name ``--policy`` takes: "general_ppo" (the
+default: "general" fine-tuned by 204,800 PPO steps), "general" (its imitation warm start:
+phantoms 1-3 and the spine, static and moving, with camera occlusions; 0 PPO steps) and
+"phantom1" (an imitation warm start on phantom 1, static; its folder holds the SR model trained
+with the paper's two losses that PPO from scratch starts from). Their READMEs say how each was made."""
+
+DEFAULT_POLICY = "general_ppo"
+"""The shipped policy the commands use when no ``--policy`` is given."""
 
 POLICY_HELP = "checkpoint or ensemble folder, or the name of a shipped policy: " + ", ".join(
-    f"{name} (the default)" if name == "phantom1" else name for name in SHIPPED_POLICIES)
+    f"{name} (the default)" if name == DEFAULT_POLICY else name for name in SHIPPED_POLICIES)
 """The help of the commands' ``--policy`` (None: the default shipped policy, see policy_or_shipped)."""
 
 
@@ -304,7 +308,7 @@ def policy_or_shipped(path: str | Path | None) -> TrainedPolicy | EnsemblePolicy
     return policy
 
 
-def load_shipped_policy(name: str = "phantom1") -> TrainedPolicy | EnsemblePolicy | None:
+def load_shipped_policy(name: str = DEFAULT_POLICY) -> TrainedPolicy | EnsemblePolicy | None:
     """The shipped policy `name` (a key of SHIPPED_POLICIES), or None if this installation lacks it."""
     if name not in SHIPPED_POLICIES:
         raise ValueError(f"no shipped policy is called {name!r}; shipped: {', '.join(SHIPPED_POLICIES)}")

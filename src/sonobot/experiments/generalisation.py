@@ -36,7 +36,8 @@ Writes ``--json`` (default ``results/generalisation.json``)::
      "privileged": {NAME: {...the same keys}}, ...}
 
 and the Markdown table beside it (the same name, ``.md``). ``ppo_steps`` and ``imitation_steps``
-come from the policy's run metadata (``run.json``, every member's for an ensemble, summed):
+come from the policy's run metadata (``run.json``, every member's for an ensemble, summed, and
+that of the policy a fine-tune started from, its ``init_from``):
 ``timesteps`` is its PPO steps; the warm start records its episodes (``bc.episodes`` +
 ``bc.dagger_rounds`` x ``bc.dagger_episodes``), not their steps, so ``imitation_steps`` is their
 bound, episodes x the steps of one episode at the time limit (``imitation_steps_bound``: true;
@@ -91,7 +92,7 @@ class Config:
     """Settings of ``sonobot experiment generalisation``."""
 
     policy: str = "general"
-    """A shipped policy's name (phantom1, general, ensemble) or a checkpoint or ensemble folder."""
+    """A shipped policy's name (general_ppo, general, phantom1) or a checkpoint or ensemble folder."""
     episodes: int = 100
     """Episodes per condition and method."""
     seed: int = 1_000_000
@@ -121,16 +122,33 @@ def _loaded_policy(name: str):
 
 def training_record(policy) -> dict:
     """What the policy's run metadata records of its training: PPO steps and the imitation warm
-    start, summed over an ensemble's members (see the module's docstring for imitation_steps)."""
+    start, summed over an ensemble's members and along each one's ``init_from`` (a fine-tune
+    adds the training of the policy it started from; see the module's docstring for imitation_steps)."""
     ppo = episodes = bound = 0
     for member in getattr(policy, "members", None) or [policy]:
-        meta = json.loads((Path(member.path) / "run.json").read_text())
-        bc = meta["config"].get("bc") or {}
-        n = int(bc.get("episodes", 0)) + int(bc.get("dagger_rounds", 0)) * int(bc.get("dagger_episodes", 0))
-        env = dict(meta["config"].get("env_options") or {})
-        per_episode = round(env.get("max_episode_seconds", 20.0) * env.get("agent_hz", 10.0))
-        ppo, episodes, bound = ppo + int(meta["timesteps"]), episodes + n, bound + n * per_episode
+        folder = Path(member.path)
+        while folder is not None:
+            meta = json.loads((folder / "run.json").read_text())
+            bc = meta["config"].get("bc") or {}
+            n = int(bc.get("episodes", 0)) + int(bc.get("dagger_rounds", 0)) * int(bc.get("dagger_episodes", 0))
+            env = dict(meta["config"].get("env_options") or {})
+            per_episode = round(env.get("max_episode_seconds", 20.0) * env.get("agent_hz", 10.0))
+            ppo, episodes, bound = ppo + int(meta["timesteps"]), episodes + n, bound + n * per_episode
+            folder = _started_from(meta["config"].get("init_from"))
     return {"ppo_steps": ppo, "imitation_steps": bound, "imitation_steps_bound": True, "imitation_episodes": episodes}
+
+
+def _started_from(init_from: str | None) -> Path | None:
+    """The checkpoint folder a run's ``init_from`` names (a shipped policy's name or a folder); ValueError
+    naming it where it is gone, since the record would then leave out the warm start's training."""
+    if not init_from:
+        return None
+    from sonobot.agents.policy import SHIPPED_POLICIES
+
+    folder = SHIPPED_POLICIES.get(init_from, Path(init_from))
+    if not (folder / "run.json").exists():
+        raise ValueError(f"the policy was fine-tuned from {init_from}, whose run.json is not here: its training record is incomplete")
+    return folder
 
 
 def controller_of(condition: str) -> ScriptedConfig:
