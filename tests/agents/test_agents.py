@@ -142,9 +142,9 @@ def test_demo_runs_end_to_end_and_writes_its_files(tmp_path):
 def test_demo_with_the_us_search_and_its_bad_input(tmp_path):
     proc = sonobot("demo", "--episodes", "1", "--seconds", "2", "--phantom", "spine", "--us-search", "--out", str(tmp_path / "demo"))
     assert proc.returncode == 0, proc.stderr[-2000:]
-    # named by how it was made: imitation with 0 PPO steps, never "PPO policy"
-    assert "shipped policy 'phantom1' (imitation of the privileged controller" in proc.stdout and "PPO policy" not in proc.stdout
-    assert "0 PPO steps) and the US search" in proc.stdout and "spine" in proc.stdout
+    # named by how it was made: PPO fine-tuned from the imitation warm start, never a bare "PPO policy"
+    assert "shipped policy 'general_ppo' (PPO, 204800 steps, fine-tuned from general) and the US search" in proc.stdout
+    assert "PPO policy" not in proc.stdout and "spine" in proc.stdout
     assert (tmp_path / "demo" / "episode_0.mp4").exists()
     proc = sonobot("demo", "--controller", "scripted", "--us-search", "--out", str(tmp_path / "bad"))
     assert proc.returncode == 2 and "--controller scripted" in proc.stderr and not (tmp_path / "bad").exists()

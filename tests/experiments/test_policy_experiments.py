@@ -68,6 +68,8 @@ def test_policy_experiments_refuse_bad_input(tmp_path):
     assert not (tmp_path / "out").exists()
     proc = sonobot("experiment", "spine", "--us-search", "--us-search-settings", '{"nope": 1}', "--out-dir", str(tmp_path / "out"))
     assert proc.returncode == 2 and "SearchConfig fields" in proc.stderr and not (tmp_path / "out").exists()
+    proc = sonobot("experiment", "spine", "--policy", "general", "--out-dir", str(tmp_path / "out"))  # trained on "any": the spine too
+    assert proc.returncode == 2 and "drew the spine" in proc.stderr and "--retrained" in proc.stderr and not (tmp_path / "out").exists()
 
 
 def test_robustness_experiment_writes_table_one_and_resumes(tmp_path):

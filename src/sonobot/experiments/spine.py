@@ -2,7 +2,8 @@
 
 The target of R_lesion is the vertebra template of the spine phantom (the environment
 builds it from the phantom, as for the lesions). The trained policy is evaluated without
-retraining (default: the shipped one, trained on phantom 1), and optionally a policy
+retraining (default: the shipped `phantom1`, trained on phantom 1; a policy whose training
+drew the spine is refused), and optionally a policy
 retrained on the spine (``--retrained CKPT`` from ``sonobot train --phantom spine``).
 ``--us-search`` adds the policy not retrained with the search on the US similarity of
 :mod:`sonobot.env.assists.search` finishing its command. Writes ``results/spine.json`` (success
@@ -43,8 +44,9 @@ def on_target_radius_mm() -> float:
 class Config:
     """Settings of ``sonobot experiment spine`` (``us_search``/``us_search_settings``: the search's switch and settings)."""
 
-    policy: str | None = None
-    """The policy not retrained on the spine: a shipped one's name or a checkpoint folder; none: the default shipped one."""
+    policy: str = "phantom1"
+    """The policy not retrained on the spine: a shipped one's name or a checkpoint folder whose training
+    draws held no spine (the shipped default's do: refused)."""
     retrained: str | None = None
     """A policy trained on the spine phantom (optional)."""
     episodes: int = 100
@@ -121,6 +123,14 @@ def plot(panels: dict[str, list[np.ndarray]], template: np.ndarray, path: Path) 
     plt.close(fig)
 
 
+def trained_phantoms(cfg) -> set[str]:
+    """The phantoms a training config's env and variants draw from ("any", "random", ... expanded)."""
+    from sonobot.sim.phantoms import PHANTOM_SETS
+
+    names = {cfg.env_options.get("phantom", "phantom1")} | {v["phantom"] for v in cfg.env_variants or () if "phantom" in v}
+    return {p for n in names for p in PHANTOM_SETS.get(n, (n,))}
+
+
 def run(args) -> int:
     from sonobot.agents.policy import load_policy, policy_or_shipped
     from sonobot.agents.finishers import BY_NAME, check_fits
@@ -131,6 +141,10 @@ def run(args) -> int:
         raise ValueError(f"--episodes must be >= 1 and --examples >= 0, got {args.episodes}, {args.examples}")
     config = BY_NAME["us_search"].config_from_args(args)
     base = policy_or_shipped(args.policy)
+    seen = trained_phantoms(base.config)
+    if PHANTOM in seen:
+        raise ValueError(f"--policy {args.policy}: its training drew the spine ({', '.join(sorted(seen))}), so it is not "
+                         f"'not retrained': give one trained without it (phantom1), and this one as --retrained")
     runs = {"not retrained": (base, None)}
     if args.us_search:
         check_fits(base, {"us_search": config})  # before any episode runs
