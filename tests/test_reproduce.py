@@ -108,3 +108,20 @@ def test_docs_are_generated_from_the_results_folders(tmp_path, monkeypatch):
     assert "privileged controller" in text and "imitation warm start" in text and "Tried and not adopted" in text
     assert "| phantom1/static | 100% |" in text  # the scripted table, from results/scripted/
     assert "## Not run yet" in text and "- `sonobot reproduce table2` (pipelines)" in text  # the configs without results here, one line each
+
+
+def test_a_before_step_resumes_what_it_left_part_way(tmp_path, monkeypatch, capsys):
+    import sonobot.cli
+
+    monkeypatch.chdir(tmp_path)
+    chain = tmp_path / "chain.toml"
+    chain.write_text('episodes = 1\n[reproduce]\nexperiment = "scripted"\ntitle = "x"\nproduced_by = "privileged controller"\n'
+                     '[[reproduce.before]]\ncommand = ["train", "--run-dir", "{runs}/warm"]\nmakes = "{runs}/warm/checkpoints/step_0"\n'
+                     'resume_if = "{runs}/warm"\n')
+    calls = []
+    monkeypatch.setattr(sonobot.cli, "main", lambda argv: calls.append(list(argv)) or 1)  # the step "stops": nothing after it runs
+    assert main(["reproduce", str(chain)]) == 2 and "reproduce.before" in capsys.readouterr().err
+    (tmp_path / "runs" / "chain" / "warm").mkdir(parents=True)  # what a stopped warm start leaves
+    assert main(["reproduce", str(chain)]) == 2
+    assert calls == [["train", "--run-dir", "runs/chain/warm"], ["train", "--run-dir", "runs/chain/warm", "--resume"]]
+    assert not (tmp_path / "results" / "chain").exists() or not any((tmp_path / "results" / "chain").glob("*.json"))

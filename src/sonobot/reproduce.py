@@ -10,7 +10,8 @@ Each reported figure or table has a file ``configs/NAME.toml``: the settings of 
   "state representation" for what an SR model encodes);
 - ``quick``: the settings that ``--quick`` replaces (a tiny budget, for tests and smoke runs);
 - ``[[reproduce.before]]`` (optional): ``sonobot`` commands to run first (e.g. building a policy),
-  each with what it ``makes`` (skipped when that exists) and optionally its ``quick`` arguments;
+  each with what it ``makes`` (skipped when that exists), optionally its ``quick`` arguments and
+  ``resume_if``, a path whose existence makes the step run again with ``--resume``;
   ``{runs}`` stands for the config's runs folder, runs/NAME/ (runs/NAME-quick/ with ``--quick``), ``{repo}``
   for the repository (its configs/ and src/, from any working directory).
 
@@ -53,6 +54,9 @@ class Step:
     """What it writes (``{runs}`` as above): the step is skipped when that exists."""
     quick: tuple[str, ...] = ()
     """Its arguments under --quick (empty: the same as without)."""
+    resume_if: str = ""
+    """A path (``{runs}`` as above) whose existence means the step stopped part-way (a run folder of
+    ``sonobot train``): it then runs again with ``--resume``, so a chain longer than a session goes on."""
 
 
 @dataclass(frozen=True)
@@ -236,6 +240,8 @@ def reproduce(name: str, quick: bool = False, sets: list[str] | None = None, res
         argv = _runs(list(step.quick if quick and step.quick else step.command), mine)
         if Path(_runs(step.makes, mine)).exists():
             continue
+        if step.resume_if and Path(_runs(step.resume_if, mine)).exists():
+            argv.append("--resume")
         print("sonobot " + shlex.join(argv))
         if main(argv) != 0:
             raise ValueError(f"{name}: `sonobot {shlex.join(argv)}` (reproduce.before) failed")

@@ -189,7 +189,7 @@ def test_bad_cli_input_gives_a_clear_error():
     assert proc.returncode == 2 and "needs --sr" in proc.stderr
 
 
-def test_env_variants_give_each_env_its_options_and_refuse_bad_ones():
+def test_env_variants_give_each_env_its_options_and_refuse_bad_ones(tmp_path):
     from sonobot.agents.train import TrainConfig, _vec_env, parse_env_variant
 
     assert parse_env_variant("motion=moving, interference=occlusion") == {"motion": "moving", "interference": "occlusion"}
@@ -207,6 +207,11 @@ def test_env_variants_give_each_env_its_options_and_refuse_bad_ones():
         assert venv.envs[0].unwrapped.cfg.motion == "static" and venv.envs[0].unwrapped.cfg.image_size == 32
     finally:
         venv.close()
+    from sonobot.agents.train import train
+
+    with pytest.raises(ValueError, match=r"variants 2-2 \(from 1\) would never run; give --envs 2"):  # before any folder is made
+        train(replace(cfg, envs=1, run_dir=str(tmp_path / "run")), progress=False)
+    assert not (tmp_path / "run").exists()
 
 
 def test_bc_config_refuses_an_unknown_expert_boost():

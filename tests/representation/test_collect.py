@@ -134,3 +134,29 @@ def test_recorder_keeps_the_safety_penalty_apart():
     np.testing.assert_array_equal(ds.reward_target("full"), [1.0, -49.0])
     with pytest.raises(ValueError, match=r"lacks key\(s\) \['us_similarity'\]"):
         rec.step([0, 0, 0], 0.0, False, frame, {k: v for k, v in info.items() if k != "us_similarity"})
+
+
+def test_collect_draws_the_domain_randomisation_it_is_given_and_resumes_only_with_it(tmp_path):
+    import argparse
+
+    from sonobot.representation.collect import add_arguments, config_from_args
+
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+
+    def cfg(*more):
+        return config_from_args(parser.parse_args(["--out", str(tmp_path / "d"), "--image-size", "32", "--max-episode-seconds", "0.5",
+                                                   "--randomise", "camera_eye_m=0.1", *more]))
+
+    first = cfg("--episodes", "1", "--randomise", "friction_range=[0.1, 0.3]")
+    assert first.env_options["randomisation"]["camera_eye_m"] == 0.1 and first.env_options["randomisation"]["friction_range"] == [0.1, 0.3]
+    collect(first, tmp_path / "d", progress=False)
+    manifest = json.loads((tmp_path / "d" / MANIFEST).read_text())
+    assert "camera_eye_m" in json.dumps(manifest)  # the dataset says how its worlds were drawn
+    collect(cfg("--episodes", "2", "--randomise", "friction_range=[0.1, 0.3]"), tmp_path / "d", progress=False)  # grows
+    assert len(load_dataset(tmp_path / "d").episode_id) == 2
+    with pytest.raises(ValueError, match="randomisation"):
+        collect(cfg("--episodes", "3"), tmp_path / "d", progress=False)  # other draws: refused, nothing added
+    assert len(load_dataset(tmp_path / "d").episode_id) == 2
+    with pytest.raises(ValueError, match="camera_eye_m"):
+        cfg("--randomise", "camera_eye_m=0.9")  # beyond its limit, before anything runs

@@ -35,6 +35,7 @@ from sonobot.agents.pipelines import FORCE_SCALE, PIPELINES, make_env, needs_sr,
 from sonobot.agents.rundir import atomic_write_text, save_checkpoint, write_checkpoint
 from sonobot.baselines.scripted import BOOST_MODES, YAW_BLIND_MODES
 from sonobot.control.surface import FORCE_FRAMES
+from sonobot.sim.randomisation import add_randomise_argument, randomisation_from_assignments
 
 def parse_env_variant(text: str) -> dict:
     """``"motion=moving,interference=occlusion"`` -> {"motion": "moving", "interference": "occlusion"}
@@ -294,6 +295,10 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, eval_ev
     torch.set_num_threads(1)
 
     run_dir = Path(cfg.run_dir)
+    if not resume and len(cfg.env_variants) > cfg.envs:
+        raise ValueError(f"env_variants has {len(cfg.env_variants)} entries but --envs is {cfg.envs}: env k runs variant k % "
+                         f"{len(cfg.env_variants)}, so variants {cfg.envs + 1}-{len(cfg.env_variants)} (from 1) would never run; give --envs "
+                         f"{len(cfg.env_variants)} or more (--envs-per-worker groups them in fewer processes)")
     ckpt = latest_checkpoint(run_dir) if resume else None
     warm = warm_state(run_dir).exists()  # a warm start stopped before its policy was saved
     if resume and ckpt is None and not warm:
@@ -503,9 +508,7 @@ def add_env_arguments(parser) -> None:
     parser.add_argument("--agent-hz", type=float, default=None)
     parser.add_argument("--max-episode-seconds", type=float, default=None)
     parser.add_argument("--stiffness-range", type=float, nargs=2, default=None, metavar=("LO", "HI"), help="N/mm")
-    parser.add_argument("--randomise", action="append", default=None, metavar="KEY=VALUE",
-                        help="domain randomisation drawn per reset (repeatable), a field of sonobot.sim.randomisation.RandomisationConfig: "
-                             "e.g. --randomise camera_eye_m=0.15 --randomise lighting=true --randomise 'friction_range=[0.05, 0.5]'")
+    add_randomise_argument(parser)
     add_force_frame_argument(parser, default=None)
 
 
@@ -524,13 +527,7 @@ def env_options_from_args(args) -> dict:
     if getattr(args, "stiffness_range", None):
         opts["stiffness_range"] = tuple(args.stiffness_range)
     if getattr(args, "randomise", None):
-        from dataclasses import asdict
-
-        from sonobot.config import parse_value, split_assignment
-        from sonobot.sim.randomisation import randomisation_config
-
-        table = {k: parse_value(v) for k, v in map(split_assignment, args.randomise)}
-        opts["randomisation"] = asdict(randomisation_config(table))  # checked now; a table in run.json
+        opts["randomisation"] = randomisation_from_assignments(args.randomise)  # checked now; a table in run.json
     return opts
 
 

@@ -40,6 +40,7 @@ from sonobot.representation.dataset import (
 )
 from sonobot.representation.policies import POLICIES, check_mix, draw_kind, parse_mix
 from sonobot.sim.phantoms import yaw_symmetry
+from sonobot.sim.randomisation import add_randomise_argument, randomisation_from_assignments
 
 EnvFactory = Callable[[CollectConfig], gym.Env]
 """Builds the environment a worker collects from."""
@@ -240,6 +241,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--motion", default=None, help="env option motion (default: the env's)")
     parser.add_argument("--image-size", type=int, default=None, help="env option image_size, pixels (default: the env's)")
     parser.add_argument("--max-episode-seconds", type=float, default=None, help="env option max_episode_seconds (default: the env's)")
+    add_randomise_argument(parser)
     mix = ",".join(f"{k}={v:g}" for k, v in d.policy_mix.items())
     parser.add_argument("--mix", type=_mix_arg, default=None, help=f"policy mix KIND=WEIGHT,... (default {mix}; kinds: {', '.join(sorted(POLICIES))})")
     parser.add_argument("--noise-std", type=float, nargs=2, metavar=("LO", "HI"), default=d.noise_std, help=f"range (N) of the privileged controller's command noise std (default {d.noise_std[0]} {d.noise_std[1]})")
@@ -252,6 +254,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def config_from_args(args: argparse.Namespace) -> CollectConfig:
     """The CollectConfig the command line asks for."""
     env_options = {k: v for k, v in (("phantom", args.phantom), ("motion", args.motion), ("image_size", args.image_size), ("max_episode_seconds", args.max_episode_seconds)) if v is not None}
+    if args.randomise:
+        env_options["randomisation"] = randomisation_from_assignments(args.randomise)
     cfg = CollectConfig(episodes=args.episodes, episodes_per_chunk=args.chunk_episodes, env_id=args.env_id, env_options=env_options, noise_std=tuple(args.noise_std), seed=args.seed)
     return cfg if args.mix is None else replace(cfg, policy_mix=args.mix)
 

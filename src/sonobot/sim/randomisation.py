@@ -8,7 +8,7 @@ that a world with randomisation off makes exactly the draws, and the episodes, i
 :func:`draw` makes the draws; :class:`~sonobot.sim.world.World` applies them.
 
 From the command line, e.g. ``sonobot evaluate --set env.randomisation.camera_eye_m=0.15`` or, in a
-TOML file, a table ``[env.randomisation]``; ``sonobot train --randomise camera_eye_m=0.15``.
+TOML file, a table ``[env.randomisation]``; ``sonobot train --randomise camera_eye_m=0.15`` (``sonobot collect`` too).
 
 >>> cfg = RandomisationConfig(camera_roll_deg=10.0, friction_range=(0.05, 0.5))
 >>> d = draw(np.random.default_rng(0), cfg, (0.6, -0.3, 0.4), (0.32, 0.0, 0.07), (0.0, 0.0, 1.0), 45.0)
@@ -102,6 +102,25 @@ def randomisation_config(value: Any) -> RandomisationConfig:
     from sonobot.config import from_dict
 
     return from_dict(RandomisationConfig, value, prefix="randomisation.")
+
+
+def add_randomise_argument(parser) -> None:
+    """``--randomise KEY=VALUE`` (repeatable) of the commands that build envs (train, collect)."""
+    parser.add_argument("--randomise", action="append", default=None, metavar="KEY=VALUE",
+                        help="domain randomisation drawn per reset (repeatable), a field of sonobot.sim.randomisation.RandomisationConfig: "
+                             "e.g. --randomise camera_eye_m=0.15 --randomise lighting=true --randomise 'friction_range=[0.05, 0.5]'")
+
+
+def randomisation_from_assignments(assignments: list[str]) -> dict:
+    """The env option ``randomisation`` that ``--randomise`` assignments give: every field, checked
+    now (ValueError naming a bad one), as the table a run.json or dataset manifest records."""
+    import json
+    from dataclasses import asdict
+
+    from sonobot.config import parse_value, split_assignment
+
+    table = asdict(randomisation_config({k: parse_value(v) for k, v in map(split_assignment, assignments)}))
+    return json.loads(json.dumps(table))  # ranges as lists, as a manifest read back holds them
 
 
 def _rolled_up(eye: np.ndarray, target: np.ndarray, up: np.ndarray, roll: float) -> np.ndarray:
