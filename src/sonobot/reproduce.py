@@ -55,8 +55,9 @@ class Step:
     quick: tuple[str, ...] = ()
     """Its arguments under --quick (empty: the same as without)."""
     resume_if: str = ""
-    """A path (``{runs}`` as above) whose existence means the step stopped part-way (a run folder of
-    ``sonobot train``): it then runs again with ``--resume``, so a chain longer than a session goes on."""
+    """A path (``{runs}`` as above) whose existence means the step stopped part-way (the warm_start/
+    progress folder of a ``sonobot train`` run): it then runs again with ``--resume``, so a chain longer
+    than a session goes on."""
 
 
 @dataclass(frozen=True)
