@@ -108,6 +108,11 @@ def test_docs_are_generated_from_the_results_folders(tmp_path, monkeypatch):
     assert "privileged controller" in text and "imitation warm start" in text and "Tried and not adopted" in text
     assert "| phantom1/static | 100% |" in text  # the scripted table, from results/scripted/
     assert "## Not run yet" in text and "- `sonobot reproduce table2` (pipelines)" in text  # the configs without results here, one line each
+    run = tmp_path / "results" / "runs" / "scratch_s1" / "checkpoints"  # a study's run stopped part-way, its state committed
+    run.mkdir(parents=True)
+    (run / "latest").write_text("step_20480")
+    assert main(["reproduce", "--docs", str(tmp_path / "results.md")]) == 0
+    assert "In progress (re-running resumes it): `scratch_s1` at step 20480" in (tmp_path / "results.md").read_text()
 
 
 def test_a_before_step_resumes_what_it_left_part_way(tmp_path, monkeypatch, capsys):
@@ -124,4 +129,4 @@ def test_a_before_step_resumes_what_it_left_part_way(tmp_path, monkeypatch, caps
     (tmp_path / "runs" / "chain" / "warm").mkdir(parents=True)  # what a stopped warm start leaves
     assert main(["reproduce", str(chain)]) == 2
     assert calls == [["train", "--run-dir", "runs/chain/warm"], ["train", "--run-dir", "runs/chain/warm", "--resume"]]
-    assert not (tmp_path / "results" / "chain").exists() or not any((tmp_path / "results" / "chain").glob("*.json"))
+    assert not (tmp_path / "results" / "chain").exists()  # a chain that stopped leaves no results folder (no config.toml either)

@@ -229,12 +229,10 @@ def reproduce(name: str, quick: bool = False, sets: list[str] | None = None, res
     with tempfile.TemporaryDirectory() as tmp:  # every key and value checked before anything is written or run
         checked = Path(tmp) / "config.toml"
         write_config(meta.experiment, data, checked)
-        argv = ["experiment", meta.experiment, "--config", str(cfg_file)]
+        experiment_argv = ["experiment", meta.experiment, "--config", str(cfg_file)]
         args = experiment_parser(meta.experiment).parse_args(["experiment", meta.experiment, "--config", str(checked)])
         cf.config_from_args(args)
         text = checked.read_text()
-    cfg_file.parent.mkdir(parents=True, exist_ok=True)
-    cfg_file.write_text(text)
     t0 = time.perf_counter()
     mine = runs_folder(meta, Path(name).stem, quick, runs)
     for step in meta.before:
@@ -248,7 +246,9 @@ def reproduce(name: str, quick: bool = False, sets: list[str] | None = None, res
             raise ValueError(f"{name}: `sonobot {shlex.join(argv)}` (reproduce.before) failed")
     code = int(importlib.import_module(args._module).run(args) or 0)
     if code != 0:
-        raise ValueError(f"{name}: sonobot {shlex.join(argv)} returned {code}")
+        raise ValueError(f"{name}: sonobot {shlex.join(experiment_argv)} returned {code}")
+    cfg_file.parent.mkdir(parents=True, exist_ok=True)  # written once the run has ended: a stopped one leaves no config
+    cfg_file.write_text(text)
     table = TABLES.get(meta.experiment, lambda _: "")(out)
     budget = " Quick budget (--quick)." if quick else ""
     budget += f" Settings changed from the config: {', '.join(sets)}." if sets else ""
@@ -304,6 +304,17 @@ def _table(head: list[str], rows: list[list]) -> str:
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
     return "\n".join(lines) + "\n"
+
+
+def _in_progress(runs: Path, name: str, data: dict) -> str:
+    """What `runs` (results/runs/) holds of a study of runs NAME_sSEED not finished yet: each run's latest checkpoint."""
+    prefix = data.get("name") if isinstance(data.get("name"), str) else None
+    if not prefix:
+        return ""
+    dirs = sorted(runs.glob(f"{prefix}_s*")) + sorted((runs / name).glob(f"{prefix}_s*"))
+    steps = [(d, d / "checkpoints" / "latest") for d in dirs]
+    parts = [f"`{d.relative_to(runs)}` at step {latest.read_text().strip().removeprefix('step_')}" for d, latest in steps if latest.exists()]
+    return f" In progress (re-running resumes it): {', '.join(parts)} in results/runs/." if parts else ""
 
 
 def _load(folder: Path, file: str) -> dict | None:
@@ -526,14 +537,14 @@ def results_markdown(results: Path) -> str:
     lines += ["| config | figure or table | produced by | results |", "|---|---|---|---|"]
     sections, pending = [], []
     for n in names():
-        meta, _ = read(config_path(n))
+        meta, data = read(config_path(n))
         folder = results / n
         manifest = _load(folder, "manifest.json")
         state = "none yet" if manifest is None else _budget(manifest) + f" ({_short(manifest['commit'])})"
         lines.append(f"| `{n}` | {meta.title} | {meta.produced_by} | {state} |")
         if manifest is None:  # one line each, together at the end
             pending.append(f"- `sonobot reproduce {n}` ({meta.experiment}): {meta.title}; produced by: **{meta.produced_by}**."
-                           + (f" Paper: {meta.paper}" if meta.paper else ""))
+                           + (f" Paper: {meta.paper}" if meta.paper else "") + _in_progress(results / "runs", n, data))
             continue
         body = [f"## {meta.title}", "", f"- `sonobot reproduce {n}` ({meta.experiment}); produced by: **{meta.produced_by}**."]
         if meta.paper:
