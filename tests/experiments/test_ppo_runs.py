@@ -6,7 +6,8 @@ from sonobot.cli import main
 from sonobot.experiments.ppo_runs import spread, verdict
 
 TINY = ["--seeds", "1", "--steps", "64", "--envs", "1", "--checkpoint-every", "32", "--eval-every", "32", "--eval-episodes", "1",
-        "--final-episodes", "1", "--sets", "ppo.n_steps=32", "ppo.batch_size=32", "ppo.critic_warmup_steps=0", "env_options.max_episode_seconds=2.0"]
+        "--final-episodes", "1", "--sets", "ppo.n_steps=32", "ppo.batch_size=32", "ppo.critic_warmup_steps=0", "env_options.max_episode_seconds=2.0",
+        "env_variants=[]"]  # one env: the fine-tune's two variants would need two
 
 
 def test_the_target_reads_the_warm_start_plus_one_standard_error():
