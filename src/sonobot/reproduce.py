@@ -307,13 +307,15 @@ def _table(head: list[str], rows: list[list]) -> str:
 
 
 def _in_progress(runs: Path, name: str, data: dict) -> str:
-    """What `runs` (results/runs/) holds of a study of runs NAME_sSEED not finished yet: each run's latest checkpoint."""
-    prefix = data.get("name") if isinstance(data.get("name"), str) else None
-    if not prefix:
+    """What `runs` (results/runs/) holds of a ppo-runs study not finished yet: each run's latest checkpoint
+    (its run folders lie in `runs`, or in runs/NAME/ where the config's ``run_dirs`` is ``{runs}``)."""
+    if not isinstance(data.get("name"), str) or not isinstance(data.get("seeds"), list):
         return ""
-    dirs = sorted(runs.glob(f"{prefix}_s*")) + sorted((runs / name).glob(f"{prefix}_s*"))
-    steps = [(d, d / "checkpoints" / "latest") for d in dirs]
-    parts = [f"`{d.relative_to(runs)}` at step {latest.read_text().strip().removeprefix('step_')}" for d, latest in steps if latest.exists()]
+    from sonobot.agents.rundir import run_folder
+
+    base = runs / name if data.get("run_dirs") == "{runs}" else runs
+    latest = [run_folder(base, data["name"], seed) / "checkpoints" / "latest" for seed in data["seeds"]]
+    parts = [f"`{m.parent.parent.relative_to(runs)}` at step {m.read_text().strip().removeprefix('step_')}" for m in latest if m.exists()]
     return f" In progress (re-running resumes it): {', '.join(parts)} in results/runs/." if parts else ""
 
 

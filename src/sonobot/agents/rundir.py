@@ -30,6 +30,17 @@ PARTIAL = ".partial"
 """Suffix of a checkpoint folder being written."""
 
 
+def wall_seconds(run_dir: Path) -> float | None:
+    """A run's training wall time: the sum of its segments in wall_time.csv (steps, seconds per line), None without one."""
+    path = Path(run_dir) / "wall_time.csv"
+    return sum(float(line.split(",")[1]) for line in path.read_text().split()) if path.exists() else None
+
+
+def run_folder(run_dirs: str | Path, name: str, seed: int) -> Path:
+    """The folder of a study's run of `seed` (``sonobot experiment ppo-runs``): ``RUN_DIRS/{name}_s{seed}``."""
+    return Path(run_dirs) / f"{name}_s{seed}"
+
+
 def atomic_write_text(path: str | Path, text: str) -> None:
     """Write `text` to `path` whole or not at all (a temporary file beside it, then a rename)."""
     path = Path(path)

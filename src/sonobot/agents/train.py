@@ -219,6 +219,14 @@ def latest_checkpoint(run_dir: Path, warn: bool = True) -> Path | None:
     return rundir.latest_checkpoint(Path(run_dir), needs_sr=(Path(run_dir) / "sr.pt").exists(), warn=warn)
 
 
+def finished_checkpoint(run_dir: Path, steps: int) -> Path | None:
+    """The last checkpoint of the run in `run_dir` if it reached `steps` PPO steps, else None."""
+    ckpt = latest_checkpoint(Path(run_dir))
+    if ckpt is None:
+        return None
+    return ckpt if json.loads((ckpt / "run.json").read_text())["timesteps"] >= steps else None
+
+
 def _init_policy(cfg: TrainConfig):
     """The policy `cfg.init_from` names (sonobot.agents.policy.TrainedPolicy), checked to fit the
     run: ValueError naming what differs."""
@@ -397,8 +405,7 @@ def _trim_logs(run_dir: Path, ckpt: Path | None) -> tuple[float, float]:
     rundir.trim_log(run_dir / "progress.csv", "time/total_timesteps", steps)
     rundir.trim_log(run_dir / "curves.csv", "timesteps", steps)
     rundir.trim_log(run_dir / "wall_time.csv", 0, steps)
-    wall = run_dir / "wall_time.csv"
-    done = sum(float(line.split(",")[1]) for line in wall.read_text().split()) if wall.exists() else 0.0
+    done = rundir.wall_seconds(run_dir) or 0.0
     # a checkpoint of a segment that was stopped holds the wall time up to it; older ones do not
     return done, float(wall_base) if wall_base is not None else done
 

@@ -27,7 +27,8 @@ import numpy as np
 
 from sonobot.agents.bc import BCConfig
 from sonobot.agents.train import (PPOConfig, TrainConfig, add_env_arguments, add_expert_arguments, add_ppo_arguments, can_resume, env_options_from_args,
-                                  expert_options_from_args, latest_checkpoint, ppo_config_from_args, train)
+                                  expert_options_from_args, finished_checkpoint, ppo_config_from_args, train)
+from sonobot.agents.rundir import wall_seconds
 from sonobot.config import add_config_arguments, config_from_args
 from sonobot.distributed import Spread, add_spread_arguments, fan_out
 from sonobot.utils.timing import write_json
@@ -131,20 +132,6 @@ def train_config(study: StudyConfig, arm: Arm, seed: int) -> TrainConfig:
                        sr_checkpoint=study.sr_checkpoint if arm.pipeline != "p1" else None,
                        checkpoint_every=study.checkpoint_every, env_options=dict(study.env_options), ppo=study.ppo,
                        bc=study.bc if arm.action_mode == "force" else BCConfig())
-
-
-def finished_checkpoint(run_dir: Path, steps: int) -> Path | None:
-    """The last checkpoint of the run in `run_dir` if it reached `steps` PPO steps, else None."""
-    ckpt = latest_checkpoint(Path(run_dir))
-    if ckpt is None:
-        return None
-    return ckpt if json.loads((ckpt / "run.json").read_text())["timesteps"] >= steps else None
-
-
-def wall_seconds(run_dir: Path) -> float | None:
-    """A run's training wall time: the sum of its segments in wall_time.csv (steps, seconds per line), None without one."""
-    path = Path(run_dir) / "wall_time.csv"
-    return sum(float(line.split(",")[1]) for line in path.read_text().split()) if path.exists() else None
 
 
 def _finished(cfg: TrainConfig) -> Path | None:

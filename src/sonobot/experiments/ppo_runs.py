@@ -36,7 +36,8 @@ from typing import Literal
 import numpy as np
 
 from sonobot.config import add_config_arguments, config_from_args
-from sonobot.experiments.learning import finished_checkpoint, wall_seconds
+from sonobot.agents.rundir import run_folder, wall_seconds
+from sonobot.agents.train import finished_checkpoint
 from sonobot.utils.timing import machine, write_json
 
 CURVE_KEYS = ("success_rate", "efficiency_mean", "force_mean", "force_std", "time_to_image_s", "safety_violations")
@@ -122,7 +123,7 @@ def refuse_unfinished_rllib(cfg: Config) -> None:
     if cfg.engine != "rllib":
         return
     for seed in cfg.seeds:
-        run_dir = Path(cfg.run_dirs) / f"{cfg.name}_s{seed}"
+        run_dir = run_folder(cfg.run_dirs, cfg.name, seed)
         if run_dir.exists() and finished_checkpoint(run_dir, cfg.steps) is None:
             raise ValueError(f"{run_dir} holds an unfinished RLlib run, which cannot resume: move it away to run it again")
 
@@ -133,7 +134,7 @@ def train_run(cfg: Config, seed: int, sr: str | None) -> Path:
 
     from sonobot.agents import train as T
 
-    run_dir = Path(cfg.run_dirs) / f"{cfg.name}_s{seed}"
+    run_dir = run_folder(cfg.run_dirs, cfg.name, seed)
     last = finished_checkpoint(run_dir, cfg.steps)
     if last is not None:
         return last
