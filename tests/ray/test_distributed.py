@@ -55,3 +55,15 @@ def test_table_one_cells_as_ray_tasks_equal_the_serial_ones(local_ray, tmp_path)
                      "--cache-dir", str(tmp_path / f"cache{workers}")]) == 0
         out[workers] = (tmp_path / workers / "robustness_episodes.csv").read_text()
     assert out["1"] == out["2"] and out["1"].count("\n") == 5  # header and 2 cells x 2 trials
+
+
+def test_the_ray_bench_times_the_same_episodes_both_ways_and_refuses_a_serial_spread(local_ray, sr_checkpoint):
+    from sonobot.bench.ray import bench
+
+    make = partial(scripted_episodes, str(sr_checkpoint))
+    out = bench(make, [40, 41, 42], Spread(workers=2))
+    assert out["identical"] and out["episodes"] == 3 and out["seed"] == 40
+    assert 0 <= out["ray_start_s"] and 0 <= out["ray_stop_s"] and out["ray_start_s"] + out["ray_stop_s"] <= out["ray_s"]
+    assert out["speedup"] == pytest.approx(out["serial_s"] / out["ray_s"], rel=0.02)
+    with pytest.raises(ValueError, match="--workers >= 2"):
+        bench(make, [40], Spread())

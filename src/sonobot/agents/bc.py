@@ -70,13 +70,20 @@ class BCConfig:
     expert_sweep: float = ScriptedConfig.sweep_amplitude
     """ScriptedConfig.sweep_amplitude of the labelling controller (m): its search along the
     target's arc while blind to the yaw (0: none)."""
+    val_fraction: float = 0.0
+    """Fraction of each round's episodes held out of the actor's fits (whole episodes, the same
+    ones at every fit and on a resume): each fit reports its MSE on them (``val_mse`` per round
+    in bc.json, and ``val_r2``: 1 minus that over the held-out labels' variance, 0 for a policy
+    that predicts no better than their mean) and keeps the weights of its epoch with the lowest held-out MSE, so a policy that
+    memorises its episodes instead of learning what generalises shows it and is stopped early.
+    0: every episode is fitted, with the last epoch's weights."""
 
     def __post_init__(self) -> None:
         for name in ("episodes", "epochs", "batch_size", "dagger_rounds", "dagger_episodes"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
                 raise ValueError(f"BCConfig.{name} must be an integer, got {v!r}")
-        for name in ("noise_std", "learning_rate", "dagger_noise_std"):
+        for name in ("noise_std", "learning_rate", "dagger_noise_std", "val_fraction"):
             v = getattr(self, name)
             if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v)):
                 raise ValueError(f"BCConfig.{name} must be a finite number, got {v!r}")
@@ -84,6 +91,8 @@ class BCConfig:
             raise ValueError(f"BCConfig needs episodes >= 0, epochs >= 1, batch_size >= 1, 0 <= noise_std <= 15 N, learning_rate > 0, got {self}")
         if self.dagger_rounds < 0 or self.dagger_episodes < 1 or not (0 <= self.dagger_noise_std <= 15):
             raise ValueError(f"BCConfig needs dagger_rounds >= 0, dagger_episodes >= 1, 0 <= dagger_noise_std <= 15 N, got {self}")
+        if not 0 <= self.val_fraction < 1:
+            raise ValueError(f"BCConfig.val_fraction must be in [0, 1), got {self.val_fraction}")
         if self.expert_boost not in BOOST_MODES:
             raise ValueError(f"BCConfig.expert_boost must be one of {BOOST_MODES}, got {self.expert_boost!r}")
         try:
@@ -123,6 +132,9 @@ class Rollout:
     """Whether the state's episode ended within the rollout (its return is complete)."""
     success: list[float]
     """Per finished episode: 1.0 if it reached a stable image."""
+    episode: np.ndarray
+    """Per row, its episode's index within the rollout (0, 1, ...; an episode unfinished when the
+    rollout stopped has one too)."""
 
 
 def rollout_labelled(venv, episodes: int, act, noise_std: float, bound: float, rng: np.random.Generator,
@@ -137,13 +149,15 @@ def rollout_labelled(venv, episodes: int, act, noise_std: float, bound: float, r
     raw = getattr(venv, "get_original_obs", None)
     obs = venv.reset()
     infos = list(base.reset_infos)
-    xs, ys, rewards, ends, success = [], [], [], [], []
+    xs, ys, rewards, ends, success, episode_ids = [], [], [], [], [], []
+    current = list(range(venv.num_envs))  # each env's episode index
     bar = tqdm(total=episodes, desc=desc, disable=not progress, leave=False)
     while len(success) < episodes:
         labels = np.stack([ctrl.act(info) / bound for ctrl, info in zip(ctrls, infos)]).astype(np.float32)
         x = np.asarray(raw() if raw else obs)
         xs.append(x if x.dtype == np.uint8 else np.asarray(x, dtype=np.float32))  # images stay uint8: 4x less memory
         ys.append(labels)
+        episode_ids.append(list(current))
         drive = labels if act is None else np.asarray(act(obs), dtype=np.float32)
         executed = np.clip(drive + rng.normal(0.0, noise_std / bound, drive.shape), -1.0, 1.0).astype(np.float32)
         obs, reward, dones, step_infos = venv.step(executed)
@@ -154,6 +168,7 @@ def rollout_labelled(venv, episodes: int, act, noise_std: float, bound: float, r
             if done:
                 success.append(float(step_infos[i].get("episode_success", 0.0)))
                 infos[i] = base.reset_infos[i]
+                current[i] = max(current) + 1
                 bar.update(1)
     bar.close()
     r, d = np.stack(rewards), np.stack(ends)  # (steps, envs)
@@ -164,11 +179,33 @@ def rollout_labelled(venv, episodes: int, act, noise_std: float, bound: float, r
         finished |= d[t]
         running = r[t] + gamma * running * (~d[t])
         g[t], complete[t] = running, finished
-    return Rollout(np.concatenate(xs), np.concatenate(ys), g.reshape(-1).astype(np.float32), complete.reshape(-1), success[:episodes])
+    return Rollout(np.concatenate(xs), np.concatenate(ys), g.reshape(-1).astype(np.float32), complete.reshape(-1), success[:episodes],
+                   np.asarray(episode_ids, dtype=np.int64).reshape(-1))
 
 
-def _fit(params, predict, x, y, cfg: "BCConfig", seed: int) -> float:
-    """Minibatch Adam on the MSE between predict(x[idx]) and y[idx]; returns the last loss."""
+def held_out_rows(ro: Rollout, fraction: float, seed: int) -> np.ndarray:
+    """Rows of `ro` whose episodes are held out of the fits (`fraction` of its episodes, at least
+    one if `fraction` > 0 and the rollout has two or more), drawn with `seed`."""
+    episodes = np.unique(ro.episode)
+    n = min(len(episodes) - 1, math.ceil(fraction * len(episodes))) if fraction > 0 else 0
+    held = np.random.default_rng(seed).choice(episodes, size=n, replace=False) if n > 0 else episodes[:0]
+    return np.isin(ro.episode, held)
+
+
+def _mse(predict, x, y, batch: int = 1024) -> float:
+    """The MSE between predict(x) and y, in batches, without gradients."""
+    import torch
+
+    with torch.no_grad():
+        total = sum(float(torch.sum((predict(x[i : i + batch].float()) - y[i : i + batch]) ** 2)) for i in range(0, len(x), batch))
+    return total / max(1, y.numel())
+
+
+def _fit(params, predict, x, y, cfg: "BCConfig", seed: int, val: tuple | None = None) -> float | tuple[float, float, int]:
+    """Minibatch Adam on the MSE between predict(x[idx]) and y[idx]; returns the last loss.
+
+    With `val` = (x_val, y_val): the held-out MSE after every epoch, the weights of the epoch
+    with the lowest one restored at the end; returns (last loss, that MSE, its epoch from 1)."""
     import torch
 
     torch.manual_seed(seed)
@@ -177,7 +214,10 @@ def _fit(params, predict, x, y, cfg: "BCConfig", seed: int) -> float:
     y = torch.as_tensor(y, dtype=torch.float32)
     gen = torch.Generator().manual_seed(seed)
     loss = torch.tensor(0.0)
-    for _ in range(cfg.epochs):
+    if val is not None:
+        xv, yv = torch.as_tensor(val[0]), torch.as_tensor(val[1], dtype=torch.float32)
+        best = (math.inf, 0, None)  # held-out MSE, epoch, weights
+    for epoch in range(1, cfg.epochs + 1):
         perm = torch.randperm(x.shape[0], generator=gen)
         for i in range(0, x.shape[0], cfg.batch_size):
             idx = perm[i : i + cfg.batch_size]
@@ -185,7 +225,16 @@ def _fit(params, predict, x, y, cfg: "BCConfig", seed: int) -> float:
             opt.zero_grad()
             loss.backward()
             opt.step()
-    return float(loss.detach())
+        if val is not None:
+            mse = _mse(predict, xv, yv)
+            if mse < best[0]:
+                best = (mse, epoch, [p.detach().clone() for p in params])
+    if val is None:
+        return float(loss.detach())
+    with torch.no_grad():
+        for p, kept in zip(params, best[2]):
+            p.copy_(kept)
+    return float(loss.detach()), best[0], best[1]
 
 
 def pretrain_critic(model, obs: np.ndarray, returns: np.ndarray, cfg: "BCConfig", seed: int) -> dict:
@@ -209,8 +258,9 @@ def pretrain_critic(model, obs: np.ndarray, returns: np.ndarray, cfg: "BCConfig"
     return {"critic_mse": loss, "critic_explained_variance": round(ev, 4), "critic_samples": int(len(returns))}
 
 
-def pretrain_actor(model, obs: np.ndarray, actions: np.ndarray, cfg: BCConfig, seed: int) -> float:
-    """Regress the policy's mean action onto `actions` (MSE); returns the final loss."""
+def pretrain_actor(model, obs: np.ndarray, actions: np.ndarray, cfg: BCConfig, seed: int, val: tuple | None = None):
+    """Regress the policy's mean action onto `actions` (MSE); returns the final loss (with `val`,
+    held-out observations and actions: :func:`_fit`'s triple, the best epoch's weights kept)."""
     policy = model.policy
     policy.set_training_mode(True)
     params = list(policy.mlp_extractor.policy_net.parameters()) + list(policy.action_net.parameters()) + list(policy.features_extractor.parameters())
@@ -219,7 +269,7 @@ def pretrain_actor(model, obs: np.ndarray, actions: np.ndarray, cfg: BCConfig, s
         features = policy.extract_features(x, policy.pi_features_extractor)
         return policy.action_net(policy.mlp_extractor.forward_actor(features))
 
-    loss = _fit(params, mean_action, obs, actions, cfg, seed)
+    loss = _fit(params, mean_action, obs, actions, cfg, seed, val)
     policy.set_training_mode(False)
     return loss
 
@@ -246,7 +296,7 @@ class WarmStartState:
         """Save round `k` (its rollout `ro`) and the state after its fit."""
         self.folder.mkdir(parents=True, exist_ok=True)
         np.savez_compressed(self.folder / f"round_{k}.npz", obs=ro.obs, labels=ro.labels, returns=ro.returns, complete=ro.complete,
-                 success=np.asarray(ro.success))
+                 success=np.asarray(ro.success), episode=ro.episode)
         model.save(self.folder / f"model_{k}.zip")
         norm = {"obs_rms": getattr(venv, "obs_rms", None), "ret_rms": getattr(venv, "ret_rms", None)}
         (self.folder / f"norm_{k}.pkl").write_bytes(pickle.dumps(norm))
@@ -267,7 +317,8 @@ class WarmStartState:
             rollouts = []
             for k in (int(r["round"]) for r in progress["rounds"]):  # from round 1 on when there were no demonstrations
                 with np.load(self.folder / f"round_{k}.npz") as z:
-                    rollouts.append(Rollout(z["obs"], z["labels"], z["returns"], z["complete"], [float(v) for v in z["success"]]))
+                    episode = z["episode"] if "episode" in z.files else np.zeros(len(z["labels"]), dtype=np.int64)  # saved before episodes were: one
+                    rollouts.append(Rollout(z["obs"], z["labels"], z["returns"], z["complete"], [float(v) for v in z["success"]], episode))
             rng.bit_generator.state = progress["rng"]
         except (OSError, KeyError, TypeError, ValueError, EOFError, pickle.UnpicklingError) as exc:
             raise ValueError(f"the warm start saved in {self.folder} is incomplete or corrupt ({exc}); "
@@ -322,16 +373,27 @@ def warm_start(model, venv, cfg: BCConfig, bound: float, seed: int, progress: bo
                               desc="demonstrations" if expert else f"DAgger round {k}", gamma=model.gamma,
                               expert=cfg.expert_config())
         rollouts.append(ro)
-        data = np.concatenate([r.obs for r in rollouts])
-        loss = pretrain_actor(model, policy_input(data), np.concatenate([r.labels for r in rollouts]), cfg, seed + k)
+        numbers = [r["round"] for r in rounds] + [k]  # the round each rollout came from
+        held = np.concatenate([held_out_rows(r, cfg.val_fraction, seed + 7919 * n) for r, n in zip(rollouts, numbers)])
+        data, labels = np.concatenate([r.obs for r in rollouts]), np.concatenate([r.labels for r in rollouts])
+        figures = {}
+        if held.any():
+            loss, val_mse, val_epoch = pretrain_actor(model, policy_input(data[~held]), labels[~held], cfg, seed + k,
+                                                      (policy_input(data[held]), labels[held]))
+            spread = float(labels[held].var(axis=0).mean())  # what predicting the held-out labels' mean would score
+            figures = {"val_mse": val_mse, "val_r2": round(1.0 - val_mse / spread, 4) if spread > 0 else None, "val_epoch": val_epoch,
+                       "val_samples": int(held.sum())}
+        else:
+            loss = pretrain_actor(model, policy_input(data), labels, cfg, seed + k)
         rounds.append({"round": k, "driver": "expert" if expert else "policy", "episodes": len(ro.success),
-                       "rollout_success": float(np.mean(ro.success)), "samples": int(len(data)), "final_mse": loss, "wall_s": wall()})
+                       "rollout_success": float(np.mean(ro.success)), "samples": int(len(data)), "final_mse": loss, **figures, "wall_s": wall()})
         if state is not None:
             state.save(k, ro, model, venv, rng, rounds)
         if progress:
             r = rounds[-1]
+            held_out = f", held-out MSE {r['val_mse']:.4f} (R² {r['val_r2']}, epoch {r['val_epoch']})" if "val_mse" in r else ""
             print(f"warm start round {k} ({r['driver']} drives): rollout success {r['rollout_success']:.2f}, "
-                  f"{r['samples']} samples, fit MSE {loss:.4f}", flush=True)
+                  f"{r['samples']} samples, fit MSE {loss:.4f}{held_out}", flush=True)
     last = rollouts[-1]  # the critic learns the values of the last (best) rollouts
     x = last.obs[last.complete]
     critic = pretrain_critic(model, policy_input(x), last.returns[last.complete], cfg, seed)

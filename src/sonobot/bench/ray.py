@@ -8,6 +8,7 @@ at ``--ray-address``), and reports:
 * ``identical``: whether the per-episode results, as JSON, are byte for byte the same;
 * ``serial_s`` and ``ray_s``: wall time of each, ``ray_s`` including starting Ray and every
   worker loading the policy and building its env (what a user waits for), and ``speedup``;
+  ``ray_start_s`` and ``ray_stop_s``: starting and stopping Ray, parts of ``ray_s``;
 * ``load_avg_before``/``after``: the machine's 1-minute load average around the runs. Above
   the core count, other jobs shared the cores and the speed-up reads low.
 
@@ -22,7 +23,7 @@ import time
 from dataclasses import asdict
 from functools import partial
 
-from sonobot.distributed import Spread, map_episodes
+from sonobot.distributed import Spread, map_episodes, ray_session
 from sonobot.utils.timing import machine, write_json
 
 
@@ -47,17 +48,21 @@ def bench(make, seeds: list[int], spread: Spread) -> dict:
     t0 = time.perf_counter()
     serial = map_episodes(make, seeds, Spread())
     t1 = time.perf_counter()
-    spread_out = map_episodes(make, seeds, spread)
+    with ray_session(spread):  # map_episodes runs in it; its start and stop are timed apart
+        started = time.perf_counter()
+        spread_out = map_episodes(make, seeds, spread)
+        finished = time.perf_counter()
     t2 = time.perf_counter()
     rows = [json.dumps([asdict(r) for r in runs]) for runs in (serial, spread_out)]
     return {"episodes": len(seeds), "seed": seeds[0], "workers": spread.workers, "ray_address": spread.address,
             "identical": rows[0] == rows[1], "serial_s": round(t1 - t0, 2), "ray_s": round(t2 - t1, 2),
-            "speedup": round((t1 - t0) / (t2 - t1), 3), "load_avg_before": round(load_before, 2),
+            "speedup": round((t1 - t0) / (t2 - t1), 3), "ray_start_s": round(started - t1, 2), "ray_stop_s": round(t2 - finished, 2), "load_avg_before": round(load_before, 2),
             "load_avg_after": round(os.getloadavg()[0], 2), "success_rate": round(sum(r.success for r in serial) / len(serial), 4)}
 
 
 def run(args) -> int:
     from sonobot.agents.evaluate import policy_episodes
+    from sonobot.agents.policy import DEFAULT_POLICY
     from sonobot.distributed import spread_from_args
 
     if args.episodes < 1:
@@ -65,7 +70,7 @@ def run(args) -> int:
     options = {} if args.max_episode_seconds is None else {"max_episode_seconds": args.max_episode_seconds}
     make = partial(policy_episodes, args.policy, [], options)
     out = bench(make, list(range(args.seed, args.seed + args.episodes)), spread_from_args(args))
-    out.update(policy=args.policy or "phantom1 (shipped)", env_options=options, machine=machine())
+    out.update(policy=args.policy or f"{DEFAULT_POLICY} (the default)", env_options=options, machine=machine())
     for k, v in out.items():
         print(f"{k:<18} {v}")
     write_json(args.json, out)
