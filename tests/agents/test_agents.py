@@ -520,3 +520,19 @@ def test_a_policy_folder_holds_the_policy_only_and_the_sweep_is_an_assist(traine
     with pytest.raises(ValueError, match="action mode is 'position', not 'force'"):
         apply_assists(d2f, [{"name": "sweep"}])
     d2f.close()
+
+def test_the_torch_device_is_checked_and_a_resume_may_change_it(tmp_path):
+    import torch
+
+    from sonobot.agents.train import TrainConfig, _resume_view, train
+
+    cfg = TrainConfig(pipeline="p3", sr_checkpoint="sr.pt", steps=10, run_dir=str(tmp_path / "run"))
+    assert cfg.device == "cpu" and TrainConfig(pipeline="p3", sr_checkpoint="sr.pt", device="cuda:1").device == "cuda:1"
+    for bad in ("gpu", "cuda:x", "", 0):
+        with pytest.raises(ValueError, match="device must be"):
+            replace(cfg, device=bad)
+    assert _resume_view(cfg) == _resume_view(replace(cfg, device="cuda"))  # where the updates run is not the run
+    if not torch.cuda.is_available():
+        with pytest.raises(ValueError, match="no CUDA device"):
+            train(replace(cfg, device="cuda"), progress=False)
+        assert not (tmp_path / "run").exists()

@@ -192,12 +192,13 @@ def held_out_rows(ro: Rollout, fraction: float, seed: int) -> np.ndarray:
     return np.isin(ro.episode, held)
 
 
-def _mse(predict, x, y, batch: int = 1024) -> float:
-    """The MSE between predict(x) and y, in batches, without gradients."""
+def _mse(predict, x, y, batch: int = 1024, device=None) -> float:
+    """The MSE between predict(x) and y, in batches on `device` (default: where they are), without gradients."""
     import torch
 
     with torch.no_grad():
-        total = sum(float(torch.sum((predict(x[i : i + batch].float()) - y[i : i + batch]) ** 2)) for i in range(0, len(x), batch))
+        total = sum(float(torch.sum((predict(x[i : i + batch].to(device).float()) - y[i : i + batch].to(device)) ** 2))
+                    for i in range(0, len(x), batch))
     return total / max(1, y.numel())
 
 
@@ -209,6 +210,7 @@ def _fit(params, predict, x, y, cfg: "BCConfig", seed: int, val: tuple | None = 
     import torch
 
     torch.manual_seed(seed)
+    device = params[0].device  # the data stay on the CPU, each minibatch goes where the network is
     opt = torch.optim.Adam(params, lr=cfg.learning_rate)
     x = torch.as_tensor(x)  # images stay uint8 until their minibatch is drawn
     y = torch.as_tensor(y, dtype=torch.float32)
@@ -221,12 +223,12 @@ def _fit(params, predict, x, y, cfg: "BCConfig", seed: int, val: tuple | None = 
         perm = torch.randperm(x.shape[0], generator=gen)
         for i in range(0, x.shape[0], cfg.batch_size):
             idx = perm[i : i + cfg.batch_size]
-            loss = torch.mean((predict(x[idx].float()) - y[idx]) ** 2)
+            loss = torch.mean((predict(x[idx].to(device).float()) - y[idx].to(device)) ** 2)
             opt.zero_grad()
             loss.backward()
             opt.step()
         if val is not None:
-            mse = _mse(predict, xv, yv)
+            mse = _mse(predict, xv, yv, device=device)
             if mse < best[0]:
                 best = (mse, epoch, [p.detach().clone() for p in params])
     if val is None:
@@ -253,7 +255,7 @@ def pretrain_critic(model, obs: np.ndarray, returns: np.ndarray, cfg: "BCConfig"
     loss = _fit(params, value, obs, returns, cfg, seed)
     policy.set_training_mode(False)
     with torch.no_grad():
-        pred = value(torch.as_tensor(obs).float()).numpy()
+        pred = value(torch.as_tensor(obs).to(policy.device).float()).cpu().numpy()
     ev = 1.0 - float(np.var(returns - pred)) / max(float(np.var(returns)), 1e-12)
     return {"critic_mse": loss, "critic_explained_variance": round(ev, 4), "critic_samples": int(len(returns))}
 

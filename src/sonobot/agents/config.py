@@ -5,6 +5,7 @@ reads, so neither imports the other for it."""
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import asdict, dataclass, field
 
 from sonobot.agents.bc import BCConfig
@@ -113,6 +114,10 @@ class TrainConfig:
     """Environments per worker process (:func:`sonobot.agents.vecenv.make_vec_env`): 1 is SB3's
     SubprocVecEnv, one process per env; more group them (``ours`` without history then encodes
     a group's frames in one batch), and ``envs_per_worker >= envs`` runs them all in this process."""
+    device: str = "cpu"
+    """Torch device of PPO's policy and updates: "cpu" (the default: a 3x256 MLP on 256 numbers gains
+    little from a GPU) or "cuda" / "cuda:N" where torch sees a CUDA device (refused otherwise). The
+    envs and their SR encoding stay on the CPU; checkpoints load on the CPU for evaluation."""
     run_dir: str = "runs/ours"
     """Output folder."""
     sr_checkpoint: str | None = None
@@ -161,6 +166,8 @@ class TrainConfig:
                 raise ValueError(f"TrainConfig.{name} must be an integer, got {v!r}")
             if v < lo:
                 raise ValueError(f"{name} must be >= {lo}, got {getattr(self, name)!r}")
+        if not isinstance(self.device, str) or not re.fullmatch(r"cpu|cuda(:\d+)?", self.device):
+            raise ValueError(f"device must be 'cpu', 'cuda' or 'cuda:N', got {self.device!r}")
         if needs_sr(self.pipeline) and not self.sr_checkpoint and not self.init_from:
             raise ValueError(f"pipeline {self.pipeline!r} needs --sr CKPT (a state-representation checkpoint)")
         if needs_us(self.pipeline) and not self.us_encoder and not self.init_from:

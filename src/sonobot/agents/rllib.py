@@ -92,6 +92,7 @@ def check_supported(cfg: TrainConfig, resume: bool = False) -> None:
                (cfg.ppo.target_kl is not None, "--target-kl (SB3's early stop of an update's epochs)"),
                (bool(cfg.env_variants), "--env-variant"), (cfg.bc.active, "the behaviour-cloning warm start"),
                (cfg.init_from is not None, "--init-from"), (resume, "--resume"),
+               (cfg.device != "cpu", "--device (RLlib places its learners itself: --learners)"),
                (cfg.ppo.asymmetric_critic, "ppo.asymmetric_critic"), (bool(cfg.ppo.critic_warmup_steps), "ppo.critic_warmup_steps"),
                (cfg.ppo.freeze_obs_norm, "ppo.freeze_obs_norm"), (not cfg.ppo.norm_reward, "ppo.norm_reward false"),
                (bool(cfg.success_bonus), "success_bonus"),

@@ -267,7 +267,7 @@ def _new_model(cfg: TrainConfig, venv):
     kwargs = {"net_arch": {"pi": list(p.net_arch), "vf": list(p.net_arch)}, "log_std_init": p.log_std_init}
     return PPO(policy, venv, n_steps=p.n_steps, batch_size=p.batch_size, n_epochs=p.n_epochs, learning_rate=p.learning_rate,
                gamma=p.gamma, gae_lambda=p.gae_lambda, clip_range=p.clip_range, ent_coef=p.ent_coef, vf_coef=p.vf_coef,
-               max_grad_norm=p.max_grad_norm, target_kl=p.target_kl, policy_kwargs=kwargs, seed=cfg.seed, device="cpu", verbose=0)
+               max_grad_norm=p.max_grad_norm, target_kl=p.target_kl, policy_kwargs=kwargs, seed=cfg.seed, device=cfg.device, verbose=0)
 
 
 def _load_init(model, cfg: TrainConfig, init) -> None:
@@ -284,7 +284,7 @@ def _load_init(model, cfg: TrainConfig, init) -> None:
     elif theirs_asymmetric and not is_asymmetric(model):
         raise ValueError(f"--init-from {cfg.init_from}: its policy has an asymmetric critic; start it with ppo.asymmetric_critic too")
     else:
-        model.set_parameters(str(init.path / "model.zip"), exact_match=True, device="cpu")
+        model.set_parameters(str(init.path / "model.zip"), exact_match=True, device=cfg.device)
     if cfg.ppo.init_log_std is not None:
         with torch.no_grad():
             model.policy.log_std.fill_(cfg.ppo.init_log_std)
@@ -303,6 +303,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, eval_ev
     torch.set_num_threads(1)
 
     run_dir = Path(cfg.run_dir)
+    if cfg.device != "cpu" and not torch.cuda.is_available():
+        raise ValueError(f"device {cfg.device!r}: torch sees no CUDA device here (torch.cuda.is_available() is false); use device 'cpu'")
     if not resume and len(cfg.env_variants) > cfg.envs:
         raise ValueError(f"env_variants has {len(cfg.env_variants)} entries but --envs is {cfg.envs}: env k runs variant k % "
                          f"{len(cfg.env_variants)}, so variants {cfg.envs + 1}-{len(cfg.env_variants)} (from 1) would never run; give --envs "
@@ -341,7 +343,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, eval_ev
     venv = _normalize(_vec_env(cfg, sr_path, cfg.envs, cfg.seed), cfg, start / "vecnormalize.pkl" if start else None, own=ckpt is not None)
     p = cfg.ppo
     if ckpt is not None:
-        model = PPO.load(ckpt / "model.zip", env=venv, device="cpu")
+        model = PPO.load(ckpt / "model.zip", env=venv, device=cfg.device)
     else:
         model = _new_model(cfg, venv)
         if init is not None:
@@ -376,9 +378,9 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, eval_ev
     return final
 
 
-RESUME_APPLIES = ("steps", "envs", "envs_per_worker", "checkpoint_every", "run_dir")
+RESUME_APPLIES = ("steps", "envs", "envs_per_worker", "device", "checkpoint_every", "run_dir")
 """TrainConfig fields a resume may change: the budget, the number of envs and their processes, the
-checkpoint period and the folder (a moved or copied run resumes where it is)."""
+torch device, the checkpoint period and the folder (a moved or copied run resumes where it is)."""
 
 
 def resumable(cfg: TrainConfig, saved: TrainConfig, run_dir: Path) -> TrainConfig:
@@ -426,6 +428,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--envs", type=int, default=2, help="environments (one process each unless --envs-per-worker)")
     parser.add_argument("--envs-per-worker", type=int, default=1, help="environments per worker process (sonobot.agents.vecenv)")
+    parser.add_argument("--device", default="cpu", help="torch device of PPO's policy and updates: cpu (default), cuda or cuda:N (TrainConfig.device)")
     parser.add_argument("--run-dir", required=True)
     parser.add_argument("--sr", default=None, metavar="CKPT", help="state-representation checkpoint (ours, p2, p3, us; with --init-from: its own)")
     parser.add_argument("--us-encoder", default=None, metavar="CKPT", help="US image encoder checkpoint (pipeline us, from `sonobot train-us`)")
@@ -569,7 +572,7 @@ def config_from_args(args) -> TrainConfig:
 def option_fields(args) -> dict:
     """The TrainConfig fields that `sonobot train`'s options give (not yet checked together)."""
     return dict(pipeline=args.pipeline, action_mode=args.action_mode, steps=args.steps, seed=args.seed, envs=args.envs,
-                envs_per_worker=args.envs_per_worker, run_dir=args.run_dir, sr_checkpoint=args.sr, us_encoder=getattr(args, "us_encoder", None), checkpoint_every=args.checkpoint_every,
+                envs_per_worker=args.envs_per_worker, device=args.device, run_dir=args.run_dir, sr_checkpoint=args.sr, us_encoder=getattr(args, "us_encoder", None), checkpoint_every=args.checkpoint_every,
                 env_options=env_options_from_args(args),
                 env_variants=tuple(parse_env_variant(v) for v in args.env_variant or ()),
                 ppo=ppo_config_from_args(args),
@@ -612,13 +615,13 @@ def _resumed_config(args) -> TrainConfig:
     changes = {"run_dir": str(run_dir), "steps": args.steps}
     not_config = ("--run-dir", "--resume", "--steps", "--eval-every", "--eval-episodes", "--eval-seed", "--config", "--set")
     given = [o for o in given_options(args) if o not in not_config]  # not the run's config (--config/--set: checked by resumable)
-    applies = {"--envs": "envs", "--envs-per-worker": "envs_per_worker", "--checkpoint-every": "checkpoint_every"}
+    applies = {"--envs": "envs", "--envs-per-worker": "envs_per_worker", "--device": "device", "--checkpoint-every": "checkpoint_every"}
     changes.update({field: getattr(args, field) for o, field in applies.items() if o in given})
     others = [o for o in given if o not in applies]
     refused = _options_that_change(args, others, saved)
     if refused:
         raise ValueError(f"--resume: {'; '.join(refused)} (config.json in {run_dir}); a resume may change only --steps, --envs, "
-                         f"--envs-per-worker and --checkpoint-every: leave the others out to continue the run")
+                         f"--envs-per-worker, --device and --checkpoint-every: leave the others out to continue the run")
     return replace(saved, **changes)
 
 
@@ -627,7 +630,7 @@ def args_from_config(cfg: TrainConfig) -> dict:
     options can set it: the inverse of :func:`config_from_args`."""
     p, bc, env = cfg.ppo, cfg.bc, cfg.env_options
     out = {"pipeline": cfg.pipeline, "action_mode": cfg.action_mode, "steps": cfg.steps, "seed": cfg.seed, "envs": cfg.envs,
-           "envs_per_worker": cfg.envs_per_worker, "run_dir": cfg.run_dir, "sr": cfg.sr_checkpoint, "us_encoder": cfg.us_encoder, "init_from": cfg.init_from, "checkpoint_every": cfg.checkpoint_every,
+           "envs_per_worker": cfg.envs_per_worker, "device": cfg.device, "run_dir": cfg.run_dir, "sr": cfg.sr_checkpoint, "us_encoder": cfg.us_encoder, "init_from": cfg.init_from, "checkpoint_every": cfg.checkpoint_every,
            "n_steps": p.n_steps, "batch_size": p.batch_size, "log_std_init": p.log_std_init, "learning_rate": p.learning_rate,
            "target_kl": p.target_kl, "bc_episodes": bc.episodes, "dagger_rounds": bc.dagger_rounds, "dagger_episodes": bc.dagger_episodes,
            "bc_epochs": bc.epochs, "bc_learning_rate": bc.learning_rate, "expert_boost": bc.expert_boost,

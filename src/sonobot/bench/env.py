@@ -60,8 +60,8 @@ def slide_action(k: int) -> np.ndarray:
     return np.array([SLIDE_N * sign, 0.0, -PRESS_N], np.float32)
 
 
-def _env_kwargs(size: int) -> dict:
-    return {"image_size": size, "max_episode_seconds": 600}
+def _env_kwargs(size: int, renderer: str) -> dict:
+    return {"image_size": size, "max_episode_seconds": 600, "renderer": renderer}
 
 
 def _land(step, infos: list[dict]) -> list[dict]:
@@ -106,8 +106,8 @@ def _timed(run, steps: int, repeats: int, cpu_seconds=time.process_time) -> tupl
     return statistics.median(wall), statistics.median(cpu)
 
 
-def _single_env(size: int, steps: int, repeats: int) -> dict:
-    env = gym.make(ENV_ID, **_env_kwargs(size))
+def _single_env(size: int, steps: int, repeats: int, renderer: str) -> dict:
+    env = gym.make(ENV_ID, **_env_kwargs(size, renderer))
     _, info = env.reset(seed=0)
 
     def step(actions: np.ndarray) -> list[dict]:
@@ -199,11 +199,11 @@ def _raw_step_s(world, repeats: int) -> tuple[float, float]:
     return _timed(steps, 10, repeats)
 
 
-def _raw_home_s(size: int, repeats: int) -> tuple[float, float]:
+def _raw_home_s(size: int, repeats: int, renderer: str) -> tuple[float, float]:
     """The raw part of ``overhead_ratio``: :func:`_raw_step_s` in a fresh world, the arm at home (free air)."""
     from sonobot.sim.world import CameraConfig, World, WorldConfig
 
-    with World(WorldConfig(camera=CameraConfig(width=size, height=size)), seed=0) as w:
+    with World(WorldConfig(camera=CameraConfig(width=size, height=size, renderer=renderer)), seed=0) as w:
         return _raw_step_s(w, repeats)
 
 
@@ -217,14 +217,14 @@ def _process_cpu_s(pid: int) -> float | None:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def _vec_env(size: int, n_envs: int, steps: int, repeats: int) -> dict:
+def _vec_env(size: int, n_envs: int, steps: int, repeats: int, renderer: str) -> dict:
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import SubprocVecEnv
 
     from sonobot.agents.pipelines import single_threaded_workers
 
     single_threaded_workers()
-    venv = make_vec_env(ENV_ID, n_envs=n_envs, seed=0, vec_env_cls=SubprocVecEnv, env_kwargs=_env_kwargs(size))
+    venv = make_vec_env(ENV_ID, n_envs=n_envs, seed=0, vec_env_cls=SubprocVecEnv, env_kwargs=_env_kwargs(size, renderer))
     venv.reset()
     infos = list(venv.reset_infos)
 
@@ -263,16 +263,19 @@ def ratios(single: dict) -> dict:
 def add_arguments(parser) -> None:
     add_bench_arguments(parser, default_repeats=5)
     parser.add_argument("--steps", type=int, default=100, help="env steps per timed repeat")
+    parser.add_argument("--renderer", choices=("tiny", "egl"), default="tiny",
+                        help="camera renderer: tiny (PyBullet's CPU renderer, the default) or egl (OpenGL through PyBullet's EGL plugin: "
+                             "a GPU where its driver offers EGL, else software OpenGL)")
 
 
 def run(args) -> int:
     repeats, steps = max(3, args.repeats), max(10, args.steps)
     t0 = time.perf_counter()
-    single = {str(s): _single_env(s, steps, repeats) for s in (64, 128, 256)}
+    single = {str(s): _single_env(s, steps, repeats, args.renderer) for s in (64, 128, 256)}
     rates = {k: round(v["steps_per_s"], 1) for k, v in single.items()}
-    raw, raw_cpu = _raw_home_s(128, repeats)
+    raw, raw_cpu = _raw_home_s(128, repeats, args.renderer)
     overhead = (1.0 / single["128"]["steps_per_s"]) / raw
-    vec = _vec_env(128, 2, steps, repeats)
+    vec = _vec_env(128, 2, steps, repeats, args.renderer)
     vec_rate = round(vec["steps_per_s"], 1)
     result = {
         "steps_per_s": rates,
@@ -293,6 +296,7 @@ def run(args) -> int:
         },
         "coupled_fraction": min([v["coupled_fraction"] for v in single.values()] + [vec["coupled_fraction"]]),
         "agent_hz": 10,
+        "renderer": args.renderer,
         "machine": machine(),
         "wall_s": round(time.perf_counter() - t0, 1),
     }

@@ -42,6 +42,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--n-steps", type=int, default=256, help="PPO rollout length per env (an update every n_steps x envs steps)")
     parser.add_argument("--image-size", type=int, default=128, help="camera image side (px); the SR checkpoint must match")
     parser.add_argument("--sr", default=None, metavar="CKPT", help="SR checkpoint (default: the shipped src/sonobot/pretrained/sr.pt)")
+    parser.add_argument("--device", default="cpu", help="torch device of PPO's policy and updates (TrainConfig.device): cpu (default), cuda or cuda:N")
 
 
 def _config(args, layout: str, run_dir: Path):
@@ -51,7 +52,7 @@ def _config(args, layout: str, run_dir: Path):
 
     sr = (args.sr or str(PRETRAINED_DIR / "sr.pt")) if needs_sr(args.pipeline) else None
     per_worker = args.envs if layout == "1proc" else args.envs // 2
-    return TrainConfig(pipeline=args.pipeline, steps=args.steps, envs=args.envs, envs_per_worker=per_worker, run_dir=str(run_dir),
+    return TrainConfig(pipeline=args.pipeline, steps=args.steps, envs=args.envs, envs_per_worker=per_worker, device=args.device, run_dir=str(run_dir),
                        sr_checkpoint=sr, checkpoint_every=10 * args.steps, env_options={"image_size": args.image_size},
                        ppo=PPOConfig(n_steps=args.n_steps, batch_size=min(128, args.n_steps * args.envs)))
 
@@ -103,6 +104,7 @@ def run(args) -> int:
     ppo_rate = {k: round(statistics.median(v), 2) for k, v in ppo.items()}
     result = {
         "pipeline": args.pipeline,
+        "device": args.device,
         "envs": args.envs,
         "envs_per_worker": {"1proc": args.envs, "2proc": args.envs // 2},
         "image_size": args.image_size,

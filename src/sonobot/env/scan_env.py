@@ -47,6 +47,7 @@ from sonobot.control._validate import float_tuple
 from sonobot.control.surface import FORCE_FRAMES
 from sonobot.env.contact import ContactConfig, ForceContact
 from sonobot.env.task import RewardConfig, SuccessConfig, contact_ok, reward_terms, stable_image
+from sonobot.sim.camera import RENDERERS
 from sonobot.sim.arm import ArmController, ControllerConfig
 from sonobot.sim.motion import MOTION_KINDS, MotionConfig
 from sonobot.sim.phantoms import PHANTOM_SETS, PhantomSpec, yaw_symmetry
@@ -127,6 +128,10 @@ class ScanConfig:
     """"none", "occlusion" (camera view blocked at times), "push" (robot pushed off) or "both"."""
     image_size: int = 128
     """Side (pixels) of the square camera image."""
+    renderer: str = "tiny"
+    """Camera renderer (sonobot.sim.camera.CameraConfig.renderer): "tiny", PyBullet's CPU renderer
+    (the default, the shipped models' images), or "egl", OpenGL through PyBullet's EGL plugin (a
+    GPU where its driver offers EGL, else software OpenGL); the images differ between the two."""
     agent_hz: float = 10.0
     """Agent decision rate (Hz); must divide the 240 Hz physics rate."""
     max_episode_seconds: float = 20.0
@@ -160,7 +165,7 @@ class ScanConfig:
         object.__setattr__(self, "randomisation", randomisation_config(self.randomisation))
         if self.randomisation.stiffness_range is not None and self.stiffness_range is not None:
             raise ValueError("stiffness_range and randomisation.stiffness_range both draw the stiffness: set one")
-        for name, allowed in (("action_mode", ("force", "position")), ("obs_mode", OBS_MODES), ("motion", MOTION_KINDS), ("interference", INTERFERENCES), ("force_frame", FORCE_FRAMES)):
+        for name, allowed in (("action_mode", ("force", "position")), ("obs_mode", OBS_MODES), ("motion", MOTION_KINDS), ("interference", INTERFERENCES), ("force_frame", FORCE_FRAMES), ("renderer", tuple(RENDERERS))):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name} must be one of {allowed}, got {getattr(self, name)!r}")
         if not isinstance(self.image_size, (int, np.integer)) or not (16 <= self.image_size <= 512):
@@ -214,7 +219,7 @@ class UltrasoundScanEnv(gym.Env):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
         c = self.cfg
-        cam = CameraConfig(width=c.image_size, height=c.image_size)
+        cam = CameraConfig(width=c.image_size, height=c.image_size, renderer=c.renderer)
         if c.camera_pose is not None:
             eye, tgt = c.camera_pose
             cam = replace(cam, eye=tuple(eye), target=tuple(tgt))

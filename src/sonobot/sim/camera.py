@@ -3,7 +3,11 @@
 :class:`Camera` draws through the PyBullet client of the :class:`sonobot.sim.world.World`
 that made it (the world owns the one client, the camera only holds its handle). Its pose
 (eye, target, up: world frame, metres) is drawn at every :meth:`Camera.reset`, with the
-configured jitter; images are rendered with PyBullet's tiny renderer (no shadows).
+configured jitter; images are rendered with PyBullet's tiny renderer on the CPU (no shadows), or
+with ``CameraConfig.renderer="egl"`` by the OpenGL renderer of PyBullet's EGL plugin, which the
+world loads (:func:`egl_plugin_path`): a GPU's where its driver offers EGL, else Mesa's software
+OpenGL. The two renderers rasterise differently, so their images differ pixel by pixel: a model
+trained on one renderer's images meets new ones on the other.
 """
 
 from __future__ import annotations
@@ -15,6 +19,20 @@ import pybullet as p
 from pybullet_utils import bullet_client
 
 from sonobot.control._validate import float_tuple, in_range
+
+RENDERERS = {"tiny": p.ER_TINY_RENDERER, "egl": p.ER_BULLET_HARDWARE_OPENGL}
+"""CameraConfig.renderer's choices and the getCameraImage renderer each one draws with."""
+
+
+def egl_plugin_path() -> str:
+    """The file of PyBullet's EGL renderer plugin; ValueError where this pybullet build has none."""
+    import pkgutil
+
+    loader = pkgutil.get_loader("eglRenderer")
+    if loader is None:
+        raise ValueError("renderer 'egl' needs PyBullet's eglRenderer plugin, which this pybullet installation lacks; "
+                         "use renderer 'tiny' (the CPU renderer, the default)")
+    return loader.get_filename()
 
 
 @dataclass(frozen=True)
@@ -41,6 +59,11 @@ class CameraConfig:
     """Std (m) of a random offset of `eye` drawn at every reset (0 = fixed camera)."""
     jitter_target: float = 0.0
     """Std (m) of a random offset of `target` drawn at every reset."""
+    renderer: str = "tiny"
+    """"tiny": PyBullet's TinyRenderer on the CPU (the default, the images every shipped model was
+    trained on); "egl": the OpenGL renderer of PyBullet's EGL plugin (a GPU where its driver offers
+    EGL, else Mesa's software OpenGL), whose images differ from TinyRenderer's. TinyRenderer's light
+    keywords (domain randomisation's lighting) do not reach the OpenGL renderer."""
 
     def __post_init__(self) -> None:
         for name in ("width", "height"):
@@ -56,6 +79,8 @@ class CameraConfig:
         object.__setattr__(self, "target", float_tuple(self.target, "CameraConfig.target (x, y, z m)", 3))
         if np.allclose(self.eye, self.target):
             raise ValueError("CameraConfig.eye and CameraConfig.target must differ")
+        if self.renderer not in RENDERERS:
+            raise ValueError(f"CameraConfig.renderer must be one of {tuple(RENDERERS)}, got {self.renderer!r}")
 
 
 class Camera:
@@ -99,7 +124,7 @@ class Camera:
         cam = self.config
         flags = p.ER_NO_SEGMENTATION_MASK
         w, h, rgba, dbuf, _ = self.client.getCameraImage(cam.width, cam.height, self._view, self._proj,
-                                                          renderer=p.ER_TINY_RENDERER, flags=flags, shadow=0, **self.light)
+                                                          renderer=RENDERERS[cam.renderer], flags=flags, shadow=0, **self.light)
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(h, w, 4)[:, :, :3]
         if not depth:
             return rgb
@@ -120,7 +145,7 @@ class Camera:
         if not (0 < w <= 2048 and 0 < h <= 2048) or w * cam.height != h * cam.width:
             raise ValueError(f"render_depth size must be within 1..2048 pixels with the camera's aspect ratio "
                              f"{cam.width}:{cam.height}, got {w}x{h}")
-        _, _, _, dbuf, _ = self.client.getCameraImage(w, h, self._view, self._proj, renderer=p.ER_TINY_RENDERER,
+        _, _, _, dbuf, _ = self.client.getCameraImage(w, h, self._view, self._proj, renderer=RENDERERS[cam.renderer],
                                                       flags=p.ER_NO_SEGMENTATION_MASK, shadow=0)
         return self._metric_depth(dbuf, w, h)
 

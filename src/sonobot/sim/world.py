@@ -26,7 +26,7 @@ from pybullet_utils import bullet_client
 
 from sonobot.control._validate import float_tuple, in_range
 from sonobot.sim import urdf
-from sonobot.sim.camera import Camera, CameraConfig
+from sonobot.sim.camera import Camera, CameraConfig, egl_plugin_path
 from sonobot.sim.motion import MotionConfig, PhantomMotion
 from sonobot.sim.phantoms import MESH_SHAPES, PHANTOM_SETS, PHANTOMS, PhantomSpec, get_phantom
 from sonobot.sim.procedural import MAX_FOOTPRINT_RADIUS, SEED_RANGES, procedural_phantom
@@ -245,6 +245,17 @@ class World:
         self._cid = self.client._client  # hot paths call pybullet directly with it (no wrapper overhead)
         self._closed = False
         c = self.client
+        self._egl = None
+        if self.config.camera.renderer == "egl":
+            try:
+                self._egl = c.loadPlugin(egl_plugin_path(), "_eglRendererPlugin")
+            except ValueError:
+                c.disconnect()
+                raise
+            if self._egl < 0:
+                c.disconnect()
+                raise ValueError("renderer 'egl': PyBullet could not load its EGL renderer plugin (no EGL display: a GPU driver or Mesa's "
+                                 "libEGL); use renderer 'tiny' (the CPU renderer, the default)")
         c.setGravity(0, 0, -GRAVITY)
         c.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSolverIterations=self.config.solver_iterations, numSubSteps=0)
         self.bodies: dict[str, int] = {}
@@ -680,6 +691,8 @@ class World:
     def close(self) -> None:
         """Disconnect the PyBullet client (idempotent)."""
         if not self._closed:
+            if self._egl is not None:
+                self.client.unloadPlugin(self._egl)
             self.client.disconnect()
             self._closed = True
 
