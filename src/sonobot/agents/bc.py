@@ -74,9 +74,9 @@ class BCConfig:
     """Fraction of each round's episodes held out of the actor's fits (whole episodes, the same
     ones at every fit and on a resume): each fit reports its MSE on them (``val_mse`` per round
     in bc.json, and ``val_r2``: 1 minus that over the held-out labels' variance, 0 for a policy
-    that predicts no better than their mean) and keeps the weights of its epoch with the lowest held-out MSE, so a policy that
-    memorises its episodes instead of learning what generalises shows it and is stopped early.
-    0: every episode is fitted, with the last epoch's weights."""
+    that predicts no better than their mean) and keeps the weights of its epoch with the lowest
+    held-out MSE, so a policy that memorises its episodes instead of learning what generalises
+    shows it and is stopped early. 0: every episode is fitted, with the last epoch's weights."""
 
     def __post_init__(self) -> None:
         for name in ("episodes", "epochs", "batch_size", "dagger_rounds", "dagger_episodes"):
