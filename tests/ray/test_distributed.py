@@ -64,6 +64,6 @@ def test_the_ray_bench_times_the_same_episodes_both_ways_and_refuses_a_serial_sp
     out = bench(make, [40, 41, 42], Spread(workers=2))
     assert out["identical"] and out["episodes"] == 3 and out["seed"] == 40
     assert 0 <= out["ray_start_s"] and 0 <= out["ray_stop_s"] and out["ray_start_s"] + out["ray_stop_s"] <= out["ray_s"]
-    assert out["speedup"] == pytest.approx(out["serial_s"] / out["ray_s"], rel=0.02)
+    assert out["speedup"] == pytest.approx(out["serial_s"] / out["ray_s"], rel=0.02, abs=2e-3)  # rounded to 3 decimals
     with pytest.raises(ValueError, match="--workers >= 2"):
         bench(make, [40], Spread())

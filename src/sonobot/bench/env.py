@@ -60,7 +60,7 @@ def slide_action(k: int) -> np.ndarray:
     return np.array([SLIDE_N * sign, 0.0, -PRESS_N], np.float32)
 
 
-def _env_kwargs(size: int, renderer: str) -> dict:
+def _env_kwargs(size: int, renderer: str = "tiny") -> dict:
     return {"image_size": size, "max_episode_seconds": 600, "renderer": renderer}
 
 
@@ -106,7 +106,7 @@ def _timed(run, steps: int, repeats: int, cpu_seconds=time.process_time) -> tupl
     return statistics.median(wall), statistics.median(cpu)
 
 
-def _single_env(size: int, steps: int, repeats: int, renderer: str) -> dict:
+def _single_env(size: int, steps: int, repeats: int, renderer: str = "tiny") -> dict:
     env = gym.make(ENV_ID, **_env_kwargs(size, renderer))
     _, info = env.reset(seed=0)
 
@@ -199,7 +199,7 @@ def _raw_step_s(world, repeats: int) -> tuple[float, float]:
     return _timed(steps, 10, repeats)
 
 
-def _raw_home_s(size: int, repeats: int, renderer: str) -> tuple[float, float]:
+def _raw_home_s(size: int, repeats: int, renderer: str = "tiny") -> tuple[float, float]:
     """The raw part of ``overhead_ratio``: :func:`_raw_step_s` in a fresh world, the arm at home (free air)."""
     from sonobot.sim.world import CameraConfig, World, WorldConfig
 
@@ -217,7 +217,7 @@ def _process_cpu_s(pid: int) -> float | None:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def _vec_env(size: int, n_envs: int, steps: int, repeats: int, renderer: str) -> dict:
+def _vec_env(size: int, n_envs: int, steps: int, repeats: int, renderer: str = "tiny") -> dict:
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import SubprocVecEnv
 
