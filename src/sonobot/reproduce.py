@@ -326,10 +326,10 @@ def _load(folder: Path, file: str) -> dict | None:
 
 def _policy(folder: Path) -> str:
     """The policy setting a results folder ran with (its config.toml; none: the default shipped one)."""
-    from sonobot.agents.policy import DEFAULT_POLICY
+    from sonobot.agents.policy import policy_label
 
     path = folder / "config.toml"
-    return (cf.read_toml(path).get("policy") if path.exists() else None) or f"{DEFAULT_POLICY} (the default)"
+    return policy_label(cf.read_toml(path).get("policy") if path.exists() else None)
 
 
 def table_force_tracking(folder: Path) -> str:

@@ -284,6 +284,11 @@ POLICY_HELP = "checkpoint or ensemble folder, or the name of a shipped policy: "
 """The help of the commands' ``--policy`` (None: the default shipped policy, see policy_or_shipped)."""
 
 
+def policy_label(policy: str | None) -> str:
+    """How results name the policy a command ran: `policy` as given, or (None) the default shipped one, marked so."""
+    return policy or f"{DEFAULT_POLICY} (the default)"
+
+
 def names_shipped_policy(path) -> bool:
     """Whether `path` (as given on the command line) is the name of a shipped policy rather than a folder."""
     return isinstance(path, str) and path in SHIPPED_POLICIES and not Path(path).exists()

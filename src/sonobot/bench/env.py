@@ -263,7 +263,9 @@ def ratios(single: dict) -> dict:
 def add_arguments(parser) -> None:
     add_bench_arguments(parser, default_repeats=5)
     parser.add_argument("--steps", type=int, default=100, help="env steps per timed repeat")
-    parser.add_argument("--renderer", choices=("tiny", "egl"), default="tiny",
+    from sonobot.sim.camera import RENDERERS
+
+    parser.add_argument("--renderer", choices=tuple(RENDERERS), default="tiny",
                         help="camera renderer: tiny (PyBullet's CPU renderer, the default) or egl (OpenGL through PyBullet's EGL plugin: "
                              "a GPU where its driver offers EGL, else software OpenGL)")
 

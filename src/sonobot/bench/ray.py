@@ -62,7 +62,7 @@ def bench(make, seeds: list[int], spread: Spread) -> dict:
 
 def run(args) -> int:
     from sonobot.agents.evaluate import policy_episodes
-    from sonobot.agents.policy import DEFAULT_POLICY
+    from sonobot.agents.policy import policy_label
     from sonobot.distributed import spread_from_args
 
     if args.episodes < 1:
@@ -70,7 +70,7 @@ def run(args) -> int:
     options = {} if args.max_episode_seconds is None else {"max_episode_seconds": args.max_episode_seconds}
     make = partial(policy_episodes, args.policy, [], options)
     out = bench(make, list(range(args.seed, args.seed + args.episodes)), spread_from_args(args))
-    out.update(policy=args.policy or f"{DEFAULT_POLICY} (the default)", env_options=options, machine=machine())
+    out.update(policy=policy_label(args.policy), env_options=options, machine=machine())
     for k, v in out.items():
         print(f"{k:<18} {v}")
     write_json(args.json, out)

@@ -93,6 +93,7 @@ class Camera:
     def __init__(self, client: bullet_client.BulletClient, config: CameraConfig) -> None:
         self.client = client
         self.config = config
+        self._renderer = RENDERERS[config.renderer]  # getCameraImage's renderer constant
         self._view = self._proj = None
         self.eye, self.target = np.asarray(config.eye), np.asarray(config.target)
         self.light: dict = {}
@@ -124,7 +125,7 @@ class Camera:
         cam = self.config
         flags = p.ER_NO_SEGMENTATION_MASK
         w, h, rgba, dbuf, _ = self.client.getCameraImage(cam.width, cam.height, self._view, self._proj,
-                                                          renderer=RENDERERS[cam.renderer], flags=flags, shadow=0, **self.light)
+                                                          renderer=self._renderer, flags=flags, shadow=0, **self.light)
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(h, w, 4)[:, :, :3]
         if not depth:
             return rgb
@@ -145,7 +146,7 @@ class Camera:
         if not (0 < w <= 2048 and 0 < h <= 2048) or w * cam.height != h * cam.width:
             raise ValueError(f"render_depth size must be within 1..2048 pixels with the camera's aspect ratio "
                              f"{cam.width}:{cam.height}, got {w}x{h}")
-        _, _, _, dbuf, _ = self.client.getCameraImage(w, h, self._view, self._proj, renderer=RENDERERS[cam.renderer],
+        _, _, _, dbuf, _ = self.client.getCameraImage(w, h, self._view, self._proj, renderer=self._renderer,
                                                       flags=p.ER_NO_SEGMENTATION_MASK, shadow=0)
         return self._metric_depth(dbuf, w, h)
 

@@ -249,13 +249,12 @@ class World:
         if self.config.camera.renderer == "egl":
             try:
                 self._egl = c.loadPlugin(egl_plugin_path(), "_eglRendererPlugin")
+                if self._egl < 0:
+                    raise ValueError("renderer 'egl': PyBullet could not load its EGL renderer plugin (no EGL display: a GPU driver or "
+                                     "Mesa's libEGL); use renderer 'tiny' (the CPU renderer, the default)")
             except ValueError:
-                c.disconnect()
+                c.disconnect()  # the world is not made: nothing else will close its client
                 raise
-            if self._egl < 0:
-                c.disconnect()
-                raise ValueError("renderer 'egl': PyBullet could not load its EGL renderer plugin (no EGL display: a GPU driver or Mesa's "
-                                 "libEGL); use renderer 'tiny' (the CPU renderer, the default)")
         c.setGravity(0, 0, -GRAVITY)
         c.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSolverIterations=self.config.solver_iterations, numSubSteps=0)
         self.bodies: dict[str, int] = {}
