@@ -48,7 +48,7 @@ def _experiment(root):
              "phantom3/interference-moved": {"ours": {"success_rate": 0.77, "episodes": 30}}}
     from sonobot.agents.policy import SHIPPED_POLICIES
 
-    settings = {"policy": str(SHIPPED_POLICIES["general_ppo"]), "us_search": {"max_growth": 1.0}}  # as an experiment writes them
+    settings = {"policy": str(SHIPPED_POLICIES["us_ppo"]), "us_search": {"max_growth": 1.0}}  # as an experiment writes them
     (root / "robustness.json").write_text(json.dumps({"cells": cells, **settings}))
     run = root / "runs" / "ours"
     run.mkdir(parents=True)
@@ -66,7 +66,8 @@ def test_the_page_holds_the_figures_their_labels_the_papers_numbers_and_every_ep
     assert figures["summary.json"].label == POLICY_ALONE and figures["summary.json"].paper["success_rate"] == "93% (Table II)"
     assert figures["robustness.json › cells › phantom1/static › ours"].paper["success_rate"] == f"{PAPER_TABLE_I['ours', 'static'][0]:.0%} (Table I)"
     ours = figures["robustness.json › cells › phantom1/static › ours"]
-    assert ours.label == "policy + assists (us_search)" and ours.made.endswith("(PPO, 204800 steps, fine-tuned from general)")
+    assert ours.label == "policy + assists (us_search)" and ours.made.endswith("(PPO, 204800 steps, fine-tuned from its warm start: imitation of the privileged controller "
+                                                                        "(behaviour cloning on 80 demonstrations + 20 DAgger rounds))")
     assert figures["robustness.json › cells › phantom1/static › baseline"].label == "scene-reconstruction baseline"
     assert figures["robustness.json › cells › phantom1/static › baseline"].made == ""
     assert figures["robustness.json › cells › phantom1/static › baseline"].paper["success_rate"] == "80% (Table I)"

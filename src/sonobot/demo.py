@@ -61,8 +61,9 @@ def add_arguments(parser) -> None:
     from sonobot.agents.policy import DEFAULT_POLICY
 
     parser.add_argument("--policy", default=DEFAULT_POLICY,
-                        help="a shipped policy (general_ppo, the default: general fine-tuned by PPO; general: its imitation warm start, phantoms 1-3 "
-                             "and the spine, moving and occluded too; phantom1: an imitation warm start on phantom 1) or a checkpoint or ensemble folder")
+                        help="a shipped policy (us_ppo, the default: the SR state, the US image and the force, an imitation warm start fine-tuned by PPO; "
+                             "general: an imitation warm start on the SR state alone, phantoms 1-3 and the spine, moving and occluded too; "
+                             "phantom1: an imitation warm start on phantom 1) or a checkpoint or ensemble folder")
     from sonobot.agents.finishers import BY_NAME
 
     BY_NAME["us_search"].add_arguments(parser)

@@ -143,7 +143,8 @@ def test_demo_with_the_us_search_and_its_bad_input(tmp_path):
     proc = sonobot("demo", "--episodes", "1", "--seconds", "2", "--phantom", "spine", "--us-search", "--out", str(tmp_path / "demo"))
     assert proc.returncode == 0, proc.stderr[-2000:]
     # named by how it was made: PPO fine-tuned from the imitation warm start, never a bare "PPO policy"
-    assert "shipped policy 'general_ppo' (PPO, 204800 steps, fine-tuned from general) and the US search" in proc.stdout
+    assert ("shipped policy 'us_ppo' (PPO, 204800 steps, fine-tuned from its warm start: imitation of the privileged "
+            "controller (behaviour cloning on 80 demonstrations + 20 DAgger rounds)) and the US search") in proc.stdout
     assert "PPO policy" not in proc.stdout and "spine" in proc.stdout
     assert (tmp_path / "demo" / "episode_0.mp4").exists()
     proc = sonobot("demo", "--controller", "scripted", "--us-search", "--out", str(tmp_path / "bad"))
@@ -158,14 +159,14 @@ def test_policy_names_resolve_to_the_shipped_policies_and_refuse_ambiguity(train
 
     from sonobot.agents.asymmetric import actor_space, is_asymmetric
 
-    default = policy_or_shipped(None)  # shipped: general fine-tuned by PPO
-    assert default.path == policy_or_shipped("general_ppo").path == SHIPPED_POLICIES["general_ppo"]
+    default = policy_or_shipped(None)  # shipped: the us pipeline's warm start fine-tuned by PPO
+    assert default.path == policy_or_shipped("us_ppo").path == SHIPPED_POLICIES["us_ppo"]
     assert policy_or_shipped("phantom1").path == SHIPPED_POLICIES["phantom1"]
     general = policy_or_shipped("general")  # shipped: one policy for all four phantoms
     assert general.path == SHIPPED_POLICIES["general"] and general.config.env_options["phantom"] == "any"
     assert general.config.history == 1 and general.make_env(phantom="spine").observation_space.shape == general.model.observation_space.shape
-    assert default.config.init_from == "general" and default.config.env_options == general.config.env_options
-    assert is_asymmetric(default.model) and actor_space(default.model) == general.model.observation_space  # the actor sees what general saw
+    assert default.config.pipeline == "us" and default.config.env_options == general.config.env_options
+    assert is_asymmetric(default.model) and actor_space(default.model) == default.make_env().observation_space  # the actor: the env's observation
     with pytest.raises(ValueError, match="no shipped policy is called 'tiny'"):
         load_shipped_policy("tiny")
     monkeypatch.chdir(tmp_path)
@@ -488,6 +489,28 @@ def test_an_export_drops_the_training_state_and_acts_as_the_checkpoint(trained_r
     assert made.returncode == 0, made.stderr[-2000:]
     ensemble = sonobot("export", str(tmp_path / "ens"), "--out", str(tmp_path / "from_ens"))
     assert ensemble.returncode == 2 and "is an ensemble" in ensemble.stderr and not (tmp_path / "from_ens").exists()
+
+
+def test_an_export_of_a_fine_tune_carries_its_warm_starts_record(trained_run, tmp_path):
+    from sonobot.agents.export import export_policy
+    from sonobot.agents.provenance import describe_folder
+    from sonobot.experiments.generalisation import training_record
+
+    warm, tuned = tmp_path / "warm", tmp_path / "tuned"  # a fine-tune of a folder that will not ship beside it
+    shutil.copytree(trained_run / "checkpoints" / "step_64", warm)
+    shutil.copytree(trained_run / "checkpoints" / "step_128", tuned)
+    meta = json.loads((tuned / "run.json").read_text())
+    meta["config"]["init_from"] = str(warm)
+    (tuned / "run.json").write_text(json.dumps(meta))
+    record = training_record(TrainedPolicy(tuned))
+    assert record["ppo_steps"] == 128 + 64  # its own PPO steps and its warm start's
+    out = export_policy(tuned, tmp_path / "shipped")
+    assert json.loads((out / "run.json").read_text())["warm_start"] == json.loads((warm / "run.json").read_text())
+    shutil.rmtree(warm)
+    assert training_record(TrainedPolicy(out)) == record  # the record travels with the export
+    assert describe_folder(out).startswith("imitation of the privileged controller") and "fine-tuned from its warm start: imitation" in describe_folder(out)
+    with pytest.raises(ValueError, match="whose run.json is not here"):
+        training_record(TrainedPolicy(tuned))
 
 
 def test_a_policy_folder_holds_the_policy_only_and_the_sweep_is_an_assist(trained_run, tmp_path):

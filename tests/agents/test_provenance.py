@@ -24,9 +24,22 @@ def test_the_shipped_default_was_last_trained_by_ppo_and_the_shipped_folder_stay
     folder = SHIPPED_POLICIES[DEFAULT_POLICY]
     meta = json.loads((folder / "run.json").read_text())
     assert meta["ppo_steps"] > 0 and "imitation_steps" in meta  # PPO environment steps, apart from imitation
-    assert describe_folder(folder) == f"PPO, {meta['ppo_steps']} steps, fine-tuned from general"
+    assert describe_folder(folder).startswith(f"PPO, {meta['ppo_steps']} steps, fine-tuned from its warm start: imitation")
+    assert meta["warm_start"]["ppo_steps"] == 0  # its warm start's run.json ships inside it
     assert (folder / "README.md").read_text().count("sonobot ") >= 3  # its recipe: the commands
     assert sum(f.stat().st_size for f in PRETRAINED_DIR.rglob("*") if f.is_file()) <= 20 * 2**20
+
+
+def test_every_shipped_file_is_in_the_packages_data():
+    import fnmatch
+    import tomllib
+
+    from sonobot.agents.policy import PRETRAINED_DIR
+
+    package = PRETRAINED_DIR.parent
+    patterns = tomllib.loads((package.parent.parent / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]["sonobot"]
+    files = [f.relative_to(package).as_posix() for f in PRETRAINED_DIR.rglob("*") if f.is_file() and "__pycache__" not in f.parts]
+    assert files and [f for f in files if not any(fnmatch.fnmatchcase(f, p) and f.count("/") == p.count("/") for p in patterns)] == []
 
 
 def test_a_warm_start_then_ppo_and_a_fine_tune_are_told_apart():

@@ -52,6 +52,6 @@ def test_conditions_sit_on_the_policys_options_and_the_record_sums_an_ensemble_a
     general = training_record(policy_or_shipped("general"))
     assert general["ppo_steps"] == 0 and general["imitation_episodes"] == 80 + 20 * 40
     assert general["imitation_steps"] == 200 * general["imitation_episodes"] and general["imitation_steps_bound"]
-    tuned = training_record(policy_or_shipped("general_ppo"))  # PPO from general: its warm start counts too
+    tuned = training_record(policy_or_shipped("us_ppo"))  # PPO from a warm start of general's recipe: that counts too
     assert tuned == dict(general, ppo_steps=204800)
     assert training_record(SimpleNamespace(members=[policy_or_shipped("general")] * 2))["imitation_episodes"] == 2 * 880

@@ -22,7 +22,7 @@ def test_evaluate_records_the_first_k_episodes_and_the_report_reads_its_folder(t
     assert proc.returncode == 0, proc.stderr[-2000:]
     summary = json.loads((out / "summary.json").read_text())
     assert summary["label"] == "policy alone" and summary["episodes"] == 2 and summary["videos"] == ["episode_0.mp4"]
-    assert summary["made"] == "shipped policy 'general_ppo' (PPO, 204800 steps, fine-tuned from general)"  # named by how it was made
+    assert summary["made"].startswith("shipped policy 'us_ppo' (PPO, 204800 steps, fine-tuned from its warm start: imitation")  # how it was made
     with open(out / "episodes.csv") as fh:
         rows = list(csv.DictReader(fh))
     assert [r["video"] for r in rows] == ["episode_0.mp4", ""] and (out / "episode_0.mp4").exists() and not (out / "episode_1.mp4").exists()

@@ -33,7 +33,7 @@ class EvaluateConfig:
     """Settings of ``sonobot evaluate``."""
 
     policy: str | None = None
-    """A shipped policy's name (general_ppo, general, phantom1) or a checkpoint or ensemble folder; none: the default shipped one."""
+    """A shipped policy's name (us_ppo, general, phantom1) or a checkpoint or ensemble folder; none: the default shipped one."""
     episodes: int = 100
     """Seeded episodes (episode k runs seed + k)."""
     seed: int = 1000

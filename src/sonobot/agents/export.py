@@ -4,20 +4,25 @@ A checkpoint of ``sonobot train`` holds what resumes training: its model.zip car
 moments of every weight (two thirds of a PPO fine-tune's 6.5 MB). A policy folder needs the
 policy alone. The export keeps the weights, the observation normalization, run.json (PPO and
 imitation steps included) and the SR model or US encoder the pipeline reads, and gives the
-model a fresh optimizer. Its deterministic actions are those of the checkpoint, which the
+model a fresh optimizer. A fine-tune's run.json names the policy it started from (``init_from``);
+where that is a folder, not a shipped policy, the export's run.json also holds that folder's
+run.json (under ``warm_start``), so the folder's training record travels with it. Its deterministic actions are those of the checkpoint, which the
 export checks on observations drawn from the model's observation space before it writes
 the folder. An export still serves as ``--init-from``: training from it starts a new Adam,
 as a warm start's first PPO update does.
 
-    sonobot export results/runs/ft_s3/checkpoints/step_204800 --out src/sonobot/pretrained/general_ppo
+    sonobot export results/runs/us/us_s1/checkpoints/step_204800 --out src/sonobot/pretrained/us_ppo
 """
 
 from __future__ import annotations
 
+import json
 import shutil
 from pathlib import Path
 
 import numpy as np
+
+from sonobot.agents.rundir import WARM_START_KEY, atomic_write_text, warm_start_meta
 
 CHECKS = 64
 """Observations on which the exported policy's actions must equal the checkpoint's."""
@@ -46,6 +51,17 @@ def _same_actions(a, b, space, seed: int = 0) -> bool:
     return True
 
 
+def _with_warm_start(meta: dict) -> dict:
+    """`meta` (a run.json) holding, where its run was fine-tuned from a folder rather than a shipped
+    policy, that folder's run.json under WARM_START_KEY: the export then carries its whole training record."""
+    from sonobot.agents.policy import SHIPPED_POLICIES
+
+    init_from = meta["config"].get("init_from")
+    if not init_from or init_from in SHIPPED_POLICIES or WARM_START_KEY in meta:
+        return meta
+    return dict(meta, **{WARM_START_KEY: _with_warm_start(warm_start_meta(meta))})
+
+
 def export_policy(checkpoint: str | Path, out: str | Path, readme: str | Path | None = None) -> Path:
     """Write the policy of `checkpoint` (a folder or a shipped name) as the folder `out` (see the
     module docstring). Refuses an ensemble, an existing `out` and a missing README before it writes;
@@ -65,6 +81,9 @@ def export_policy(checkpoint: str | Path, out: str | Path, readme: str | Path | 
     tmp.mkdir(parents=True)
     for name in ("vecnormalize.pkl", "run.json"):
         shutil.copy2(source.path / name, tmp / name)
+    meta = json.loads((source.path / "run.json").read_text())
+    if (whole := _with_warm_start(meta)) is not meta:
+        atomic_write_text(tmp / "run.json", json.dumps(whole, indent=2))
     for extra, name in ((source.sr_path, "sr.pt"), (source.us_path, "us.pt")):
         if extra:
             shutil.copy2(extra, tmp / name)

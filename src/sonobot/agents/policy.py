@@ -268,15 +268,17 @@ def _as_model_sees(space):
     return space
 
 
-SHIPPED_POLICIES: dict[str, Path] = {"general_ppo": PRETRAINED_DIR / "general_ppo", "general": PRETRAINED_DIR / "general",
+SHIPPED_POLICIES: dict[str, Path] = {"us_ppo": PRETRAINED_DIR / "us_ppo", "general": PRETRAINED_DIR / "general",
                                      "phantom1": PRETRAINED_DIR}
-"""The policies shipped in the package, by the name ``--policy`` takes: "general_ppo" (the
-default: "general" fine-tuned by 204,800 PPO steps), "general" (its imitation warm start:
-phantoms 1-3 and the spine, static and moving, with camera occlusions; 0 PPO steps) and
-"phantom1" (an imitation warm start on phantom 1, static; its folder holds the SR model trained
-with the paper's two losses that PPO from scratch starts from). Their READMEs say how each was made."""
+"""The policies shipped in the package, by the name ``--policy`` takes: "us_ppo" (the default:
+the us pipeline, which observes the SR state, a learned encoding of the US image and the measured
+force, warm-started by imitation and fine-tuned by 204,800 PPO steps), "general" (an imitation
+warm start on the SR state alone: phantoms 1-3 and the spine, static and moving, with camera
+occlusions; 0 PPO steps) and "phantom1" (an imitation warm start on phantom 1, static; its folder
+holds the SR model trained with the paper's two losses that PPO from scratch starts from). Their
+READMEs say how each was made."""
 
-DEFAULT_POLICY = "general_ppo"
+DEFAULT_POLICY = "us_ppo"
 """The shipped policy the commands use when no ``--policy`` is given."""
 
 POLICY_HELP = "checkpoint or ensemble folder, or the name of a shipped policy: " + ", ".join(

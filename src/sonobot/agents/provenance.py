@@ -11,6 +11,8 @@ policies are behaviour cloning + DAgger of the privileged controller with 0 PPO 
 'PPO, 30000 steps'
 >>> describe_run({"timesteps": 20000, "ppo_steps": 20000, "imitation_steps": None, "config": {"init_from": "general"}})
 'PPO, 20000 steps, fine-tuned from general'
+>>> describe_run({"timesteps": 100, "config": {"init_from": "runs/bc/checkpoints/step_0"}, "warm_start": made})
+'PPO, 100 steps, fine-tuned from its warm start: imitation of the privileged controller (behaviour cloning on 60 demonstrations + 8 DAgger rounds)'
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ def describe_run(meta: dict) -> str:
     """Words for a checkpoint's run metadata (``run.json``): PPO steps, imitation warm start, fine-tuning."""
     if not isinstance(meta, dict) or not isinstance(meta.get("config"), dict):
         raise ValueError(f"run metadata needs an integer 'timesteps' and a 'config', got {meta!r}")
-    from sonobot.agents.rundir import run_steps
+    from sonobot.agents.rundir import WARM_START_KEY, run_steps
 
     try:
         ppo, _ = run_steps(meta)  # ppo_steps, or an older run.json's timesteps
@@ -39,7 +41,10 @@ def describe_run(meta: dict) -> str:
         text = f"{imitation}, {ppo} PPO steps" if ppo == 0 else f"{imitation} + {ppo} PPO steps"
     else:
         text = f"PPO, {ppo} steps"
-    if cfg.get("init_from"):
+    warm = meta.get(WARM_START_KEY)
+    if isinstance(warm, dict):  # an export of a fine-tune whose warm start does not ship: named by how it was made
+        text += f", fine-tuned from its warm start: {describe_run(warm).removesuffix(', 0 PPO steps')}"
+    elif cfg.get("init_from"):
         text += f", fine-tuned from {cfg['init_from']}"
     return text
 

@@ -219,6 +219,29 @@ def run_steps(meta: dict) -> tuple[int, int | None]:
     return ppo, imitation if isinstance(imitation, int) and not isinstance(imitation, bool) else None
 
 
+WARM_START_KEY = "warm_start"
+"""The key under which an exported run.json (``sonobot export``) holds the run.json of the policy its
+run was fine-tuned from, when that policy is a folder that does not ship with the export."""
+
+
+def warm_start_meta(meta: dict) -> dict | None:
+    """The run.json of the policy the run of `meta` was fine-tuned from (its ``init_from``: a shipped
+    policy's name or a folder, or the copy an export holds under WARM_START_KEY); None for a run that
+    started afresh. ValueError naming ``init_from`` where its run.json is not here, since a training
+    record would then leave out the warm start's training."""
+    if isinstance(meta.get(WARM_START_KEY), dict):
+        return meta[WARM_START_KEY]
+    init_from = meta["config"].get("init_from")
+    if not init_from:
+        return None
+    from sonobot.agents.policy import SHIPPED_POLICIES
+
+    path = SHIPPED_POLICIES.get(init_from, Path(init_from)) / "run.json"
+    if not path.exists():
+        raise ValueError(f"the policy was fine-tuned from {init_from}, whose run.json is not here: its training record is incomplete")
+    return json.loads(path.read_text())
+
+
 def write_init_steps(run_dir: Path, init_folder: Path) -> None:
     """Record in `run_dir` the PPO and imitation steps of the policy in `init_folder` that the run starts from."""
     ppo, imitation = run_steps(json.loads((Path(init_folder) / "run.json").read_text()))

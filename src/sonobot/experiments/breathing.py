@@ -29,7 +29,7 @@ class Config:
     """Settings of ``sonobot experiment breathing``."""
 
     policy: str | None = None
-    """The policy: a shipped one's name (general_ppo, general, phantom1) or a checkpoint folder; none: the default shipped one."""
+    """The policy: a shipped one's name (us_ppo, general, phantom1) or a checkpoint folder; none: the default shipped one."""
     episodes: int = 5
     """Episodes per case."""
     seconds: float = 40.0

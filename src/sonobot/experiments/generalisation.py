@@ -62,6 +62,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Literal
 
+from sonobot.agents.rundir import warm_start_meta
 from sonobot.baselines.scripted import PUSH_RESPONSE_VERSION, PrivilegedController, ScriptedConfig
 from sonobot.config import add_config_arguments, config_from_args
 from sonobot.distributed import add_spread_arguments, fan_out, spread_from_args
@@ -92,7 +93,7 @@ class Config:
     """Settings of ``sonobot experiment generalisation``."""
 
     policy: str = "general"
-    """A shipped policy's name (general_ppo, general, phantom1) or a checkpoint or ensemble folder."""
+    """A shipped policy's name (us_ppo, general, phantom1) or a checkpoint or ensemble folder."""
     episodes: int = 100
     """Episodes per condition and method."""
     seed: int = 1_000_000
@@ -126,29 +127,15 @@ def training_record(policy) -> dict:
     adds the training of the policy it started from; see the module's docstring for imitation_steps)."""
     ppo = episodes = bound = 0
     for member in getattr(policy, "members", None) or [policy]:
-        folder = Path(member.path)
-        while folder is not None:
-            meta = json.loads((folder / "run.json").read_text())
+        meta = json.loads((Path(member.path) / "run.json").read_text())
+        while meta is not None:
             bc = meta["config"].get("bc") or {}
             n = int(bc.get("episodes", 0)) + int(bc.get("dagger_rounds", 0)) * int(bc.get("dagger_episodes", 0))
             env = dict(meta["config"].get("env_options") or {})
             per_episode = round(env.get("max_episode_seconds", 20.0) * env.get("agent_hz", 10.0))
             ppo, episodes, bound = ppo + int(meta["timesteps"]), episodes + n, bound + n * per_episode
-            folder = _started_from(meta["config"].get("init_from"))
+            meta = warm_start_meta(meta)
     return {"ppo_steps": ppo, "imitation_steps": bound, "imitation_steps_bound": True, "imitation_episodes": episodes}
-
-
-def _started_from(init_from: str | None) -> Path | None:
-    """The checkpoint folder a run's ``init_from`` names (a shipped policy's name or a folder); ValueError
-    naming it where it is gone, since the record would then leave out the warm start's training."""
-    if not init_from:
-        return None
-    from sonobot.agents.policy import SHIPPED_POLICIES
-
-    folder = SHIPPED_POLICIES.get(init_from, Path(init_from))
-    if not (folder / "run.json").exists():
-        raise ValueError(f"the policy was fine-tuned from {init_from}, whose run.json is not here: its training record is incomplete")
-    return folder
 
 
 def controller_of(condition: str) -> ScriptedConfig:

@@ -59,7 +59,7 @@ class Config:
     seed: int = 5000
     """Seed of the first trial of every cell."""
     policy: str | None = None
-    """Ours: a shipped policy's name (general_ppo, general, phantom1) or a checkpoint or ensemble folder; none: the default shipped one."""
+    """Ours: a shipped policy's name (us_ppo, general, phantom1) or a checkpoint or ensemble folder; none: the default shipped one."""
     phantoms: tuple[Literal[PHANTOMS], ...] = PHANTOMS
     """Phantoms (rows of Table I)."""
     conditions: tuple[Literal[tuple(CONDITIONS)], ...] = tuple(CONDITIONS)

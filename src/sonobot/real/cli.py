@@ -30,7 +30,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     run.add_argument("--camera", default="none", help="Camera: device index, URL, folder of frames, video file, 'sim' (with --stand-in) or 'none'.")
     run.add_argument("--us-source", default="none", help="US frames: device index, URL, folder, video file, 'sim' (with --stand-in) or 'none'.")
     run.add_argument("--policy", default="press", help="'press' (approach and hold --force), or a trained policy: a checkpoint or ensemble "
-                     "folder or a shipped policy's name (general_ppo, general, phantom1); it needs --camera.")
+                     "folder or a shipped policy's name (us_ppo, general, phantom1); it needs --camera.")
     run.add_argument("--us-template", default=None, help="Template image (PNG/JPEG/.npy) for the US similarity; with --stand-in the simulated one.")
     run.add_argument("--force", type=float, default=12.0, help="Normal force (N) of the press policy.")
     run.add_argument("--seconds", type=float, default=20.0, help="Episode length (s of robot time).")
