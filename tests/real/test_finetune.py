@@ -18,13 +18,13 @@ from sonobot.ultrasound.templates import template
 CONFIG = LoopConfig(rate_hz=120.0, agent_hz=10.0)
 
 
-def _finetune(run_dir, episodes, faults=None, resume=False):
+def _finetune(run_dir, episodes, faults=None, resume=False, policy="phantom1"):
     world = stand_in_world(120.0, start_z=0.17)
     try:
         standin = StandIn(world, faults=faults)
         robot = URRobot(URConfig(standin.hostname, rate_hz=120.0), modules=standin.modules())
         matcher = TemplateMatcher(template(world.phantom, normal_force=12.0))
-        return finetune("phantom1", robot, CONFIG, run_dir, episodes=episodes, episode_seconds=0.5, start=robot.read().position,
+        return finetune(policy, robot, CONFIG, run_dir, episodes=episodes, episode_seconds=0.5, start=robot.read().position,
                         camera=SimCameraSource(world), us=SimUltrasoundSource(world), matcher=matcher, resume=resume)
     finally:
         world.close()
@@ -68,3 +68,9 @@ def test_refusals(tmp_path, capsys):
     assert "nothing to learn" in capsys.readouterr().err
     with pytest.raises(ValueError, match="no checkpoint"):
         _finetune(tmp_path / "none", 1, resume=True)
+
+
+def test_the_shipped_default_is_refused_before_the_arm_moves(tmp_path):
+    with pytest.raises(ValueError, match="critic reads privileged simulator state"):  # us_ppo: trained with an asymmetric critic
+        _finetune(tmp_path / "us", 1, policy="us_ppo")
+    assert not (tmp_path / "us").exists()

@@ -51,3 +51,21 @@ def test_the_shipped_policy_runs_on_the_stand_in(tmp_path, capsys):
     actions = data.steps["action"]
     assert data.camera["frames"].shape == (15, 128, 128, 3) and len(actions) == 15
     assert np.isfinite(actions).all() and np.abs(actions).max() <= 15.0 and np.ptp(actions, axis=0).max() > 0
+
+
+def test_a_policy_that_reads_the_us_image_gets_the_us_frames(tmp_path, capsys):
+    assert main(["real", "run", "--stand-in", "--policy", "us_ppo", "--camera", "sim", "--rate-hz", "120"]) == 2
+    assert "reads the US image: give --us-source" in capsys.readouterr().err  # refused before the arm is opened
+    code = main(["real", "run", "--stand-in", "--policy", "us_ppo", "--camera", "sim", "--us-source", "sim", "--rate-hz", "120",
+                 "--seconds", "1", "--out", str(tmp_path)])
+    assert code == 0, capsys.readouterr().err
+    policy = CheckpointPolicy("us_ppo")
+    assert policy.us_shape == (128, 128) and CheckpointPolicy("phantom1").us_shape is None
+    frame = np.full((128, 128), 50, np.uint8)
+    assert not policy._us_frame(None).any()  # black before the first frame
+    assert (policy._us_frame(frame) == frame).all() and (policy._us_frame(None) == frame).all()  # a missing frame: the last one
+    policy.reset()
+    assert not policy._us_frame(None).any()  # a new episode starts without one
+    with pytest.raises(ValueError, match="128x128 gray"):
+        policy._us_frame(np.zeros((64, 64), np.uint8))
+    policy.close()

@@ -116,6 +116,8 @@ def _run(args) -> int:
     if args.policy != "press" and args.camera == "none":
         raise ValueError(f"--policy {args.policy!r} sees the camera: give --camera")
     policy, config, image_size = _policy_and_config(args)
+    if getattr(policy, "us_shape", None) and args.us_source == "none":
+        raise ValueError(f"--policy {args.policy!r} reads the US image: give --us-source")
     if not (0 < args.seconds <= 600):
         raise ValueError(f"--seconds must be in (0, 600], got {args.seconds!r}")
     if args.max_missing_frames < 0:

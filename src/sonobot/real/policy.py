@@ -33,10 +33,13 @@ class RealObservationEnv(gym.Env):
     def __init__(self, observation_space: gym.Space, action_space: gym.Space) -> None:
         self.observation_space, self.action_space = observation_space, action_space
         self._obs = self._info = None
+        self.us_image: np.ndarray | None = None
+        """The current US frame, uint8 gray: what a us pipeline's
+        :class:`~sonobot.agents.pipelines.USObservation` reads as the sim env's ``us_image``."""
 
-    def set(self, obs, info: dict) -> None:
-        """The observation (in the sim env's format) and info of the current agent step."""
-        self._obs, self._info = obs, info
+    def set(self, obs, info: dict, us_image: np.ndarray | None = None) -> None:
+        """The observation (in the sim env's format), info and US frame of the current agent step."""
+        self._obs, self._info, self.us_image = obs, info, us_image
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -110,6 +113,29 @@ def sim_observation(obs, info: StackInfo, t0: float) -> tuple[object, dict]:
     return {"image": obs.camera, "force": np.clip(obs.force, -100, 100).astype(np.float32), "us": np.clip(state, 0, 10)}, env_info
 
 
+class HeldUSFrame:
+    """The US frame a us pipeline's policy reads on the robot, as the sim env's ``us_image``: the
+    newest frame, the last one where a frame is missing, black (no contact) before the first."""
+
+    def __init__(self, shape: tuple[int, int]) -> None:
+        self.shape = tuple(shape)
+        self.frame: np.ndarray | None = None
+
+    def update(self, frame: np.ndarray | None) -> np.ndarray:
+        """The frame to read after `frame` (None: missing) came; ValueError if its shape is not ``shape``."""
+        if frame is not None:
+            if frame.shape != self.shape:
+                raise ValueError(f"US frames must be {self.shape[0]}x{self.shape[1]} gray for this policy, got {frame.shape}")
+            self.frame = np.asarray(frame, dtype=np.uint8)
+        elif self.frame is None:
+            self.frame = np.zeros(self.shape, dtype=np.uint8)
+        return self.frame
+
+    def clear(self) -> None:
+        """A new episode: no frame yet."""
+        self.frame = None
+
+
 def find_wrapper(env: gym.Env, kind: type) -> gym.Wrapper:
     """The outermost wrapper of type `kind` in a chain; ValueError if none."""
     while isinstance(env, gym.Wrapper):
@@ -130,6 +156,7 @@ class CheckpointPolicy:
         action_mode: "force" or "position".
         agent_hz: the agent rate (Hz) it was trained at.
         action_bound: its per-axis action bound (N or m).
+        us_shape: the US frame (rows, cols) it reads, or None for a policy that reads no US image.
     """
 
     def __init__(self, path: str) -> None:
@@ -140,6 +167,13 @@ class CheckpointPolicy:
         i = self.info
         self.image_size, self.agent_hz, self.action_mode, self.action_bound = i.image_size, i.agent_hz, i.action_mode, i.action_bound
         self._rescale = find_wrapper(self.stack, gym.wrappers.RescaleAction)
+        from sonobot.agents.pipelines import USObservation
+
+        try:
+            self.us_shape: tuple[int, int] | None = tuple(find_wrapper(self.stack, USObservation).encoder.image_shape)
+        except ValueError:  # a policy that does not read the US image
+            self.us_shape = None
+        self._us = HeldUSFrame(self.us_shape) if self.us_shape else None
         self._started = False
         self._last = np.zeros(3, dtype=np.float32)
         self._t0 = 0.0
@@ -147,6 +181,8 @@ class CheckpointPolicy:
     def reset(self) -> None:
         """Start of an episode: the stack (history, statistics) starts over at the next step."""
         self._started = False
+        if self._us is not None:
+            self._us.clear()
         self._last = np.zeros(3, dtype=np.float32)
 
     def act(self, obs) -> np.ndarray:
@@ -154,7 +190,7 @@ class CheckpointPolicy:
         if not self._started:
             self._t0 = obs.time
         sim_obs, info = sim_observation(obs, self.info, self._t0)
-        self.real.set(sim_obs, info)
+        self.real.set(sim_obs, info, self._us_frame(obs.us))
         if not self._started:
             x, info = self.stack.reset()
             self._started = True
@@ -163,6 +199,10 @@ class CheckpointPolicy:
         a = np.asarray(self.policy.act(x, info), dtype=np.float32)
         self._last = a
         return np.asarray(self._rescale.action(a), dtype=float)
+
+    def _us_frame(self, frame: np.ndarray | None) -> np.ndarray | None:
+        """The US frame the policy reads (see HeldUSFrame); None for a policy that reads none."""
+        return None if self._us is None else self._us.update(frame)
 
     def close(self) -> None:
         """Free the stack."""
