@@ -115,6 +115,17 @@ def test_docs_are_generated_from_the_results_folders(tmp_path, monkeypatch):
     assert "In progress (re-running resumes it): `scratch_s1` at step 20480" in (tmp_path / "results.md").read_text()
 
 
+def test_a_result_names_the_default_policy_it_ran_with_not_todays(tmp_path):
+    from sonobot.agents.policy import DEFAULT_POLICY
+
+    (tmp_path / "config.toml").write_text("seed = 2000\n")  # no policy: the default shipped one
+    assert rp._policy(tmp_path) == f"{DEFAULT_POLICY} (the default)"  # while it runs: today's
+    (tmp_path / "manifest.json").write_text(json.dumps({"default_policy": "older"}))
+    assert rp._policy(tmp_path) == "older (the default)"  # once written, what it ran with
+    (tmp_path / "config.toml").write_text('policy = "general"\n')
+    assert rp._policy(tmp_path) == "general"
+
+
 def test_a_before_step_resumes_what_it_left_part_way(tmp_path, monkeypatch, capsys):
     import sonobot.cli
 

@@ -255,11 +255,14 @@ def reproduce(name: str, quick: bool = False, sets: list[str] | None = None, res
     (out / "table.md").write_text(f"# {meta.title}\n\nProduced by: {meta.produced_by}.{budget}\n\n{table}")
     command = "sonobot reproduce " + shlex.join([Path(name).stem if not name.endswith(".toml") else name]
                                                  + (["--quick"] if quick else []) + [a for s in sets or [] for a in ("--set", s)])
+    from sonobot.agents.policy import DEFAULT_POLICY
+
     write_json(out / "manifest.json", {
         "name": Path(name).stem, "title": meta.title, "produced_by": meta.produced_by, "quick": quick, "sets": list(sets or []),
         "commit": commit, "command": command, "experiment_command": f"sonobot experiment {meta.experiment} --config {cfg_file.name}",
         "before": [list(b.command) for b in meta.before], "config": data, "seeds": seeds(data), "machine": machine(),
-        "wall_s": round(time.perf_counter() - t0, 1), "date": time.strftime("%Y-%m-%d", time.gmtime())})
+        "wall_s": round(time.perf_counter() - t0, 1), "date": time.strftime("%Y-%m-%d", time.gmtime()),
+        "default_policy": DEFAULT_POLICY})
     print(f"wrote {out}/ (manifest.json, config.toml, table.md)")
     return out
 
@@ -325,11 +328,13 @@ def _load(folder: Path, file: str) -> dict | None:
 
 
 def _policy(folder: Path) -> str:
-    """The policy setting a results folder ran with (its config.toml; none: the default shipped one)."""
+    """The policy setting a results folder ran with (its config.toml; none: the default shipped one
+    when it ran, as its manifest records it, or before the manifest is written the default now)."""
     from sonobot.agents.policy import policy_label
 
     path = folder / "config.toml"
-    return policy_label(cf.read_toml(path).get("policy") if path.exists() else None)
+    manifest = _load(folder, "manifest.json") or {}
+    return policy_label(cf.read_toml(path).get("policy") if path.exists() else None, manifest.get("default_policy"))
 
 
 def table_force_tracking(folder: Path) -> str:

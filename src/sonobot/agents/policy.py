@@ -286,9 +286,10 @@ POLICY_HELP = "checkpoint or ensemble folder, or the name of a shipped policy: "
 """The help of the commands' ``--policy`` (None: the default shipped policy, see policy_or_shipped)."""
 
 
-def policy_label(policy: str | None) -> str:
-    """How results name the policy a command ran: `policy` as given, or (None) the default shipped one, marked so."""
-    return policy or f"{DEFAULT_POLICY} (the default)"
+def policy_label(policy: str | None, default: str | None = None) -> str:
+    """How results name the policy a command ran: `policy` as given, or (None) the default shipped one,
+    marked so: `default`, the one a result recorded, or else DEFAULT_POLICY."""
+    return policy or f"{default or DEFAULT_POLICY} (the default)"
 
 
 def names_shipped_policy(path) -> bool:
