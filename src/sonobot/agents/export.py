@@ -8,8 +8,8 @@ model a fresh optimizer. A fine-tune's run.json names the policy it started from
 where that is a folder, not a shipped policy, the export's run.json also holds that folder's
 run.json (under ``warm_start``), so the folder's training record travels with it. Its
 deterministic actions are those of the checkpoint, which the export checks on observations
-drawn from the model's observation space before it writes the folder. An export still serves as ``--init-from``: training from it starts a new Adam,
-as a warm start's first PPO update does.
+drawn from the model's observation space before it writes the folder. An export still serves
+as ``--init-from``: training from it starts a new Adam, as a warm start's first PPO update does.
 
     sonobot export results/runs/us/us_s1/checkpoints/step_204800 --out src/sonobot/pretrained/us_ppo
 """
