@@ -79,10 +79,11 @@ def export_policy(checkpoint: str | Path, out: str | Path, readme: str | Path | 
     tmp = out.with_name(out.name + ".partial")
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
-    for name in ("vecnormalize.pkl", "run.json"):
-        shutil.copy2(source.path / name, tmp / name)
+    shutil.copy2(source.path / "vecnormalize.pkl", tmp / "vecnormalize.pkl")
     meta = json.loads((source.path / "run.json").read_text())
-    if (whole := _with_warm_start(meta)) is not meta:
+    if (whole := _with_warm_start(meta)) is meta:
+        shutil.copy2(source.path / "run.json", tmp / "run.json")  # as it was, byte for byte
+    else:
         atomic_write_text(tmp / "run.json", json.dumps(whole, indent=2))
     for extra, name in ((source.sr_path, "sr.pt"), (source.us_path, "us.pt")):
         if extra:

@@ -113,29 +113,6 @@ def sim_observation(obs, info: StackInfo, t0: float) -> tuple[object, dict]:
     return {"image": obs.camera, "force": np.clip(obs.force, -100, 100).astype(np.float32), "us": np.clip(state, 0, 10)}, env_info
 
 
-class HeldUSFrame:
-    """The US frame a us pipeline's policy reads on the robot, as the sim env's ``us_image``: the
-    newest frame, the last one where a frame is missing, black (no contact) before the first."""
-
-    def __init__(self, shape: tuple[int, int]) -> None:
-        self.shape = tuple(shape)
-        self.frame: np.ndarray | None = None
-
-    def update(self, frame: np.ndarray | None) -> np.ndarray:
-        """The frame to read after `frame` (None: missing) came; ValueError if its shape is not ``shape``."""
-        if frame is not None:
-            if frame.shape != self.shape:
-                raise ValueError(f"US frames must be {self.shape[0]}x{self.shape[1]} gray for this policy, got {frame.shape}")
-            self.frame = np.asarray(frame, dtype=np.uint8)
-        elif self.frame is None:
-            self.frame = np.zeros(self.shape, dtype=np.uint8)
-        return self.frame
-
-    def clear(self) -> None:
-        """A new episode: no frame yet."""
-        self.frame = None
-
-
 def find_wrapper(env: gym.Env, kind: type) -> gym.Wrapper:
     """The outermost wrapper of type `kind` in a chain; ValueError if none."""
     while isinstance(env, gym.Wrapper):
@@ -173,7 +150,7 @@ class CheckpointPolicy:
             self.us_shape: tuple[int, int] | None = tuple(find_wrapper(self.stack, USObservation).encoder.image_shape)
         except ValueError:  # a policy that does not read the US image
             self.us_shape = None
-        self._us = HeldUSFrame(self.us_shape) if self.us_shape else None
+        self._us: np.ndarray | None = None
         self._started = False
         self._last = np.zeros(3, dtype=np.float32)
         self._t0 = 0.0
@@ -181,8 +158,7 @@ class CheckpointPolicy:
     def reset(self) -> None:
         """Start of an episode: the stack (history, statistics) starts over at the next step."""
         self._started = False
-        if self._us is not None:
-            self._us.clear()
+        self._us = None
         self._last = np.zeros(3, dtype=np.float32)
 
     def act(self, obs) -> np.ndarray:
@@ -201,8 +177,18 @@ class CheckpointPolicy:
         return np.asarray(self._rescale.action(a), dtype=float)
 
     def _us_frame(self, frame: np.ndarray | None) -> np.ndarray | None:
-        """The US frame the policy reads (see HeldUSFrame); None for a policy that reads none."""
-        return None if self._us is None else self._us.update(frame)
+        """The US frame the policy reads: `frame`, or where a frame is missing the last one (black,
+        as without contact, before the first); None for a policy that reads none. ValueError if its
+        shape is not the encoder's."""
+        if self.us_shape is None:
+            return None
+        if frame is not None:
+            if frame.shape != self.us_shape:
+                raise ValueError(f"US frames must be {self.us_shape[0]}x{self.us_shape[1]} gray for this policy, got {frame.shape}")
+            self._us = np.asarray(frame, dtype=np.uint8)
+        elif self._us is None:
+            self._us = np.zeros(self.us_shape, dtype=np.uint8)
+        return self._us
 
     def close(self) -> None:
         """Free the stack."""
