@@ -16,7 +16,7 @@ def test_ranges_over_seeds_overlap_or_not():
 
 
 @pytest.mark.expensive
-def test_a_tiny_comparison_trains_both_engines_and_writes_the_verdict(tmp_path, capsys):
+def test_a_tiny_comparison_trains_both_engines_writes_the_verdict_and_resumes(tmp_path):
     out = tmp_path / "engines.json"
     assert main(["experiment", "engines", "--seeds", "0", "--steps", "64", "--envs", "1", "--env-runners", "1", "--checkpoint-every", "64",
                  "--final-episodes", "1", "--curve-bins", "2", "--sets", "ppo.n_steps=32", "ppo.batch_size=32",
@@ -26,7 +26,11 @@ def test_a_tiny_comparison_trains_both_engines_and_writes_the_verdict(tmp_path, 
     assert (tmp_path / "runs" / "rllib_s0" / "rllib.json").exists() and (tmp_path / "runs" / "sb3_s0" / "curves.csv").exists()
     assert data["rllib"]["runs"][0]["ppo_steps"] >= 64 and isinstance(data["agree"]["within_spread"], bool)
     assert out.with_suffix(".png").stat().st_size > 0
-    (tmp_path / "runs" / "rllib_s1").mkdir()  # a partial RLlib run is refused before anything trains, not overwritten
-    assert main(["experiment", "engines", "--seeds", "0", "1", "--steps", "64", "--run-dirs", str(tmp_path / "runs"), "--json", str(out)]) != 0
-    assert "rllib_s1 holds an unfinished RLlib run" in capsys.readouterr().err
-    assert not (tmp_path / "runs" / "sb3_s1").exists()
+    # a longer budget resumes both engines' runs where they stopped
+    assert main(["experiment", "engines", "--seeds", "0", "--steps", "128", "--envs", "1", "--env-runners", "1", "--checkpoint-every", "64",
+                 "--final-episodes", "1", "--curve-bins", "2", "--sets", "ppo.n_steps=32", "ppo.batch_size=32",
+                 "env_options.max_episode_seconds=2.0", "--run-dirs", str(tmp_path / "runs"), "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    assert data["sb3"]["runs"][0]["ppo_steps"] >= 128 and data["rllib"]["runs"][0]["ppo_steps"] >= 128
+    steps = [int(r.split(",")[0]) for r in (tmp_path / "runs" / "rllib_s0" / "progress.csv").read_text().splitlines()[1:]]
+    assert steps == sorted(set(steps))

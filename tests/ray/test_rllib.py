@@ -29,14 +29,25 @@ def test_train_export_and_evaluate_round_trip(local_ray, sr_checkpoint, tmp_path
 
     run = tmp_path / "run"
     assert main(["train", "--engine", "rllib", "--pipeline", "ours", "--sr", str(sr_checkpoint), "--run-dir", str(run),
-                 "--steps", "64", "--n-steps", "32", "--batch-size", "32", "--checkpoint-every", "32", "--seed", "5",
+                 "--steps", "32", "--n-steps", "32", "--batch-size", "32", "--checkpoint-every", "32", "--seed", "5",
                  "--env-runners", "1", "--image-size", "64", "--max-episode-seconds", "2"]) == 0
+    assert json.loads((run / "rllib_state" / "sonobot.json").read_text())["timesteps"] == 32
+    with (run / "progress.csv").open("a") as fh:  # a row the stopped segment wrote past its last state: dropped on resume
+        fh.write("48,1.0,48,9.0\n")
+    # the resume restores the state and continues to --steps with the run's own settings (1 env runner, not the default 2)
+    assert main(["train", "--engine", "rllib", "--run-dir", str(run), "--resume", "--steps", "64"]) == 0
     ckpts = sorted(p.name for p in (run / "checkpoints").iterdir() if p.is_dir())
     assert ckpts == ["step_32", "step_64"] and (run / "checkpoints" / "latest").read_text() == "step_64"
     assert {"model.zip", "vecnormalize.pkl", "run.json", "sr.pt"} <= {p.name for p in (run / "checkpoints" / "step_64").iterdir()}
     assert json.loads((run / "rllib.json").read_text())["env_runners"] == 1
-    assert (run / "progress.csv").read_text().splitlines()[-1].startswith("64,")
-    policy = TrainedPolicy(run / "checkpoints" / "step_64")
+    rows = (run / "progress.csv").read_text().splitlines()
+    # each update once; the step count carried on from the state (a fresh start would log 32 twice)
+    assert [r.split(",")[0] for r in rows] == ["timesteps", "32", "64"], rows
+    assert float(rows[2].split(",")[3]) >= float(rows[1].split(",")[3])  # wall time over both segments
+    assert json.loads((run / "rllib_state" / "sonobot.json").read_text())["timesteps"] == 64 and not (run / "rllib_state.partial").exists()
+    before, policy = TrainedPolicy(run / "checkpoints" / "step_32"), TrainedPolicy(run / "checkpoints" / "step_64")
+    obs = np.zeros(policy.model.observation_space.shape, np.float32)
+    assert not np.allclose(before.predict(obs), policy.predict(obs))  # the resumed segment updated the policy
     assert policy.config.seed == 5 and policy.config.envs == 1 and policy.model.num_timesteps == 64
     # the filter's statistics after 64 steps, from the remote sampler: not the empty ones of the driver's
     assert policy.norm_obs and np.all(policy.obs_rms.var > 0) and np.any(policy.obs_rms.mean != 0)
@@ -105,3 +116,14 @@ def test_unsupported_options_are_refused_by_name(change, what, sr_checkpoint, tm
 
     with pytest.raises(ValueError, match=what):
         check_supported(replace(tiny_config(sr_checkpoint, tmp_path), **change))
+
+
+def test_a_resume_without_the_saved_state_is_refused_by_name_before_ray_starts(sr_checkpoint, tmp_path):
+    from sonobot.agents.rllib import RLlibConfig, train_rllib
+
+    run = tmp_path / "run"
+    (run / "checkpoints" / "step_32").mkdir(parents=True)  # exports, but no rllib_state: stopped before it, or an older sonobot
+    with pytest.raises(ValueError, match="rllib_state"):
+        train_rllib(tiny_config(sr_checkpoint, run), RLlibConfig(env_runners=1), resume=True)
+    with pytest.raises(ValueError, match="--resume to continue it"):
+        train_rllib(tiny_config(sr_checkpoint, run), RLlibConfig(env_runners=1))

@@ -24,7 +24,7 @@ plus SB3's gradient clipping (global norm 0.5). The observation is normalized by
 ``MeanStdFilter`` (SB3: VecNormalize); rewards are not normalized (RLlib has no counterpart
 of VecNormalize's reward scaling). Not supported here, refused with a clear error: p1 (the
 CNN), ``target_kl`` (SB3 stops epochs early, RLlib's KL term is a penalty), env variants, the
-BC/DAgger warm start, ``--init-from`` and ``--resume``.
+BC/DAgger warm start and ``--init-from``.
 
 Scale: ``--env-runners`` processes sample (``num_env_runners``), each stepping
 ``--envs-per-env-runner`` envs; ``--learners`` learner processes update (0: in the driver).
@@ -36,6 +36,15 @@ VecNormalize, and both written by :func:`sonobot.agents.rundir.save_checkpoint` 
 ``DIR/checkpoints/step_N/`` (model.zip, vecnormalize.pkl, run.json, sr.pt), which
 :class:`sonobot.agents.policy.TrainedPolicy`, ``sonobot evaluate`` and ``sonobot demo`` load.
 ``DIR/progress.csv`` has one row per RLlib iteration.
+
+Resume (``--resume``): with every export the algorithm's whole state (``Algorithm.save_to_path``:
+the module, Adam's moments, the observation filter, the step counters) replaces
+``DIR/rllib_state/`` (written beside it and renamed into place), with the step and wall time it
+stands at. A resume restores it, drops the progress rows past it and continues to ``--steps``;
+the spread (``--env-runners``, ``--envs-per-env-runner``, ``--learners``, ``--ray-address``)
+is the run's ``rllib.json`` unless given again. The env runners start fresh episodes at the
+resume (their envs' random streams are not part of RLlib's state), so a resumed run is not the
+uninterrupted one step for step, as it is on SB3.
 """
 
 from __future__ import annotations
@@ -55,6 +64,10 @@ from sonobot.agents.config import TrainConfig
 ENV_NAME = "sonobot_rllib_scan"
 """Name under which the env creator is registered with Ray."""
 MODULE_ID = "default_policy"
+STATE = "rllib_state"
+"""The run folder's subfolder holding the algorithm's state at the last export (what a resume restores)."""
+STATE_META = "sonobot.json"
+"""File in the state folder: the env steps and the wall time (s) the state stands at."""
 FILTER_EPSILON = 1e-8
 """What RLlib's MeanStdFilter adds to the std (ray.rllib.utils.numpy.SMALL_NUMBER)."""
 
@@ -84,14 +97,14 @@ class RLlibConfig:
         return max(self.env_runners, 1) * self.envs_per_env_runner
 
 
-def check_supported(cfg: TrainConfig, resume: bool = False) -> None:
+def check_supported(cfg: TrainConfig) -> None:
     """ValueError naming the option unless the RLlib path runs `cfg` as the SB3 path would."""
     from sonobot.env.task import RewardConfig
 
     refused = [(cfg.pipeline == "p1", "pipeline 'p1' (the CNN policy)"),
                (cfg.ppo.target_kl is not None, "--target-kl (SB3's early stop of an update's epochs)"),
                (bool(cfg.env_variants), "--env-variant"), (cfg.bc.active, "the behaviour-cloning warm start"),
-               (cfg.init_from is not None, "--init-from"), (resume, "--resume"),
+               (cfg.init_from is not None, "--init-from"),
                (cfg.device != "cpu", "--device (RLlib places its learners itself: --learners)"),
                (cfg.ppo.asymmetric_critic, "ppo.asymmetric_critic"), (bool(cfg.ppo.critic_warmup_steps), "ppo.critic_warmup_steps"),
                (cfg.ppo.freeze_obs_norm, "ppo.freeze_obs_norm"), (not cfg.ppo.norm_reward, "ppo.norm_reward false"),
@@ -262,23 +275,28 @@ def _spaces(cfg: TrainConfig, sr_path: str | None) -> tuple:
 
 
 def train_rllib(cfg: TrainConfig, rl: RLlibConfig, resume: bool = False) -> Path:
-    """Train a run on RLlib (local Ray, or the cluster of ``rl.ray_address``); returns the final exported checkpoint."""
+    """Train, or with `resume` continue, a run on RLlib (local Ray, or the cluster of
+    ``rl.ray_address``); returns the final exported checkpoint."""
     from sonobot.agents.pipelines import needs_sr
     from sonobot.agents.config import config_dict
     from sonobot.distributed import Spread, ray_session
 
-    check_supported(cfg, resume)
+    check_supported(cfg)
     cfg = replace(cfg, envs=rl.total_envs)  # what the run's files say: the envs that sampled (SB3's --envs is not read)
     run_dir = Path(cfg.run_dir)
-    if (run_dir / "checkpoints").exists():
-        raise ValueError(f"{run_dir} already holds a run; give another --run-dir")
+    state = resume_state(run_dir) if resume else None
+    if not resume and (run_dir / "checkpoints").exists():
+        raise ValueError(f"{run_dir} already holds a run; use --resume to continue it or another --run-dir")
     run_dir.mkdir(parents=True, exist_ok=True)
     sr_path = None
     if needs_sr(cfg.pipeline):
-        from sonobot.representation.checkpoint import load_sr_checkpoint
+        if resume and not (run_dir / "sr.pt").is_file():
+            raise ValueError(f"--resume: {run_dir / 'sr.pt'}, the run's SR model, is missing")
+        if not resume:
+            from sonobot.representation.checkpoint import load_sr_checkpoint
 
-        load_sr_checkpoint(cfg.sr_checkpoint, image_size=int(cfg.env_options.get("image_size", 128)))  # refuse a bad one now
-        shutil.copy2(cfg.sr_checkpoint, run_dir / "sr.pt")
+            load_sr_checkpoint(cfg.sr_checkpoint, image_size=int(cfg.env_options.get("image_size", 128)))  # refuse a bad one now
+            shutil.copy2(cfg.sr_checkpoint, run_dir / "sr.pt")
         sr_path = str((run_dir / "sr.pt").resolve())
     (run_dir / "config.json").write_text(json.dumps(config_dict(cfg), indent=2))
     (run_dir / "rllib.json").write_text(json.dumps(asdict(rl), indent=2))
@@ -289,35 +307,93 @@ def train_rllib(cfg: TrainConfig, rl: RLlibConfig, resume: bool = False) -> Path
         register_env(ENV_NAME, make_rllib_env)
         algo = algorithm_config(cfg, rl, sr_path).build_algo()
         try:
-            _set_log_std(algo, cfg.ppo.log_std_init)
-            final = _train_loop(algo, cfg, run_dir, spaces)
+            if state is None:
+                _set_log_std(algo, cfg.ppo.log_std_init)
+                start = (0, 0.0)
+            else:
+                algo.restore_from_path(str(state.resolve()))
+                meta = json.loads((state / STATE_META).read_text())
+                start = (int(meta["timesteps"]), float(meta["wall_s"]))
+            final = _train_loop(algo, cfg, run_dir, spaces, start)
         finally:
             algo.stop()
     return final
 
 
-def _train_loop(algo, cfg: TrainConfig, run_dir: Path, spaces: tuple) -> Path:
-    """``algo.train()`` until `cfg.steps` env steps are sampled, exporting every `cfg.checkpoint_every`; progress.csv."""
-    sampled, next_ckpt, t0 = 0, cfg.checkpoint_every, time.perf_counter()
-    with open(run_dir / "progress.csv", "w", newline="") as fh:
+def resume_state(run_dir: Path) -> Path:
+    """The saved algorithm state of the run in `run_dir` (one a kill left at ``rllib_state.old``
+    put back); ValueError naming what is missing otherwise."""
+    state = run_dir / STATE
+    old = state.with_name(STATE + ".old")
+    if not state.exists() and old.is_dir():  # killed between the two renames of rllib.replace_folder
+        old.rename(state)
+    if not (state / STATE_META).is_file():
+        raise ValueError(f"--resume: {run_dir} holds no RLlib state to continue ({state / STATE_META} is missing: the run "
+                         f"stopped before its first checkpoint, or an older sonobot wrote it); move it away to train it again")
+    return state
+
+
+def save_state(algo, run_dir: Path, timesteps: int, wall_s: float) -> None:
+    """Replace the run's algorithm state (:data:`STATE`) by the one now, at `timesteps` env steps."""
+    from sonobot.agents.rundir import PARTIAL, replace_folder
+
+    tmp = run_dir / (STATE + PARTIAL)
+    shutil.rmtree(tmp, ignore_errors=True)
+    algo.save_to_path(str(tmp.resolve()))
+    (tmp / STATE_META).write_text(json.dumps({"timesteps": int(timesteps), "wall_s": round(float(wall_s), 3)}))
+    replace_folder(tmp, run_dir / STATE)
+
+
+def _train_loop(algo, cfg: TrainConfig, run_dir: Path, spaces: tuple, start: tuple[int, float] = (0, 0.0)) -> Path:
+    """``algo.train()`` from `start` (env steps, wall s) until `cfg.steps` env steps are sampled, exporting
+    and saving the state every `cfg.checkpoint_every`; progress.csv appended (its rows past `start` dropped)."""
+    from sonobot.agents.rundir import trim_log
+
+    sampled, wall0 = start
+    next_ckpt, t0 = (sampled // cfg.checkpoint_every + 1) * cfg.checkpoint_every, time.perf_counter()
+    log = run_dir / "progress.csv"
+    if sampled:
+        trim_log(log, "timesteps", sampled)
+    new = not sampled or not log.exists()
+
+    def wall() -> float:
+        return wall0 + time.perf_counter() - t0
+
+    with open(log, "w" if new else "a", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["timesteps", "episode_return_mean", "episode_len_mean", "wall_s"])
+        if new:
+            w.writerow(["timesteps", "episode_return_mean", "episode_len_mean", "wall_s"])
         while sampled < cfg.steps:
             result = algo.train()
             runners = result.get("env_runners", {})
             sampled = int(runners.get("num_env_steps_sampled_lifetime", sampled))
-            w.writerow([sampled, runners.get("episode_return_mean", ""), runners.get("episode_len_mean", ""),
-                        round(time.perf_counter() - t0, 2)])
+            w.writerow([sampled, runners.get("episode_return_mean", ""), runners.get("episode_len_mean", ""), round(wall(), 2)])
             fh.flush()
             if sampled >= next_ckpt and sampled < cfg.steps:
                 export_checkpoint(algo, cfg, run_dir, sampled, spaces)
+                save_state(algo, run_dir, sampled, wall())
                 next_ckpt = (sampled // cfg.checkpoint_every + 1) * cfg.checkpoint_every
     final = export_checkpoint(algo, cfg, run_dir, sampled, spaces)
+    save_state(algo, run_dir, sampled, wall())
     with open(run_dir / "wall_time.csv", "a") as fh:
         fh.write(f"{sampled},{time.perf_counter() - t0:.1f}\n")
     return final
 
 
 def run(args, cfg: TrainConfig) -> Path:
-    """``sonobot train --engine rllib``: `cfg` (built from `args` as for SB3) on RLlib."""
-    return train_rllib(cfg, rllib_config_from_args(args), resume=args.resume)
+    """``sonobot train --engine rllib``: `cfg` (built from `args` as for SB3) on RLlib; a resume
+    keeps the run's rllib.json but for the spread options given again."""
+    rl = rllib_config_from_args(args)
+    saved = Path(cfg.run_dir) / "rllib.json"
+    if args.resume and saved.is_file():
+        from sonobot.agents.train import given_options
+
+        given = set(given_options(args))
+        flags = {"env_runners": "--env-runners", "envs_per_env_runner": "--envs-per-env-runner", "learners": "--learners",
+                 "ray_address": "--ray-address"}
+        try:
+            before = RLlibConfig(**json.loads(saved.read_text()))
+        except (OSError, ValueError, TypeError) as exc:
+            raise ValueError(f"--resume: {saved} cannot be read: {exc}") from None
+        rl = replace(before, **{k: getattr(rl, k) for k, flag in flags.items() if flag in given})
+    return train_rllib(cfg, rl, resume=args.resume)

@@ -123,16 +123,22 @@ def write_checkpoint(run_dir: Path, steps: int, write) -> Path:
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
     write(tmp)
-    if final.exists():  # the final save of a run that ends on a checkpoint's step
-        old = folder / f"step_{steps}.old"
+    replace_folder(tmp, final)  # final exists: the final save of a run that ends on a checkpoint's step
+    atomic_write_text(folder / "latest", final.name)
+    return final
+
+
+def replace_folder(tmp: Path, final: Path) -> None:
+    """Move the whole folder `tmp` to `final`, replacing what is there: a kill leaves the old
+    folder at `final` (or at ``final.old`` beside it), or the new one."""
+    if final.exists():
+        old = final.with_name(final.name + ".old")
         shutil.rmtree(old, ignore_errors=True)
         os.replace(final, old)
         os.replace(tmp, final)
         shutil.rmtree(old, ignore_errors=True)
     else:
         os.replace(tmp, final)
-    atomic_write_text(folder / "latest", final.name)
-    return final
 
 
 def remove_partial(run_dir: Path) -> None:

@@ -108,7 +108,6 @@ def run(args) -> int:
     base = ppo_runs.Config(train_config=cfg.train_config, seeds=cfg.seeds, steps=cfg.steps, envs=cfg.envs, env_runners=cfg.env_runners,
                            checkpoint_every=cfg.checkpoint_every, eval_every=0, final_episodes=cfg.final_episodes, eval_seed=cfg.eval_seed,
                            sets=cfg.sets, curve_bins=cfg.curve_bins, run_dirs=cfg.run_dirs)
-    ppo_runs.refuse_unfinished_rllib(replace(base, engine="rllib", name="rllib"))  # before the SB3 runs train
     out = {engine: ppo_runs.study(replace(base, engine=engine, name=engine)) for engine in ENGINES}
     rewards = {e: last_rewards(out[e]) for e in ENGINES}
     success = {e: [r["final"]["success_rate"] for r in out[e]["runs"]] for e in ENGINES}

@@ -59,7 +59,7 @@ class Config:
     envs: int = 2
     """Environment processes per run (SB3; RLlib: env_runners)."""
     engine: Literal["sb3", "rllib"] = "sb3"
-    """PPO's engine (``sonobot train --engine``); an RLlib run cannot resume: an unfinished one is refused."""
+    """PPO's engine (``sonobot train --engine``); an unfinished run resumes on either."""
     env_runners: int = 2
     """RLlib: sampling processes, one env each."""
     checkpoint_every: int = 8192
@@ -116,16 +116,6 @@ def evaluated(policy_path: str, env_options: dict, episodes: int, seed: int, cac
     env.close()
     write_json(cache, summary)
     return summary
-
-
-def refuse_unfinished_rllib(cfg: Config) -> None:
-    """ValueError naming the first run folder of an RLlib study that holds an unfinished run (RLlib runs cannot resume)."""
-    if cfg.engine != "rllib":
-        return
-    for seed in cfg.seeds:
-        run_dir = run_folder(cfg.run_dirs, cfg.name, seed)
-        if run_dir.exists() and finished_checkpoint(run_dir, cfg.steps) is None:
-            raise ValueError(f"{run_dir} holds an unfinished RLlib run, which cannot resume: move it away to run it again")
 
 
 def train_run(cfg: Config, seed: int, sr: str | None) -> Path:
@@ -262,7 +252,6 @@ def study(cfg: Config) -> dict:
         base = cf.from_dict(TrainConfig, data)
     except ValueError as exc:
         raise ValueError(f"{path}: {exc}") from None
-    refuse_unfinished_rllib(cfg)
     t0 = time.perf_counter()
     root = Path(cfg.run_dirs)
     options, warm = base.env_kwargs(0), None
