@@ -41,8 +41,8 @@ Resume (``--resume``): with every export the algorithm's whole state (``Algorith
 the module, Adam's moments, the observation filter, the step counters) replaces
 ``DIR/rllib_state/`` (written beside it and renamed into place), with the step and wall time it
 stands at. A resume restores it, drops the progress rows past it and continues to ``--steps``;
-the spread (``--env-runners``, ``--envs-per-env-runner``, ``--learners``, ``--ray-address``)
-is the run's ``rllib.json`` unless given again. The env runners start fresh episodes at the
+the runners and learners (``--env-runners``, ``--envs-per-env-runner``, ``--learners``) are
+the run's ``rllib.json`` unless given again; ``--ray-address`` is the resuming command's. The env runners start fresh episodes at the
 resume (their envs' random streams are not part of RLlib's state), so a resumed run is not the
 uninterrupted one step for step, as it is on SB3.
 """
@@ -382,18 +382,18 @@ def _train_loop(algo, cfg: TrainConfig, run_dir: Path, spaces: tuple, start: tup
 
 def run(args, cfg: TrainConfig) -> Path:
     """``sonobot train --engine rllib``: `cfg` (built from `args` as for SB3) on RLlib; a resume
-    keeps the run's rllib.json but for the spread options given again."""
+    keeps the run's runners and learners (rllib.json) but for those given again."""
     rl = rllib_config_from_args(args)
     saved = Path(cfg.run_dir) / "rllib.json"
     if args.resume and saved.is_file():
         from sonobot.agents.train import given_options
 
         given = set(given_options(args))
-        flags = {"env_runners": "--env-runners", "envs_per_env_runner": "--envs-per-env-runner", "learners": "--learners",
-                 "ray_address": "--ray-address"}
+        flags = {"env_runners": "--env-runners", "envs_per_env_runner": "--envs-per-env-runner", "learners": "--learners"}
         try:
             before = RLlibConfig(**json.loads(saved.read_text()))
         except (OSError, ValueError, TypeError) as exc:
             raise ValueError(f"--resume: {saved} cannot be read: {exc}") from None
-        rl = replace(before, **{k: getattr(rl, k) for k, flag in flags.items() if flag in given})
+        # where to run is this command's (--ray-address or a local Ray), what spreads the run's unless given again
+        rl = replace(before, ray_address=rl.ray_address, **{k: getattr(rl, k) for k, flag in flags.items() if flag in given})
     return train_rllib(cfg, rl, resume=args.resume)
