@@ -380,15 +380,13 @@ def _train_loop(algo, cfg: TrainConfig, run_dir: Path, spaces: tuple, start: tup
     return final
 
 
-def run(args, cfg: TrainConfig) -> Path:
+def run(args, cfg: TrainConfig, given: list[str]) -> Path:
     """``sonobot train --engine rllib``: `cfg` (built from `args` as for SB3) on RLlib; a resume
-    keeps the run's runners and learners (rllib.json) but for those given again."""
+    keeps the run's runners and learners (rllib.json) but for those among `given` (the options
+    on the command line)."""
     rl = rllib_config_from_args(args)
     saved = Path(cfg.run_dir) / "rllib.json"
     if args.resume and saved.is_file():
-        from sonobot.agents.train import given_options
-
-        given = set(given_options(args))
         flags = {"env_runners": "--env-runners", "envs_per_env_runner": "--envs-per-env-runner", "learners": "--learners"}
         try:
             before = RLlibConfig(**json.loads(saved.read_text()))

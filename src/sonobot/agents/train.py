@@ -677,7 +677,7 @@ def run(args) -> int:
     if args.engine == "rllib":
         from sonobot.agents.rllib import run as run_rllib
 
-        final = run_rllib(args, cfg)
+        final = run_rllib(args, cfg, given_options(args))
     else:
         from sonobot.agents.watch import WatchConfig
 
