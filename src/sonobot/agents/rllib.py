@@ -42,9 +42,9 @@ the module, Adam's moments, the observation filter, the step counters) replaces
 ``DIR/rllib_state/`` (written beside it and renamed into place), with the step and wall time it
 stands at. A resume restores it, drops the progress rows past it and continues to ``--steps``;
 the runners and learners (``--env-runners``, ``--envs-per-env-runner``, ``--learners``) are
-the run's ``rllib.json`` unless given again; ``--ray-address`` is the resuming command's. The env runners start fresh episodes at the
-resume (their envs' random streams are not part of RLlib's state), so a resumed run is not the
-uninterrupted one step for step, as it is on SB3.
+the run's ``rllib.json`` unless given again; ``--ray-address`` is the resuming command's. The
+env runners start fresh episodes at the resume (their envs' random streams are not part of
+RLlib's state), so a resumed run is not the uninterrupted one step for step, as it is on SB3.
 """
 
 from __future__ import annotations
@@ -325,7 +325,7 @@ def resume_state(run_dir: Path) -> Path:
     put back); ValueError naming what is missing otherwise."""
     state = run_dir / STATE
     old = state.with_name(STATE + ".old")
-    if not state.exists() and old.is_dir():  # killed between the two renames of rllib.replace_folder
+    if not state.exists() and old.is_dir():  # killed between the two renames of rundir.replace_folder
         old.rename(state)
     if not (state / STATE_META).is_file():
         raise ValueError(f"--resume: {run_dir} holds no RLlib state to continue ({state / STATE_META} is missing: the run "
