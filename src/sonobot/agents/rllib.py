@@ -290,9 +290,10 @@ def train_rllib(cfg: TrainConfig, rl: RLlibConfig, resume: bool = False) -> Path
     run_dir.mkdir(parents=True, exist_ok=True)
     sr_path = None
     if needs_sr(cfg.pipeline):
-        if resume and not (run_dir / "sr.pt").is_file():
-            raise ValueError(f"--resume: {run_dir / 'sr.pt'}, the run's SR model, is missing")
-        if not resume:
+        if resume:
+            if not (run_dir / "sr.pt").is_file():
+                raise ValueError(f"--resume: {run_dir / 'sr.pt'}, the run's SR model, is missing")
+        else:
             from sonobot.representation.checkpoint import load_sr_checkpoint
 
             load_sr_checkpoint(cfg.sr_checkpoint, image_size=int(cfg.env_options.get("image_size", 128)))  # refuse a bad one now
@@ -325,7 +326,7 @@ def resume_state(run_dir: Path) -> Path:
     put back); ValueError naming what is missing otherwise."""
     state = run_dir / STATE
     old = state.with_name(STATE + ".old")
-    if not state.exists() and old.is_dir():  # killed between the two renames of rundir.replace_folder
+    if not state.exists() and old.is_dir():  # killed between the two renames of rundir.write_folder
         old.rename(state)
     if not (state / STATE_META).is_file():
         raise ValueError(f"--resume: {run_dir} holds no RLlib state to continue ({state / STATE_META} is missing: the run "
@@ -335,13 +336,13 @@ def resume_state(run_dir: Path) -> Path:
 
 def save_state(algo, run_dir: Path, timesteps: int, wall_s: float) -> None:
     """Replace the run's algorithm state (:data:`STATE`) by the one now, at `timesteps` env steps."""
-    from sonobot.agents.rundir import PARTIAL, replace_folder
+    from sonobot.agents.rundir import write_folder
 
-    tmp = run_dir / (STATE + PARTIAL)
-    shutil.rmtree(tmp, ignore_errors=True)
-    algo.save_to_path(str(tmp.resolve()))
-    (tmp / STATE_META).write_text(json.dumps({"timesteps": int(timesteps), "wall_s": round(float(wall_s), 3)}))
-    replace_folder(tmp, run_dir / STATE)
+    def write(tmp: Path) -> None:
+        algo.save_to_path(str(tmp.resolve()))
+        (tmp / STATE_META).write_text(json.dumps({"timesteps": int(timesteps), "wall_s": round(float(wall_s), 3)}))
+
+    write_folder(run_dir / STATE, write)
 
 
 def _train_loop(algo, cfg: TrainConfig, run_dir: Path, spaces: tuple, start: tuple[int, float] = (0, 0.0)) -> Path:

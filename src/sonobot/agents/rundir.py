@@ -118,19 +118,18 @@ def write_checkpoint(run_dir: Path, steps: int, write) -> Path:
     ``.partial`` folder, renamed into place (replacing an older one of the same name), then
     the ``latest`` marker is replaced."""
     folder = Path(run_dir) / "checkpoints"
-    final = folder / f"step_{steps}"
-    tmp = folder / f"step_{steps}{PARTIAL}"
-    shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir(parents=True)
-    write(tmp)
-    replace_folder(tmp, final)  # final exists: the final save of a run that ends on a checkpoint's step
+    final = write_folder(folder / f"step_{steps}", write)  # it exists: the final save of a run that ends on a checkpoint's step
     atomic_write_text(folder / "latest", final.name)
     return final
 
 
-def replace_folder(tmp: Path, final: Path) -> None:
-    """Move the whole folder `tmp` to `final`, replacing what is there: a kill leaves the old
-    folder at `final` (or at ``final.old`` beside it), or the new one."""
+def write_folder(final: Path, write) -> Path:
+    """Write the folder `final` whole: `write(tmp)` fills ``final.partial`` beside it, which then
+    replaces `final`; a kill leaves the old folder at `final` (or at ``final.old``), or the new one."""
+    tmp = final.with_name(final.name + PARTIAL)
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    write(tmp)
     if final.exists():
         old = final.with_name(final.name + ".old")
         shutil.rmtree(old, ignore_errors=True)
@@ -139,6 +138,7 @@ def replace_folder(tmp: Path, final: Path) -> None:
         shutil.rmtree(old, ignore_errors=True)
     else:
         os.replace(tmp, final)
+    return final
 
 
 def remove_partial(run_dir: Path) -> None:
