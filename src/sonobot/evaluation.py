@@ -49,6 +49,10 @@ class EpisodeResult:
     """Lateral (x-y) distance from the probe face centre to the target surface point at the last step (mm)."""
     phantom_yaw_deg: float = float("nan")
     """The phantom's yaw (degrees) at the reset."""
+    touchdown_offset_mm: float = float("nan")
+    """Lateral (x-y) distance from the probe face centre to the target surface point at the first step
+    with a US image (mm; nan if the probe never coupled): how far from the target the probe first
+    touches the phantom, i.e. how much of its path it slides in contact."""
 
 
 YAW_SPLIT_DEG = 10.0
@@ -72,12 +76,15 @@ def run_episode(env, act: Policy, seed: int) -> EpisodeResult:
     """Run one episode from ``env.reset(seed=seed)`` to termination or truncation."""
     obs, info = env.reset(seed=seed)
     yaw = float(np.degrees(info["privileged"]["phantom_pose"][2]))
-    forces, violation, t_success, eff = [], None, float("nan"), float("nan")
+    world = env.unwrapped.world
+    forces, violation, t_success, eff, touchdown = [], None, float("nan"), float("nan"), float("nan")
     steps, done = 0, False
     while not done:
         obs, _, terminated, truncated, info = env.step(act(obs, info))
         steps += 1
         done = terminated or truncated
+        if info["us_coupled"] and np.isnan(touchdown):
+            touchdown = _lateral_offset_mm(world)
         if info["contact_ok"]:
             forces.append(info["normal_force"])
         if info["is_success"] and np.isnan(t_success):
@@ -85,9 +92,7 @@ def run_episode(env, act: Policy, seed: int) -> EpisodeResult:
             eff = info["privileged"]["initial_distance"] / max(info["path_length"], 1e-9)
         violation = violation or info["safety_violation"]
     f = np.asarray(forces)
-    world = env.unwrapped.world
     probe = world.probe_in_phantom()[:3, 3] * 1e3
-    target = np.asarray(world.phantom.target_surface_point, float) * 1e3
     return EpisodeResult(
         seed=seed,
         success=not np.isnan(t_success),
@@ -100,9 +105,17 @@ def run_episode(env, act: Policy, seed: int) -> EpisodeResult:
         steps=steps,
         final_probe_x_mm=round(float(probe[0]), 2),
         final_probe_y_mm=round(float(probe[1]), 2),
-        final_offset_mm=round(float(np.hypot(*(probe[:2] - target[:2]))), 2),
+        final_offset_mm=round(_lateral_offset_mm(world), 2),
         phantom_yaw_deg=round(yaw, 3),
+        touchdown_offset_mm=round(touchdown, 2),
     )
+
+
+def _lateral_offset_mm(world) -> float:
+    """Lateral (x-y, phantom frame) distance (mm) from the probe face centre to the target surface point now."""
+    probe = world.probe_in_phantom()[:3, 3] * 1e3
+    target = np.asarray(world.phantom.target_surface_point, float) * 1e3
+    return float(np.hypot(*(probe[:2] - target[:2])))
 
 
 def evaluate(env, act: Policy, episodes: int, seed: int, progress: bool = True, desc: str = "evaluate",
@@ -121,13 +134,15 @@ def evaluate(env, act: Policy, episodes: int, seed: int, progress: bool = True, 
 
 def summarize(results: list[EpisodeResult]) -> dict:
     """success_rate, efficiency_mean/std, time_to_image_s, force_mean/std, safety_violations,
-    miss_offset_mm (median lateral probe-target distance at the end of the failed episodes), episodes."""
+    miss_offset_mm (median lateral probe-target distance at the end of the failed episodes),
+    touchdown_offset_mm (median lateral probe-target distance at the first US image), episodes."""
     ok = [r for r in results if r.success]
     eff = np.array([r.efficiency for r in ok])
     tti = np.array([r.time_to_image_s for r in ok])
     fm = np.array([r.force_mean for r in results if not np.isnan(r.force_mean)])
     fs = np.array([r.force_std for r in results if not np.isnan(r.force_std)])
     miss = np.array([r.final_offset_mm for r in results if not r.success and not np.isnan(r.final_offset_mm)])
+    touchdown = np.array([r.touchdown_offset_mm for r in results if not np.isnan(r.touchdown_offset_mm)])
 
     def stat(a: np.ndarray, fn) -> float | None:
         return round(float(fn(a)), 4) if a.size else None
@@ -142,6 +157,7 @@ def summarize(results: list[EpisodeResult]) -> dict:
         "force_std": stat(fs, np.mean),
         "safety_violations": sum(r.safety_violation is not None for r in results),
         "miss_offset_mm": stat(miss, np.median),
+        "touchdown_offset_mm": stat(touchdown, np.median),
         "episodes": len(results),
     }
 

@@ -40,7 +40,7 @@ from sonobot.agents.rundir import run_folder, wall_seconds
 from sonobot.agents.train import finished_checkpoint
 from sonobot.utils.timing import machine, write_json
 
-CURVE_KEYS = ("success_rate", "efficiency_mean", "force_mean", "force_std", "time_to_image_s", "safety_violations")
+CURVE_KEYS = ("success_rate", "efficiency_mean", "force_mean", "force_std", "time_to_image_s", "safety_violations", "touchdown_offset_mm")
 """What the curve and the finals keep of an evaluation summary."""
 
 
