@@ -18,6 +18,11 @@ privileged part is neither needed nor available (``sonobot evaluate`` builds the
 
 :class:`CriticWarmup` keeps the actor frozen for the first PPO steps so that a fresh critic is
 fitted before its advantages move a warm-started actor (a fresh critic's advantages are noise).
+
+:class:`ExpertLabel` and :class:`DemonstrationAnchor` (``ppo.anchor_coef``) add a third key in
+training, ``"expert"``: the privileged controller's action for the state, read by neither net but
+by an imitation fit of the actor's mean after each rollout, so that PPO's updates change what the
+reward pays and leave the warm start's labelled behaviour where the reward is silent.
 """
 
 from __future__ import annotations
@@ -32,7 +37,7 @@ from stable_baselines3.common.running_mean_std import RunningMeanStd
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
-ACTOR_KEY, PRIVILEGED_KEY = "actor", "privileged"
+ACTOR_KEY, PRIVILEGED_KEY, EXPERT_KEY = "actor", "privileged", "expert"
 
 PRIVILEGED_FEATURES: tuple[tuple[str, str], ...] = (
     ("target_dx", "true target minus probe position, x (m / 0.1)"),
@@ -91,6 +96,38 @@ class PrivilegedCritic(gym.Wrapper):
         return {ACTOR_KEY: np.asarray(obs, np.float32), PRIVILEGED_KEY: np.asarray(vec, np.float32)}
 
 
+class ExpertLabel(gym.Wrapper):
+    """Adds ``"expert"`` to a :class:`PrivilegedCritic` observation: the privileged controller's clean
+    action for the state (ScriptedConfig `expert`, divided by `bound`: the actions' [-1, 1] scale), one
+    controller following this env's episodes. A training-time wrapper only: the label reads the true target."""
+
+    def __init__(self, env: gym.Env, expert, bound: float) -> None:
+        super().__init__(env)
+        space = env.observation_space
+        if not (isinstance(space, spaces.Dict) and set(space.spaces) == {ACTOR_KEY, PRIVILEGED_KEY}):
+            raise ValueError(f"ExpertLabel wraps a PrivilegedCritic env (a Dict of {ACTOR_KEY!r} and {PRIVILEGED_KEY!r}), got {space}")
+        if not (isinstance(bound, (int, float)) and np.isfinite(bound) and bound > 0):
+            raise ValueError(f"ExpertLabel bound must be a finite number > 0 (the action scale), got {bound!r}")
+        self.expert, self.bound = expert, float(bound)
+        shape = env.action_space.shape
+        self.observation_space = spaces.Dict({**space.spaces, EXPERT_KEY: spaces.Box(-1.0, 1.0, shape=shape, dtype=np.float32)})
+
+    def reset(self, **kwargs):
+        from sonobot.baselines.scripted import PrivilegedController
+
+        obs, info = self.env.reset(**kwargs)
+        self._controller = PrivilegedController(config=self.expert)
+        return self._labelled(obs, info), info
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        return self._labelled(obs, info), reward, terminated, truncated, info
+
+    def _labelled(self, obs: dict, info: dict) -> dict:
+        label = np.clip(self._controller.act(info) / self.bound, -1.0, 1.0)
+        return {**obs, EXPERT_KEY: label.astype(np.float32)}
+
+
 class KeyFeatures(BaseFeaturesExtractor):
     """The named keys of a Dict observation, flattened and concatenated in the order given."""
 
@@ -139,9 +176,10 @@ class AsymmetricCriticPolicy(ActorCriticPolicy):
     `net_arch`: ``{"pi": [...], "vf": [...]}`` or one list for both."""
 
     def __init__(self, observation_space: spaces.Dict, action_space, lr_schedule, net_arch=None, **kwargs) -> None:
-        if not (isinstance(observation_space, spaces.Dict) and set(observation_space.spaces) == {ACTOR_KEY, PRIVILEGED_KEY}):
-            raise ValueError(f"AsymmetricCriticPolicy needs a Dict observation of {ACTOR_KEY!r} and {PRIVILEGED_KEY!r}, "
-                             f"got {observation_space}")
+        keys = set(observation_space.spaces) if isinstance(observation_space, spaces.Dict) else None
+        if keys not in ({ACTOR_KEY, PRIVILEGED_KEY}, {ACTOR_KEY, PRIVILEGED_KEY, EXPERT_KEY}):
+            raise ValueError(f"AsymmetricCriticPolicy needs a Dict observation of {ACTOR_KEY!r} and {PRIVILEGED_KEY!r} "
+                             f"(and {EXPERT_KEY!r}, which neither net reads), got {observation_space}")
         for key in ("features_extractor_class", "features_extractor_kwargs", "share_features_extractor"):
             kwargs.pop(key, None)  # fixed here (a saved model passes them back when it is loaded)
         super().__init__(observation_space, action_space, lr_schedule, net_arch=net_arch, features_extractor_class=KeyFeatures,
@@ -161,12 +199,15 @@ class AsymmetricCriticPolicy(ActorCriticPolicy):
         """What the actor is made of: its MLP, action head and log std."""
         return [*self.mlp_extractor.policy_net.parameters(), *self.action_net.parameters(), self.log_std]
 
+    def actor_mean_tensor(self, actor_obs: th.Tensor) -> th.Tensor:
+        """The Gaussian's mean (unclipped, with gradient) for a batch of normalized actor observations."""
+        return self.action_net(self.mlp_extractor.forward_actor(th.flatten(actor_obs, start_dim=1)))
+
     @th.no_grad()
     def actor_mean(self, actor_obs: np.ndarray) -> np.ndarray:
         """The deterministic action (clipped to the action space) for a batch of actor
         observations alone, already normalized: the privileged part is not read."""
-        x = th.as_tensor(np.asarray(actor_obs, np.float32)).reshape(len(actor_obs), -1)
-        mean = self.action_net(self.mlp_extractor.forward_actor(x)).numpy()
+        mean = self.actor_mean_tensor(th.as_tensor(np.asarray(actor_obs, np.float32))).numpy()
         return np.clip(mean, self.action_space.low, self.action_space.high)
 
 
@@ -266,3 +307,53 @@ class CriticWarmup(BaseCallback):
     def _on_training_end(self) -> None:
         for param in actor_parameters(self.model):
             param.requires_grad_(True)
+
+
+class DemonstrationAnchor(BaseCallback):
+    """After each rollout, before PPO's update: `epochs` passes over the rollout's states, in minibatches of
+    PPO's batch size, of `coef` times the mean squared error between the actor's mean action and the
+    ``"expert"`` label (:class:`ExpertLabel`), each a step of PPO's own optimizer (its gradient clipped as
+    PPO's). Skipped while the actor is frozen (:class:`CriticWarmup`, which must come first). The minibatches
+    are drawn from a generator seeded by the run's seed and step count, so a resumed run fits as one that
+    never stopped. Logs ``train/anchor_mse`` (before the fit) and ``train/anchor_mse_after``."""
+
+    def __init__(self, coef: float, epochs: int = 1) -> None:
+        super().__init__()
+        if not (isinstance(coef, (int, float)) and np.isfinite(coef) and coef > 0):
+            raise ValueError(f"DemonstrationAnchor coef must be a finite number > 0, got {coef!r}")
+        if isinstance(epochs, bool) or not isinstance(epochs, int) or epochs < 1:
+            raise ValueError(f"DemonstrationAnchor epochs must be an integer >= 1, got {epochs!r}")
+        self.coef, self.epochs = float(coef), epochs
+        self.fits = 0
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        policy = self.model.policy
+        buffer = self.model.rollout_buffer
+        if EXPERT_KEY not in buffer.observations:
+            raise ValueError(f"DemonstrationAnchor: the training observation has no {EXPERT_KEY!r} labels (wrap the envs in ExpertLabel)")
+        if not any(p.requires_grad for p in policy.actor_parameters()):
+            return  # the critic's warm-up: the actor takes no step
+        x = th.as_tensor(buffer.observations[ACTOR_KEY].reshape(-1, *buffer.observations[ACTOR_KEY].shape[2:]), device=policy.device)
+        y = th.as_tensor(buffer.observations[EXPERT_KEY].reshape(len(x), -1), device=policy.device)
+        gen = th.Generator().manual_seed(int(self.model.seed or 0) * 1_000_003 + int(self.model.num_timesteps))
+        batch = self.model.batch_size
+        with th.no_grad():
+            before = float(((policy.actor_mean_tensor(x) - y) ** 2).mean())
+        policy.set_training_mode(True)
+        for _ in range(self.epochs):
+            order = th.randperm(len(x), generator=gen)
+            for start in range(0, len(x), batch):
+                rows = order[start:start + batch]
+                loss = self.coef * ((policy.actor_mean_tensor(x[rows]) - y[rows]) ** 2).mean()
+                policy.optimizer.zero_grad()
+                loss.backward()
+                th.nn.utils.clip_grad_norm_(policy.parameters(), self.model.max_grad_norm)
+                policy.optimizer.step()
+        with th.no_grad():
+            after = float(((policy.actor_mean_tensor(x) - y) ** 2).mean())
+        self.fits += 1
+        self.logger.record("train/anchor_mse", before)
+        self.logger.record("train/anchor_mse_after", after)

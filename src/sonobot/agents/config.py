@@ -62,6 +62,15 @@ class PPOConfig:
     freeze_obs_norm: bool = False
     """Keep the observation normalization the run starts from (its --init-from's) instead of
     updating it: the warm-started actor keeps the inputs it was fitted on."""
+    anchor_coef: float = 0.0
+    """Weight of the demonstration anchor (sonobot.agents.asymmetric.DemonstrationAnchor): after each
+    rollout, before PPO's update, the actor's mean action on the rollout's states is fitted to the privileged
+    controller's labels of those states (the warm start's labeller, TrainConfig.bc's expert settings; MSE of
+    actions scaled to [-1, 1], times this weight, with PPO's optimizer): PPO improves what the reward pays and
+    the labels hold the rest, as demonstration-augmented policy gradient does (Rajeswaran et al. 2018).
+    Needs asymmetric_critic (the labels travel in the training observation beside the critic's part). 0: off."""
+    anchor_epochs: int = 1
+    """Passes over the rollout's states (in minibatches of batch_size) of each anchor fit."""
 
     def __post_init__(self) -> None:
         for name in ("n_steps", "batch_size", "n_epochs"):
@@ -73,9 +82,14 @@ class PPOConfig:
                                       ("log_std_init", -20.0, 5.0, False)):
             _check_number(f"PPOConfig.{name}", getattr(self, name), lo, hi, lo_open)
         _check_number("PPOConfig.max_grad_norm", self.max_grad_norm, 0.0, 1e6, True)
-        w = self.critic_warmup_steps
-        if isinstance(w, bool) or not isinstance(w, int) or w < 0:
-            raise ValueError(f"PPOConfig.critic_warmup_steps must be an integer >= 0, got {w!r}")
+        for name, lo in (("critic_warmup_steps", 0), ("anchor_epochs", 1)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+                raise ValueError(f"PPOConfig.{name} must be an integer >= {lo}, got {v!r}")
+        _check_number("PPOConfig.anchor_coef", self.anchor_coef, 0.0, 1e4, False)
+        if self.anchor_coef and not self.asymmetric_critic:
+            raise ValueError("PPOConfig.anchor_coef needs asymmetric_critic: the privileged controller's labels travel in the "
+                             "training observation beside the critic's privileged part")
         for name in ("asymmetric_critic", "norm_reward", "freeze_obs_norm"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"PPOConfig.{name} must be true or false, got {getattr(self, name)!r}")

@@ -104,14 +104,17 @@ def _us_path(cfg: TrainConfig) -> str | None:
 def training_env(cfg: TrainConfig, env):
     """The pipeline's env stack `env` as PPO trains on it: the success bonus added to the reward
     (sonobot.agents.shaping) and, with the asymmetric critic, the privileged part added to the
-    observation for the critic (sonobot.agents.asymmetric); the stack a policy acts on has neither."""
-    from sonobot.agents.asymmetric import PrivilegedCritic
+    observation for the critic (sonobot.agents.asymmetric) and, with ppo.anchor_coef, the privileged
+    controller's labels for the demonstration anchor; the stack a policy acts on has none of them."""
+    from sonobot.agents.asymmetric import ExpertLabel, PrivilegedCritic
     from sonobot.agents.shaping import SuccessBonus
 
     if cfg.success_bonus:
         env = SuccessBonus(env, cfg.success_bonus)
     if cfg.ppo.asymmetric_critic:
         env = PrivilegedCritic(env, max_steps=int(env.unwrapped.max_steps))
+    if cfg.ppo.anchor_coef:
+        env = ExpertLabel(env, cfg.bc.expert_config(), FORCE_SCALE)
     return env
 
 
@@ -122,9 +125,10 @@ def _normalize(venv, cfg: TrainConfig, path: Path | None = None, own: bool = Tru
     from stable_baselines3.common.running_mean_std import RunningMeanStd
     from stable_baselines3.common.vec_env import VecNormalize
 
-    from sonobot.agents.asymmetric import ACTOR_KEY, frozen
+    from sonobot.agents.asymmetric import ACTOR_KEY, PRIVILEGED_KEY, frozen
 
-    norm = VecNormalize(venv, norm_obs=cfg.pipeline != "p1", norm_reward=cfg.ppo.norm_reward, gamma=cfg.ppo.gamma)
+    keys = [ACTOR_KEY, PRIVILEGED_KEY] if cfg.ppo.asymmetric_critic else None  # the anchor's labels stay as they are
+    norm = VecNormalize(venv, norm_obs=cfg.pipeline != "p1", norm_reward=cfg.ppo.norm_reward, gamma=cfg.ppo.gamma, norm_obs_keys=keys)
     if path is None:
         return norm
     if own:
@@ -363,12 +367,13 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, eval_ev
     if remaining > 0:
         from sonobot.agents.watch import WatchCallback, WatchConfig
 
-        from sonobot.agents.asymmetric import CriticWarmup
+        from sonobot.agents.asymmetric import CriticWarmup, DemonstrationAnchor
 
         watch = WatchCallback(replace(watch_config or WatchConfig(), eval_every=eval_every, progress=progress), run_dir=run_dir,
                               make_eval_env=lambda: make_env(cfg.pipeline, dict(cfg.env_kwargs(0), terminate_on_success=True), sr_path,
                                                              history=cfg.history, us_encoder=_us_path(cfg)))
         callbacks = [_Callbacks.make(cfg, run_dir, venv, clock), watch] + ([CriticWarmup(p.critic_warmup_steps)] if p.critic_warmup_steps else [])
+        callbacks += [DemonstrationAnchor(p.anchor_coef, p.anchor_epochs)] if p.anchor_coef else []  # after the warm-up's freeze
         model.learn(remaining, callback=callbacks, reset_num_timesteps=False, progress_bar=False)
     total = clock()
     final = save_checkpoint(model, venv, cfg, run_dir, total)
