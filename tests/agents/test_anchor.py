@@ -45,9 +45,33 @@ def _rows(run):
         return [r for r in csv.DictReader(fh) if r.get("train/anchor_mse")]
 
 
-def test_the_anchor_pulls_the_actor_to_the_labels_same_seed_same_policy_and_resumes(tmp_path, sr_checkpoint):
+def _watch_update_start(monkeypatch) -> list[float]:
+    """Wraps PPO.train: before each update, how far (max |log p|) the policy has moved from the one
+    that collected the rollout on the rollout's own actions; the list of those distances."""
+    import torch as th
     from stable_baselines3 import PPO
 
+    moved, train = [], PPO.train
+
+    def watched(self):
+        buf = self.rollout_buffer
+        obs = {k: th.as_tensor(v.reshape(-1, *v.shape[2:])) for k, v in buf.observations.items()}
+        with th.no_grad():
+            _, logp, _ = self.policy.evaluate_actions(obs, th.as_tensor(buf.actions.reshape(len(logp_of(buf)), -1)))
+        moved.append(float(np.abs(logp.numpy() - logp_of(buf)).max()))
+        return train(self)
+
+    def logp_of(buf):
+        return buf.log_probs.reshape(-1)
+
+    monkeypatch.setattr(PPO, "train", watched)
+    return moved
+
+
+def test_the_anchor_pulls_the_actor_to_the_labels_same_seed_same_policy_and_resumes(tmp_path, sr_checkpoint, monkeypatch):
+    from stable_baselines3 import PPO
+
+    moved = _watch_update_start(monkeypatch)
     anchored = [*TINY, "--sr", str(sr_checkpoint), "--set", "ppo.anchor_coef=1.0", "--set", "ppo.anchor_epochs=4",
                 "--set", "ppo.learning_rate=1e-3"]
     one, two, plain = tmp_path / "one", tmp_path / "two", tmp_path / "plain"
@@ -55,7 +79,9 @@ def test_the_anchor_pulls_the_actor_to_the_labels_same_seed_same_policy_and_resu
         assert main([*anchored, "--run-dir", str(run), "--steps", "64"]) == 0
     assert main([*TINY, "--sr", str(sr_checkpoint), "--set", "ppo.learning_rate=1e-3", "--run-dir", str(plain), "--steps", "64"]) == 0
     rows = _rows(one)
-    assert len(rows) == 2 and not _rows(plain)
+    assert len(rows) == 2 and not _rows(plain)  # the fit after the first update, and the last one's at the end
+    # each PPO update starts from the policy that collected its rollout (a fit before it would stop it at target_kl)
+    assert len(moved) == 6 and max(moved) < 1e-4
     for r in rows:  # each fit lowered the error to the labels of its own rollout
         assert float(r["train/anchor_mse_after"]) < float(r["train/anchor_mse"])
     a, b, c = (PPO.load(run / "checkpoints" / "step_64" / "model.zip", device="cpu").policy.state_dict() for run in (one, two, plain))

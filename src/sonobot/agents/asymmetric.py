@@ -21,7 +21,7 @@ fitted before its advantages move a warm-started actor (a fresh critic's advanta
 
 :class:`ExpertLabel` and :class:`DemonstrationAnchor` (``ppo.anchor_coef``) add a third key in
 training, ``"expert"``: the privileged controller's action for the state, read by neither net but
-by an imitation fit of the actor's mean after each rollout, so that PPO's updates change what the
+by an imitation fit of the actor's mean after PPO's update on each rollout, so that PPO's updates change what the
 reward pays and leave the warm start's labelled behaviour where the reward is silent.
 """
 
@@ -310,12 +310,17 @@ class CriticWarmup(BaseCallback):
 
 
 class DemonstrationAnchor(BaseCallback):
-    """After each rollout, before PPO's update: `epochs` passes over the rollout's states, in minibatches of
+    """After PPO's update on each rollout: `epochs` passes over that rollout's states, in minibatches of
     PPO's batch size, of `coef` times the mean squared error between the actor's mean action and the
     ``"expert"`` label (:class:`ExpertLabel`), each a step of PPO's own optimizer (its gradient clipped as
-    PPO's). Skipped while the actor is frozen (:class:`CriticWarmup`, which must come first). The minibatches
-    are drawn from a generator seeded by the run's seed and step count, so a resumed run fits as one that
-    never stopped. Logs ``train/anchor_mse`` (before the fit) and ``train/anchor_mse_after``."""
+    PPO's). The states and labels are kept when the rollout ends and fitted when the next rollout starts
+    (SB3 has no hook between the update and the next rollout; the last rollout's fit runs at the end of
+    training), so PPO's update starts from the policy that collected its rollout: a fit before it would
+    move the policy away from the rollout's log-probabilities, and PPO's target_kl would stop the update
+    before its first step. Skipped for rollouts whose update kept the actor frozen (:class:`CriticWarmup`,
+    which must come first). The minibatches are drawn from a generator seeded by the run's seed and step
+    count, so a resumed run fits as one that never stopped. Logs ``train/anchor_mse`` (before the fit) and
+    ``train/anchor_mse_after``; ``fits`` counts the fits."""
 
     def __init__(self, coef: float, epochs: int = 1) -> None:
         super().__init__()
@@ -325,20 +330,38 @@ class DemonstrationAnchor(BaseCallback):
             raise ValueError(f"DemonstrationAnchor epochs must be an integer >= 1, got {epochs!r}")
         self.coef, self.epochs = float(coef), epochs
         self.fits = 0
+        self._pending: tuple[np.ndarray, np.ndarray, int] | None = None
 
     def _on_step(self) -> bool:
         return True
 
     def _on_rollout_end(self) -> None:
-        policy = self.model.policy
         buffer = self.model.rollout_buffer
         if EXPERT_KEY not in buffer.observations:
             raise ValueError(f"DemonstrationAnchor: the training observation has no {EXPERT_KEY!r} labels (wrap the envs in ExpertLabel)")
-        if not any(p.requires_grad for p in policy.actor_parameters()):
+        if not any(p.requires_grad for p in self.model.policy.actor_parameters()):
             return  # the critic's warm-up: the actor takes no step
-        x = th.as_tensor(buffer.observations[ACTOR_KEY].reshape(-1, *buffer.observations[ACTOR_KEY].shape[2:]), device=policy.device)
-        y = th.as_tensor(buffer.observations[EXPERT_KEY].reshape(len(x), -1), device=policy.device)
-        gen = th.Generator().manual_seed(int(self.model.seed or 0) * 1_000_003 + int(self.model.num_timesteps))
+        x = buffer.observations[ACTOR_KEY]
+        x = x.reshape(-1, *x.shape[2:]).copy()  # the buffer is refilled (reset) before the next rollout
+        self._pending = (x, buffer.observations[EXPERT_KEY].reshape(len(x), -1).copy(), int(self.model.num_timesteps))
+
+    def _on_rollout_start(self) -> None:
+        self._fit()
+
+    def _on_training_end(self) -> None:
+        if self._fit():  # the last rollout's fit, in a row of its own (SB3 writes none after the last update)
+            self.logger.record("time/total_timesteps", self.model.num_timesteps)
+            self.logger.dump(self.model.num_timesteps)
+
+    def _fit(self) -> bool:
+        """The pending fit, if there is one; whether there was."""
+        if self._pending is None:
+            return False
+        policy = self.model.policy
+        x, y, steps = self._pending
+        self._pending = None
+        x, y = th.as_tensor(x, device=policy.device), th.as_tensor(y, device=policy.device)
+        gen = th.Generator().manual_seed(int(self.model.seed or 0) * 1_000_003 + steps)
         batch = self.model.batch_size
         with th.no_grad():
             before = float(((policy.actor_mean_tensor(x) - y) ** 2).mean())
@@ -352,8 +375,10 @@ class DemonstrationAnchor(BaseCallback):
                 loss.backward()
                 th.nn.utils.clip_grad_norm_(policy.parameters(), self.model.max_grad_norm)
                 policy.optimizer.step()
+        policy.set_training_mode(False)
         with th.no_grad():
             after = float(((policy.actor_mean_tensor(x) - y) ** 2).mean())
         self.fits += 1
         self.logger.record("train/anchor_mse", before)
         self.logger.record("train/anchor_mse_after", after)
+        return True

@@ -63,8 +63,8 @@ class PPOConfig:
     """Keep the observation normalization the run starts from (its --init-from's) instead of
     updating it: the warm-started actor keeps the inputs it was fitted on."""
     anchor_coef: float = 0.0
-    """Weight of the demonstration anchor (sonobot.agents.asymmetric.DemonstrationAnchor): after each
-    rollout, before PPO's update, the actor's mean action on the rollout's states is fitted to the privileged
+    """Weight of the demonstration anchor (sonobot.agents.asymmetric.DemonstrationAnchor): after PPO's
+    update on each rollout, the actor's mean action on the rollout's states is fitted to the privileged
     controller's labels of those states (the warm start's labeller, TrainConfig.bc's expert settings; MSE of
     actions scaled to [-1, 1], times this weight, with PPO's optimizer): PPO improves what the reward pays and
     the labels hold the rest, as demonstration-augmented policy gradient does (Rajeswaran et al. 2018).
