@@ -55,14 +55,12 @@ def _watch_update_start(monkeypatch) -> list[float]:
 
     def watched(self):
         buf = self.rollout_buffer
+        collected = buf.log_probs.reshape(-1)
         obs = {k: th.as_tensor(v.reshape(-1, *v.shape[2:])) for k, v in buf.observations.items()}
         with th.no_grad():
-            _, logp, _ = self.policy.evaluate_actions(obs, th.as_tensor(buf.actions.reshape(len(logp_of(buf)), -1)))
-        moved.append(float(np.abs(logp.numpy() - logp_of(buf)).max()))
+            _, logp, _ = self.policy.evaluate_actions(obs, th.as_tensor(buf.actions.reshape(len(collected), -1)))
+        moved.append(float(np.abs(logp.numpy() - collected).max()))
         return train(self)
-
-    def logp_of(buf):
-        return buf.log_probs.reshape(-1)
 
     monkeypatch.setattr(PPO, "train", watched)
     return moved

@@ -22,8 +22,9 @@ def test_seeded_episodes_are_the_ones_main_recorded(fast):
     assert set(fast) == set(main.files)
     assert int((main["us_sum"] > 0).sum()) >= 40  # the episodes image: the US path is on the record
     for key in main.files:
-        # exact on this machine; another CPU's kernels may round the last bits of a product differently
-        np.testing.assert_allclose(fast[key], main[key], rtol=1e-9, atol=1e-9, err_msg=key)
+        # exact on the recording machine; another CPU's kernels round the last bits differently (the MI
+        # reward of one step of 210 differs by 3e-6 relative on another AMD EPYC, at cc881fc as after it)
+        np.testing.assert_allclose(fast[key], main[key], rtol=1e-5, atol=1e-6, err_msg=key)
 
 
 def test_the_float_loop_and_the_numpy_reference_loop_give_the_same_episodes(fast):
