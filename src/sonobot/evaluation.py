@@ -84,7 +84,7 @@ def run_episode(env, act: Policy, seed: int) -> EpisodeResult:
         steps += 1
         done = terminated or truncated
         if info["us_coupled"] and np.isnan(touchdown):
-            touchdown = _lateral_offset_mm(world)
+            touchdown = _probe_and_offset_mm(world)[1]
         if info["contact_ok"]:
             forces.append(info["normal_force"])
         if info["is_success"] and np.isnan(t_success):
@@ -92,7 +92,7 @@ def run_episode(env, act: Policy, seed: int) -> EpisodeResult:
             eff = info["privileged"]["initial_distance"] / max(info["path_length"], 1e-9)
         violation = violation or info["safety_violation"]
     f = np.asarray(forces)
-    probe = world.probe_in_phantom()[:3, 3] * 1e3
+    probe, offset = _probe_and_offset_mm(world)
     return EpisodeResult(
         seed=seed,
         success=not np.isnan(t_success),
@@ -105,17 +105,18 @@ def run_episode(env, act: Policy, seed: int) -> EpisodeResult:
         steps=steps,
         final_probe_x_mm=round(float(probe[0]), 2),
         final_probe_y_mm=round(float(probe[1]), 2),
-        final_offset_mm=round(_lateral_offset_mm(world), 2),
+        final_offset_mm=round(offset, 2),
         phantom_yaw_deg=round(yaw, 3),
         touchdown_offset_mm=round(touchdown, 2),
     )
 
 
-def _lateral_offset_mm(world) -> float:
-    """Lateral (x-y, phantom frame) distance (mm) from the probe face centre to the target surface point now."""
+def _probe_and_offset_mm(world) -> tuple[np.ndarray, float]:
+    """The probe face centre in the phantom frame (mm) now, and its lateral (x-y) distance (mm) to the
+    target surface point."""
     probe = world.probe_in_phantom()[:3, 3] * 1e3
     target = np.asarray(world.phantom.target_surface_point, float) * 1e3
-    return float(np.hypot(*(probe[:2] - target[:2])))
+    return probe, float(np.hypot(*(probe[:2] - target[:2])))
 
 
 def evaluate(env, act: Policy, episodes: int, seed: int, progress: bool = True, desc: str = "evaluate",

@@ -99,24 +99,25 @@ class PrivilegedCritic(gym.Wrapper):
 class ExpertLabel(gym.Wrapper):
     """Adds ``"expert"`` to a :class:`PrivilegedCritic` observation: the privileged controller's clean
     action for the state (ScriptedConfig `expert`, divided by `bound`: the actions' [-1, 1] scale), one
-    controller following this env's episodes. A training-time wrapper only: the label reads the true target."""
+    controller following this env's episodes (it restarts at each reset by itself, as in
+    sonobot.agents.bc.rollout_labelled). A training-time wrapper only: the label reads the true target."""
 
     def __init__(self, env: gym.Env, expert, bound: float) -> None:
+        from sonobot.baselines.scripted import PrivilegedController
+
         super().__init__(env)
         space = env.observation_space
         if not (isinstance(space, spaces.Dict) and set(space.spaces) == {ACTOR_KEY, PRIVILEGED_KEY}):
             raise ValueError(f"ExpertLabel wraps a PrivilegedCritic env (a Dict of {ACTOR_KEY!r} and {PRIVILEGED_KEY!r}), got {space}")
         if not (isinstance(bound, (int, float)) and np.isfinite(bound) and bound > 0):
             raise ValueError(f"ExpertLabel bound must be a finite number > 0 (the action scale), got {bound!r}")
-        self.expert, self.bound = expert, float(bound)
+        self.bound = float(bound)
+        self._controller = PrivilegedController(config=expert)
         shape = env.action_space.shape
         self.observation_space = spaces.Dict({**space.spaces, EXPERT_KEY: spaces.Box(-1.0, 1.0, shape=shape, dtype=np.float32)})
 
     def reset(self, **kwargs):
-        from sonobot.baselines.scripted import PrivilegedController
-
         obs, info = self.env.reset(**kwargs)
-        self._controller = PrivilegedController(config=self.expert)
         return self._labelled(obs, info), info
 
     def step(self, action):
